@@ -1,0 +1,119 @@
+"""Closed-chain kinematics of the two arms (section 6 of the paper).
+
+q = (q11, q12, q13, q21, q22). Robot 1 (links 1, 1, 0.5 m) stands at (0, 0), robot 2 (links 1,
+0.5 m) at (1, 0). The tips coincide and the two last links form one common link, so the five
+joints obey three constraints phi(q) = 0: tip x, tip y and orientation.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .parameters import BASE_POSITIONS, LINK_LENGTHS
+
+_L1, _L2 = LINK_LENGTHS
+_B2X = BASE_POSITIONS[1][0]
+
+
+def tip_positions(q) -> tuple[np.ndarray, np.ndarray]:
+    """The tip (x, y) of robot 1 and of robot 2, in m."""
+    a1, a2, a3 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
+    b1, b2 = q[3], q[3] + q[4]
+    tip1 = np.array([_L1[0] * math.cos(a1) + _L1[1] * math.cos(a2) + _L1[2] * math.cos(a3),
+                     _L1[0] * math.sin(a1) + _L1[1] * math.sin(a2) + _L1[2] * math.sin(a3)])
+    tip2 = np.array([_B2X + _L2[0] * math.cos(b1) + _L2[1] * math.cos(b2),
+                     _L2[0] * math.sin(b1) + _L2[1] * math.sin(b2)])
+    return tip1, tip2
+
+
+def joint_positions(q) -> tuple[np.ndarray, np.ndarray]:
+    """Every joint and tip of each arm, (4, 2) for robot 1 and (3, 2) for robot 2, for drawing."""
+    angles1 = np.cumsum(q[:3])
+    angles2 = np.cumsum(q[3:])
+    steps1 = np.c_[np.cos(angles1), np.sin(angles1)] * np.array(_L1)[:, None]
+    steps2 = np.c_[np.cos(angles2), np.sin(angles2)] * np.array(_L2)[:, None]
+    arm1 = np.vstack([BASE_POSITIONS[0], BASE_POSITIONS[0] + np.cumsum(steps1, axis=0)])
+    arm2 = np.vstack([BASE_POSITIONS[1], BASE_POSITIONS[1] + np.cumsum(steps2, axis=0)])
+    return arm1, arm2
+
+
+def constraint(q) -> np.ndarray:
+    """phi1..phi3 of section 6: tip x, tip y (m) and orientation (rad) mismatch."""
+    tip1, tip2 = tip_positions(q)
+    return np.array([tip1[0] - tip2[0], tip1[1] - tip2[1],
+                     q[0] + q[1] + q[2] - q[3] - q[4] + math.pi])
+
+
+def constraint_jacobian(q) -> np.ndarray:
+    """J = d phi / dq, (3, 5)."""
+    a1, a2, a3 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
+    b1, b2 = q[3], q[3] + q[4]
+    s3, c3 = _L1[2] * math.sin(a3), _L1[2] * math.cos(a3)
+    s2, c2 = _L1[1] * math.sin(a2) + s3, _L1[1] * math.cos(a2) + c3
+    s1, c1 = _L1[0] * math.sin(a1) + s2, _L1[0] * math.cos(a1) + c2
+    t2, d2 = _L2[1] * math.sin(b2), _L2[1] * math.cos(b2)
+    t1, d1 = _L2[0] * math.sin(b1) + t2, _L2[0] * math.cos(b1) + d2
+    return np.array([[-s1, -s2, -s3, t1, t2],
+                     [c1, c2, c3, -d1, -d2],
+                     [1.0, 1.0, 1.0, -1.0, -1.0]])
+
+
+def constraint_bias(q, qdot) -> np.ndarray:
+    """Jdot qdot, (3,): the constraint acceleration at zero joint acceleration."""
+    a = (q[0], q[0] + q[1], q[0] + q[1] + q[2])
+    w = (qdot[0], qdot[0] + qdot[1], qdot[0] + qdot[1] + qdot[2])
+    b = (q[3], q[3] + q[4])
+    u = (qdot[3], qdot[3] + qdot[4])
+    ax = -sum(l * math.cos(ai) * wi * wi for l, ai, wi in zip(_L1, a, w))
+    ay = -sum(l * math.sin(ai) * wi * wi for l, ai, wi in zip(_L1, a, w))
+    bx = -sum(l * math.cos(bi) * ui * ui for l, bi, ui in zip(_L2, b, u))
+    by = -sum(l * math.sin(bi) * ui * ui for l, bi, ui in zip(_L2, b, u))
+    return np.array([ax - bx, ay - by, 0.0])
+
+
+class PoseError(ValueError):
+    """q2 is out of the closed chain's reach or at a singular pose of robot 1."""
+
+
+def omega(q2, singular_margin: float = 1e-6) -> np.ndarray:
+    """qbar1 = Omega(qbar2): robot 1's joints that close the chain (analytic IK).
+
+    On the elbow branch of the paper's initial pose (q12 < 0). Raises PoseError when robot 1's
+    wrist is out of reach or so close to a fully stretched or folded elbow (|cos q12| > 1 -
+    singular_margin) that Omega is not differentiable there.
+    """
+    q21, q22 = float(q2[0]), float(q2[1])
+    # robot 1's wrist = common tip moved back along the common link (robot 1's last link
+    # points opposite to robot 2's).
+    wx = _B2X + _L2[0] * math.cos(q21) + (_L2[1] + _L1[2]) * math.cos(q21 + q22)
+    wy = _L2[0] * math.sin(q21) + (_L2[1] + _L1[2]) * math.sin(q21 + q22)
+    if not (math.isfinite(wx) and math.isfinite(wy)):
+        raise PoseError(f"q2 = {q21!r}, {q22!r}: must be finite")
+    l1, l2 = _L1[0], _L1[1]
+    cos12 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    if abs(cos12) > 1.0:
+        raise PoseError(
+            f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is out of reach: "
+            f"robot 1's wrist is {math.hypot(wx, wy):.4f} m from its base, reach is "
+            f"[{abs(l1 - l2):.1f}, {l1 + l2:.1f}] m")
+    if abs(cos12) > 1.0 - singular_margin:
+        raise PoseError(
+            f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is a singular pose of "
+            f"robot 1 (elbow q12 within {math.degrees(math.sqrt(2 * singular_margin)):.3f} deg "
+            "of 0 or 180 deg)")
+    q12 = -math.acos(cos12)
+    q11 = math.atan2(wy, wx) - math.atan2(l2 * math.sin(q12), l1 + l2 * math.cos(q12))
+    q13 = q21 + q22 - math.pi - q11 - q12
+    return np.array([q11, q12, q13])
+
+
+def omega_jacobian(q) -> np.ndarray:
+    """dOmega/dqbar2 = -J1^-1 J2 at a pose q on the constraint manifold, (3, 2)."""
+    J = constraint_jacobian(q)
+    return -np.linalg.solve(J[:, :3], J[:, 3:])
+
+
+def closed_chain_pose(q2) -> np.ndarray:
+    """Q(x) at x1 = 0: the full pose (Omega(q2), q2), (5,)."""
+    return np.concatenate([omega(q2), np.asarray(q2, dtype=float)])
