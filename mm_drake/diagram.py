@@ -1,0 +1,119 @@
+"""The closed loop of Figure 1 as one Drake Diagram, built from a Config."""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LinearSystem, LogVectorOutput, MatrixGain
+
+from . import network
+from .compensator import NeuralCompensator
+from .config import Config
+from .control_law import Gains
+from .controller import HybridController
+from .estimator import make_acceleration_estimator
+from .plant import TwoArmPlant
+from .reference import ReferenceGenerator
+
+# The loggers every diagram has: name -> (subsystem, output port).
+LOGS = {
+    "state_log": ("plant", "state"),
+    "lambda_log": ("plant", "lambda"),
+    "residual_log": ("plant", "constraint_residual"),
+    "delta_v_log": ("controller", "delta_v"),
+    "q2_desired_log": ("reference", "q2_desired"),
+    "lambda_desired_log": ("reference", "lambda_desired"),
+}
+COMPENSATOR_LOGS = {"v_log": ("compensator", "v"), "weights_log": ("compensator", "weights")}
+
+
+def make_reference(config: Config) -> ReferenceGenerator:
+    t = config.trajectory
+    return ReferenceGenerator(np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg),
+                              t.lambda_initial, t.lambda_final, t.alpha)
+
+
+def input_normalization(config: Config):
+    """(centre, half range) of each network input over the desired task: q2, q2dot, q2ddot."""
+    reference = make_reference(config)
+    times = np.linspace(0.0, config.simulation.trial_duration, 401)
+    samples = np.array([np.concatenate(reference.motion(t)) for t in times])
+    low, high = samples.min(axis=0), samples.max(axis=0)
+    half = 0.5 * (high - low)
+    return 0.5 * (high + low), np.where(half > 1e-12, half, 1.0)
+
+
+def make_network(config: Config):
+    """(spec, initial Theta) of the compensator network."""
+    n = config.network
+    spec = network.make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
+    return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
+
+
+def build_diagram(config: Config):
+    """The closed loop: subsystems ``plant``, ``reference``, ``estimator``, ``controller``,
+    ``compensator`` (when ``network.enabled``), ``force_sensor`` (when its time constant > 0),
+    the loggers of LOGS (and COMPENSATOR_LOGS), and exported outputs ``state``, ``lambda``,
+    ``delta_v``, ``constraint_residual`` (and ``v``, ``weights``)."""
+    config.validate()
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", TwoArmPlant(config.plant_parameters.build(),
+                                                        config.simulation.baumgarte))
+    reference = builder.AddNamedSystem("reference", make_reference(config))
+    gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv),
+                  kf=tuple(config.gains.kf))
+    implicit = config.force_sensor.time_constant == 0
+    controller = builder.AddNamedSystem("controller", HybridController(
+        config.controller_parameters.build(), gains, implicit_force_loop=implicit))
+
+    if config.estimator.kind == "kalman":
+        estimator = builder.AddNamedSystem(
+            "estimator", make_acceleration_estimator(config.estimator.bandwidth))
+        builder.Connect(plant.GetOutputPort("state"), estimator.GetInputPort("state"))
+    else:  # the plant's true acceleration of q21, q22
+        select = np.zeros((2, 5))
+        select[:, 3:] = np.eye(2)
+        estimator = builder.AddNamedSystem("estimator", MatrixGain(select))
+        builder.Connect(plant.GetOutputPort("qddot"), estimator.get_input_port())
+    acceleration = estimator.get_output_port()
+
+    builder.Connect(controller.GetOutputPort("tau"), plant.GetInputPort("tau"))
+    builder.Connect(plant.GetOutputPort("state"), controller.GetInputPort("state"))
+    builder.Connect(acceleration, controller.GetInputPort("acceleration"))
+    for name in ("q2_desired", "q2dot_desired", "q2ddot_desired", "lambda_desired"):
+        builder.Connect(reference.GetOutputPort(name), controller.GetInputPort(name))
+    if implicit:
+        builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
+        builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
+    else:
+        tf = config.force_sensor.time_constant
+        sensor = builder.AddNamedSystem("force_sensor", LinearSystem(
+            A=-np.eye(3) / tf, B=np.eye(3) / tf, C=np.eye(3), D=np.zeros((3, 3))))
+        builder.Connect(plant.GetOutputPort("lambda"), sensor.get_input_port())
+        builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
+
+    logs = dict(LOGS)
+    if config.network.enabled:
+        spec, theta0 = make_network(config)
+        centre, half = input_normalization(config) if config.network.normalize_inputs else (None,
+                                                                                             None)
+        compensator = builder.AddNamedSystem("compensator", NeuralCompensator(
+            spec, theta0, config.network.learning_rate, centre, half))
+        builder.Connect(plant.GetOutputPort("state"), compensator.GetInputPort("state"))
+        network_acceleration = (acceleration if config.network.acceleration_input == "estimated"
+                                else reference.GetOutputPort("q2ddot_desired"))
+        builder.Connect(network_acceleration, compensator.GetInputPort("acceleration"))
+        builder.Connect(controller.GetOutputPort("delta_v"), compensator.GetInputPort("delta_v"))
+        builder.Connect(compensator.GetOutputPort("v"), controller.GetInputPort("v"))
+        builder.ExportOutput(compensator.GetOutputPort("v"), "v")
+        builder.ExportOutput(compensator.GetOutputPort("weights"), "weights")
+        logs.update(COMPENSATOR_LOGS)
+
+    for name in ("state", "lambda", "constraint_residual"):
+        builder.ExportOutput(plant.GetOutputPort(name), name)
+    builder.ExportOutput(controller.GetOutputPort("delta_v"), "delta_v")
+    for log_name, (system, port) in logs.items():
+        source = builder.GetSubsystemByName(system).GetOutputPort(port)
+        LogVectorOutput(source, builder, config.simulation.publish_period).set_name(log_name)
+    diagram = builder.Build()
+    diagram.set_name("mm_drake")
+    return diagram
