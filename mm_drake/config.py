@@ -21,6 +21,30 @@ INTEGRATION_SCHEMES = ("runge_kutta2", "runge_kutta3", "runge_kutta5", "radau3",
                        "implicit_euler", "semi_explicit_euler", "explicit_euler")
 
 
+# Where each explicit scheme is stable on the negative real axis (|h p| for a pole p): the
+# force-sensor pole -(1 + Kf)/tf must lie inside at the fixed step.
+REAL_STABILITY_LIMIT = {"runge_kutta2": 2.0, "runge_kutta3": 2.51, "runge_kutta5": 3.3,
+                        "explicit_euler": 2.0, "semi_explicit_euler": 2.0}
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2 floats: 1e-5 is a number, not a string."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    __import__("re").compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""", __import__("re").X),
+    list("-+0123456789."))
+
+
+def parse_yaml(text: str):
+    return yaml.load(text, Loader=_Loader)
+
+
 class ConfigError(ValueError):
     """A config that cannot be used; the message names the field, the value and what is allowed."""
 
@@ -149,7 +173,7 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
     except OSError as error:
         raise ConfigError(f"config: cannot read {str(path)!r}: {error.strerror}") from None
     try:
-        data = yaml.safe_load(text) or {}
+        data = parse_yaml(text) or {}
     except yaml.YAMLError as error:
         raise ConfigError(f"config: {str(path)!r} is not valid YAML: "
                           f"{' '.join(str(error).split())}") from None
@@ -175,7 +199,7 @@ def _apply_override(data: dict, item: str) -> None:
     if not sep or not key.strip():
         raise ConfigError(f"--set: expected key.path=value, got {item!r}")
     try:
-        value = yaml.safe_load(text)
+        value = parse_yaml(text)
     except yaml.YAMLError:
         raise ConfigError(f"--set {key}: cannot parse value {text!r}") from None
     parts = key.strip().split(".")
@@ -271,6 +295,7 @@ def _validate(c: Config) -> None:
     _choice("estimator.kind", c.estimator.kind, ("kalman", "exact"))
     _number("estimator.bandwidth", c.estimator.bandwidth, 0, 1e4, low_open=True)
     _number("force_sensor.time_constant", c.force_sensor.time_constant, 0, 10)
+    _check_sensor_stability(c)
     n = c.network
     if not 1 <= len(n.hidden_sizes) <= 4:
         raise ConfigError(f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
@@ -303,6 +328,18 @@ def _validate(c: Config) -> None:
     for index, trial in enumerate(c.keep_logs):
         if trial < 1:
             raise ConfigError(f"keep_logs[{index}]: must be a trial number >= 1, got {trial!r}")
+
+
+def _check_sensor_stability(c: Config) -> None:
+    tf, scheme = c.force_sensor.time_constant, c.simulation.integration_scheme
+    limit = REAL_STABILITY_LIMIT.get(scheme)
+    if tf > 0 and limit is not None:
+        smallest = c.simulation.step * (1 + max(c.gains.kf)) / limit
+        if tf <= smallest:
+            raise ConfigError(
+                f"force_sensor.time_constant: must be > {smallest:.4g} s for {scheme} at a "
+                f"{c.simulation.step:g} s step (the sensor's pole -(1 + Kf)/tf must lie in the "
+                f"integrator's stability region), got {tf!r}")
 
 
 def _check_path_reachable(t: TrajectoryConfig) -> None:

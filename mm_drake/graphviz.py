@@ -23,10 +23,25 @@ def write_graphviz(system, stem, max_depth: int | None = None) -> list[pathlib.P
 
 def graphviz_string(system, max_depth: int | None = None) -> str:
     """The diagram's graphviz text, with Drake's system ids renumbered in order of appearance
-    so that the text is the same from run to run."""
+    and the edges sorted, so that the text is the same from run to run."""
     text = system.GetGraphvizString(max_depth=max_depth)
     ids: dict[str, str] = {}
 
     def stable(match):  # system ids depend on how many systems the process made before
         return match.group(1) + ids.setdefault(match.group(2), str(len(ids)))
-    return re.sub(r"(\b_|cluster|\bs)(\d+)", stable, text)
+    text = re.sub(r"(\b_|cluster|\bs)(\d+)", stable, text)
+    return _sort_edge_runs(text)
+
+
+def _sort_edge_runs(text: str) -> str:
+    """Drake lists the edges in hash order: sort each run of edge lines."""
+    lines, out, run = text.splitlines(keepends=True), [], []
+    for line in lines:
+        if " -> " in line:
+            run.append(line)
+            continue
+        out.extend(sorted(run))
+        run = []
+        out.append(line)
+    out.extend(sorted(run))
+    return "".join(out)
