@@ -25,8 +25,8 @@ from .config import Config, load_config
 from .diagram import build_diagram
 
 CSV_COLUMNS = (
-    "trial", "mu", "position_error", "position_error_q21", "position_error_q22",
-    "force_error", "force_error_lambda1", "force_error_lambda2", "force_error_lambda3",
+    "trial", "mu", "position_error", "force_error", "position_error_q21", "position_error_q22",
+    "force_error_lambda1", "force_error_lambda2", "force_error_lambda3",
     "peak_position_error_deg", "peak_force_error", "weight_norm", "max_weight_change",
     "peak_residual", "wall_time")
 
@@ -205,9 +205,11 @@ class ResultsDirectory:
         """Prepares the directory; returns the number of trials already finished."""
         text = config.to_yaml()
         if resume and self.csv.exists():
-            if self.config_path.exists() and self.config_path.read_text() != text:
+            if self.config_path.exists() and not _same_run(self.config_path.read_text(), config):
                 raise ResultsError(f"--resume: {self.config_path} holds another config; resume "
-                                   "with the same config, or use a new --out directory")
+                                   "with the same config (only `trials` may differ), or use a "
+                                   "new --out directory")
+            self.config_path.write_text(text)
             rows = read_trials_csv(self.csv)
             done = rows[-1]["trial"] if rows else 0
             if done and config.network.enabled and not self.weights_path(done).exists():
@@ -239,6 +241,17 @@ class ResultsDirectory:
             csv.writer(handle).writerow([_format(row[c]) for c in CSV_COLUMNS])
             handle.flush()
             os.fsync(handle.fileno())
+
+
+def _same_run(saved_yaml: str, config: Config) -> bool:
+    """Whether a saved config is this one, but for the number of trials (a run may be extended)."""
+    saved = load_config_text(saved_yaml)
+    return dc.replace(saved, trials=config.trials) == config
+
+
+def load_config_text(text: str) -> Config:
+    from .config import config_from_data, parse_yaml
+    return config_from_data(parse_yaml(text) or {})
 
 
 def _format(value) -> str:

@@ -1,0 +1,167 @@
+"""The mm-drake command end to end: results on disk, resume, overrides, bad input, divergence."""
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from mm_drake import cli
+from mm_drake.config import Config, load_config
+from mm_drake.trials import CSV_COLUMNS, TrialDiverged, TrialRunner, read_trials_csv
+
+
+def run(*args):
+    return cli.main(["run", *args, "--no-figures", "--quiet"])
+
+
+def rows_without_wall_time(path):
+    with open(path, newline="") as handle:
+        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)]
+
+
+def test_run_writes_results_as_trials_finish(tmp_path):
+    out = tmp_path / "run"
+    assert run("--config", "working", "--trials", "3", "--out", str(out),
+               "--set", "keep_logs=[2]") == 0
+    header = (out / "trials.csv").read_text().splitlines()[0].split(",")
+    assert header == list(CSV_COLUMNS)
+    assert header[:4] == ["trial", "mu", "position_error", "force_error"]
+    rows = read_trials_csv(out / "trials.csv")
+    assert [r["trial"] for r in rows] == [1, 2, 3]
+    assert all(np.isfinite(r["mu"]) and r["mu"] > 0 for r in rows)
+    saved = load_config(str(out / "config.yaml"))
+    assert saved == load_config("working", ["trials=3", "keep_logs=[2]"])
+    assert sorted(p.name for p in (out / "weights").iterdir()) == [
+        "trial_0001.npy", "trial_0002.npy", "trial_0003.npy"]
+    assert sorted(p.name for p in (out / "logs").iterdir()) == ["trial_0002.npz", "trial_0003.npz"]
+    final = np.load(out / "weights" / "trial_0003.npy")
+    assert np.linalg.norm(final) == pytest.approx(rows[-1]["weight_norm"])
+
+
+def test_runs_are_deterministic(tmp_path):
+    for name in ("a", "b"):
+        assert run("--config", "working", "--trials", "2", "--seed", "7",
+                   "--out", str(tmp_path / name)) == 0
+    assert rows_without_wall_time(tmp_path / "a" / "trials.csv") == rows_without_wall_time(
+        tmp_path / "b" / "trials.csv")
+
+
+def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path):
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    args = ["--config", "working", "--trials", "4"]
+    assert run(*args, "--out", str(full)) == 0
+    process = subprocess.Popen(
+        [sys.executable, "-m", "mm_drake.cli", "run", *args, "--out", str(cut), "--no-figures",
+         "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        csv_path = cut / "trials.csv"
+        if csv_path.exists() and len(csv_path.read_text().splitlines()) >= 3:  # 2 trials done
+            break
+        time.sleep(0.02)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == cli.EXIT_INTERRUPTED, err
+    assert "--resume" in err
+    done = len(read_trials_csv(cut / "trials.csv"))
+    assert 2 <= done < 4
+    assert run(*args, "--out", str(cut), "--resume") == 0
+    assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(
+        full / "trials.csv")
+    np.testing.assert_array_equal(np.load(cut / "weights" / "trial_0004.npy"),
+                                  np.load(full / "weights" / "trial_0004.npy"))
+
+
+def test_resume_extends_a_finished_run_but_refuses_another_config(tmp_path, capsys):
+    out = str(tmp_path / "r")
+    assert run("--config", "no-compensator", "--trials", "1", "--out", out) == 0
+    assert run("--config", "no-compensator", "--trials", "2", "--out", out, "--resume") == 0
+    assert len(read_trials_csv(tmp_path / "r" / "trials.csv")) == 2
+    assert run("--config", "working", "--trials", "3", "--out", out, "--resume") == 2
+    assert "another config" in capsys.readouterr().err
+    assert run("--config", "no-compensator", "--trials", "2", "--out", out) == 2  # no --resume
+
+
+BAD_OVERRIDES = [
+    ("gains.kp=[-1, 50]", "gains.kp[0]"),
+    ("gains.kv=[10]", "gains.kv"),
+    ("simulation.trial_duration=0", "simulation.trial_duration"),
+    ("simulation.step=-0.005", "simulation.step"),
+    ("simulation.step=.inf", "simulation.step"),
+    ("network.learning_rate=-1e-4", "network.learning_rate"),
+    ("network.learning_rate=.nan", "network.learning_rate"),
+    ("network.hidden_sizes=[0, 20]", "network.hidden_sizes[0]"),
+    ("network.hidden_sizes=twenty", "network.hidden_sizes"),
+    ("network.biases=3", "network.biases"),
+    ("trajectory.q2_final_deg=[10, 10]", "trajectory.q2_final_deg"),
+    ("trajectory.alpha=-5", "trajectory.alpha"),
+    ("plant_parameters.three_link=[1, 2]", "plant_parameters.three_link"),
+    ("estimator.kind=magic", "estimator.kind"),
+    ("simulation.integration_scheme=rk4", "simulation.integration_scheme"),
+    ("network.colour=blue", "network.colour"),
+    ("trials=0", "trials"),
+    ("force_sensor.time_constant=0.001", "force_sensor.time_constant"),
+]
+
+
+@pytest.mark.parametrize("override, field", BAD_OVERRIDES)
+def test_bad_override_is_one_clear_line(override, field, tmp_path, capsys):
+    out = tmp_path / "bad"
+    assert run("--config", "working", "--out", str(out), "--set", override) == cli.EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith(f"mm-drake: error: {field}:"), err
+    assert not out.exists(), "nothing may be simulated or written"
+
+
+def test_bad_config_files(tmp_path, capsys):
+    malformed = tmp_path / "malformed.yaml"
+    malformed.write_text("network: {enabled: [}\n")
+    wrong_type = tmp_path / "wrong.yaml"
+    wrong_type.write_text("network:\n  learning_rate: fast\n")
+    not_a_map = tmp_path / "list.yaml"
+    not_a_map.write_text("- 1\n- 2\n")
+    cases = [("no-such-config", "unknown name"), (str(malformed), "not valid YAML"),
+             (str(wrong_type), "network.learning_rate"), (str(not_a_map), "mapping"),
+             (str(tmp_path / "missing.yaml"), "cannot read")]
+    for name, words in cases:
+        assert run("--config", name, "--out", str(tmp_path / "o")) == cli.EXIT_BAD_INPUT
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and words in err, err
+
+
+def test_override_on_a_yaml_file(tmp_path):
+    path = tmp_path / "mine.yaml"
+    path.write_text(load_config("working").to_yaml())
+    config = load_config(str(path), ["network.learning_rate=1e-4", "gains.kp=[60, 60]"])
+    assert config.network.learning_rate == 1e-4 and config.gains.kp == [60.0, 60.0]
+    assert isinstance(config, Config)
+
+
+def test_divergence_stops_with_its_own_code(tmp_path, capsys):
+    out = tmp_path / "div"
+    code = run("--config", "no-compensator", "--trials", "3", "--out", str(out),
+               "--set", "simulation.residual_bound=1e-12")
+    assert code == cli.EXIT_DIVERGED
+    err = capsys.readouterr().err
+    assert "trial 1 diverged at t = " in err and "constraint residual" in err
+    assert (out / "trials.csv").read_text().splitlines() == [",".join(CSV_COLUMNS)]
+
+
+def test_a_crash_keeps_every_finished_trial(tmp_path, monkeypatch, capsys):
+    real = TrialRunner.run_trial
+
+    def crash_at_3(self, trial):
+        if trial == 3:
+            raise TrialDiverged(trial, 0.42, "singular pose")
+        return real(self, trial)
+    monkeypatch.setattr(TrialRunner, "run_trial", crash_at_3)
+    out = tmp_path / "crash"
+    assert run("--config", "working", "--trials", "5", "--out", str(out)) == cli.EXIT_DIVERGED
+    assert "trial 3 diverged at t = 0.4200 s" in capsys.readouterr().err
+    assert [r["trial"] for r in read_trials_csv(out / "trials.csv")] == [1, 2]
+    assert (out / "weights" / "trial_0002.npy").exists()
