@@ -44,6 +44,10 @@ def _run(args) -> int:
     if rows:
         print(f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
               f"{sum(r['wall_time'] for r in rows):.1f} s of trials")
+    from .claims import report
+    text = report(args.out)
+    (args.out / "claims.md").write_text(text + "\n")
+    print(text)
     if not args.no_figures:
         from .figures import make_figures
         for path in make_figures(args.out, animate=not args.no_animation):
@@ -55,6 +59,12 @@ def _figures(args) -> int:
     from .figures import make_figures
     for path in make_figures(args.dir, animate=not args.no_animation):
         print(f"wrote {path}")
+    return 0
+
+
+def _claims(args) -> int:
+    from .claims import report
+    print(report(args.dir))
     return 0
 
 
@@ -80,6 +90,9 @@ def parser() -> argparse.ArgumentParser:
     fig.add_argument("dir", type=pathlib.Path)
     fig.add_argument("--no-animation", action="store_true", help="skip the animations")
     fig.set_defaults(func=_figures)
+    claims = sub.add_parser("claims", help="measure the paper's claims on a results directory")
+    claims.add_argument("dir", type=pathlib.Path)
+    claims.set_defaults(func=_claims)
     return p
 
 
@@ -90,7 +103,7 @@ def main(argv=None) -> int:
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
-    except (ConfigError, ResultsError) as error:
+    except (ConfigError, ResultsError, FileNotFoundError) as error:
         print(f"mm-drake: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except TrialDiverged as error:
