@@ -62,6 +62,13 @@ def _figures(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from .sweep import run_sweep
+    run_sweep(args.file, args.out, workers=args.workers, scheduler=args.scheduler)
+    print(f"wrote {args.out / 'summary.csv'} and {args.out / 'sweep.csv'}")
+    return 0
+
+
 def _claims(args) -> int:
     from .claims import report
     print(report(args.dir))
@@ -93,6 +100,13 @@ def parser() -> argparse.ArgumentParser:
     claims = sub.add_parser("claims", help="measure the paper's claims on a results directory")
     claims.add_argument("dir", type=pathlib.Path)
     claims.set_defaults(func=_claims)
+    sweep = sub.add_parser("sweep", help="run a sweep file's configs in parallel on Dask")
+    sweep.add_argument("file", type=pathlib.Path, help="the sweep YAML (see mm_drake.sweep)")
+    sweep.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: the "
+                       "file's `workers`, else 2)")
+    sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
+                       "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
     return p
 
 
@@ -110,6 +124,9 @@ def main(argv=None) -> int:
         print(f"mm-drake: {error}; the finished trials are in {getattr(args, 'out', '')}",
               file=sys.stderr)
         return EXIT_DIVERGED
+    except ValueError as error:  # argparse-level values, e.g. a negative --workers
+        print(f"mm-drake: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except (KeyboardInterrupt, _Interrupted):
         print(f"mm-drake: interrupted; the finished trials are in {getattr(args, 'out', '')}; "
               "continue with --resume", file=sys.stderr)

@@ -1,0 +1,232 @@
+"""Sweeps: many configs run in parallel on Dask distributed (`mm-drake sweep SWEEP.yaml`).
+
+A sweep file lists variants (a named config or YAML file plus overrides: a controller, a
+scenario), optionally crossed with a grid of overrides and with random draws. Each task builds
+its own diagram from its config, in its own worker process, and writes a results directory of
+its own (so a sweep resumes task by task). The tables: OUT/sweep.csv (every trial of every
+task) and OUT/summary.csv (one row per task); comparison figures in OUT/figures/.
+
+    trials: 250                # for every task (a variant may override)
+    variants:
+      - {name: network, config: working}
+      - {name: ilc, config: ilc, set: ["baseline.ilc_gain=0.5"]}
+    grid:                      # optional, crossed with every variant
+      network.seed: [0, 1]
+    random:                    # optional: n draws, crossed with every variant
+      n: 4
+      seed: 0
+      ranges: {network.learning_rate: {low: 1.0e-5, high: 1.0e-3, log: true}}
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses as dc
+import itertools
+import math
+import pathlib
+import time
+
+import numpy as np
+
+from .config import ConfigError, load_config, parse_yaml
+
+
+@dc.dataclass(frozen=True)
+class Task:
+    name: str
+    variant: str
+    config: str
+    overrides: tuple
+    swept: tuple  # ((key, value), ...) from the grid or the random draws
+
+
+def yaml_scalar(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(yaml_scalar(v) for v in value) + "]"
+    return str(value)
+
+
+def load_sweep(path) -> tuple[list[Task], dict]:
+    """The tasks of a sweep file, each config loaded once to validate it. Raises ConfigError."""
+    path = pathlib.Path(path)
+    try:
+        spec = parse_yaml(path.read_text()) or {}
+    except OSError as error:
+        raise ConfigError(f"sweep: cannot read {str(path)!r}: {error.strerror}") from None
+    except Exception as error:
+        raise ConfigError(f"sweep: {str(path)!r} is not valid YAML: "
+                          f"{' '.join(str(error).split())}") from None
+    allowed = {"trials", "variants", "grid", "random", "workers"}
+    if not isinstance(spec, dict) or not set(spec) <= allowed:
+        raise ConfigError(f"sweep: {str(path)!r} must be a mapping with keys among "
+                          f"{', '.join(sorted(allowed))}")
+    variants = spec.get("variants") or [{"name": "working", "config": "working"}]
+    base_dir = path.parent
+    points = _grid(spec.get("grid") or {}) or [()]
+    draws = _draws(spec.get("random")) or [()]
+    tasks = []
+    for index, variant in enumerate(variants):
+        if not isinstance(variant, dict) or "config" not in variant:
+            raise ConfigError(f"sweep.variants[{index}]: needs at least `config` (and `name`, "
+                              f"`set`), got {variant!r}")
+        name = str(variant.get("name", variant["config"]))
+        config = str(variant["config"])
+        if config.endswith((".yaml", ".yml")) and not pathlib.Path(config).is_absolute():
+            config = str(base_dir / config)
+        overrides = list(variant.get("set") or [])
+        if "trials" in spec:
+            overrides.insert(0, f"trials={int(spec['trials'])}")
+        for point, draw in itertools.product(points, draws):
+            swept = tuple(point) + tuple(draw)
+            task_overrides = tuple(overrides + [f"{k}={yaml_scalar(v)}" for k, v in swept])
+            label = "__".join([name] + [f"{k.split('.')[-1]}={yaml_scalar(v)}"
+                                        for k, v in swept])
+            try:
+                load_config(config, task_overrides)
+            except ConfigError as error:
+                raise ConfigError(f"sweep task {label}: {error}") from None
+            tasks.append(Task(label.replace("/", "_").replace(" ", ""), name, config,
+                              task_overrides, swept))
+    names = [t.name for t in tasks]
+    if len(set(names)) != len(names):
+        raise ConfigError("sweep: two tasks share a name; give the variants distinct names")
+    return tasks, spec
+
+
+def _grid(grid: dict):
+    if not isinstance(grid, dict):
+        raise ConfigError(f"sweep.grid: must map keys to lists of values, got {grid!r}")
+    keys = list(grid)
+    for key in keys:
+        if not isinstance(grid[key], list) or not grid[key]:
+            raise ConfigError(f"sweep.grid.{key}: must be a non-empty list, got {grid[key]!r}")
+    return [tuple(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
+
+
+def _draws(random):
+    if not random:
+        return []
+    n, seed, ranges = int(random.get("n", 1)), int(random.get("seed", 0)), random.get("ranges")
+    if not isinstance(ranges, dict) or not ranges:
+        raise ConfigError("sweep.random.ranges: must map keys to {low, high, log}")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        draw = []
+        for key, r in ranges.items():
+            low, high, log = float(r["low"]), float(r["high"]), bool(r.get("log", False))
+            if not (math.isfinite(low) and math.isfinite(high) and low < high
+                    and (low > 0 or not log)):
+                raise ConfigError(f"sweep.random.ranges.{key}: needs finite low < high "
+                                  f"(> 0 with log), got {r!r}")
+            u = rng.uniform()
+            value = math.exp(math.log(low) + u * (math.log(high) - math.log(low))) if log else \
+                low + u * (high - low)
+            draw.append((key, float(f"{value:.4g}")))
+        out.append(tuple(draw))
+    return out
+
+
+def run_task(task: Task, out_dir: str) -> dict:
+    """Runs one task into out_dir/tasks/NAME (resuming what is there); returns its rows."""
+    from .trials import TrialDiverged, read_trials_csv, run_experiment
+    config = load_config(task.config, task.overrides)
+    directory = pathlib.Path(out_dir) / "tasks" / task.name
+    started = time.perf_counter()
+    status = "done"
+    try:
+        run_experiment(config, directory, resume=True)
+    except TrialDiverged as error:
+        status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
+    return {"task": task, "rows": read_trials_csv(directory / "trials.csv"), "status": status,
+            "wall_time": time.perf_counter() - started}
+
+
+def trials_to_half(values) -> int | None:
+    """The first trial whose value is at most half the first trial's (None if never)."""
+    for index, value in enumerate(values):
+        if value <= 0.5 * values[0]:
+            return index + 1
+    return None
+
+
+def summarise(result: dict) -> dict:
+    task, rows = result["task"], result["rows"]
+    row = {"task": task.name, "variant": task.variant, "status": result["status"],
+           "trials": len(rows), "wall_time": round(result["wall_time"], 3)}
+    row.update({key: value for key, value in task.swept})
+    for metric in ("mu", "position_error", "force_error"):
+        values = [r[metric] for r in rows]
+        row[f"{metric}_first"] = values[0] if values else math.nan
+        row[f"{metric}_last"] = values[-1] if values else math.nan
+        row[f"{metric}_half_at"] = trials_to_half(values) if values else None
+    row["mu_rises"] = int(sum(b > a * (1 + 1e-9) for a, b in zip(
+        [r["mu"] for r in rows], [r["mu"] for r in rows][1:])))
+    return row
+
+
+def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None = None,
+              progress=print) -> list[dict]:
+    """Runs every task of the sweep file on Dask (a local cluster of `workers` processes, or
+    the scheduler at `scheduler`) and writes the tables and figures; returns the summary."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    tasks, spec = load_sweep(path)
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    workers = int(workers or spec.get("workers") or 2)
+    if scheduler:
+        client, cluster = Client(scheduler), None
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    started = time.perf_counter()
+    try:
+        futures = [client.submit(run_task, task, str(out), key=f"task-{task.name}", pure=False)
+                   for task in tasks]
+        results = []
+        for future in as_completed(futures):
+            result = future.result()
+            results.append(result)
+            if progress:
+                progress(f"sweep: {result['task'].name}: {result['status']}, "
+                         f"{len(result['rows'])} trials, {result['wall_time']:.1f} s "
+                         f"({len(results)}/{len(tasks)})")
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    order = {task.name: index for index, task in enumerate(tasks)}
+    results.sort(key=lambda r: order[r["task"].name])
+    summary = [summarise(r) for r in results]
+    _write_tables(out, results, summary)
+    from .sweep_figures import sweep_figures
+    sweep_figures(out, results, summary)
+    if progress:
+        progress(f"sweep: {len(tasks)} tasks on {workers if not scheduler else scheduler} "
+                 f"workers in {time.perf_counter() - started:.1f} s -> {out}")
+    return summary
+
+
+def _write_tables(out: pathlib.Path, results, summary) -> None:
+    swept_keys = sorted({k for r in results for k, _ in r["task"].swept})
+    with (out / "sweep.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["task", "variant", *swept_keys, "trial", "mu", "position_error",
+                         "force_error"])
+        for r in results:
+            swept = dict(r["task"].swept)
+            for row in r["rows"]:
+                writer.writerow([r["task"].name, r["task"].variant,
+                                 *[swept.get(k, "") for k in swept_keys], row["trial"],
+                                 repr(row["mu"]), repr(row["position_error"]),
+                                 repr(row["force_error"])])
+    columns = list(dict.fromkeys(k for row in summary for k in row))
+    with (out / "summary.csv").open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, columns)
+        writer.writeheader()
+        writer.writerows(summary)
