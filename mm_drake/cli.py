@@ -124,9 +124,6 @@ def main(argv=None) -> int:
         print(f"mm-drake: {error}; the finished trials are in {getattr(args, 'out', '')}",
               file=sys.stderr)
         return EXIT_DIVERGED
-    except ValueError as error:  # argparse-level values, e.g. a negative --workers
-        print(f"mm-drake: error: {error}", file=sys.stderr)
-        return EXIT_BAD_INPUT
     except (KeyboardInterrupt, _Interrupted):
         print(f"mm-drake: interrupted; the finished trials are in {getattr(args, 'out', '')}; "
               "continue with --resume", file=sys.stderr)
