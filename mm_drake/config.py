@@ -121,6 +121,21 @@ class NetworkConfig:
 
 
 @dc.dataclass
+class BaselineConfig:
+    """Another compensator in the network's place (issue: baselines). kind "none": the network
+    section decides; "ilc": iterative learning control (mm_drake.ilc); "adaptive": Lewis's
+    adaptive network with e-modification (mm_drake.adaptive). Needs network.enabled: false."""
+    kind: str = "none"
+    ilc_gain: float = 0.5
+    ilc_window: int = 5
+    adaptive_hidden: int = 20
+    adaptive_F: float = 0.5
+    adaptive_G: float = 0.5
+    adaptive_kappa: float = 0.01
+    adaptive_seed: int = 0
+
+
+@dc.dataclass
 class SimulationConfig:
     trial_duration: float = 2.0        # s
     integration_scheme: str = "runge_kutta3"
@@ -140,6 +155,7 @@ class Config:
     estimator: EstimatorConfig = dc.field(default_factory=EstimatorConfig)
     force_sensor: ForceSensorConfig = dc.field(default_factory=ForceSensorConfig)
     network: NetworkConfig = dc.field(default_factory=NetworkConfig)
+    baseline: BaselineConfig = dc.field(default_factory=BaselineConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
     trials: int = 250
     # Trials whose full logs are kept (the paper's figures use 1, 5, 6, 10, 11 and the last).
@@ -315,6 +331,23 @@ def _validate(c: Config) -> None:
         raise ConfigError("estimator.kind: 'exact' feeds the true acceleration to the network, an "
                           "algebraic loop through v; allowed with network.enabled: false or "
                           "network.acceleration_input: desired")
+    b = c.baseline
+    _choice("baseline.kind", b.kind, ("none", "ilc", "adaptive"))
+    if b.kind != "none" and n.enabled:
+        raise ConfigError(f"baseline.kind: {b.kind!r} replaces the network; set "
+                          "network.enabled: false")
+    _number("baseline.ilc_gain", b.ilc_gain, 0, 2, high_open=True)
+    if not 1 <= b.ilc_window <= 401:
+        raise ConfigError(f"baseline.ilc_window: must be in [1, 401] samples, got {b.ilc_window!r}")
+    if not 1 <= b.adaptive_hidden <= 1024:
+        raise ConfigError(f"baseline.adaptive_hidden: must be in [1, 1024], got "
+                          f"{b.adaptive_hidden!r}")
+    _number("baseline.adaptive_F", b.adaptive_F, 0, 1e3)
+    _number("baseline.adaptive_G", b.adaptive_G, 0, 1e3)
+    _number("baseline.adaptive_kappa", b.adaptive_kappa, 0, 1e3)
+    if b.kind != "none" and c.estimator.kind == "exact":
+        raise ConfigError("estimator.kind: 'exact' with a compensator closes an algebraic loop; "
+                          "use kalman")
     s = c.simulation
     _number("simulation.trial_duration", s.trial_duration, 0, 1e3, low_open=True)
     _choice("simulation.integration_scheme", s.integration_scheme, INTEGRATION_SCHEMES)

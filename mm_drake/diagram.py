@@ -6,11 +6,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LinearSystem, LogVectorOutput, MatrixGain
 
 from . import network
+from .adaptive import AdaptiveCompensator
 from .compensator import NeuralCompensator
 from .config import Config
 from .control_law import Gains
 from .controller import HybridController
 from .estimator import make_acceleration_estimator
+from .ilc import IterativeLearningCompensator
 from .plant import TwoArmPlant
 from .reference import ReferenceGenerator
 
@@ -23,7 +25,6 @@ LOGS = {
     "q2_desired_log": ("reference", "q2_desired"),
     "lambda_desired_log": ("reference", "lambda_desired"),
 }
-COMPENSATOR_LOGS = {"v_log": ("compensator", "v"), "weights_log": ("compensator", "weights")}
 
 
 def make_reference(config: Config) -> ReferenceGenerator:
@@ -49,11 +50,30 @@ def make_network(config: Config):
     return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
 
 
+def make_compensator(config: Config):
+    """The system in the compensator's place: the paper's network, a baseline, or None."""
+    normalization = (input_normalization(config) if config.network.normalize_inputs
+                     else (None, None))
+    b = config.baseline
+    if config.network.enabled:
+        spec, theta0 = make_network(config)
+        return NeuralCompensator(spec, theta0, config.network.learning_rate, *normalization)
+    if b.kind == "ilc":
+        return IterativeLearningCompensator(config.simulation.trial_duration,
+                                            config.simulation.publish_period, b.ilc_gain,
+                                            b.ilc_window)
+    if b.kind == "adaptive":
+        return AdaptiveCompensator(b.adaptive_hidden, b.adaptive_F, b.adaptive_G,
+                                   b.adaptive_kappa, b.adaptive_seed, *normalization)
+    return None
+
+
 def build_diagram(config: Config):
     """The closed loop: subsystems ``plant``, ``reference``, ``estimator``, ``controller``,
-    ``compensator`` (when ``network.enabled``), ``force_sensor`` (when its time constant > 0),
-    the loggers of LOGS (and COMPENSATOR_LOGS), and exported outputs ``state``, ``lambda``,
-    ``delta_v``, ``constraint_residual`` (and ``v``, ``weights``)."""
+    ``compensator`` (the network when ``network.enabled``, else a ``baseline``, if any),
+    ``force_sensor`` (when its time constant > 0), the loggers of LOGS (and v_log, weights_log),
+    and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
+    ``weights``)."""
     config.validate()
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", TwoArmPlant(config.plant_parameters.build(),
@@ -92,12 +112,9 @@ def build_diagram(config: Config):
         builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
 
     logs = dict(LOGS)
-    if config.network.enabled:
-        spec, theta0 = make_network(config)
-        centre, half = input_normalization(config) if config.network.normalize_inputs else (None,
-                                                                                             None)
-        compensator = builder.AddNamedSystem("compensator", NeuralCompensator(
-            spec, theta0, config.network.learning_rate, centre, half))
+    compensator = make_compensator(config)
+    if compensator is not None:
+        builder.AddNamedSystem("compensator", compensator)
         builder.Connect(plant.GetOutputPort("state"), compensator.GetInputPort("state"))
         network_acceleration = (acceleration if config.network.acceleration_input == "estimated"
                                 else reference.GetOutputPort("q2ddot_desired"))
@@ -105,8 +122,10 @@ def build_diagram(config: Config):
         builder.Connect(controller.GetOutputPort("delta_v"), compensator.GetInputPort("delta_v"))
         builder.Connect(compensator.GetOutputPort("v"), controller.GetInputPort("v"))
         builder.ExportOutput(compensator.GetOutputPort("v"), "v")
-        builder.ExportOutput(compensator.GetOutputPort("weights"), "weights")
-        logs.update(COMPENSATOR_LOGS)
+        logs["v_log"] = ("compensator", "v")
+        if compensator.HasOutputPort("weights"):
+            builder.ExportOutput(compensator.GetOutputPort("weights"), "weights")
+            logs["weights_log"] = ("compensator", "weights")
 
     for name in ("state", "lambda", "constraint_residual"):
         builder.ExportOutput(plant.GetOutputPort(name), name)

@@ -4,7 +4,7 @@ trial, the network weights carry over (section 5.2). Results go to disk as each 
 Results directory:
   trials.csv           one row per finished trial (CSV_COLUMNS), appended and flushed per trial
   config.yaml          the fully resolved config (loadable with mm_drake.config.load_config)
-  weights/trial_NNNN.npy  Theta at the end of every trial (with a compensator)
+  weights/trial_NNNN.npy  what the compensator learned (Theta, the ILC table), end of every trial
   logs/trial_NNNN.npz     full logs of the kept trials (config.keep_logs and the last)
 """
 from __future__ import annotations
@@ -100,29 +100,35 @@ class TrialRunner:
         self.context = self.simulator.get_mutable_context()
         self.plant = self.diagram.GetSubsystemByName("plant")
         self.compensator = (self.diagram.GetSubsystemByName("compensator")
-                            if config.network.enabled else None)
+                            if self.diagram.HasSubsystemNamed("compensator") else None)
         self._loggers = {name: self.diagram.GetSubsystemByName(name)
                          for name in ("state_log", "lambda_log", "lambda_desired_log",
-                                      "q2_desired_log", "delta_v_log", "residual_log")}
-        if self.compensator is not None:
-            self._loggers["v_log"] = self.diagram.GetSubsystemByName("v_log")
-            self._loggers["weights_log"] = self.diagram.GetSubsystemByName("weights_log")
-            if initial_weights is not None:
-                self.set_weights(initial_weights)
+                                      "q2_desired_log", "delta_v_log", "residual_log",
+                                      "v_log", "weights_log")
+                         if self.diagram.HasSubsystemNamed(name)}
+        if initial_weights is not None:
+            self.set_weights(initial_weights)
         t = config.trajectory
         self.initial_pose = kinematics.closed_chain_pose(np.radians(t.q2_initial_deg))
         self._trial = 0
         self.simulator.set_monitor(self._monitor)
 
-    # ---- weights
+    # ---- what the compensator has learned: the network's weights, the ILC table
+    def _compensator_context(self):
+        return self.compensator.GetMyMutableContextFromRoot(self.context)
+
     def weights(self) -> np.ndarray | None:
         if self.compensator is None:
             return None
-        return (self.compensator.GetMyContextFromRoot(self.context)
-                .get_continuous_state_vector().CopyToVector())
+        if hasattr(self.compensator, "learned_state"):
+            return self.compensator.learned_state(self._compensator_context())
+        return self._compensator_context().get_continuous_state_vector().CopyToVector()
 
     def set_weights(self, theta) -> None:
-        self.compensator.GetMyMutableContextFromRoot(self.context).SetContinuousState(theta)
+        if hasattr(self.compensator, "set_learned_state"):
+            self.compensator.set_learned_state(self._compensator_context(), theta)
+        else:
+            self._compensator_context().SetContinuousState(theta)
 
     # ---- one trial
     def _reset(self) -> None:
@@ -166,7 +172,10 @@ class TrialRunner:
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as error:
             reason = " ".join(str(error).split()) or type(error).__name__
             raise TrialDiverged(trial, self.context.get_time(), reason) from None
-        return self._collect()
+        log = self._collect()
+        if hasattr(self.compensator, "end_trial"):  # learning between trials (ILC)
+            self.compensator.end_trial(self._compensator_context(), log.times, log.delta_v)
+        return log
 
     def _collect(self) -> TrialLog:
         logs = {name: logger.FindLog(self.context) for name, logger in self._loggers.items()}
@@ -212,7 +221,8 @@ class ResultsDirectory:
             self.config_path.write_text(text)
             rows = read_trials_csv(self.csv)
             done = rows[-1]["trial"] if rows else 0
-            if done and config.network.enabled and not self.weights_path(done).exists():
+            learns = config.network.enabled or config.baseline.kind != "none"
+            if done and learns and not self.weights_path(done).exists():
                 raise ResultsError(f"--resume: {self.weights_path(done)} is missing")
             return done
         if self.csv.exists() and read_trials_csv(self.csv):
@@ -235,6 +245,7 @@ class ResultsDirectory:
                 "q2_desired": log.q2_desired, "delta_v": log.delta_v, "residual": log.residual})
             if log.v is not None:
                 arrays["v"] = log.v
+            if log.weights is not None:
                 arrays["weights"] = log.weights
             _atomic_save(self.log_path(trial), lambda f: np.savez_compressed(f, **arrays))
         with self.csv.open("a", newline="") as handle:
@@ -273,7 +284,7 @@ def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=
     results = ResultsDirectory(out_dir) if out_dir is not None else None
     done = results.start(config, resume) if results else 0
     initial = None
-    if done and config.network.enabled:
+    if done and results.weights_path(done).exists():
         initial = np.load(results.weights_path(done))
     runner = TrialRunner(config, initial_weights=initial)
     keep = set(config.keep_logs) | ({config.trials} if keep_last else set())

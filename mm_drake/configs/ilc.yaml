@@ -1,0 +1,7 @@
+# Baseline: P-type iterative learning control on Delta_v (mm_drake.ilc), in the network's place.
+network:
+  enabled: false
+baseline:
+  kind: ilc
+  ilc_gain: 0.5
+  ilc_window: 5
