@@ -136,6 +136,21 @@ class BaselineConfig:
 
 
 @dc.dataclass
+class ScenarioConfig:
+    """Robustness scenarios (mm_drake.scenarios): all zero is the paper's ideal plant."""
+    noise_q: float = 0.0           # rad, std of the measurement noise on each joint angle
+    noise_qdot: float = 0.0        # rad/s
+    noise_lambda: float = 0.0      # N (N m for lambda3); needs force_sensor.time_constant > 0
+    noise_seed: int = 0
+    friction_viscous: list[float] = dc.field(default_factory=lambda: [0.0] * 5)  # N m s/rad
+    friction_coulomb: list[float] = dc.field(default_factory=lambda: [0.0] * 5)  # N m
+    friction_growth: float = 0.0   # per trial: coefficients x (1 + growth (p - 1))
+    payload_mass: float = 0.0      # kg at the common tip, from trial payload_trial on
+    payload_trial: int = 0         # 0: no payload
+    initial_offset_deg: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
+
+
+@dc.dataclass
 class SimulationConfig:
     trial_duration: float = 2.0        # s
     integration_scheme: str = "runge_kutta3"
@@ -156,6 +171,7 @@ class Config:
     force_sensor: ForceSensorConfig = dc.field(default_factory=ForceSensorConfig)
     network: NetworkConfig = dc.field(default_factory=NetworkConfig)
     baseline: BaselineConfig = dc.field(default_factory=BaselineConfig)
+    scenario: ScenarioConfig = dc.field(default_factory=ScenarioConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
     trials: int = 250
     # Trials whose full logs are kept (the paper's figures use 1, 5, 6, 10, 11 and the last).
@@ -348,6 +364,25 @@ def _validate(c: Config) -> None:
     if b.kind != "none" and c.estimator.kind == "exact":
         raise ConfigError("estimator.kind: 'exact' with a compensator closes an algebraic loop; "
                           "use kalman")
+    sc = c.scenario
+    _number("scenario.noise_q", sc.noise_q, 0, 1)
+    _number("scenario.noise_qdot", sc.noise_qdot, 0, 10)
+    _number("scenario.noise_lambda", sc.noise_lambda, 0, 100)
+    if sc.noise_lambda > 0 and c.force_sensor.time_constant == 0:
+        raise ConfigError("scenario.noise_lambda: force noise enters through the force sensor; "
+                          "set force_sensor.time_constant > 0 (e.g. 0.03)")
+    if not 0 <= sc.noise_seed < 2 ** 31:
+        raise ConfigError(f"scenario.noise_seed: must be in [0, 2^31), got {sc.noise_seed!r}")
+    _vector("scenario.friction_viscous", sc.friction_viscous, 5, 0, 100)
+    _vector("scenario.friction_coulomb", sc.friction_coulomb, 5, 0, 100)
+    _number("scenario.friction_growth", sc.friction_growth, 0, 10)
+    _number("scenario.payload_mass", sc.payload_mass, 0, 100)
+    if sc.payload_trial < 0:
+        raise ConfigError(f"scenario.payload_trial: must be >= 0 (0: none), got "
+                          f"{sc.payload_trial!r}")
+    _vector("scenario.initial_offset_deg", sc.initial_offset_deg, 2, -20, 20)
+    start = [a + b for a, b in zip(c.trajectory.q2_initial_deg, sc.initial_offset_deg)]
+    _check_pose("scenario.initial_offset_deg", start)
     s = c.simulation
     _number("simulation.trial_duration", s.trial_duration, 0, 1e3, low_open=True)
     _choice("simulation.integration_scheme", s.integration_scheme, INTEGRATION_SCHEMES)
@@ -373,6 +408,15 @@ def _check_sensor_stability(c: Config) -> None:
                 f"force_sensor.time_constant: must be > {smallest:.4g} s for {scheme} at a "
                 f"{c.simulation.step:g} s step (the sensor's pole -(1 + Kf)/tf must lie in the "
                 f"integrator's stability region), got {tf!r}")
+
+
+def _check_pose(name: str, q2_deg) -> None:
+    import numpy as np
+    from .kinematics import PoseError, omega
+    try:
+        omega(np.radians(q2_deg), singular_margin=1e-3)
+    except PoseError as error:
+        raise ConfigError(f"{name}: the starting pose {list(q2_deg)} deg: {error}") from None
 
 
 def _check_path_reachable(t: TrajectoryConfig) -> None:

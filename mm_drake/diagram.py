@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LinearSystem, LogVectorOutput, MatrixGain
+from pydrake.common import RandomDistribution
+from pydrake.systems.primitives import Adder, LinearSystem, LogVectorOutput, MatrixGain, \
+    RandomSource
 
 from . import network
 from .adaptive import AdaptiveCompensator
@@ -15,6 +17,7 @@ from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .plant import TwoArmPlant
 from .reference import ReferenceGenerator
+from .scenarios import JointFriction
 
 # The loggers every diagram has: name -> (subsystem, output port).
 LOGS = {
@@ -48,6 +51,23 @@ def make_network(config: Config):
     n = config.network
     spec = network.make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
     return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
+
+
+def _add_noise(builder, signal, std, name: str, period: float):
+    """signal + white Gaussian noise of the given std per entry (held for one period), as
+    subsystems NAME_noise (RandomSource, Gain) and measured_NAME (Adder); or signal itself."""
+    std = np.asarray(std, dtype=float)
+    if not std.any():
+        return signal
+    n = len(std)
+    source = builder.AddNamedSystem(f"{name}_noise", RandomSource(
+        RandomDistribution.kGaussian, n, period))
+    scale = builder.AddNamedSystem(f"{name}_noise_std", MatrixGain(np.diag(std)))
+    total = builder.AddNamedSystem(f"measured_{name}", Adder(2, n))
+    builder.Connect(source.get_output_port(), scale.get_input_port())
+    builder.Connect(signal, total.get_input_port(0))
+    builder.Connect(scale.get_output_port(), total.get_input_port(1))
+    return total.get_output_port()
 
 
 def make_compensator(config: Config):
@@ -85,10 +105,17 @@ def build_diagram(config: Config):
     controller = builder.AddNamedSystem("controller", HybridController(
         config.controller_parameters.build(), gains, implicit_force_loop=implicit))
 
+    sc = config.scenario
+    period = config.simulation.step
+    measured_state = _add_noise(builder, plant.GetOutputPort("state"),
+                                [sc.noise_q] * 5 + [sc.noise_qdot] * 5, "state", period)
+    measured_lambda = _add_noise(builder, plant.GetOutputPort("lambda"), [sc.noise_lambda] * 3,
+                                 "lambda", period)
+
     if config.estimator.kind == "kalman":
         estimator = builder.AddNamedSystem(
             "estimator", make_acceleration_estimator(config.estimator.bandwidth))
-        builder.Connect(plant.GetOutputPort("state"), estimator.GetInputPort("state"))
+        builder.Connect(measured_state, estimator.GetInputPort("state"))
     else:  # the plant's true acceleration of q21, q22
         select = np.zeros((2, 5))
         select[:, 3:] = np.eye(2)
@@ -96,8 +123,17 @@ def build_diagram(config: Config):
         builder.Connect(plant.GetOutputPort("qddot"), estimator.get_input_port())
     acceleration = estimator.get_output_port()
 
-    builder.Connect(controller.GetOutputPort("tau"), plant.GetInputPort("tau"))
-    builder.Connect(plant.GetOutputPort("state"), controller.GetInputPort("state"))
+    if any(sc.friction_viscous) or any(sc.friction_coulomb):  # wear and tear, in the plant
+        friction = builder.AddNamedSystem(
+            "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb))
+        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, 5))
+        builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
+        builder.Connect(controller.GetOutputPort("tau"), joint_torque.get_input_port(0))
+        builder.Connect(friction.GetOutputPort("tau_friction"), joint_torque.get_input_port(1))
+        builder.Connect(joint_torque.get_output_port(), plant.GetInputPort("tau"))
+    else:
+        builder.Connect(controller.GetOutputPort("tau"), plant.GetInputPort("tau"))
+    builder.Connect(measured_state, controller.GetInputPort("state"))
     builder.Connect(acceleration, controller.GetInputPort("acceleration"))
     for name in ("q2_desired", "q2dot_desired", "q2ddot_desired", "lambda_desired"):
         builder.Connect(reference.GetOutputPort(name), controller.GetInputPort(name))
@@ -108,14 +144,14 @@ def build_diagram(config: Config):
         tf = config.force_sensor.time_constant
         sensor = builder.AddNamedSystem("force_sensor", LinearSystem(
             A=-np.eye(3) / tf, B=np.eye(3) / tf, C=np.eye(3), D=np.zeros((3, 3))))
-        builder.Connect(plant.GetOutputPort("lambda"), sensor.get_input_port())
+        builder.Connect(measured_lambda, sensor.get_input_port())
         builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
 
     logs = dict(LOGS)
     compensator = make_compensator(config)
     if compensator is not None:
         builder.AddNamedSystem("compensator", compensator)
-        builder.Connect(plant.GetOutputPort("state"), compensator.GetInputPort("state"))
+        builder.Connect(measured_state, compensator.GetInputPort("state"))
         network_acceleration = (acceleration if config.network.acceleration_input == "estimated"
                                 else reference.GetOutputPort("q2ddot_desired"))
         builder.Connect(network_acceleration, compensator.GetInputPort("acceleration"))

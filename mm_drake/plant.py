@@ -65,6 +65,11 @@ class TwoArmPlant(LeafSystem):
     def params(self) -> ModelParameters:
         return self._params
 
+    def set_parameters(self, params: ModelParameters) -> None:
+        """Changes the true parameters between trials (a payload scenario). Not during a
+        simulation: the cached solution would not know."""
+        self._params = params
+
     def SetPose(self, context, q, qdot=None) -> None:
         """Sets q (and qdot, zero by default) in this plant's context."""
         qdot = np.zeros(5) if qdot is None else qdot

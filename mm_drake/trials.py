@@ -17,10 +17,11 @@ import pathlib
 import time
 
 import numpy as np
+from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import EventStatus
 
-from . import kinematics
+from . import kinematics, scenarios
 from .config import Config, load_config
 from .diagram import build_diagram
 
@@ -108,8 +109,9 @@ class TrialRunner:
                          if self.diagram.HasSubsystemNamed(name)}
         if initial_weights is not None:
             self.set_weights(initial_weights)
-        t = config.trajectory
-        self.initial_pose = kinematics.closed_chain_pose(np.radians(t.q2_initial_deg))
+        t, sc = config.trajectory, config.scenario
+        self.initial_pose = kinematics.closed_chain_pose(
+            np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg)))
         self._trial = 0
         self.simulator.set_monitor(self._monitor)
 
@@ -132,6 +134,7 @@ class TrialRunner:
 
     # ---- one trial
     def _reset(self) -> None:
+        self._apply_scenario(max(self._trial, 1))
         self.context.SetTime(0.0)
         self.plant.SetPose(self.plant.GetMyMutableContextFromRoot(self.context),
                            self.initial_pose)
@@ -143,6 +146,26 @@ class TrialRunner:
                     sub.SetContinuousState(np.zeros(sub.num_continuous_states()))
         for logger in self._loggers.values():
             logger.FindMutableLog(self.context).Clear()
+
+    def _apply_scenario(self, trial: int) -> None:
+        """What the scenario changes from trial to trial: friction, payload, noise draws."""
+        sc = self.config.scenario
+        if self.diagram.HasSubsystemNamed("friction"):
+            friction = self.diagram.GetSubsystemByName("friction")
+            k = scenarios.friction_scale(trial, sc.friction_growth)
+            friction.set_coefficients(friction.GetMyMutableContextFromRoot(self.context),
+                                      np.multiply(k, sc.friction_viscous),
+                                      np.multiply(k, sc.friction_coulomb))
+        if sc.payload_trial:
+            params = self.config.plant_parameters.build()
+            if trial >= sc.payload_trial:
+                params = scenarios.with_payload(params, sc.payload_mass)
+            self.plant.set_parameters(params)
+        for name in ("state_noise", "lambda_noise"):
+            if self.diagram.HasSubsystemNamed(name):
+                source = self.diagram.GetSubsystemByName(name)
+                source.SetRandomContext(source.GetMyMutableContextFromRoot(self.context),
+                                        RandomGenerator(sc.noise_seed * 100003 + trial))
 
     def _monitor(self, root_context):
         s = self.config.simulation

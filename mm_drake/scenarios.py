@@ -1,0 +1,66 @@
+"""Robustness scenarios: what changes in the true plant and the sensors, never in the controller.
+
+- Measurement noise: white Gaussian noise, held for one sample period, on the measured q, qdot
+  (what the controller, estimator and compensator read) and on the measured lambda (it then goes
+  through the first-order force sensor). Drawn afresh every trial from (noise_seed, trial).
+- Wear and tear: joint friction, viscous and Coulomb, tau_f = -(b qdot + c tanh(qdot / eps)),
+  in the true plant only, with coefficients growing by `friction_growth` per trial.
+- A payload: a point mass at the common tip, shared by the two last links, from a given trial.
+- A different starting pose: the plant starts at q2(0) + offset while the reference does not.
+"""
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
+
+from .parameters import LINK_LENGTHS, ModelParameters, ThreeLinkParameters, TwoLinkParameters
+
+FRICTION_SMOOTHING = 0.01  # rad/s: tanh replaces sign(qdot) below this speed
+
+
+def friction_torque(qdot, viscous, coulomb, smoothing: float = FRICTION_SMOOTHING):
+    """tau_f = -(b qdot + c tanh(qdot / eps)), (5,)."""
+    qdot = np.asarray(qdot, dtype=float)
+    return -(np.asarray(viscous) * qdot + np.asarray(coulomb) * np.tanh(qdot / smoothing))
+
+
+def friction_scale(trial: int, growth: float) -> float:
+    """Friction coefficients at trial p are (1 + growth (p - 1)) times those of trial 1."""
+    return 1.0 + growth * (trial - 1)
+
+
+def with_payload(params: ModelParameters, mass: float) -> ModelParameters:
+    """The parameters with a point mass at the common tip, half on each arm's last link (at its
+    end: 0.5 m from robot 1's third joint and from robot 2's second joint)."""
+    (l1, l2, l3), (k1, k2) = LINK_LENGTHS
+    m1, m2 = 0.5 * mass, 0.5 * mass
+    a, b = params.three_link, params.two_link
+    three = ThreeLinkParameters(
+        c1=a.c1 + m1 * l3 * l3, c2=a.c2 + m1 * l2 * l3, c3=a.c3 + m1 * l1 * l3,
+        c4=a.c4 + m1 * l2 * l2, c5=a.c5 + m1 * l1 * l2, c6=a.c6 + m1 * l1 * l1)
+    two = TwoLinkParameters(c4=b.c4 + m2 * k2 * k2, c5=b.c5 + m2 * k1 * k2,
+                            c6=b.c6 + m2 * k1 * k1)
+    return dc.replace(params, three_link=three, two_link=two)
+
+
+class JointFriction(LeafSystem):
+    """Input ``state`` (10); output ``tau_friction`` (5). The coefficients (b, c) are a numeric
+    parameter (10) of the context, so the trial runner can let them grow between trials."""
+
+    def __init__(self, viscous, coulomb):
+        super().__init__()
+        self._state = self.DeclareVectorInputPort("state", 10)
+        self.DeclareNumericParameter(BasicVector(np.concatenate([viscous, coulomb])))
+        self.DeclareVectorOutputPort(
+            "tau_friction", 5, self._calc,
+            prerequisites_of_calc={self.input_port_ticket(self._state.get_index()),
+                                   self.numeric_parameter_ticket(NumericParameterIndex(0))})
+
+    def set_coefficients(self, context, viscous, coulomb) -> None:
+        context.get_mutable_numeric_parameter(0).SetFromVector(np.concatenate([viscous, coulomb]))
+
+    def _calc(self, context, output: BasicVector) -> None:
+        bc = context.get_numeric_parameter(0).get_value()
+        output.SetFromVector(friction_torque(self._state.Eval(context)[5:], bc[:5], bc[5:]))

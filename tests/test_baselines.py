@@ -1,0 +1,52 @@
+"""The baselines in the compensator's place, on a few trials."""
+import numpy as np
+import pytest
+
+from mm_drake.config import ConfigError, load_config
+from mm_drake.ilc import ilc_update
+from mm_drake.trials import TrialRunner, run_experiment
+
+
+def test_ilc_reduces_the_error_of_a_repeated_trial():
+    rows = run_experiment(load_config("ilc", ["trials=4"]))
+    mu = [r["mu"] for r in rows]
+    assert mu[0] == pytest.approx(7.10, rel=0.01)  # trial 1: nothing learned yet
+    assert all(b < 0.8 * a for a, b in zip(mu, mu[1:]))
+    assert rows[-1]["position_error"] < 0.5 * rows[0]["position_error"]
+    assert rows[-1]["force_error"] < 0.5 * rows[0]["force_error"]
+
+
+def test_ilc_update_is_a_zero_phase_filtered_step():
+    table = np.zeros((5, 11))
+    delta_v = np.tile(np.arange(11.0), (5, 1))
+    np.testing.assert_allclose(ilc_update(table, delta_v, 0.5, 1), 0.5 * delta_v)
+    smoothed = ilc_update(table, delta_v, 1.0, 3)
+    np.testing.assert_allclose(smoothed[:, 1:-1], delta_v[:, 1:-1])  # a ramp is kept: no lag
+    spike = np.zeros((5, 11))
+    spike[:, 5] = 3.0
+    np.testing.assert_allclose(ilc_update(table, spike, 1.0, 3)[:, 4:7], 1.0)
+
+
+def test_exact_model_baseline_stays_at_zero_error():
+    rows = run_experiment(load_config("exact-model", ["trials=2", "estimator.kind=exact"]))
+    assert max(r["peak_position_error_deg"] for r in rows) < 1e-5
+    assert max(r["peak_force_error"] for r in rows) < 1e-4
+
+
+def test_adaptive_baseline_learns_and_stays_bounded():
+    rows = run_experiment(load_config("adaptive", ["trials=3"]))
+    assert rows[-1]["mu"] < 0.8 * rows[0]["mu"]
+    assert all(np.isfinite(r["weight_norm"]) and r["weight_norm"] < 100 for r in rows)
+
+
+def test_baseline_needs_the_network_off():
+    with pytest.raises(ConfigError, match="baseline.kind"):
+        load_config("working", ["baseline.kind=ilc"])
+
+
+def test_ilc_table_survives_resume(tmp_path):
+    full = run_experiment(load_config("ilc", ["trials=3"]), tmp_path / "a")
+    run_experiment(load_config("ilc", ["trials=2"]), tmp_path / "b")
+    rest = run_experiment(load_config("ilc", ["trials=3"]), tmp_path / "b", resume=True)
+    assert [r["trial"] for r in rest] == [3]
+    assert rest[0]["mu"] == full[2]["mu"]
