@@ -10,6 +10,9 @@ task) and OUT/summary.csv (one row per task); comparison figures in OUT/figures/
     variants:
       - {name: network, config: working}
       - {name: ilc, config: ilc, set: ["baseline.ilc_gain=0.5"]}
+    scenarios:                 # optional, crossed with every variant: NAME@SCENARIO
+      - {name: ideal}
+      - {name: noise, set: ["scenario.noise_q=0.0005"]}
     grid:                      # optional, crossed with every variant
       network.seed: [0, 1]
     random:                    # optional: n draws, crossed with every variant
@@ -35,6 +38,7 @@ from .config import ConfigError, load_config, parse_yaml
 class Task:
     name: str
     variant: str
+    scenario: str
     config: str
     overrides: tuple
     swept: tuple  # ((key, value), ...) from the grid or the random draws
@@ -60,13 +64,18 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     except Exception as error:
         raise ConfigError(f"sweep: {str(path)!r} is not valid YAML: "
                           f"{' '.join(str(error).split())}") from None
-    allowed = {"trials", "variants", "grid", "random", "workers"}
+    allowed = {"trials", "variants", "scenarios", "grid", "random", "workers"}
     if not isinstance(spec, dict) or not set(spec) <= allowed:
         raise ConfigError(f"sweep: {str(path)!r} must be a mapping with keys among "
                           f"{', '.join(sorted(allowed))}")
     variants = spec.get("variants") or [{"name": "working", "config": "working"}]
     base_dir = path.parent
     points = _grid(spec.get("grid") or {}) or [()]
+    scenarios = spec.get("scenarios") or [{"name": ""}]
+    for index, scenario in enumerate(scenarios):
+        if not isinstance(scenario, dict) or "name" not in scenario:
+            raise ConfigError(f"sweep.scenarios[{index}]: needs `name` (and `set`), got "
+                              f"{scenario!r}")
     draws = _draws(spec.get("random")) or [()]
     tasks = []
     for index, variant in enumerate(variants):
@@ -80,17 +89,19 @@ def load_sweep(path) -> tuple[list[Task], dict]:
         overrides = list(variant.get("set") or [])
         if "trials" in spec:
             overrides.insert(0, f"trials={int(spec['trials'])}")
-        for point, draw in itertools.product(points, draws):
+        for scenario, point, draw in itertools.product(scenarios, points, draws):
             swept = tuple(point) + tuple(draw)
-            task_overrides = tuple(overrides + [f"{k}={yaml_scalar(v)}" for k, v in swept])
-            label = "__".join([name] + [f"{k.split('.')[-1]}={yaml_scalar(v)}"
+            task_overrides = tuple(overrides + list(scenario.get("set") or [])
+                                   + [f"{k}={yaml_scalar(v)}" for k, v in swept])
+            head = f"{name}@{scenario['name']}" if scenario["name"] else name
+            label = "__".join([head] + [f"{k.split('.')[-1]}={yaml_scalar(v)}"
                                         for k, v in swept])
             try:
                 load_config(config, task_overrides)
             except ConfigError as error:
                 raise ConfigError(f"sweep task {label}: {error}") from None
-            tasks.append(Task(label.replace("/", "_").replace(" ", ""), name, config,
-                              task_overrides, swept))
+            tasks.append(Task(label.replace("/", "_").replace(" ", ""), name,
+                              str(scenario["name"]), config, task_overrides, swept))
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):
         raise ConfigError("sweep: two tasks share a name; give the variants distinct names")
@@ -156,7 +167,8 @@ def trials_to_half(values) -> int | None:
 
 def summarise(result: dict) -> dict:
     task, rows = result["task"], result["rows"]
-    row = {"task": task.name, "variant": task.variant, "status": result["status"],
+    row = {"task": task.name, "variant": task.variant, "scenario": task.scenario,
+           "status": result["status"],
            "trials": len(rows), "wall_time": round(result["wall_time"], 3)}
     row.update({key: value for key, value in task.swept})
     for metric in ("mu", "position_error", "force_error"):
@@ -216,12 +228,12 @@ def _write_tables(out: pathlib.Path, results, summary) -> None:
     swept_keys = sorted({k for r in results for k, _ in r["task"].swept})
     with (out / "sweep.csv").open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["task", "variant", *swept_keys, "trial", "mu", "position_error",
-                         "force_error"])
+        writer.writerow(["task", "variant", "scenario", *swept_keys, "trial", "mu",
+                         "position_error", "force_error"])
         for r in results:
             swept = dict(r["task"].swept)
             for row in r["rows"]:
-                writer.writerow([r["task"].name, r["task"].variant,
+                writer.writerow([r["task"].name, r["task"].variant, r["task"].scenario,
                                  *[swept.get(k, "") for k in swept_keys], row["trial"],
                                  repr(row["mu"]), repr(row["position_error"]),
                                  repr(row["force_error"])])
@@ -230,3 +242,22 @@ def _write_tables(out: pathlib.Path, results, summary) -> None:
         writer = csv.DictWriter(handle, columns)
         writer.writeheader()
         writer.writerows(summary)
+
+
+def comparison_table(out_dir) -> str:
+    """Markdown: for each scenario and controller, the first and last trial's mu, position and
+    force errors and the trial at which each first halves, from OUT/summary.csv."""
+    with (pathlib.Path(out_dir) / "summary.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+
+    def cell(row, metric):
+        half = row[f"{metric}_half_at"] or "never"
+        return (f"{float(row[f'{metric}_first']):.3g} -> {float(row[f'{metric}_last']):.3g} "
+                f"({half})")
+    lines = ["| scenario | controller | trials | mu: first -> last (halved at) | "
+             "position error | force error | status |", "|---|---|---|---|---|---|---|"]
+    for row in sorted(rows, key=lambda r: (r.get("scenario", ""), 0)):
+        lines.append(f"| {row.get('scenario', '')} | {row['variant']} | {row['trials']} | "
+                     f"{cell(row, 'mu')} | {cell(row, 'position_error')} | "
+                     f"{cell(row, 'force_error')} | {row['status']} |")
+    return "\n".join(lines)
