@@ -1,0 +1,113 @@
+"""An animated GIF of both arms and their common link over one logged trial.
+
+`animate_trial(results_dir, trial)` writes results_dir/figures/arms_trial_NNNN.gif with
+matplotlib's PillowWriter: the logged poses subsampled to `fps` frames per second of trial time
+(played in real time), the desired tip path dashed and the tip's path so far in red.
+"""
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+from matplotlib.animation import PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from . import kinematics
+from .parameters import BASE_POSITIONS
+
+ARM_COLORS = ("tab:blue", "tab:orange")
+COMMON_COLOR = "0.35"
+
+
+def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: float = 0.5,
+                  size_in=(3.6, 4.2), dpi: int = 80) -> pathlib.Path:
+    """Writes the GIF of `trial` (its log must exist) and returns its path. `results` is a
+    results directory or a mm_drake.figures.Results."""
+    from .figures import Results
+    if not isinstance(results, Results):
+        results = Results(results)
+    log = results.log(trial)
+    if log is None:
+        raise FileNotFoundError(f"{results.root}: no log of trial {trial} in logs/")
+    path = pathlib.Path(path) if path is not None else (
+        results.figures_dir / f"arms_trial_{trial:04d}.gif")
+    path.parent.mkdir(parents=True, exist_ok=True)
+
+    times, q = log["times"], log["state"][:5]
+    tips = log["tips"] if "tips" in log else np.array(
+        [kinematics.tip_positions(p)[0] for p in q.T]).T
+    lam = log["lambda"]
+    dt = float(np.median(np.diff(times))) if len(times) > 1 else 1.0
+    step = max(1, int(round(1.0 / (fps * dt))))
+    frames = list(range(0, len(times), step))
+    if frames[-1] != len(times) - 1:
+        frames.append(len(times) - 1)
+    frame_rate = 1.0 / (step * dt)
+    frames += [frames[-1]] * int(round(hold_s * frame_rate))   # pause on the final pose
+    desired = results.desired(times)["tip"]
+
+    poses = [kinematics.joint_positions(p) for p in q.T]
+    points = np.vstack([np.vstack(p) for p in poses[::step]] + [np.array(BASE_POSITIONS)])
+    low, high = points.min(axis=0) - 0.25, points.max(axis=0) + 0.25
+
+    fig = Figure(figsize=size_in, dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    ax.set_aspect("equal")
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(min(low[1], -0.15), high[1])
+    ax.grid(True, alpha=0.3)
+    ax.set_xlabel("x (m)", fontsize=8)
+    ax.set_ylabel("y (m)", fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    for x, y in BASE_POSITIONS:
+        ax.plot([x], [y], marker="^", markersize=9, color="black")
+    # legend entries for the artists drawn at each frame (over the static background)
+    ax.plot([], [], color="black", linestyle="--", linewidth=1.0, label="desired tip path")
+    ax.plot([], [], color="crimson", linewidth=1.4, label="tip path")
+    ax.plot([], [], color=ARM_COLORS[0], linewidth=3, label="robot 1")
+    ax.plot([], [], color=ARM_COLORS[1], linewidth=3, label="robot 2")
+    ax.plot([], [], color=COMMON_COLOR, linewidth=5, label="common link")
+    fig.legend(fontsize=6, loc="outside lower center", ncol=3, handlelength=1.5,
+               columnspacing=1.0, frameon=False)
+    ax.set_title(f"trial {trial}: two arms holding a common link", fontsize=9)
+
+    # Render the static part once, then show it as a raster behind the same axes: each frame
+    # then draws only the moving arms, the trace and the clock (a few ms instead of ~50).
+    fig.get_layout_engine().execute(fig)     # constrained layout settles in two passes
+    fig.canvas.draw()
+    fig.set_layout_engine("none")
+    background = np.asarray(fig.canvas.buffer_rgba()).copy()
+    for artist in [*ax.get_children(), *fig.legends, fig.patch]:
+        artist.set_visible(False)
+    ax.set_axis_off()
+    fig.figimage(background, zorder=-1, origin="upper")
+
+    trace, = ax.plot([], [], color="crimson", linewidth=1.4, zorder=4)
+    tip_marker, = ax.plot([], [], "o", color="crimson", markersize=3.5, zorder=5)
+    arm1_line, = ax.plot([], [], color=ARM_COLORS[0], linewidth=3, marker="o", markersize=3,
+                         solid_capstyle="round")
+    arm2_line, = ax.plot([], [], color=ARM_COLORS[1], linewidth=3, marker="o", markersize=3,
+                         solid_capstyle="round")
+    common_line, = ax.plot([], [], color=COMMON_COLOR, linewidth=5, solid_capstyle="round")
+    ax.plot(*desired, color="black", linestyle="--", linewidth=1.0, zorder=3)
+    text = ax.text(0.98, 0.98, "", transform=ax.transAxes, ha="right", va="top",
+                   fontsize=7, family="monospace")
+
+    writer = PillowWriter(fps=frame_rate)
+    with writer.saving(fig, str(path), dpi=dpi):
+        for index in frames:
+            arm1, arm2 = poses[index]
+            arm1_line.set_data(arm1[:3, 0], arm1[:3, 1])
+            arm2_line.set_data(arm2[:2, 0], arm2[:2, 1])
+            common_line.set_data([arm1[2, 0], arm2[1, 0]], [arm1[2, 1], arm2[1, 1]])
+            trace.set_data(tips[0, :index + 1], tips[1, :index + 1])
+            tip_marker.set_data(tips[:, index:index + 1])
+            text.set_text(f"t = {times[index]:4.2f} s\n"
+                          f"λ1 = {lam[0, index]:5.2f} N\n"
+                          f"λ2 = {lam[1, index]:5.2f} N\n"
+                          f"λ3 = {lam[2, index]:5.2f} N m")
+            writer.grab_frame()
+    return path

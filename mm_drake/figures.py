@@ -1,0 +1,465 @@
+"""The paper's figures (section 6, Figs. 5-15) drawn from a results directory.
+
+`make_figures(results_dir)` reads trials.csv, config.yaml and logs/trial_NNNN.npz (see
+mm_drake.trials) and writes PNG and SVG files into results_dir/figures/:
+
+  fig05_desired_tip_path      the desired path of the common tip, arms at the initial/final pose
+  fig06_desired_lambda1       the desired lambda1 against time
+  fig07_R55_trials_05_06      R(5,5) during trials 5 and 6, and the difference of its changes
+  fig08_R55_trials_10_11      ... trials 10 and 11
+  fig09_W25_trials_05_06      W(2,5) during trials 5 and 6
+  fig10_W25_trials_10_11      ... trials 10 and 11
+  fig11_control_error         mu_p = ||Delta v(p)|| against the trial p
+  fig12_tip_path              the tip path at trial 1 and the last trial, with the desired one
+  fig13_lambda1 .. fig15_lambda3   lambda1..3 at trial 1 and the last trial, with the desired
+  summary_errors              position and force errors (L2 norms) against the trial
+
+and, with animate=True, arms_trial_NNNN.gif for the first and the last logged trial
+(mm_drake.animation). A figure whose logs are absent (no compensator, too few trials, trials not
+in keep_logs) is skipped. Only matplotlib's Agg canvas is used: pyplot's global state is never
+touched.
+"""
+from __future__ import annotations
+
+import functools
+import pathlib
+import re
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from . import kinematics
+from .config import Config, load_config
+from .parameters import BASE_POSITIONS
+from .trials import ResultsDirectory, read_trials_csv
+
+DESIRED = dict(color="black", linestyle="--", linewidth=1.4)
+FIRST = dict(color="tab:red", linewidth=1.4)
+LAST = dict(color="tab:blue", linewidth=1.4)
+ARM_COLORS = ("tab:blue", "tab:orange")
+COMMON_COLOR = "0.35"
+LAMBDA_UNITS = ("N", "N", "N m")
+SQRT_S = r"s$^{1/2}$"
+
+
+# ---------------------------------------------------------------- reading a results directory
+
+class Results:
+    """A results directory read back: config, rows of trials.csv, the kept trials' logs."""
+
+    def __init__(self, root):
+        self.root = pathlib.Path(root)
+        directory = ResultsDirectory(self.root)
+        if not directory.config_path.exists():
+            raise FileNotFoundError(f"{directory.config_path}: no config.yaml, not a results "
+                                    "directory written by mm_drake.trials.run_experiment")
+        self.config: Config = load_config(str(directory.config_path))
+        self.rows = read_trials_csv(directory.csv)
+        self.log_paths = {}
+        for path in sorted((self.root / "logs").glob("trial_*.npz")):
+            match = re.fullmatch(r"trial_(\d+)\.npz", path.name)
+            if match:
+                self.log_paths[int(match.group(1))] = path
+        self.figures_dir = self.root / "figures"
+        self._logs = {}
+
+    @property
+    def logged_trials(self) -> list[int]:
+        return sorted(self.log_paths)
+
+    @property
+    def first_trial(self) -> int | None:
+        """Trial 1 when its log is there, else the first logged trial."""
+        return self.logged_trials[0] if self.log_paths else None
+
+    @property
+    def last_trial(self) -> int | None:
+        return self.logged_trials[-1] if self.log_paths else None
+
+    def log(self, trial: int) -> dict | None:
+        """The arrays of logs/trial_NNNN.npz (read once), None when that trial has no log."""
+        if trial not in self._logs:
+            path = self.log_paths.get(trial)
+            if path is None:
+                return None
+            with np.load(path) as data:
+                self._logs[trial] = {name: data[name] for name in data.files}
+        return self._logs[trial]
+
+    @functools.cached_property
+    def network(self):
+        """The compensator's NetworkSpec (as diagram.make_network builds it, without drawing the
+        initial weights, which needs torch), None without a compensator."""
+        n = self.config.network
+        if not n.enabled:
+            return None
+        from .network import make_spec
+        return make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
+
+    def desired(self, times=None) -> dict:
+        """The desired task sampled at `times` (default: the trial at the publish period):
+        times, q2 (2, n) rad, tip (2, n) m, lambda (3, n)."""
+        return desired_task(self.config, times)
+
+
+def desired_task(config: Config, times=None) -> dict:
+    from .diagram import make_reference
+    s = config.simulation
+    if times is None:
+        count = int(round(s.trial_duration / s.publish_period))
+        times = np.linspace(0.0, count * s.publish_period, count + 1)
+    reference = make_reference(config)
+    q2 = np.array([reference.motion(t)[0] for t in times]).T
+    lam = np.array([reference.force(t) for t in times]).T
+    tip = np.array([kinematics.tip_positions(kinematics.closed_chain_pose(q))[0]
+                    for q in q2.T]).T
+    return {"times": np.asarray(times, float), "q2": q2, "tip": tip, "lambda": lam}
+
+
+# ---------------------------------------------------------------- helpers
+
+def _figure(width=6.4, height=4.2, rows=1, cols=1, **kwargs):
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, cols, squeeze=False, **kwargs)
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    return fig, axes
+
+
+def _save(fig, directory: pathlib.Path, stem: str) -> list[pathlib.Path]:
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    # constrained layout needs two passes to settle (axis offset texts, shared axes): one here,
+    # one in the PNG's savefig; the SVG then reuses that layout.
+    fig.get_layout_engine().execute(fig)
+    for suffix, options in ((".png", dict(dpi=150)), (".svg", {})):
+        path = directory / f"{stem}{suffix}"
+        fig.savefig(path, **options)
+        paths.append(path)
+        fig.set_layout_engine("none")
+    return paths
+
+
+def draw_arms(ax, q, alpha=1.0, linestyle="-", label_prefix=None, joints=True):
+    """Both arms at pose q: robot 1 and 2's own links, the common link (the two last links)
+    as one grey bar, bases as triangles. Returns the line artists (robot 1, robot 2, common)."""
+    arm1, arm2 = kinematics.joint_positions(q)
+    kw = dict(alpha=alpha, linestyle=linestyle, solid_capstyle="round")
+    marker = dict(marker="o", markersize=4) if joints else {}
+    lines = [
+        ax.plot(arm1[:3, 0], arm1[:3, 1], color=ARM_COLORS[0], linewidth=3, **marker, **kw)[0],
+        ax.plot(arm2[:2, 0], arm2[:2, 1], color=ARM_COLORS[1], linewidth=3, **marker, **kw)[0],
+        ax.plot([arm1[2, 0], arm2[1, 0]], [arm1[2, 1], arm2[1, 1]], color=COMMON_COLOR,
+                linewidth=5, **kw)[0]]
+    if label_prefix:
+        lines[0].set_label(f"{label_prefix}: robot 1")
+        lines[1].set_label(f"{label_prefix}: robot 2")
+        lines[2].set_label(f"{label_prefix}: common link")
+    return lines
+
+
+def draw_ground(ax):
+    for x, _ in BASE_POSITIONS:
+        ax.plot([x], [0.0], marker="^", markersize=11, color="black", zorder=5)
+    ax.axhline(0.0, color="black", linewidth=0.8, zorder=0)
+
+
+# ---------------------------------------------------------------- the figures
+
+def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
+    d = results.desired()
+    fig, axes = _figure(10.0, 4.4, 1, 2, width_ratios=(1.15, 1.0))
+    ax = axes[0, 0]
+    q_start = kinematics.closed_chain_pose(d["q2"][:, 0])
+    q_end = kinematics.closed_chain_pose(d["q2"][:, -1])
+    draw_arms(ax, q_start, label_prefix=None)
+    draw_arms(ax, q_end, alpha=0.45, linestyle=(0, (4, 2)))
+    draw_ground(ax)
+    ax.plot(*d["tip"], color="crimson", linewidth=2.2, zorder=6,
+            label="desired tip path (● start, ■ end)")
+    ax.plot(*d["tip"][:, 0], "o", color="crimson", markersize=6, zorder=7)
+    ax.plot(*d["tip"][:, -1], "s", color="crimson", markersize=6, zorder=7)
+    # legend proxies
+    ax.plot([], [], color=ARM_COLORS[0], linewidth=3, label="robot 1 (3 links)")
+    ax.plot([], [], color=ARM_COLORS[1], linewidth=3, label="robot 2 (2 links)")
+    ax.plot([], [], color=COMMON_COLOR, linewidth=5, label="common link")
+    ax.plot([], [], color="0.5", linewidth=2, linestyle=(0, (4, 2)), label="final pose (dashed)")
+    ax.set_aspect("equal")
+    ax.set_xlim(-0.6, 1.9)
+    ax.set_ylim(-0.15, 2.2)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("(a) the arms at the initial (solid) and final (dashed) pose", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+
+    ax = axes[0, 1]
+    ax.plot(d["times"], d["tip"][0], color="tab:green", label="$x^d$ (tip)")
+    ax.plot(d["times"], d["tip"][1], color="tab:purple", label="$y^d$ (tip)")
+    ax.set_xlabel("time within the trial (s)")
+    ax.set_ylabel("desired tip position (m)")
+    ax.set_title("(b) desired tip coordinates against time", fontsize=9)
+    ax.legend(fontsize=8)
+    q0, qf = results.config.trajectory.q2_initial_deg, results.config.trajectory.q2_final_deg
+    fig.suptitle(f"Fig. 5. Desired task trajectory: q21, q22 from ({q0[0]:g}°, {q0[1]:g}°) to "
+                 f"({qf[0]:g}°, {qf[1]:g}°), α = {results.config.trajectory.alpha:g} 1/s")
+    return _save(fig, results.figures_dir, "fig05_desired_tip_path")
+
+
+def fig06_desired_lambda1(results: Results) -> list[pathlib.Path]:
+    d = results.desired()
+    fig, axes = _figure(6.4, 4.0)
+    ax = axes[0, 0]
+    ax.plot(d["times"], d["lambda"][0], color="black", linewidth=1.6, label=r"$\lambda_1^d$")
+    ax.set_xlabel("time within the trial (s)")
+    ax.set_ylabel(r"desired $\lambda_1$ (N)")
+    ax.set_xlim(d["times"][0], d["times"][-1])
+    ax.legend()
+    fig.suptitle(r"Fig. 6. Desired trajectory of $\lambda_1$")
+    return _save(fig, results.figures_dir, "fig06_desired_lambda1")
+
+
+# Weights of Figs. 7-10: (name, layer index into the network, row, column), 1-based as the paper.
+def _weight_index(spec, which: str):
+    """Index into Theta of R(5,5) (2nd hidden layer's weights) or W(2,5) (output layer's), or
+    None when the network has no such weight."""
+    layers = len(spec.layer_shapes)
+    if which == "R":
+        layer, row, col = 1, 5, 5
+        if layers < 3:  # R is the weight matrix into the second hidden layer
+            return None
+    else:
+        layer, row, col = layers - 1, 2, 5
+    rows, cols = spec.layer_shapes[layer]
+    if row > rows or col > cols:
+        return None
+    return int(spec.weight(np.arange(spec.size, dtype=float), layer, row, col))
+
+
+WEIGHT_FIGURES = (
+    (7, "R", "R_{(5,5)}", (5, 6)),
+    (8, "R", "R_{(5,5)}", (10, 11)),
+    (9, "W", "W_{(2,5)}", (5, 6)),
+    (10, "W", "W_{(2,5)}", (10, 11)),
+)
+
+
+def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> list[pathlib.Path]:
+    if results.network is None:
+        return []
+    spec = results.network
+    index = _weight_index(spec, which)
+    logs = [results.log(trial) for trial in pair]
+    if index is None or any(log is None or "weights" not in log for log in logs):
+        return []
+    if any(log["weights"].shape[0] != spec.size for log in logs):
+        raise ValueError(f"{results.root}: the logged weights have {logs[0]['weights'].shape[0]}"
+                         f" rows, the config's network {spec.size}")
+    p, q = pair
+    (tp, wp), (tq, wq) = [(log["times"], log["weights"][index]) for log in logs]
+    n = min(len(tp), len(tq))
+    change_p, change_q = wp[:n] - wp[0], wq[:n] - wq[0]
+    difference = change_q - change_p
+    fig, axes = _figure(6.4, 6.0, 2, 1, sharex=True)
+    ax = axes[0, 0]
+    both = np.concatenate([wp, wq])
+    span, size = both.max() - both.min(), np.abs(both).max()
+    if size > 0 and span < 1e-3 * size:
+        # the weight barely moves against its size: draw it relative to its value at the
+        # start of trial p, stated in the title, instead of an unreadable axis offset
+        reference = wp[0]
+        ylabel = f"${tex} - {tex}({p},0)$"
+        title = (f"(a) ${tex}$ during trials {p} and {q}, relative to "
+                 f"${tex}({p},0)$ = {reference:.8g}")
+    else:
+        reference, ylabel, title = 0.0, f"${tex}$", f"(a) ${tex}$ during trials {p} and {q}"
+    ax.plot(tp, wp - reference, color="tab:red", label=f"trial {p}")
+    ax.plot(tq, wq - reference, color="tab:blue", label=f"trial {q}")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9, pad=12)
+    ax.legend(fontsize=8)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3), useMathText=True)
+    ax = axes[1, 0]
+    largest_change = max(np.abs(change_p).max(), np.abs(change_q).max())
+    label = f"max |Δ| = {np.abs(difference).max():.3g}"
+    if largest_change > 0:
+        label += (f" = {100 * np.abs(difference).max() / largest_change:.3g} % of the largest"
+                  f"\nchange within a trial ({largest_change:.3g})")
+    ax.plot(tp[:n], difference, color="black", label=label)
+    ax.axhline(0.0, color="0.5", linewidth=0.8)
+    ax.set_xlabel(r"time within the trial $\xi$ (s)")
+    ax.set_ylabel(f"$\\Delta {tex}(\\xi)$")
+    ax.set_title(f"(b) $\\Delta {tex}(\\xi) = [{tex}({q},\\xi) - {tex}({q},0)] - "
+                 f"[{tex}({p},\\xi) - {tex}({p},0)]$", fontsize=9, pad=12)
+    ax.set_xlim(tp[0], tp[n - 1])
+    ax.legend(fontsize=8, loc="best")
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3), useMathText=True)
+    fig.suptitle(f"Fig. {number}. Dynamics and difference between change of weight ${tex}$: "
+                 f"trials {p} and {q}", fontsize=11)
+    name = "R55" if which == "R" else "W25"
+    return _save(fig, results.figures_dir, f"fig{number:02d}_{name}_trials_{p:02d}_{q:02d}")
+
+
+def fig11_control_error(results: Results) -> list[pathlib.Path]:
+    if not results.rows:
+        return []
+    trials = np.array([r["trial"] for r in results.rows])
+    mu = np.array([r["mu"] for r in results.rows])
+    fig, axes = _figure(6.4, 4.2)
+    ax = axes[0, 0]
+    style = dict(marker="o", markersize=3) if len(trials) <= 60 else {}
+    ax.plot(trials, mu, color="black", **style, label=r"$\mu_p$")
+    rises = np.flatnonzero(np.diff(mu) > 0) + 1
+    if rises.size:
+        ax.plot(trials[rises], mu[rises], "v", color="tab:red", markersize=4,
+                label=f"rise over the previous trial ({rises.size})")
+    ax.set_xlabel("trial p")
+    ax.set_ylabel(r"$\mu_p = \|\Delta v(p)\|_2$ (rad s$^{-3/2}$)")
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
+    ax.set_title(f"μ from {mu[0]:.3g} (trial {trials[0]}) to {mu[-1]:.3g} (trial {trials[-1]}),"
+                 f" min {mu.min():.3g} (trial {trials[mu.argmin()]})", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.suptitle(r"Fig. 11. Control error: $\mathcal{L}_2$-norm of $\Delta v$ against trial")
+    return _save(fig, results.figures_dir, "fig11_control_error")
+
+
+def _first_last(results: Results):
+    """The trials drawn in Figs. 12-15: the first and the last logged trial (one if equal)."""
+    first, last = results.first_trial, results.last_trial
+    if first is None:
+        return []
+    return [first] if first == last else [first, last]
+
+
+def _row(results: Results, trial: int) -> dict | None:
+    return next((r for r in results.rows if r["trial"] == trial), None)
+
+
+def fig12_tip_path(results: Results) -> list[pathlib.Path]:
+    trials = _first_last(results)
+    if not trials:
+        return []
+    reference_times = results.log(trials[0])["times"]
+    d = results.desired(reference_times)
+    fig, axes = _figure(10.0, 4.4, 1, 2, width_ratios=(1.0, 1.1))
+    ax, ax_err = axes[0, 0], axes[0, 1]
+    ax.plot(*d["tip"], **DESIRED, label="desired", zorder=5)
+    ax.plot(*d["tip"][:, 0], "o", color="black", markersize=5)
+    ax.plot(*d["tip"][:, -1], "s", color="black", markersize=5)
+    for trial, style in zip(trials, (FIRST, LAST)):
+        log = results.log(trial)
+        tips = log["tips"]
+        desired = results.desired(log["times"])["tip"]
+        error_mm = 1000 * np.hypot(*(tips - desired))
+        row = _row(results, trial)
+        extra = (f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})"
+                 if row else "")
+        ax.plot(*tips, **style, label=f"trial {trial}{extra}")
+        ax_err.plot(log["times"], error_mm, **style,
+                    label=f"trial {trial}: peak {error_mm.max():.3g} mm")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("(a) common-tip path (○ start, □ end)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax_err.set_xlabel("time within the trial (s)")
+    ax_err.set_ylabel("tip position error |p − p$^d$| (mm)")
+    ax_err.set_title("(b) distance of the tip from its desired position", fontsize=9)
+    ax_err.set_ylim(bottom=0.0)
+    ax_err.legend(fontsize=8)
+    fig.suptitle("Fig. 12. Position trajectory in task coordinates: "
+                 + " and ".join(f"trial {t}" for t in trials))
+    return _save(fig, results.figures_dir, "fig12_tip_path")
+
+
+def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
+    trials = _first_last(results)
+    if not trials:
+        return []
+    number = 13 + component
+    unit = LAMBDA_UNITS[component]
+    fig, axes = _figure(6.4, 4.2)
+    ax = axes[0, 0]
+    first_log = results.log(trials[0])
+    ax.plot(first_log["times"], first_log["lambda_desired"][component], **DESIRED,
+            label=f"desired $\\lambda_{component + 1}^d$", zorder=5)
+    for trial, style in zip(trials, (FIRST, LAST)):
+        log = results.log(trial)
+        row = _row(results, trial)
+        extra = (f" (‖e‖ = {row[f'force_error_lambda{component + 1}']:.3g} {unit} {SQRT_S})"
+                 if row else "")
+        ax.plot(log["times"], log["lambda"][component], **style, label=f"trial {trial}{extra}")
+    ax.set_xlabel("time within the trial (s)")
+    ax.set_ylabel(f"$\\lambda_{component + 1}$ ({unit})")
+    ax.set_xlim(first_log["times"][0], first_log["times"][-1])
+    ax.legend(fontsize=8)
+    note = " (regulated to zero)" if component else ""
+    fig.suptitle(f"Fig. {number}. Trajectory of $\\lambda_{component + 1}${note}: "
+                 + " and ".join(f"trial {t}" for t in trials))
+    return _save(fig, results.figures_dir, f"fig{number:02d}_lambda{component + 1}")
+
+
+def summary_errors(results: Results) -> list[pathlib.Path]:
+    if not results.rows:
+        return []
+    rows = results.rows
+    trials = np.array([r["trial"] for r in rows])
+    col = lambda name: np.array([r[name] for r in rows])  # noqa: E731
+    fig, axes = _figure(13.0, 4.2, 1, 3)
+    ax = axes[0, 0]
+    ax.plot(trials, col("position_error"), color="black", linewidth=1.8, label="q2 (both)")
+    ax.plot(trials, col("position_error_q21"), color="tab:green", label="q21")
+    ax.plot(trials, col("position_error_q22"), color="tab:purple", label="q22")
+    ax.set_ylabel(f"‖q2$^d$ − q2‖$_2$ (rad {SQRT_S})")
+    ax.set_title("(a) position error", fontsize=9)
+    ax = axes[0, 1]
+    ax.plot(trials, col("force_error"), color="black", linewidth=1.8, label="λ (all)")
+    for k, color in zip((1, 2, 3), ("tab:red", "tab:orange", "tab:cyan")):
+        unit = LAMBDA_UNITS[k - 1]
+        ax.plot(trials, col(f"force_error_lambda{k}"), color=color,
+                label=f"λ{k} ({unit} {SQRT_S})")
+    ax.set_ylabel(f"‖λ$^d$ − λ‖$_2$ (N {SQRT_S}; λ3: N m {SQRT_S})")
+    ax.set_title("(b) force error", fontsize=9)
+    ax = axes[0, 2]
+    for name, label, color in (("mu", "μ = ‖Δv‖", "0.4"),
+                               ("position_error", "position error", "tab:green"),
+                               ("force_error", "force error", "tab:red")):
+        values = col(name)
+        if values[0] > 0:
+            ax.plot(trials, values / values[0], color=color, label=label)
+    ax.axhline(1.0, color="0.5", linewidth=0.8)
+    ax.set_ylabel(f"relative to trial {trials[0]}")
+    ax.set_title("(c) each error over its value at the first trial", fontsize=9)
+    for ax in axes.flat:
+        ax.set_xlabel("trial p")
+        ax.set_ylim(bottom=0.0)
+        ax.legend(fontsize=8)
+        ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
+    fig.suptitle(r"Position and force errors ($\mathcal{L}_2$ norms over each trial) "
+                 "against trial")
+    return _save(fig, results.figures_dir, "summary_errors")
+
+
+# ---------------------------------------------------------------- all of them
+
+def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
+    """Writes every figure the results directory allows into results_dir/figures/; returns the
+    paths written (PNG and SVG of each figure, then the GIFs)."""
+    results = Results(results_dir)
+    paths = []
+    paths += fig05_desired_tip_path(results)
+    paths += fig06_desired_lambda1(results)
+    for number, which, tex, pair in WEIGHT_FIGURES:
+        paths += weight_figure(results, number, which, tex, pair)
+    paths += fig11_control_error(results)
+    paths += fig12_tip_path(results)
+    for component in range(3):
+        paths += fig_lambda(results, component)
+    paths += summary_errors(results)
+    if animate:
+        from .animation import animate_trial
+        for trial in _first_last(results):
+            paths.append(animate_trial(results, trial))
+    return paths
