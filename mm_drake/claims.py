@@ -77,7 +77,7 @@ def verdicts(m: dict) -> list[tuple[str, str, str]]:
          f"residual {m['peak_residual']:.2g}; peak joint error {m['peak_position_error_deg']:.3g} deg",
          "holds" if bounded else "fails"),
         ("Corollary 3: weights bounded within a trial",
-         f"largest |Theta| {m['max_weight_norm']:.3g} (2-norm), largest change in a trial "
+         f"largest 2-norm of Theta {m['max_weight_norm']:.3g}, largest change of a weight in a trial "
          f"{m['largest_weight_change']:.3g}", "holds" if np.isfinite(m["max_weight_norm"])
          else "fails"),
         ("Proposition 1: successive weight changes nearly equal",
@@ -100,4 +100,22 @@ def report(results_dir) -> str:
     lines = [f"{results_dir}: {m['trials']} trials, {m['wall_time']:.1f} s of trials",
              "mu_p: " + ", ".join(f"{p}: {v:.4f}" for p, v in m["mu"].items())]
     lines += [f"- {claim}: {verdict} ({measured})" for claim, measured, verdict in verdicts(m)]
+    return "\n".join(lines)
+
+
+def claims_table(results_dirs) -> str:
+    """Markdown: one row per claim, one column per results directory (its config's name is
+    the directory's name), then mu_p at trials 1, 2, 5, 10, 50, 100, 250."""
+    measured = [evaluate(d) for d in results_dirs]
+    names = [pathlib.Path(d).name for d in results_dirs]
+    lines = ["| claim | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    rows = [verdicts(m) for m in measured]
+    for index, (claim, _, _) in enumerate(rows[0]):
+        cells = [f"**{r[index][2]}**: {r[index][1]}" for r in rows]
+        lines.append(f"| {claim} | " + " | ".join(cells) + " |")
+    for p in (1, 2, 5, 10, 50, 100, 250):
+        cells = [f"{m['mu'][p]:.4f}" if p in m["mu"] else "" for m in measured]
+        lines.append(f"| mu_{p} | " + " | ".join(cells) + " |")
+    lines.append("| wall time of the trials | " + " | ".join(
+        f"{m['wall_time']:.1f} s" for m in measured) + " |")
     return "\n".join(lines)
