@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
-# The main job: sets up ./.venv (scripts/setup.sh), then runs the plant alone and writes its diagram.
+# The main job: sets up ./.venv (scripts/setup.sh), then runs the paper's experiment (250 trials)
+# with the `working` config and with the paper's literal `paper` config, each with its figures,
+# and prints the claims table. Interrupted runs continue where they stopped when run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-exec .venv/bin/python scripts/plant_diagram.py "$@"
+OUT=${OUT:-results}
+.venv/bin/mm-drake run --config working --trials 250 --out "$OUT/working" --resume
+.venv/bin/mm-drake run --config paper --trials 250 --out "$OUT/paper" --resume --no-animation
+.venv/bin/python scripts/claims_table.py "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
