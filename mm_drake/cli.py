@@ -107,6 +107,7 @@ def parser() -> argparse.ArgumentParser:
                        "file's `workers`, else 2)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
                        "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
+    sweep.set_defaults(func=_sweep)
     return p
 
 

@@ -32,3 +32,15 @@ def test_grid_and_random_draws_expand(tmp_path):
 def test_trials_to_half():
     assert trials_to_half([4.0, 3.0, 2.0, 1.0]) == 3
     assert trials_to_half([4.0, 3.0]) is None
+
+
+def test_sweep_command_line(tmp_path, capsys):
+    from mm_drake import cli
+    spec = tmp_path / "one.yaml"
+    spec.write_text("trials: 1\nvariants:\n  - {name: none, config: no-compensator}\n")
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
+    assert (tmp_path / "o" / "summary.csv").exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("variants:\n  - {name: x, config: working, set: ['network.learning_rate=-1']}\n")
+    assert cli.main(["sweep", str(bad), "--out", str(tmp_path / "b")]) == cli.EXIT_BAD_INPUT
+    assert "network.learning_rate" in capsys.readouterr().err
