@@ -16,16 +16,20 @@ class NeuralCompensator(LeafSystem):
     Input ports: ``state`` (10, the measured q, qdot), ``acceleration`` (2), ``delta_v`` (5).
     Output ports: ``v`` (5; depends on the weights, q2, q2dot and the acceleration, not on
     delta_v) and ``weights`` (Theta, the state). The forward pass is computed once per context
-    in a cache entry shared by ``v`` and the weight derivatives.
+    in a cache entry shared by ``v`` and the weight derivatives; both run `network.fast_network`
+    (Drake's C++ MLP or a numpy pass with fewer calls), checked against `network.forward` and
+    `network.weight_rate` (themselves checked against torch autograd).
     """
 
     def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
                  centre=None, half_range=None):
         super().__init__()
         self._spec = spec
+        self._fast = network.fast_network(spec)
         self._rate = float(learning_rate)
         self._centre = np.zeros(6) if centre is None else np.asarray(centre, dtype=float)
         self._scale = 1.0 / (np.ones(6) if half_range is None else np.asarray(half_range, float))
+        self._normalization = tuple(zip(self._centre.tolist(), self._scale.tolist()))
         self._state = self.DeclareVectorInputPort("state", 10)
         self._accel = self.DeclareVectorInputPort("acceleration", 2)
         self._delta_v = self.DeclareVectorInputPort("delta_v", 5)
@@ -46,16 +50,19 @@ class NeuralCompensator(LeafSystem):
         return self._spec
 
     def inputs(self, context) -> np.ndarray:
-        x = self._state.Eval(context)
-        z = np.concatenate([x[3:5], x[8:10], self._accel.Eval(context)])
-        return (z - self._centre) * self._scale
+        """Z normalised, (6,)."""
+        x = self._state.Eval(context).tolist()
+        a = self._accel.Eval(context).tolist()
+        (c1, s1), (c2, s2), (c3, s3), (c4, s4), (c5, s5), (c6, s6) = self._normalization
+        return np.array(((x[3] - c1) * s1, (x[4] - c2) * s2, (x[8] - c3) * s3,
+                         (x[9] - c4) * s4, (a[0] - c5) * s5, (a[1] - c6) * s6))
 
     def _calc_forward(self, context, value) -> None:
-        theta = context.get_continuous_state_vector().CopyToVector()
-        value.set_value(network.forward(self._spec, theta, self.inputs(context)))
+        theta = context.get_continuous_state_vector().get_value()
+        value.set_value(self._fast.forward(theta, self.inputs(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        theta = context.get_continuous_state_vector().CopyToVector()
+        theta = context.get_continuous_state_vector().get_value()
         trace = self._forward.Eval(context)[1]
-        derivatives.get_mutable_vector().SetFromVector(network.weight_rate(
-            self._spec, theta, trace, self._delta_v.Eval(context), self._rate))
+        derivatives.get_mutable_vector().SetFromVector(self._fast.weight_rate(
+            theta, trace, self._delta_v.Eval(context), self._rate))

@@ -1,12 +1,12 @@
 """The hybrid position/force controller of eq. (6) as a Drake LeafSystem."""
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from . import control_law
 from .control_law import Gains
+from .dynamics import parameter_constants
 from .parameters import ModelParameters
 
 
@@ -29,7 +29,10 @@ class HybridController(LeafSystem):
 
     ``params`` is the controller's model (the paper's nominal, Table I "Estimated"); the true
     parameters never reach it. Its reduced model M~, h~ at (q2, q2dot) is computed once per
-    context in a cache entry.
+    context in a cache entry; G depends on that model only. The arithmetic is the scalar fast
+    path of control_law (reduced_terms, torque_terms, force_gain_terms, control_error_terms),
+    checked against the matrix definitions there (reduced_model, torque_and_force_gain,
+    control_error) in tests/test_fast_paths.py.
     """
 
     def __init__(self, params: ModelParameters, gains: Gains, implicit_force_loop: bool = True):
@@ -47,53 +50,55 @@ class HybridController(LeafSystem):
 
         def ticket(port):
             return self.input_port_ticket(port.get_index())
+        self._constants = parameter_constants(params)
+        self._gain_constants = control_law.gain_constants(gains)
         self._model = self.DeclareCacheEntry(
             "reduced_model",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_model),
             prerequisites_of_calc={ticket(self._state)})
         reference = {ticket(p) for p in (self._q2_d, self._q2dot_d, self._q2ddot_d)}
-        command_needs = {self._model.ticket(), ticket(self._v), ticket(self._lambda_d)} | reference
+        tau_needs = {self._model.ticket(), ticket(self._v), ticket(self._lambda_d)} | reference
         if not implicit_force_loop:
-            command_needs.add(ticket(self._lambda))
-        self._command = self.DeclareCacheEntry(
-            "command",
-            ValueProducer(allocate=AbstractValue.Make(np.zeros(20)).Clone,
-                          calc=self._calc_command),
-            prerequisites_of_calc=command_needs)
-        self.DeclareVectorOutputPort(
-            "tau", 5, lambda c, out: out.SetFromVector(self._command.Eval(c)[:5]),
-            prerequisites_of_calc={self._command.ticket()})
-        self.DeclareVectorOutputPort(
-            "force_gain", 15, lambda c, out: out.SetFromVector(self._command.Eval(c)[5:]),
-            prerequisites_of_calc={self._command.ticket()})
+            tau_needs.add(ticket(self._lambda))
+        self.DeclareVectorOutputPort("tau", 5, self._calc_tau, prerequisites_of_calc=tau_needs)
+        self.DeclareVectorOutputPort("force_gain", 15, self._calc_force_gain,
+                                     prerequisites_of_calc={self._model.ticket()})
         self.DeclareVectorOutputPort(
             "delta_v", 5, self._calc_delta_v,
             prerequisites_of_calc={self._model.ticket(), ticket(self._accel),
                                    ticket(self._lambda), ticket(self._lambda_d)} | reference)
 
-    def _q2(self, context):
-        x = self._state.Eval(context)
-        return x[3:5], x[8:10]
-
     def _calc_model(self, context, value) -> None:
-        value.set_value(control_law.reduced_model(*self._q2(context), self._params))
+        """(q2, q2dot, reduced_terms(q2, q2dot), G)."""
+        x = self._state.Eval(context)
+        q2, q2dot = x[3:5].tolist(), x[8:10].tolist()
+        model = control_law.reduced_terms(q2, q2dot, self._constants)
+        value.set_value((q2, q2dot, model,
+                         control_law.force_gain_terms(model, self._gain_constants)))
 
-    def _calc_command(self, context, value) -> None:
-        model = self._model.Eval(context)
-        q2, q2dot = self._q2(context)
-        v = self._v.Eval(context) if self._v.HasValue(context) else np.zeros(5)
-        a = control_law.commanded_acceleration(
-            model, self._gains, q2, q2dot, self._q2_d.Eval(context), self._q2dot_d.Eval(context),
-            self._q2ddot_d.Eval(context), v)
-        lambda_d = self._lambda_d.Eval(context)
-        tau, G = control_law.torque_and_force_gain(model, self._gains, a, lambda_d)
+    def _reference(self, context):
+        return (self._q2_d.Eval(context).tolist(), self._q2dot_d.Eval(context).tolist(),
+                self._q2ddot_d.Eval(context).tolist())
+
+    def _calc_tau(self, context, output: BasicVector) -> None:
+        q2, q2dot, model, G = self._model.Eval(context)
+        port = self._v
+        v = port.Eval(context).tolist() if port.HasValue(context) else (0.0,) * 5
+        tau = control_law.torque_terms(model, self._gain_constants, q2, q2dot,
+                                       *self._reference(context), v,
+                                       self._lambda_d.Eval(context).tolist())
         if not self._implicit:
-            tau = tau - G @ self._lambda.Eval(context)
-        value.set_value(np.concatenate([tau, G.reshape(-1)]))
+            l1, l2, l3 = self._lambda.Eval(context).tolist()
+            tau = [tau[i] - G[3 * i] * l1 - G[3 * i + 1] * l2 - G[3 * i + 2] * l3
+                   for i in range(5)]
+        output.SetFromVector(tau)
+
+    def _calc_force_gain(self, context, output: BasicVector) -> None:
+        output.SetFromVector(self._model.Eval(context)[3])
 
     def _calc_delta_v(self, context, output: BasicVector) -> None:
-        q2, q2dot = self._q2(context)
-        output.SetFromVector(control_law.control_error(
-            self._model.Eval(context), self._gains, q2, q2dot, self._accel.Eval(context),
-            self._q2_d.Eval(context), self._q2dot_d.Eval(context), self._q2ddot_d.Eval(context),
-            self._lambda.Eval(context), self._lambda_d.Eval(context)))
+        q2, q2dot, model, _ = self._model.Eval(context)
+        output.SetFromVector(control_law.control_error_terms(
+            model, self._gain_constants, q2, q2dot, self._accel.Eval(context).tolist(),
+            *self._reference(context), self._lambda.Eval(context).tolist(),
+            self._lambda_d.Eval(context).tolist()))

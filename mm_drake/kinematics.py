@@ -83,7 +83,11 @@ def omega(q2, singular_margin: float = 1e-6) -> np.ndarray:
     wrist is out of reach or so close to a fully stretched or folded elbow (|cos q12| > 1 -
     singular_margin) that Omega is not differentiable there.
     """
-    q21, q22 = float(q2[0]), float(q2[1])
+    return np.array(omega_angles(float(q2[0]), float(q2[1]), singular_margin))
+
+
+def omega_angles(q21: float, q22: float, singular_margin: float = 1e-6) -> tuple:
+    """Omega(q21, q22) as a tuple (q11, q12, q13) of floats; raises PoseError as omega does."""
     # robot 1's wrist = common tip moved back along the common link (robot 1's last link
     # points opposite to robot 2's).
     wx = _B2X + _L2[0] * math.cos(q21) + (_L2[1] + _L1[2]) * math.cos(q21 + q22)
@@ -105,7 +109,7 @@ def omega(q2, singular_margin: float = 1e-6) -> np.ndarray:
     q12 = -math.acos(cos12)
     q11 = math.atan2(wy, wx) - math.atan2(l2 * math.sin(q12), l1 + l2 * math.cos(q12))
     q13 = q21 + q22 - math.pi - q11 - q12
-    return np.array([q11, q12, q13])
+    return q11, q12, q13
 
 
 def omega_jacobian(q) -> np.ndarray:
@@ -117,3 +121,63 @@ def omega_jacobian(q) -> np.ndarray:
 def closed_chain_pose(q2) -> np.ndarray:
     """Q(x) at x1 = 0: the full pose (Omega(q2), q2), (5,)."""
     return np.concatenate([omega(q2), np.asarray(q2, dtype=float)])
+
+
+# ---------------------------------------------------------------- fast scalar path
+
+def link_vectors(q) -> tuple:
+    """The links as vectors, (x1, x2, x3, y1, y2, y3) of robot 1 and (v1, v2, z1, z2) of
+    robot 2 (x, v: the x components, y, z: the y components), floats."""
+    l11, l12, l13 = _L1
+    l21, l22 = _L2
+    a1 = q[0]
+    a2 = a1 + q[1]
+    a3 = a2 + q[2]
+    b1 = q[3]
+    b2 = b1 + q[4]
+    return (l11 * math.cos(a1), l12 * math.cos(a2), l13 * math.cos(a3),
+            l11 * math.sin(a1), l12 * math.sin(a2), l13 * math.sin(a3),
+            l21 * math.cos(b1), l22 * math.cos(b2), l21 * math.sin(b1), l22 * math.sin(b2))
+
+
+def jacobian_rows(links) -> tuple:
+    """(jx, jy): the first two rows of J from link_vectors (5-tuples); the third row of J is
+    (1, 1, 1, -1, -1)."""
+    x1, x2, x3, y1, y2, y3, v1, v2, z1, z2 = links
+    c2 = x2 + x3
+    s2 = y2 + y3
+    return ((-(y1 + s2), -s2, -y3, z1 + z2, z2), (x1 + c2, c2, x3, -(v1 + v2), -v2))
+
+
+def jdot_qdot(links, qdot) -> tuple:
+    """The first two entries of Jdot qdot = constraint_bias(q, qdot) (the third is 0)."""
+    x1, x2, x3, y1, y2, y3, v1, v2, z1, z2 = links
+    w1 = qdot[0]
+    w2 = w1 + qdot[1]
+    w3 = w2 + qdot[2]
+    u1 = qdot[3]
+    u2 = u1 + qdot[4]
+    w1, w2, w3, u1, u2 = w1 * w1, w2 * w2, w3 * w3, u1 * u1, u2 * u2
+    return (v1 * u1 + v2 * u2 - x1 * w1 - x2 * w2 - x3 * w3,
+            z1 * u1 + z2 * u2 - y1 * w1 - y2 * w2 - y3 * w3)
+
+
+def constraint_terms(q, qdot) -> tuple:
+    """phi, J and Jdot qdot in one pass, as Python floats (no numpy arrays):
+    (jx, jy, phi, jdot_qdot) with jx, jy the first two rows of J (5-tuples; the third row is
+    (1, 1, 1, -1, -1)), phi = constraint(q) (3) and jdot_qdot = constraint_bias(q, qdot)[:2]
+    (its third entry is 0). tests/test_fast_paths.py checks it against the functions above."""
+    links = link_vectors(q)
+    jx, jy = jacobian_rows(links)
+    return jx, jy, _phi(jx, jy, q), jdot_qdot(links, qdot)
+
+
+def _phi(jx, jy, q) -> tuple:
+    # tip 1 = (jy[0], -jx[0]); tip 2 = (base x - jy[3], jx[3])
+    return (jy[0] + jy[3] - _B2X, -jx[0] - jx[3], q[0] + q[1] + q[2] - q[3] - q[4] + math.pi)
+
+
+def constraint_values(q) -> tuple:
+    """constraint(q) as a 3-tuple of floats."""
+    jx, jy = jacobian_rows(link_vectors(q))
+    return _phi(jx, jy, q)

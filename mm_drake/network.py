@@ -134,3 +134,147 @@ class TorchNetwork:
     def theta(self) -> np.ndarray:
         """Parameters flattened in Theta's order (weight then bias, layer by layer)."""
         return np.concatenate([p.detach().numpy().reshape(-1) for p in self.parameters()])
+
+
+class FastNetwork:
+    """`forward` and `weight_rate` with fewer numpy calls, for the simulation's inner loop.
+
+    The same arithmetic as the functions above (tests/test_fast_paths.py checks it at random
+    weights and inputs), with the per-layer views into Theta made once: each call copies Theta
+    into its own buffer (one copy, so the views stay valid and no call sees another's data),
+    tanh is taken in place, the hidden layers' scale is skipped when it is 1, and the rate is
+    written into a buffer through precomputed views."""
+
+    def __init__(self, spec: NetworkSpec):
+        self.spec = spec
+        self._forward_theta = np.empty(spec.size)
+        self._backward_theta = np.empty(spec.size)
+        self._rate = np.empty(spec.size)
+
+        def views(buffer):
+            return [(buffer[w].reshape(shape), None if b is None else buffer[b])
+                    for (w, b), shape in zip(spec.slices, spec.layer_shapes)]
+        self._forward_layers = views(self._forward_theta)
+        self._backward_layers = views(self._backward_theta)
+        self._rate_layers = views(self._rate)
+        self._scales = [None if (np.ndim(c) == 0 and float(c) == 1.0) else c
+                        for c in spec.scales]
+
+    def forward(self, theta, z):
+        """(v, trace) as `forward(spec, theta, z)`; v is a new array."""
+        self._forward_theta[:] = theta
+        h = z
+        trace = []
+        for (W, b), c in zip(self._forward_layers, self._scales):
+            t = W @ h
+            if b is not None:
+                t += b
+            np.tanh(t, out=t)
+            trace.append((h, t))
+            h = t if c is None else c * t
+        return h, trace
+
+    def weight_rate(self, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
+        """`weight_rate(spec, theta, trace, delta_v, learning_rate)`, in a buffer that the next
+        call overwrites (copy it, or use it at once)."""
+        self._backward_theta[:] = theta
+        grad = learning_rate * np.asarray(delta_v, dtype=float)
+        last = len(trace) - 1
+        for index in range(last, -1, -1):
+            h, t = trace[index]
+            c = self._scales[index]
+            delta = t * t
+            np.subtract(1.0, delta, out=delta)
+            delta *= grad
+            if c is not None:
+                delta *= c
+            W_rate, b_rate = self._rate_layers[index]
+            np.multiply.outer(delta, h, out=W_rate)
+            if b_rate is not None:
+                b_rate[:] = delta
+            if index:
+                grad = delta @ self._backward_layers[index][0]
+        return self._rate
+
+
+class DrakeNetwork:
+    """`forward`'s v and `weight_rate` evaluated by Drake's C++ MultilayerPerceptron.
+
+    The MLP is tanh on every layer, the output scale c is applied outside it (v = c tanh(.)),
+    and the rate is the MLP's backpropagation of the loss lambda_n (c * Delta_v) . y, which is
+    lambda_n (dv/dTheta)^T Delta_v. Theta is mapped to the MLP's parameter layout (per layer
+    the weights column-major, then the biases) with one index array; without biases the MLP's
+    biases stay zero. Only for hidden scales of 1 (`supports`); tests/test_fast_paths.py
+    checks it against `forward` and `weight_rate`."""
+
+    @staticmethod
+    def supports(spec: NetworkSpec) -> bool:
+        return all(np.ndim(c) == 0 and float(c) == 1.0 for c in spec.scales[:-1])
+
+    def __init__(self, spec: NetworkSpec):
+        if not self.supports(spec):
+            raise ValueError("DrakeNetwork: hidden layers must have scale 1")
+        self.spec = spec
+        self._mlp = None  # made at the first call: a System made while a diagram is being
+        # built would shift the system ids that Drake writes into the diagram's graphviz
+        self._output_scale = np.asarray(spec.scales[-1], dtype=float)
+        self._dloss = np.zeros(spec.sizes[-1])
+
+    def _make(self) -> None:
+        from pydrake.systems.primitives import MultilayerPerceptron, PerceptronActivationType
+        spec = self.spec
+        mlp = MultilayerPerceptron(list(spec.sizes),
+                                   [PerceptronActivationType.kTanh] * len(spec.layer_shapes))
+        context = mlp.CreateDefaultContext()
+        count = mlp.num_parameters()
+        # where each MLP parameter is: set them to their own index and read them back per layer
+        mlp.SetParameters(context, np.arange(count, dtype=float))
+        index = np.empty(spec.size, dtype=np.intp)
+        for layer, ((w, b), shape) in enumerate(zip(spec.slices, spec.layer_shapes)):
+            index[w] = mlp.GetWeights(context, layer).reshape(-1)  # row-major
+            if b is not None:
+                index[b] = mlp.GetBiases(context, layer)
+        self._index = index
+        self._parameters = np.zeros(count)
+        self._gradient = np.zeros(count)
+        self._context = context
+        self._mlp = mlp
+
+    def _set(self, theta) -> None:
+        if self._mlp is None:
+            self._make()
+        self._parameters[self._index] = theta
+        self._mlp.SetParameters(self._context, self._parameters)
+
+    def forward(self, theta, z):
+        """(v, trace) as FastNetwork.forward; the trace is z itself (the backpropagation
+        repeats the forward pass in C++)."""
+        self._set(theta)
+        z = np.asarray(z, dtype=float)
+        y = self._mlp.BatchOutput(self._context, z.reshape(-1, 1))
+        return self._output_scale * y[:, 0], z
+
+    def _loss(self, y, dloss_dy):
+        dloss_dy[:, 0] = self._dloss
+        return 0.0
+
+    def weight_rate(self, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
+        """Theta_dot = lambda_n (dv/dTheta)^T Delta_v at Theta and the input of `forward`'s
+        trace, a new array."""
+        self._set(theta)
+        np.multiply(self._output_scale, delta_v, out=self._dloss)
+        self._dloss *= learning_rate
+        self._mlp.Backpropagation(self._context, trace.reshape(-1, 1), self._loss,
+                                  self._gradient)
+        return self._gradient[self._index]
+
+
+def fast_network(spec: NetworkSpec):
+    """The quickest evaluator of `forward` and `weight_rate` for spec (both have
+    forward(theta, z) -> (v, trace) and weight_rate(theta, trace, delta_v, learning_rate)):
+    Drake's C++ MLP for hidden layers up to 32 wide with scale 1, where it measured faster than
+    numpy (6-20-20-5: 3.6 + 7 us against 5 + 12 us per forward pass and rate; at width 50 numpy
+    is faster), otherwise FastNetwork."""
+    if DrakeNetwork.supports(spec) and max(spec.sizes[1:-1], default=0) <= 32:
+        return DrakeNetwork(spec)
+    return FastNetwork(spec)

@@ -6,7 +6,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from . import kinematics
-from .constrained import constrained_dynamics
+from .constrained import closed_chain_solution
+from .dynamics import parameter_constants
 from .parameters import ModelParameters
 
 
@@ -30,17 +31,19 @@ class TwoArmPlant(LeafSystem):
       - ``constraint_residual`` (3): phi(q) (m, m, rad).
       - ``tau_applied`` (5): the torque the joints receive, tau_ff - G lambda.
 
-    qddot and lambda come from one KKT solve per context, cached and shared by the outputs and
-    the derivatives. Drift is stabilised by Baumgarte's method (``stabilization`` = a, 1/s):
-    the constraint is imposed at acceleration level as phi'' + 2 a phi' + a^2 phi = 0. It keeps
-    the 10-state ODE that Drake's explicit integrators take as it is, costs nothing, and pulls
-    integration drift back at a rate a, so phi stays at the level of one step's error; the
-    exact solution, which has phi = 0, is not changed.
+    qddot and lambda come from one KKT solve per context (constrained.closed_chain_solution,
+    the solve of constrained.constrained_dynamics in scalar code), cached and shared by the
+    outputs and the derivatives. Drift is stabilised by Baumgarte's method (``stabilization`` =
+    a, 1/s): the constraint is imposed at acceleration level as phi'' + 2 a phi' + a^2 phi = 0.
+    It keeps the 10-state ODE that Drake's explicit integrators take as it is, costs nothing,
+    and pulls integration drift back at a rate a, so phi stays at the level of one step's
+    error; the exact solution, which has phi = 0, is not changed.
     """
 
     def __init__(self, params: ModelParameters, stabilization: float = 20.0):
         super().__init__()
         self._params = params
+        self._constants = parameter_constants(params)
         self._stabilization = float(stabilization)
         self._tau = self.DeclareVectorInputPort("tau", 5)
         self._force_gain = self.DeclareVectorInputPort("force_gain", 15)
@@ -49,7 +52,7 @@ class TwoArmPlant(LeafSystem):
                   self.input_port_ticket(self._force_gain.get_index())}
         self._solution = self.DeclareCacheEntry(
             "qddot_lambda_tau",
-            ValueProducer(allocate=AbstractValue.Make(np.zeros(13)).Clone, calc=self._solve),
+            ValueProducer(allocate=AbstractValue.Make([0.0] * 23).Clone, calc=self._solve),
             prerequisites_of_calc={self.xc_ticket()} | inputs)
         solved = {self._solution.ticket()}
         self.DeclareStateOutputPort("state", state)
@@ -69,6 +72,7 @@ class TwoArmPlant(LeafSystem):
         """Changes the true parameters between trials (a payload scenario). Not during a
         simulation: the cached solution would not know."""
         self._params = params
+        self._constants = parameter_constants(params)
 
     def SetPose(self, context, q, qdot=None) -> None:
         """Sets q (and qdot, zero by default) in this plant's context."""
@@ -76,14 +80,16 @@ class TwoArmPlant(LeafSystem):
         context.SetContinuousState(np.concatenate([q, qdot]))
 
     def _solve(self, context, value) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
-        tau = self._tau.Eval(context)
-        gain = (self._force_gain.Eval(context).reshape(5, 3)
-                if self._force_gain.HasValue(context) else None)
-        qddot, lam = constrained_dynamics(x[:5], x[5:], tau, self._params, gain,
-                                          self._stabilization)
-        applied = tau if gain is None else tau - gain @ lam
-        value.set_value(np.concatenate([qddot, lam, applied]))
+        """qddot (5), lambda (3), tau_applied (5), then the state derivative (qdot, qddot),
+        as one list of 23 floats."""
+        x = context.get_continuous_state_vector().get_value().tolist()
+        tau = self._tau.Eval(context).tolist()
+        port = self._force_gain
+        gain = port.Eval(context).tolist() if port.HasValue(context) else None
+        qdot = x[5:]
+        solution = closed_chain_solution(x[:5], qdot, tau, gain, self._constants,
+                                         self._stabilization)
+        value.set_value(solution + qdot + solution[:5])
 
     def _output(self, start: int, stop: int):
         def calc(context, output: BasicVector) -> None:
@@ -91,10 +97,8 @@ class TwoArmPlant(LeafSystem):
         return calc
 
     def _calc_residual(self, context, output: BasicVector) -> None:
-        q = context.get_continuous_state_vector().CopyToVector()[:5]
-        output.SetFromVector(kinematics.constraint(q))
+        q = context.get_continuous_state_vector().get_value()[:5].tolist()
+        output.SetFromVector(kinematics.constraint_values(q))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        qdot = context.get_continuous_state_vector().CopyToVector()[5:]
-        derivatives.get_mutable_vector().SetFromVector(
-            np.concatenate([qdot, self._solution.Eval(context)[:5]]))
+        derivatives.get_mutable_vector().SetFromVector(self._solution.Eval(context)[13:])

@@ -33,9 +33,15 @@ class ReferenceGenerator(LeafSystem):
         self._q2 = (np.asarray(q2_initial, float), np.asarray(q2_final, float))
         self._lam = (np.asarray(lambda_initial, float), np.asarray(lambda_final, float))
         self._alpha = float(alpha)
+        # the outputs' scalar fast path: starts and steps as tuples of floats
+        self._q2_start = tuple(self._q2[0].tolist())
+        self._q2_step = tuple((self._q2[1] - self._q2[0]).tolist())
+        self._lam_start = tuple(self._lam[0].tolist())
+        self._lam_step = tuple((self._lam[1] - self._lam[0]).tolist())
         time = {self.time_ticket()}
-        for index, name in enumerate(("q2_desired", "q2dot_desired", "q2ddot_desired")):
-            self.DeclareVectorOutputPort(name, 2, self._motion(index), prerequisites_of_calc=time)
+        for name, calc in (("q2_desired", self._calc_q2), ("q2dot_desired", self._calc_q2dot),
+                           ("q2ddot_desired", self._calc_q2ddot)):
+            self.DeclareVectorOutputPort(name, 2, calc, prerequisites_of_calc=time)
         self.DeclareVectorOutputPort("lambda_desired", 3, self._force, prerequisites_of_calc=time)
 
     def motion(self, t: float):
@@ -44,10 +50,31 @@ class ReferenceGenerator(LeafSystem):
     def force(self, t: float) -> np.ndarray:
         return third_order_exponential(t, *self._lam, self._alpha)[0]
 
-    def _motion(self, index: int):
-        def calc(context, output: BasicVector) -> None:
-            output.SetFromVector(self.motion(context.get_time())[index])
-        return calc
+    # Each output computes its own entries of third_order_exponential with the math module
+    # (tests/test_fast_paths.py checks them against it).
+    def _position_factor(self, t: float) -> float:
+        """(1 + a t + a^2 t^2 / 2) exp(-a t): y = y0 + d - d * factor."""
+        a = self._alpha
+        return (1 + a * t + 0.5 * a * a * t * t) * math.exp(-a * t)
+
+    def _calc_q2(self, context, output: BasicVector) -> None:
+        f = self._position_factor(context.get_time())
+        (y1, y2), (d1, d2) = self._q2_start, self._q2_step
+        output.SetFromVector((y1 + d1 - d1 * f, y2 + d2 - d2 * f))
+
+    def _calc_q2dot(self, context, output: BasicVector) -> None:
+        t, a = context.get_time(), self._alpha
+        f = 0.5 * a ** 3 * t * t * math.exp(-a * t)
+        d1, d2 = self._q2_step
+        output.SetFromVector((d1 * f, d2 * f))
+
+    def _calc_q2ddot(self, context, output: BasicVector) -> None:
+        t, a = context.get_time(), self._alpha
+        f = a ** 3 * (t - 0.5 * a * t * t) * math.exp(-a * t)
+        d1, d2 = self._q2_step
+        output.SetFromVector((d1 * f, d2 * f))
 
     def _force(self, context, output: BasicVector) -> None:
-        output.SetFromVector(self.force(context.get_time()))
+        f = self._position_factor(context.get_time())
+        (y1, y2, y3), (d1, d2, d3) = self._lam_start, self._lam_step
+        output.SetFromVector((y1 + d1 - d1 * f, y2 + d2 - d2 * f, y3 + d3 - d3 * f))

@@ -113,6 +113,11 @@ class TrialRunner:
         self.initial_pose = kinematics.closed_chain_pose(
             np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg)))
         self._trial = 0
+        self._residual_port = self.diagram.GetOutputPort("constraint_residual")
+        self._state_port = self.diagram.GetOutputPort("state")
+        self._lambda_port = self.diagram.GetOutputPort("lambda")
+        self._residual_bound = config.simulation.residual_bound
+        self._signal_bound = config.simulation.signal_bound
         self.simulator.set_monitor(self._monitor)
 
     # ---- what the compensator has learned: the network's weights, the ILC table
@@ -168,21 +173,21 @@ class TrialRunner:
                                         RandomGenerator(sc.noise_seed * 100003 + trial))
 
     def _monitor(self, root_context):
+        """Stops the trial (TrialDiverged) on NaN, a constraint residual over its bound or a
+        signal over its bound; cheap when all is well (it runs after every step)."""
+        residual = np.abs(self._residual_port.Eval(root_context)).max()
+        signals = max(np.abs(self._state_port.Eval(root_context)).max(),
+                      np.abs(self._lambda_port.Eval(root_context)).max())
+        if residual <= self._residual_bound and signals <= self._signal_bound:
+            return EventStatus.Succeeded()  # NaN fails both comparisons and falls through
         s = self.config.simulation
-        residual = self.diagram.GetOutputPort("constraint_residual").Eval(root_context)
-        state = self.diagram.GetOutputPort("state").Eval(root_context)
-        lam = self.diagram.GetOutputPort("lambda").Eval(root_context)
-        reason = None
-        if not (np.all(np.isfinite(state)) and np.all(np.isfinite(lam))):
+        if not (np.isfinite(residual) and np.isfinite(signals)):
             reason = "a signal is NaN or infinite"
-        elif np.abs(residual).max() > s.residual_bound:
-            reason = (f"constraint residual {np.abs(residual).max():.3g} over the bound "
-                      f"{s.residual_bound:g}")
-        elif max(np.abs(state).max(), np.abs(lam).max()) > s.signal_bound:
+        elif residual > s.residual_bound:
+            reason = f"constraint residual {residual:.3g} over the bound {s.residual_bound:g}"
+        else:
             reason = f"a signal exceeds the bound {s.signal_bound:g}"
-        if reason is not None:
-            raise TrialDiverged(self._trial, root_context.get_time(), reason)
-        return EventStatus.Succeeded()
+        raise TrialDiverged(self._trial, root_context.get_time(), reason)
 
     def run_trial(self, trial: int) -> TrialLog:
         self._trial = trial

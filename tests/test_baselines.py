@@ -28,7 +28,9 @@ def test_ilc_update_is_a_zero_phase_filtered_step():
 
 
 def test_exact_model_baseline_stays_at_zero_error():
-    rows = run_experiment(load_config("exact-model", ["trials=2", "estimator.kind=exact"]))
+    # RK3: the theory's zero is then limited by the integrator at 1e-5 deg (RK2: 4e-4 deg)
+    rows = run_experiment(load_config("exact-model", ["trials=2", "estimator.kind=exact",
+                                                      "simulation.integration_scheme=runge_kutta3"]))
     assert max(r["peak_position_error_deg"] for r in rows) < 1e-5
     assert max(r["peak_force_error"] for r in rows) < 1e-4
 

@@ -11,6 +11,9 @@ from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
 from mm_drake.trials import TrialDiverged, TrialRunner
 
 
+RK3 = "simulation.integration_scheme=runge_kutta3"
+
+
 def one_trial(name, *overrides):
     runner = TrialRunner(load_config(name, overrides))
     log = runner.run_trial(1)
@@ -19,7 +22,8 @@ def one_trial(name, *overrides):
 
 def test_exact_model_has_zero_error_with_the_true_acceleration():
     """Eqs. (14)-(15): with exact parameters and v = 0, Delta_v = 0 and so do the errors."""
-    _, log, m = one_trial("exact-model", "estimator.kind=exact")
+    # RK3: the theory's zero is then limited by the integrator at 1e-5 deg (RK2: 4e-4 deg)
+    _, log, m = one_trial("exact-model", "estimator.kind=exact", RK3)
     assert np.abs(log.delta_v).max() < 1e-4
     assert m["peak_position_error_deg"] < 1e-5
     assert m["peak_force_error"] < 1e-4
@@ -28,7 +32,7 @@ def test_exact_model_has_zero_error_with_the_true_acceleration():
 
 def test_exact_model_with_the_kalman_estimate():
     """The motion and force are exact; Delta_v is limited only by the estimator's lag."""
-    _, _, exact = one_trial("exact-model")
+    _, _, exact = one_trial("exact-model", RK3)
     _, _, nominal = one_trial("no-compensator")
     assert exact["peak_position_error_deg"] < 1e-4
     assert exact["peak_force_error"] < 1e-4

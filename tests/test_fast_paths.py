@@ -1,0 +1,290 @@
+"""Every optimised function of the simulation's inner loop equals its straightforward definition
+(the numpy / matrix code, and for the network torch autograd) at random inputs; and the Drake
+systems built on them give the outputs of those definitions."""
+import math
+
+import numpy as np
+import pytest
+
+from mm_drake import constrained, control_law, dynamics, kinematics, network
+from mm_drake.compensator import NeuralCompensator
+from mm_drake.controller import HybridController
+from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
+from mm_drake.plant import TwoArmPlant
+from mm_drake.reference import ReferenceGenerator, third_order_exponential
+
+from conftest import FINAL_Q2, INITIAL_Q2
+
+PARAMETER_SETS = [TABLE_I_TRUE, TABLE_I_ESTIMATED]
+GAINS = control_law.Gains(kp=(50.0, 40.0), kv=(10.0, 20.0), kf=(10.0, 5.0, 2.0))
+
+
+def close(fast, reference, rtol=1e-12):
+    """|fast - reference| within rtol of the largest |reference| entry."""
+    fast, reference = np.asarray(fast, dtype=float), np.asarray(reference, dtype=float)
+    assert fast.shape == reference.shape
+    scale = max(np.abs(reference).max(), 1e-300)
+    assert np.abs(fast - reference).max() <= rtol * scale, (fast, reference)
+
+
+def reachable_q2(rng, n):
+    """Poses on and around the paper's joint path, within robot 1's reach."""
+    out = []
+    while len(out) < n:
+        s = rng.uniform(0, 1)
+        q2 = INITIAL_Q2 + s * (FINAL_Q2 - INITIAL_Q2) + rng.uniform(-0.05, 0.05, size=2)
+        try:
+            kinematics.omega(q2)
+        except kinematics.PoseError:
+            continue
+        out.append(q2)
+    return out
+
+
+# ---------------------------------------------------------------- dynamics and kinematics
+
+@pytest.mark.parametrize("params", PARAMETER_SETS)
+def test_mass_and_bias_entries(rng, params):
+    k = dynamics.parameter_constants(params)
+    for _ in range(100):
+        q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
+        M = dynamics.mass_matrix(q, params)
+        close(dynamics.mass_entries(q.tolist(), k),
+              [M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2], M[3, 3], M[3, 4], M[4, 4]])
+        close(dynamics.bias_entries(q.tolist(), qdot.tolist(), k),
+              dynamics.bias_term(q, qdot, params))
+
+
+def test_constraint_terms(rng):
+    for _ in range(100):
+        q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
+        jx, jy, phi, jdq = kinematics.constraint_terms(q.tolist(), qdot.tolist())
+        J = kinematics.constraint_jacobian(q)
+        close(np.array([jx, jy, (1, 1, 1, -1, -1)]), J, rtol=1e-14)
+        close(phi, kinematics.constraint(q), rtol=1e-14)
+        close(kinematics.constraint_values(q.tolist()), kinematics.constraint(q), rtol=1e-14)
+        close(list(jdq) + [0.0], kinematics.constraint_bias(q, qdot))
+
+
+def test_omega_angles_close_the_chain(rng):
+    for q2 in reachable_q2(rng, 50):
+        q1 = kinematics.omega_angles(*q2.tolist())
+        assert np.abs(kinematics.constraint(np.r_[q1, q2])).max() < 1e-14
+    with pytest.raises(kinematics.PoseError, match="out of reach"):
+        kinematics.omega_angles(0.0, 0.0)
+
+
+def test_small_solves(rng):
+    for _ in range(100):
+        a, r = rng.normal(size=(3, 3)), rng.normal(size=3)
+        close(constrained.solve_3x3(a.tolist(), r.tolist()), np.linalg.solve(a, r), rtol=1e-9)
+    for params in PARAMETER_SETS:
+        k = dynamics.parameter_constants(params)
+        for _ in range(50):
+            q = rng.uniform(-4, 4, 5)
+            m = dynamics.mass_entries(q.tolist(), k)
+            M = dynamics.mass_matrix(q, params)
+            if np.linalg.cond(M) > 1e6:  # the estimated set is singular at some q
+                continue
+            inv = np.linalg.inv(M)
+            close(constrained.inverse_mass(m),
+                  [inv[0, 0], inv[0, 1], inv[0, 2], inv[1, 1], inv[1, 2], inv[2, 2],
+                   inv[3, 3], inv[3, 4], inv[4, 4]], rtol=1e-9)
+
+
+@pytest.mark.parametrize("with_gain", [False, True])
+@pytest.mark.parametrize("stabilization", [0.0, 20.0])
+def test_closed_chain_solution(rng, initial_pose, with_gain, stabilization):
+    """The Schur-complement solve equals the 8x8 KKT solve, on and off the manifold."""
+    k = dynamics.parameter_constants(TABLE_I_TRUE)
+    for _ in range(50):
+        q = initial_pose + rng.normal(scale=0.05, size=5)
+        qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
+        G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else None
+        qddot, lam = constrained.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G,
+                                                      stabilization)
+        applied = tau if G is None else tau - G @ lam
+        fast = constrained.closed_chain_solution(
+            q.tolist(), qdot.tolist(), tau.tolist(), None if G is None else G.ravel().tolist(),
+            k, stabilization)
+        close(fast, np.concatenate([qddot, lam, applied]), rtol=1e-10)
+
+
+# ---------------------------------------------------------------- control law
+
+def random_controller_inputs(rng, q2):
+    return dict(q2=q2, q2dot=rng.normal(size=2), q2ddot=rng.normal(size=2),
+                q2_d=q2 + rng.normal(scale=0.05, size=2), q2dot_d=rng.normal(size=2),
+                q2ddot_d=rng.normal(size=2), v=rng.normal(scale=3, size=5),
+                lambda_=rng.normal(scale=3, size=3), lambda_d=rng.normal(scale=3, size=3))
+
+
+def test_control_law_terms(rng):
+    k = dynamics.parameter_constants(TABLE_I_ESTIMATED)
+    g = control_law.gain_constants(GAINS)
+    for q2 in reachable_q2(rng, 50):
+        s = random_controller_inputs(rng, q2)
+        model = control_law.reduced_model(s["q2"], s["q2dot"], TABLE_I_ESTIMATED)
+        a = control_law.commanded_acceleration(model, GAINS, s["q2"], s["q2dot"], s["q2_d"],
+                                               s["q2dot_d"], s["q2ddot_d"], s["v"])
+        tau, G = control_law.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
+        delta_v = control_law.control_error(
+            model, GAINS, s["q2"], s["q2dot"], s["q2ddot"], s["q2_d"], s["q2dot_d"],
+            s["q2ddot_d"], s["lambda_"], s["lambda_d"])
+        f = {key: value.tolist() for key, value in s.items()}
+        terms = control_law.reduced_terms(f["q2"], f["q2dot"], k)
+        close(np.reshape(terms[0], (3, 3)), model.J1, rtol=1e-14)
+        close(np.reshape(terms[1], (3, 2)), model.dOmega)
+        close(control_law.torque_terms(terms, g, f["q2"], f["q2dot"], f["q2_d"], f["q2dot_d"],
+                                       f["q2ddot_d"], f["v"], f["lambda_d"]), tau)
+        close(control_law.force_gain_terms(terms, g), G.ravel())
+        close(control_law.control_error_terms(terms, g, f["q2"], f["q2dot"], f["q2ddot"],
+                                              f["q2_d"], f["q2dot_d"], f["q2ddot_d"],
+                                              f["lambda_"], f["lambda_d"]), delta_v, rtol=1e-10)
+
+
+# ---------------------------------------------------------------- network
+
+SPECS = [network.make_spec([20, 20], 1.0, [15.0, 14.0, 13.0, 12.0, 11.0], True),
+         network.make_spec([20, 20], 1.0, [30.0, 25.0, 5.0, 30.0, 25.0], False),
+         network.make_spec([7, 9], 0.5, [15.0] * 5, True),
+         network.make_spec([50, 50], 1.0, [15.0] * 5, True)]
+
+
+def torch_reference(spec, theta, z, delta_v, learning_rate):
+    """v and lambda_n (dv/dTheta)^T Delta_v by torch autograd on the torch network."""
+    import torch
+    net = network.TorchNetwork(spec, theta)
+    v = net(torch.as_tensor(z))
+    grads = torch.autograd.grad(v @ torch.as_tensor(delta_v), net.parameters())
+    rate = np.concatenate([gr.numpy().reshape(-1) for gr in grads]) * learning_rate
+    return v.detach().numpy(), rate
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=lambda s: f"{s.sizes}-b{int(s.biases)}")
+def test_network_paths_equal_torch_autograd(rng, spec):
+    evaluators = [network.FastNetwork(spec), network.fast_network(spec)]
+    if network.DrakeNetwork.supports(spec):
+        evaluators.append(network.DrakeNetwork(spec))
+    else:
+        with pytest.raises(ValueError):
+            network.DrakeNetwork(spec)
+    for _ in range(5):
+        theta = rng.normal(scale=0.4, size=spec.size)
+        z, delta_v = rng.normal(size=6), rng.normal(size=5)
+        v_torch, rate_torch = torch_reference(spec, theta, z, delta_v, 5e-4)
+        v, trace = network.forward(spec, theta, z)
+        rate = network.weight_rate(spec, theta, trace, delta_v, 5e-4)
+        close(v, v_torch, rtol=1e-13)
+        close(rate, rate_torch, rtol=1e-12)
+        for evaluator in evaluators:
+            v_fast, trace_fast = evaluator.forward(theta, z)
+            close(v_fast, v, rtol=1e-13)
+            close(evaluator.weight_rate(theta, trace_fast, delta_v, 5e-4), rate, rtol=1e-12)
+
+
+def test_fast_network_choice():
+    assert isinstance(network.fast_network(SPECS[0]), network.DrakeNetwork)
+    assert isinstance(network.fast_network(SPECS[2]), network.FastNetwork)  # hidden scale 0.5
+    assert isinstance(network.fast_network(SPECS[3]), network.FastNetwork)  # width 50
+
+
+# ---------------------------------------------------------------- the systems
+
+def fix_inputs(system, context, values):
+    for name, value in values.items():
+        system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+
+
+def test_reference_outputs(rng):
+    reference = ReferenceGenerator(INITIAL_Q2, FINAL_Q2, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)
+    context = reference.CreateDefaultContext()
+    for t in np.r_[0.0, rng.uniform(0, 3, 30)]:
+        context.SetTime(t)
+        y, ydot, yddot = third_order_exponential(t, INITIAL_Q2, FINAL_Q2, 5.0)
+        lam = third_order_exponential(t, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)[0]
+        for name, expected in (("q2_desired", y), ("q2dot_desired", ydot),
+                               ("q2ddot_desired", yddot), ("lambda_desired", lam)):
+            close(reference.GetOutputPort(name).Eval(context), expected, rtol=1e-14)
+
+
+def test_plant_outputs(rng, initial_pose):
+    plant = TwoArmPlant(TABLE_I_TRUE)
+    context = plant.CreateDefaultContext()
+    for with_gain in (False, True):
+        q = initial_pose + rng.normal(scale=0.01, size=5)
+        qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
+        G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else None
+        plant.SetPose(context, q, qdot)
+        fix_inputs(plant, context, {"tau": tau} | ({"force_gain": G.ravel()} if with_gain
+                                                     else {}))
+        qddot, lam = constrained.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G)
+        close(plant.GetOutputPort("qddot").Eval(context), qddot, rtol=1e-10)
+        close(plant.GetOutputPort("lambda").Eval(context), lam, rtol=1e-10)
+        close(plant.GetOutputPort("tau_applied").Eval(context),
+              tau if G is None else tau - G @ lam, rtol=1e-10)
+        close(plant.GetOutputPort("constraint_residual").Eval(context),
+              kinematics.constraint(q), rtol=1e-14)
+        close(plant.EvalTimeDerivatives(context).CopyToVector(), np.r_[qdot, qddot], rtol=1e-10)
+
+
+@pytest.mark.parametrize("implicit", [True, False])
+def test_controller_outputs(rng, implicit):
+    controller = HybridController(TABLE_I_ESTIMATED, GAINS, implicit_force_loop=implicit)
+    context = controller.CreateDefaultContext()
+    for q2 in reachable_q2(rng, 5):
+        s = random_controller_inputs(rng, q2)
+        q = kinematics.closed_chain_pose(q2)
+        state = np.r_[q + rng.normal(scale=1e-3, size=5), rng.normal(size=3), s["q2dot"]]
+        state[3:5] = q2
+        fix_inputs(controller, context, {
+            "state": state, "acceleration": s["q2ddot"], "lambda": s["lambda_"], "v": s["v"],
+            "q2_desired": s["q2_d"], "q2dot_desired": s["q2dot_d"],
+            "q2ddot_desired": s["q2ddot_d"], "lambda_desired": s["lambda_d"]})
+        model = control_law.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
+        a = control_law.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
+                                               s["q2dot_d"], s["q2ddot_d"], s["v"])
+        tau, G = control_law.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
+        if not implicit:
+            tau = tau - G @ s["lambda_"]
+        close(controller.GetOutputPort("tau").Eval(context), tau)
+        close(controller.GetOutputPort("force_gain").Eval(context), G.ravel())
+        close(controller.GetOutputPort("delta_v").Eval(context), control_law.control_error(
+            model, GAINS, q2, s["q2dot"], s["q2ddot"], s["q2_d"], s["q2dot_d"], s["q2ddot_d"],
+            s["lambda_"], s["lambda_d"]), rtol=1e-10)
+
+
+def test_controller_without_v_input(rng):
+    controller = HybridController(TABLE_I_ESTIMATED, GAINS)
+    context = controller.CreateDefaultContext()
+    q2 = reachable_q2(rng, 1)[0]
+    s = random_controller_inputs(rng, q2)
+    fix_inputs(controller, context, {
+        "state": np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]],
+        "acceleration": s["q2ddot"], "lambda": s["lambda_"], "q2_desired": s["q2_d"],
+        "q2dot_desired": s["q2dot_d"], "q2ddot_desired": s["q2ddot_d"],
+        "lambda_desired": s["lambda_d"]})
+    model = control_law.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
+    a = control_law.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
+                                           s["q2dot_d"], s["q2ddot_d"], np.zeros(5))
+    close(controller.GetOutputPort("tau").Eval(context),
+          control_law.torque_and_force_gain(model, GAINS, a, s["lambda_d"])[0])
+
+
+@pytest.mark.parametrize("spec", SPECS[:3], ids=lambda s: f"{s.sizes}-b{int(s.biases)}")
+def test_compensator_outputs(rng, spec):
+    theta = rng.normal(scale=0.4, size=spec.size)
+    centre, half = rng.normal(size=6), rng.uniform(0.5, 2.0, size=6)
+    compensator = NeuralCompensator(spec, theta, 5e-4, centre, half)
+    context = compensator.CreateDefaultContext()
+    state, accel, delta_v = rng.normal(size=10), rng.normal(size=2), rng.normal(size=5)
+    fix_inputs(compensator, context, {"state": state, "acceleration": accel,
+                                      "delta_v": delta_v})
+    z = (np.r_[state[3:5], state[8:10], accel] - centre) / half
+    close(compensator.inputs(context), z, rtol=1e-14)
+    v, trace = network.forward(spec, theta, z)
+    close(compensator.GetOutputPort("v").Eval(context), v, rtol=1e-13)
+    close(compensator.EvalTimeDerivatives(context).CopyToVector(),
+          network.weight_rate(spec, theta, trace, delta_v, 5e-4), rtol=1e-12)
+    assert math.isclose(float(np.abs(compensator.GetOutputPort("weights").Eval(context)
+                                     - theta).max()), 0.0)
