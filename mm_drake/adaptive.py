@@ -12,8 +12,8 @@ weights are continuous state and carry over from trial to trial.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+
+from .compensator import LearningCompensator
 
 
 def lewis_sizes(hidden: int, inputs: int = 6, outputs: int = 5):
@@ -39,49 +39,26 @@ def lewis_rates(V, W, trace, r, F: float, G: float, kappa: float):
     return V_rate, W_rate
 
 
-class AdaptiveCompensator(LeafSystem):
-    """Ports as NeuralCompensator: inputs ``state``, ``acceleration``, ``delta_v``; output ``v``
-    (not depending on delta_v) and ``weights``."""
+class AdaptiveCompensator(LearningCompensator):
+    """Ports and inputs as NeuralCompensator (see LearningCompensator); the state is (V, W),
+    V Glorot-uniform from `seed`, W zero."""
 
     def __init__(self, hidden: int, F: float, G: float, kappa: float, seed: int,
                  centre=None, half_range=None):
-        super().__init__()
-        self._hidden, self._F, self._G, self._kappa = hidden, F, G, kappa
         nV, nW = lewis_sizes(hidden)
         rng = np.random.default_rng(seed)
-        V0 = rng.uniform(-1, 1, nV) * np.sqrt(6.0 / (7 + hidden))  # Glorot; W starts at zero
-        self._nV = nV
-        self._centre = np.zeros(6) if centre is None else np.asarray(centre, float)
-        self._scale = 1.0 / (np.ones(6) if half_range is None else np.asarray(half_range, float))
-        self._state = self.DeclareVectorInputPort("state", 10)
-        self._accel = self.DeclareVectorInputPort("acceleration", 2)
-        self._delta_v = self.DeclareVectorInputPort("delta_v", 5)
-        weights = self.DeclareContinuousState(BasicVector(np.concatenate([V0, np.zeros(nW)])))
-        self._forward = self.DeclareCacheEntry(
-            "forward",
-            ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_forward),
-            prerequisites_of_calc={self.xc_ticket(),
-                                   self.input_port_ticket(self._state.get_index()),
-                                   self.input_port_ticket(self._accel.get_index())})
-        self.DeclareVectorOutputPort(
-            "v", 5, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
-            prerequisites_of_calc={self._forward.ticket()})
-        self.DeclareStateOutputPort("weights", weights)
+        V0 = rng.uniform(-1, 1, nV) * np.sqrt(6.0 / (7 + hidden))
+        super().__init__(np.concatenate([V0, np.zeros(nW)]), centre, half_range)
+        self._hidden, self._F, self._G, self._kappa, self._nV = hidden, F, G, kappa, nV
 
-    def _split(self, theta):
-        return (theta[:self._nV].reshape(7, self._hidden),
-                theta[self._nV:].reshape(self._hidden + 1, 5))
+    def _split(self, weights):
+        return (weights[:self._nV].reshape(7, self._hidden),
+                weights[self._nV:].reshape(self._hidden + 1, 5))
 
-    def _calc_forward(self, context, value) -> None:
-        x = self._state.Eval(context)
-        z = (np.concatenate([x[3:5], x[8:10], self._accel.Eval(context)]) - self._centre) \
-            * self._scale
-        V, W = self._split(context.get_continuous_state_vector().CopyToVector())
-        value.set_value(lewis_forward(V, W, z))
+    def forward_pass(self, weights, z):
+        return lewis_forward(*self._split(weights), z)
 
-    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        V, W = self._split(context.get_continuous_state_vector().CopyToVector())
-        V_rate, W_rate = lewis_rates(V, W, self._forward.Eval(context)[1],
-                                     self._delta_v.Eval(context), self._F, self._G, self._kappa)
-        derivatives.get_mutable_vector().SetFromVector(
-            np.concatenate([V_rate.reshape(-1), W_rate.reshape(-1)]))
+    def weight_rates(self, weights, trace, delta_v):
+        V_rate, W_rate = lewis_rates(*self._split(weights), trace, delta_v, self._F, self._G,
+                                     self._kappa)
+        return np.concatenate([V_rate.reshape(-1), W_rate.reshape(-1)])

@@ -1,4 +1,6 @@
-"""The on-line learning compensator: the network with its weights as continuous state (eq. 16)."""
+"""On-line learning compensators: a network whose weights are continuous state of the closed
+loop. `LearningCompensator` holds what they share (ports, the normalised input Z, the cached
+forward pass); `NeuralCompensator` is the paper's network learning by eq. (16)."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,31 +11,23 @@ from . import network
 from .network import NetworkSpec
 
 
-class NeuralCompensator(LeafSystem):
-    """v = g(Z, Theta) with Z = (q21, q22, q21', q22', q21'', q22''), normalised as
-    (Z - centre) / half_range, and Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16).
+class LearningCompensator(LeafSystem):
+    """Input ports: ``state`` (10, the measured q, qdot), ``acceleration`` (2), ``delta_v``
+    (5). Output ports: ``v`` (5; depends on the weights, q2, q2dot and the acceleration, not on
+    delta_v) and ``weights`` (the state). The network reads Z = (q21, q22, q21', q22', q21'',
+    q22''), normalised as (Z - centre) / half_range. Subclasses give `forward_pass(weights, z)
+    -> (v, trace)`, computed once per context in a cache entry, and `weight_rates(weights,
+    trace, delta_v)`."""
 
-    Input ports: ``state`` (10, the measured q, qdot), ``acceleration`` (2), ``delta_v`` (5).
-    Output ports: ``v`` (5; depends on the weights, q2, q2dot and the acceleration, not on
-    delta_v) and ``weights`` (Theta, the state). The forward pass is computed once per context
-    in a cache entry shared by ``v`` and the weight derivatives; both run `network.fast_network`
-    (Drake's C++ MLP or a numpy pass with fewer calls), checked against `network.forward` and
-    `network.weight_rate` (themselves checked against torch autograd).
-    """
-
-    def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
-                 centre=None, half_range=None):
+    def __init__(self, weights0, centre=None, half_range=None):
         super().__init__()
-        self._spec = spec
-        self._fast = network.fast_network(spec)
-        self._rate = float(learning_rate)
-        self._centre = np.zeros(6) if centre is None else np.asarray(centre, dtype=float)
-        self._scale = 1.0 / (np.ones(6) if half_range is None else np.asarray(half_range, float))
-        self._normalization = tuple(zip(self._centre.tolist(), self._scale.tolist()))
+        centre = np.zeros(6) if centre is None else np.asarray(centre, dtype=float)
+        scale = 1.0 / (np.ones(6) if half_range is None else np.asarray(half_range, float))
+        self._normalization = tuple(zip(centre.tolist(), scale.tolist()))
         self._state = self.DeclareVectorInputPort("state", 10)
         self._accel = self.DeclareVectorInputPort("acceleration", 2)
         self._delta_v = self.DeclareVectorInputPort("delta_v", 5)
-        weights = self.DeclareContinuousState(BasicVector(np.asarray(theta0, dtype=float)))
+        weights = self.DeclareContinuousState(BasicVector(np.asarray(weights0, dtype=float)))
         self._forward = self.DeclareCacheEntry(
             "forward",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_forward),
@@ -45,10 +39,6 @@ class NeuralCompensator(LeafSystem):
             prerequisites_of_calc={self._forward.ticket()})
         self.DeclareStateOutputPort("weights", weights)
 
-    @property
-    def spec(self) -> NetworkSpec:
-        return self._spec
-
     def inputs(self, context) -> np.ndarray:
         """Z normalised, (6,)."""
         x = self._state.Eval(context).tolist()
@@ -57,12 +47,41 @@ class NeuralCompensator(LeafSystem):
         return np.array(((x[3] - c1) * s1, (x[4] - c2) * s2, (x[8] - c3) * s3,
                          (x[9] - c4) * s4, (a[0] - c5) * s5, (a[1] - c6) * s6))
 
+    def forward_pass(self, weights, z):
+        raise NotImplementedError
+
+    def weight_rates(self, weights, trace, delta_v):
+        raise NotImplementedError
+
     def _calc_forward(self, context, value) -> None:
-        theta = context.get_continuous_state_vector().get_value()
-        value.set_value(self._fast.forward(theta, self.inputs(context)))
+        weights = context.get_continuous_state_vector().get_value()
+        value.set_value(self.forward_pass(weights, self.inputs(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        theta = context.get_continuous_state_vector().get_value()
-        trace = self._forward.Eval(context)[1]
-        derivatives.get_mutable_vector().SetFromVector(self._fast.weight_rate(
-            theta, trace, self._delta_v.Eval(context), self._rate))
+        weights = context.get_continuous_state_vector().get_value()
+        derivatives.get_mutable_vector().SetFromVector(self.weight_rates(
+            weights, self._forward.Eval(context)[1], self._delta_v.Eval(context)))
+
+
+class NeuralCompensator(LearningCompensator):
+    """v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16). The forward pass
+    and the rate run `network.fast_network` (Drake's C++ MLP or a numpy pass with fewer calls),
+    checked against `network.forward` and `network.weight_rate` (themselves checked against
+    torch autograd)."""
+
+    def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
+                 centre=None, half_range=None):
+        super().__init__(theta0, centre, half_range)
+        self._spec = spec
+        self._fast = network.fast_network(spec)
+        self._rate = float(learning_rate)
+
+    @property
+    def spec(self) -> NetworkSpec:
+        return self._spec
+
+    def forward_pass(self, weights, z):
+        return self._fast.forward(weights, z)
+
+    def weight_rates(self, weights, trace, delta_v):
+        return self._fast.weight_rate(weights, trace, delta_v, self._rate)

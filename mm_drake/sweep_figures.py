@@ -29,12 +29,7 @@ def sweep_figures(out, results, summary) -> list[pathlib.Path]:
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle("Errors against trial, every task of the sweep")
-    fig.tight_layout()
-    for suffix in ("png", "svg"):
-        path = folder / f"sweep_errors_by_trial.{suffix}"
-        fig.savefig(path, dpi=110)
-        written.append(path)
-    plt.close(fig)
+    written += _save(fig, folder / "sweep_errors_by_trial")
     swept = sorted({k for r in results for k, _ in r["task"].swept})
     for key in swept:
         rows = [s for s in summary if isinstance(s.get(key), (int, float))]
@@ -51,10 +46,14 @@ def sweep_figures(out, results, summary) -> list[pathlib.Path]:
                 ax.grid(True, alpha=0.3)
         axes[0].legend(fontsize=8)
         fig.suptitle(f"Final errors against {key}")
-        fig.tight_layout()
-        for suffix in ("png", "svg"):
-            path = folder / f"sweep_final_vs_{key.replace('.', '_')}.{suffix}"
-            fig.savefig(path, dpi=110)
-            written.append(path)
-        plt.close(fig)
+        written += _save(fig, folder / f"sweep_final_vs_{key.replace('.', '_')}")
     return written
+
+
+def _save(fig, stem: pathlib.Path) -> list[pathlib.Path]:
+    fig.tight_layout()
+    paths = [stem.with_suffix(f".{suffix}") for suffix in ("png", "svg")]
+    for path in paths:
+        fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return paths
