@@ -194,7 +194,7 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
         client, cluster = Client(scheduler), None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=":0")
         client = Client(cluster)
     started = time.perf_counter()
     try:
