@@ -153,9 +153,11 @@ class ScenarioConfig:
 @dc.dataclass
 class SimulationConfig:
     trial_duration: float = 2.0        # s
-    # RK2 at the paper's 5 ms step: mu within 0.3 % of RK3 over 250 trials and within 1 % of a
-    # 0.5 ms reference (tests/test_accuracy.py), constraint residual ~1e-6; 1.6x cheaper than RK3.
-    integration_scheme: str = "runge_kutta2"
+    # RK3 at the paper's 5 ms step: mu of `working` within 0.3 % of a 0.5 ms reference over 20
+    # trials (tests/test_accuracy.py). RK2 is 1.6x cheaper but 2.4 % off with `working`'s
+    # learning rate (the learning amplifies the integration error); explicit Euler breaks the
+    # residual bound.
+    integration_scheme: str = "runge_kutta3"
     step: float = 0.005                # s, fixed (the paper's step)
     publish_period: float = 0.005      # s, for logs and metrics
     baumgarte: float = 20.0            # 1/s, the plant's drift stabilisation

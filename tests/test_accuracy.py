@@ -2,9 +2,11 @@
 at a tight accuracy (RK3 at a ten times smaller step, 0.5 ms), and the constraint residual
 stays under 1e-5.
 
-Checked for the `working` config as shipped (runge_kutta2 at the 5 ms step, the cheapest scheme
-that keeps mu within 1 %: explicit Euler is 3 % off and breaks the residual bound) and with
-runge_kutta3 at 5 ms. Measured (20 trials): RK2 within 2e-3 of the reference, RK3 within 4e-5.
+Checked for the `working` config as shipped (runge_kutta3 at the 5 ms step). Measured over 20
+trials: within 3.1e-3 of the reference. RK2 at 5 ms, 1.6x cheaper, is 2.4e-2 off with
+`working`'s learning rate of 8e-3 (it was within 2e-3 at 5e-4: the learning amplifies the
+integration error), and explicit Euler breaks the residual bound; the no-compensator loop, which
+does not learn, is checked with RK2 too.
 """
 import numpy as np
 import pytest
@@ -13,7 +15,7 @@ from mm_drake.config import load_config
 from mm_drake.trials import TrialRunner
 
 REFERENCE = ("simulation.integration_scheme=runge_kutta3", "simulation.step=0.0005")
-FAST = {"shipped": (), "runge_kutta3": ("simulation.integration_scheme=runge_kutta3",)}
+FAST = {"shipped": ()}
 
 
 _RUNS = {}  # overrides -> (runner, mu per trial, peak residual per trial), extended on demand
@@ -40,6 +42,14 @@ def check(fast: str, trials: int):
     assert relative.max() < 0.01
     assert residual < 1e-5
     assert mu[-1] < mu[0], "the network must learn over these trials for the check to mean much"
+
+
+def test_rk2_is_accurate_without_learning():
+    config = ["network.enabled=false"]
+    mu_ref, _ = run(tuple(config) + REFERENCE, 1)
+    mu, residual = run(tuple(config) + ("simulation.integration_scheme=runge_kutta2",), 1)
+    assert abs(mu[0] - mu_ref[0]) < 1e-3 * mu_ref[0]
+    assert residual < 1e-5
 
 
 @pytest.mark.parametrize("fast", FAST)

@@ -57,7 +57,9 @@ def test_nominal_model_error_matches_the_notes():
 def test_delta_v_equals_eta_minus_v_from_the_true_model():
     """Eq. (7): the measured Delta_v equals eta - v computed with the true parameters."""
     config = load_config("working", ["estimator.kind=exact", "network.acceleration_input=desired",
-                                     "network.init_scale=[1.0, 1.0, 0.05]"])
+                                     "network.init_scale=[1.0, 1.0, 0.05]",
+                                     "network.output_scale=[15, 15, 15, 15, 15]",
+                                     "network.learning_rate=5e-4"])
     diagram = build_diagram(config)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=0.005,
