@@ -1,7 +1,7 @@
 # The comparison of the README (controllers x scenarios): `mm-drake sweep
 # scripts/comparison_sweep.yaml --out results/comparison`, then
 # `python scripts/comparison_table.py results/comparison` prints the table.
-trials: 100
+trials: 250
 workers: 2
 variants:
   - {name: none, config: no-compensator}
@@ -18,6 +18,6 @@ scenarios:
     set: ["scenario.friction_viscous=[0.5, 0.5, 0.5, 0.5, 0.5]",
           "scenario.friction_coulomb=[0.2, 0.2, 0.2, 0.2, 0.2]", "scenario.friction_growth=0.02"]
   - name: payload
-    set: ["scenario.payload_mass=1.0", "scenario.payload_trial=50"]
+    set: ["scenario.payload_mass=1.0", "scenario.payload_trial=125"]
   - name: start-pose
     set: ["scenario.initial_offset_deg=[2.0, -2.0]"]
