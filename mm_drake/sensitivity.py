@@ -1,0 +1,39 @@
+"""How the control error answers the compensating signal: D = d(Delta_v)/dv, measured.
+
+The learning rule of eq. (16) (and Theorem 2's proof) takes d(Delta_v)/dv = -I. This measures
+the real sensitivity of the closed loop without a network: trials with a constant v = eps e_k
+added, against one with v = 0; D(t) column k = (Delta_v_k(t) - Delta_v_0(t)) / eps, then its
+average over the trial after t_skip. The update is a descent direction for mu^2 in every
+direction only when the symmetric part of D is negative definite.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .config import Config
+from .trials import TrialRunner
+
+
+def control_error_sensitivity(config: Config, eps: float = 0.05, t_skip: float = 0.1):
+    """(D averaged over the trial (5, 5), sample times, D(t) (5, 5, n)) of config (the
+    compensator, if any, is switched off)."""
+    import dataclasses as dc
+    config = dc.replace(config, network=dc.replace(config.network, enabled=False),
+                        baseline=dc.replace(config.baseline, kind="none"))
+    runner = TrialRunner(config)
+    controller = runner.diagram.GetSubsystemByName("controller")
+
+    def delta_v(v):
+        runner._trial = 1
+        runner._reset()
+        controller.GetInputPort("v").FixValue(
+            controller.GetMyMutableContextFromRoot(runner.context), v)
+        runner.simulator.Initialize()
+        runner.simulator.AdvanceTo(config.simulation.trial_duration)
+        log = runner._collect()
+        return log.times, log.delta_v
+
+    times, base = delta_v(np.zeros(5))
+    columns = [(delta_v(eps * e)[1] - base) / eps for e in np.eye(5)]
+    D_t = np.stack(columns, axis=1)  # [row, column k, time]
+    return D_t[:, :, times >= t_skip].mean(axis=2), times, D_t
