@@ -17,9 +17,14 @@ class LearningCompensator(LeafSystem):
     delta_v) and ``weights`` (the state). The network reads Z = (q21, q22, q21', q22', q21'',
     q22''), normalised as (Z - centre) / half_range. Subclasses give `forward_pass(weights, z)
     -> (v, trace)`, computed once per context in a cache entry, and `weight_rates(weights,
-    trace, delta_v)`."""
+    trace, delta_v)`.
 
-    def __init__(self, weights0, centre=None, half_range=None):
+    per_trial: the weights hold still within a trial while their rate accumulates in a second
+    half of the state, applied at the trial's end (`end_trial`): the setting of Theorem 2's
+    proof, in which the weights change only from trial to trial. The ``weights`` port then
+    gives the weights alone."""
+
+    def __init__(self, weights0, centre=None, half_range=None, per_trial: bool = False):
         super().__init__()
         centre = np.zeros(6) if centre is None else np.asarray(centre, dtype=float)
         scale = 1.0 / (np.ones(6) if half_range is None else np.asarray(half_range, float))
@@ -27,7 +32,14 @@ class LearningCompensator(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", 10)
         self._accel = self.DeclareVectorInputPort("acceleration", 2)
         self._delta_v = self.DeclareVectorInputPort("delta_v", 5)
-        weights = self.DeclareContinuousState(BasicVector(np.asarray(weights0, dtype=float)))
+        weights0 = np.asarray(weights0, dtype=float)
+        self._n = len(weights0)
+        self._per_trial = per_trial
+        if per_trial:  # (weights, what the trial has accumulated for them)
+            state = self.DeclareContinuousState(BasicVector(np.concatenate(
+                [weights0, np.zeros(self._n)])))
+        else:
+            state = self.DeclareContinuousState(BasicVector(weights0))
         self._forward = self.DeclareCacheEntry(
             "forward",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_forward),
@@ -37,7 +49,24 @@ class LearningCompensator(LeafSystem):
         self.DeclareVectorOutputPort(
             "v", 5, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
             prerequisites_of_calc={self._forward.ticket()})
-        self.DeclareStateOutputPort("weights", weights)
+        if per_trial:
+            self.DeclareVectorOutputPort(
+                "weights", self._n,
+                lambda c, out: out.SetFromVector(self._weights(c)),
+                prerequisites_of_calc={self.xc_ticket()})
+        else:
+            self.DeclareStateOutputPort("weights", state)
+
+    def _weights(self, context):
+        return context.get_continuous_state_vector().get_value()[:self._n]
+
+    def end_trial(self, context, times, delta_v) -> None:
+        """With per_trial updates, the trial's accumulated change is applied now."""
+        if self._per_trial:
+            state = context.get_continuous_state_vector().CopyToVector()
+            state[:self._n] += state[self._n:]
+            state[self._n:] = 0.0
+            context.SetContinuousState(state)
 
     def inputs(self, context) -> np.ndarray:
         """Z normalised, (6,)."""
@@ -54,13 +83,14 @@ class LearningCompensator(LeafSystem):
         raise NotImplementedError
 
     def _calc_forward(self, context, value) -> None:
-        weights = context.get_continuous_state_vector().get_value()
-        value.set_value(self.forward_pass(weights, self.inputs(context)))
+        value.set_value(self.forward_pass(self._weights(context), self.inputs(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        weights = context.get_continuous_state_vector().get_value()
-        derivatives.get_mutable_vector().SetFromVector(self.weight_rates(
-            weights, self._forward.Eval(context)[1], self._delta_v.Eval(context)))
+        rates = self.weight_rates(self._weights(context), self._forward.Eval(context)[1],
+                                  self._delta_v.Eval(context))
+        if self._per_trial:  # the weights hold still; the change accumulates
+            rates = np.concatenate([np.zeros(self._n), rates])
+        derivatives.get_mutable_vector().SetFromVector(rates)
 
 
 class NeuralCompensator(LearningCompensator):
@@ -70,8 +100,8 @@ class NeuralCompensator(LearningCompensator):
     torch autograd)."""
 
     def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
-                 centre=None, half_range=None):
-        super().__init__(theta0, centre, half_range)
+                 centre=None, half_range=None, per_trial: bool = False):
+        super().__init__(theta0, centre, half_range, per_trial)
         self._spec = spec
         self._fast = network.fast_network(spec)
         self._rate = float(learning_rate)

@@ -117,6 +117,10 @@ class NetworkConfig:
     normalize_inputs: bool = False
     # The acceleration the network reads: "estimated" (the paper) or "desired".
     acceleration_input: str = "estimated"
+    # "continuous": eq. (16), the weights learn during the trial (the paper). "per_trial": the
+    # rate of eq. (16) accumulates during the trial and is applied at its end (the setting of
+    # Theorem 2's proof).
+    update: str = "continuous"
     seed: int = 0
 
 
@@ -345,6 +349,7 @@ def _validate(c: Config) -> None:
     _choice("network.init", n.init, ("uniform", "glorot"))
     _vector("network.init_scale", n.init_scale, len(n.hidden_sizes) + 1, 0, 1e3)
     _choice("network.acceleration_input", n.acceleration_input, ("estimated", "desired"))
+    _choice("network.update", n.update, ("continuous", "per_trial"))
     if not 0 <= n.seed < 2 ** 32:
         raise ConfigError(f"network.seed: must be in [0, 2^32), got {n.seed!r}")
     if n.enabled and c.estimator.kind == "exact" and n.acceleration_input == "estimated":

@@ -77,7 +77,8 @@ def make_compensator(config: Config):
     b = config.baseline
     if config.network.enabled:
         spec, theta0 = make_network(config)
-        return NeuralCompensator(spec, theta0, config.network.learning_rate, *normalization)
+        return NeuralCompensator(spec, theta0, config.network.learning_rate, *normalization,
+                                 per_trial=config.network.update == "per_trial")
     if b.kind == "ilc":
         return IterativeLearningCompensator(config.simulation.trial_duration,
                                             config.simulation.publish_period, b.ilc_gain,

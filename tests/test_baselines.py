@@ -52,3 +52,22 @@ def test_ilc_table_survives_resume(tmp_path):
     rest = run_experiment(load_config("ilc", ["trials=3"]), tmp_path / "b", resume=True)
     assert [r["trial"] for r in rest] == [3]
     assert rest[0]["mu"] == full[2]["mu"]
+
+
+def test_per_trial_update_holds_the_weights_within_a_trial(tmp_path):
+    """network.update=per_trial: the weights are constant during a trial and change at its end
+    by what eq. (16) accumulated; trial 1 (output layer 0, so v = 0) is the uncompensated loop."""
+    config = load_config("working", ["trials=2", "network.update=per_trial",
+                                     "network.learning_rate=5e-4", "keep_logs=[1]"])
+    rows = run_experiment(config, tmp_path)
+    with np.load(tmp_path / "logs" / "trial_0001.npz") as log:
+        weights = log["weights"]
+    np.testing.assert_array_equal(weights, weights[:, :1] * np.ones((1, weights.shape[1])))
+    uncompensated = run_experiment(load_config("no-compensator", ["trials=1"]))[0]["mu"]
+    assert rows[0]["mu"] == pytest.approx(uncompensated, rel=1e-12)
+    assert rows[0]["max_weight_change"] > 1e-4
+    assert rows[1]["mu"] < rows[0]["mu"]
+    saved = np.load(tmp_path / "weights" / "trial_0001.npy")
+    np.testing.assert_array_equal(saved[weights.shape[0]:], 0.0)  # nothing left accumulated
+    np.testing.assert_array_equal(saved[:weights.shape[0]], np.load(
+        tmp_path / "logs" / "trial_0002.npz")["weights"][:, 0])
