@@ -14,19 +14,10 @@ from .parameters import ModelParameters
 
 
 def mass_matrix(q, params: ModelParameters) -> np.ndarray:
-    """M(q), (5, 5), symmetric; positive definite for a physical parameter set."""
-    a, b = params.three_link, params.two_link
-    c2, c3, c23 = math.cos(q[1]), math.cos(q[2]), math.cos(q[1] + q[2])
-    m11 = a.c1 + a.c4 + a.c6 + 2 * a.c5 * c2 + 2 * a.c2 * c3 + 2 * a.c3 * c23  # erratum: 2 c2 cos q13
-    m12 = a.c1 + a.c4 + a.c5 * c2 + 2 * a.c2 * c3 + a.c3 * c23
-    m13 = a.c1 + a.c2 * c3 + a.c3 * c23
-    m22 = a.c1 + a.c4 + 2 * a.c2 * c3
-    m23 = a.c1 + a.c2 * c3
-    m33 = a.c1
-    cb = math.cos(q[4])
-    n11 = b.c4 + b.c6 + 2 * b.c5 * cb
-    n12 = b.c4 + b.c5 * cb
-    n22 = b.c4
+    """M(q), (5, 5), symmetric; positive definite for a physical parameter set. M1[1,1] =
+    c1 + c4 + c6 + 2 c5 cos q12 + 2 c2 cos q13 + 2 c3 cos(q12 + q13) (erratum: the printed one
+    loses 2 c2 cos q13); the entries are those of `mass_entries`."""
+    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(q, parameter_constants(params))
     return np.array([[m11, m12, m13, 0.0, 0.0],
                      [m12, m22, m23, 0.0, 0.0],
                      [m13, m23, m33, 0.0, 0.0],
@@ -56,8 +47,9 @@ def coriolis_matrix(q, qdot, params: ModelParameters) -> np.ndarray:
 
 
 def bias_term(q, qdot, params: ModelParameters) -> np.ndarray:
-    """h = C(q, qdot) qdot, (5,): Coriolis and centrifugal torques (no gravity, no friction)."""
-    return coriolis_matrix(q, qdot, params) @ np.asarray(qdot, dtype=float)
+    """h = C(q, qdot) qdot, (5,): Coriolis and centrifugal torques (no gravity, no friction),
+    from `bias_entries`; tests check it against coriolis_matrix @ qdot and MultibodyPlant."""
+    return np.array(bias_entries(q, qdot, parameter_constants(params)))
 
 
 def mass_matrix_rate(q, qdot, params: ModelParameters) -> np.ndarray:
@@ -85,11 +77,10 @@ def kinetic_energy(q, qdot, params: ModelParameters) -> float:
     return 0.5 * float(qdot @ mass_matrix(q, params) @ qdot)
 
 
-# ---------------------------------------------------------------- fast scalar path
-# The functions below compute the same M and h as mass_matrix and bias_term, as tuples of
-# Python floats (no numpy arrays): the simulation evaluates them thousands of times per trial,
-# on 5x5 matrices where numpy's per-call overhead dominates. tests/test_fast_paths.py checks
-# them against the functions above.
+# ---------------------------------------------------------------- scalar path
+# M and h as tuples of Python floats (no numpy arrays): the simulation evaluates them thousands
+# of times per trial, on 5x5 matrices where numpy's per-call overhead dominates. mass_matrix and
+# bias_term above are these entries as arrays.
 
 def parameter_constants(params: ModelParameters) -> tuple:
     """(c1, ..., c6 of robot 1, c4, c5, c6 of robot 2) as a flat tuple of floats."""

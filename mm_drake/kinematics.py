@@ -18,13 +18,8 @@ _B2X = BASE_POSITIONS[1][0]
 
 def tip_positions(q) -> tuple[np.ndarray, np.ndarray]:
     """The tip (x, y) of robot 1 and of robot 2, in m."""
-    a1, a2, a3 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
-    b1, b2 = q[3], q[3] + q[4]
-    tip1 = np.array([_L1[0] * math.cos(a1) + _L1[1] * math.cos(a2) + _L1[2] * math.cos(a3),
-                     _L1[0] * math.sin(a1) + _L1[1] * math.sin(a2) + _L1[2] * math.sin(a3)])
-    tip2 = np.array([_B2X + _L2[0] * math.cos(b1) + _L2[1] * math.cos(b2),
-                     _L2[0] * math.sin(b1) + _L2[1] * math.sin(b2)])
-    return tip1, tip2
+    x1, x2, x3, y1, y2, y3, v1, v2, z1, z2 = link_vectors(q)
+    return np.array([x1 + x2 + x3, y1 + y2 + y3]), np.array([_B2X + v1 + v2, z1 + z2])
 
 
 def joint_positions(q) -> tuple[np.ndarray, np.ndarray]:
@@ -40,36 +35,18 @@ def joint_positions(q) -> tuple[np.ndarray, np.ndarray]:
 
 def constraint(q) -> np.ndarray:
     """phi1..phi3 of section 6: tip x, tip y (m) and orientation (rad) mismatch."""
-    tip1, tip2 = tip_positions(q)
-    return np.array([tip1[0] - tip2[0], tip1[1] - tip2[1],
-                     q[0] + q[1] + q[2] - q[3] - q[4] + math.pi])
+    return np.array(constraint_values(q))
 
 
 def constraint_jacobian(q) -> np.ndarray:
     """J = d phi / dq, (3, 5)."""
-    a1, a2, a3 = q[0], q[0] + q[1], q[0] + q[1] + q[2]
-    b1, b2 = q[3], q[3] + q[4]
-    s3, c3 = _L1[2] * math.sin(a3), _L1[2] * math.cos(a3)
-    s2, c2 = _L1[1] * math.sin(a2) + s3, _L1[1] * math.cos(a2) + c3
-    s1, c1 = _L1[0] * math.sin(a1) + s2, _L1[0] * math.cos(a1) + c2
-    t2, d2 = _L2[1] * math.sin(b2), _L2[1] * math.cos(b2)
-    t1, d1 = _L2[0] * math.sin(b1) + t2, _L2[0] * math.cos(b1) + d2
-    return np.array([[-s1, -s2, -s3, t1, t2],
-                     [c1, c2, c3, -d1, -d2],
-                     [1.0, 1.0, 1.0, -1.0, -1.0]])
+    jx, jy = jacobian_rows(link_vectors(q))
+    return np.array([jx, jy, (1.0, 1.0, 1.0, -1.0, -1.0)])
 
 
 def constraint_bias(q, qdot) -> np.ndarray:
     """Jdot qdot, (3,): the constraint acceleration at zero joint acceleration."""
-    a = (q[0], q[0] + q[1], q[0] + q[1] + q[2])
-    w = (qdot[0], qdot[0] + qdot[1], qdot[0] + qdot[1] + qdot[2])
-    b = (q[3], q[3] + q[4])
-    u = (qdot[3], qdot[3] + qdot[4])
-    ax = -sum(l * math.cos(ai) * wi * wi for l, ai, wi in zip(_L1, a, w))
-    ay = -sum(l * math.sin(ai) * wi * wi for l, ai, wi in zip(_L1, a, w))
-    bx = -sum(l * math.cos(bi) * ui * ui for l, bi, ui in zip(_L2, b, u))
-    by = -sum(l * math.sin(bi) * ui * ui for l, bi, ui in zip(_L2, b, u))
-    return np.array([ax - bx, ay - by, 0.0])
+    return np.array([*jdot_qdot(link_vectors(q), qdot), 0.0])
 
 
 class PoseError(ValueError):
@@ -123,7 +100,9 @@ def closed_chain_pose(q2) -> np.ndarray:
     return np.concatenate([omega(q2), np.asarray(q2, dtype=float)])
 
 
-# ---------------------------------------------------------------- fast scalar path
+# ---------------------------------------------------------------- scalar path
+# As tuples of Python floats: the simulation evaluates these thousands of times per trial. The
+# array functions above are built on them.
 
 def link_vectors(q) -> tuple:
     """The links as vectors, (x1, x2, x3, y1, y2, y3) of robot 1 and (v1, v2, z1, z2) of
@@ -166,7 +145,7 @@ def constraint_terms(q, qdot) -> tuple:
     """phi, J and Jdot qdot in one pass, as Python floats (no numpy arrays):
     (jx, jy, phi, jdot_qdot) with jx, jy the first two rows of J (5-tuples; the third row is
     (1, 1, 1, -1, -1)), phi = constraint(q) (3) and jdot_qdot = constraint_bias(q, qdot)[:2]
-    (its third entry is 0). tests/test_fast_paths.py checks it against the functions above."""
+    (its third entry is 0)."""
     links = link_vectors(q)
     jx, jy = jacobian_rows(links)
     return jx, jy, _phi(jx, jy, q), jdot_qdot(links, qdot)

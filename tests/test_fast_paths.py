@@ -44,26 +44,27 @@ def reachable_q2(rng, n):
 # ---------------------------------------------------------------- dynamics and kinematics
 
 @pytest.mark.parametrize("params", PARAMETER_SETS)
-def test_mass_and_bias_entries(rng, params):
+def test_bias_entries_are_the_christoffel_matrix_times_qdot(rng, params):
+    """mass_matrix and bias_term are the scalar entries as arrays, checked against
+    MultibodyPlant (test_dynamics_oracle.py); here h against the Christoffel C, written apart."""
     k = dynamics.parameter_constants(params)
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
-        M = dynamics.mass_matrix(q, params)
-        close(dynamics.mass_entries(q.tolist(), k),
-              [M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2], M[3, 3], M[3, 4], M[4, 4]])
         close(dynamics.bias_entries(q.tolist(), qdot.tolist(), k),
-              dynamics.bias_term(q, qdot, params))
+              dynamics.coriolis_matrix(q, qdot, params) @ qdot)
 
 
 def test_constraint_terms(rng):
+    """The one-pass terms equal the array functions (themselves checked against finite
+    differences in test_kinematics.py), and phi against the tips, computed apart."""
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
         jx, jy, phi, jdq = kinematics.constraint_terms(q.tolist(), qdot.tolist())
-        J = kinematics.constraint_jacobian(q)
-        close(np.array([jx, jy, (1, 1, 1, -1, -1)]), J, rtol=1e-14)
-        close(phi, kinematics.constraint(q), rtol=1e-14)
-        close(kinematics.constraint_values(q.tolist()), kinematics.constraint(q), rtol=1e-14)
+        close(np.array([jx, jy, (1, 1, 1, -1, -1)]), kinematics.constraint_jacobian(q),
+              rtol=1e-14)
         close(list(jdq) + [0.0], kinematics.constraint_bias(q, qdot))
+        tip1, tip2 = kinematics.joint_positions(q)[0][-1], kinematics.joint_positions(q)[1][-1]
+        close(phi, [*(tip1 - tip2), q[:3].sum() - q[3:].sum() + np.pi])
 
 
 def test_omega_angles_close_the_chain(rng):
