@@ -49,22 +49,18 @@ class ConfigError(ValueError):
     """A config that cannot be used; the message names the field, the value and what is allowed."""
 
 
-def _lists(params: ModelParameters):
-    return params.as_lists()
-
-
 @dc.dataclass
 class ParameterConfig:
     """c1..c6 of the 3-link arm and c4..c6 of the 2-link arm (Table I), kg m^2."""
-    three_link: list[float] = dc.field(default_factory=lambda: _lists(TABLE_I_TRUE)[0])
-    two_link: list[float] = dc.field(default_factory=lambda: _lists(TABLE_I_TRUE)[1])
+    three_link: list[float] = dc.field(default_factory=lambda: TABLE_I_TRUE.as_lists()[0])
+    two_link: list[float] = dc.field(default_factory=lambda: TABLE_I_TRUE.as_lists()[1])
 
     def build(self) -> ModelParameters:
         return ModelParameters.from_lists(self.three_link, self.two_link)
 
 
 def _estimated() -> ParameterConfig:
-    three, two = _lists(TABLE_I_ESTIMATED)
+    three, two = TABLE_I_ESTIMATED.as_lists()
     return ParameterConfig(three_link=three, two_link=two)
 
 

@@ -37,7 +37,6 @@ class HybridController(LeafSystem):
 
     def __init__(self, params: ModelParameters, gains: Gains, implicit_force_loop: bool = True):
         super().__init__()
-        self._params, self._gains = params, gains
         self._implicit = implicit_force_loop
         self._state = self.DeclareVectorInputPort("state", 10)
         self._accel = self.DeclareVectorInputPort("acceleration", 2)

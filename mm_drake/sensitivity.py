@@ -23,14 +23,10 @@ def control_error_sensitivity(config: Config, eps: float = 0.05, t_skip: float =
     runner = TrialRunner(config)
     controller = runner.diagram.GetSubsystemByName("controller")
 
-    def delta_v(v):
-        runner._trial = 1
-        runner._reset()
+    def delta_v(v):  # the fixed v stays on the controller's input across trials
         controller.GetInputPort("v").FixValue(
             controller.GetMyMutableContextFromRoot(runner.context), v)
-        runner.simulator.Initialize()
-        runner.simulator.AdvanceTo(config.simulation.trial_duration)
-        log = runner._collect()
+        log = runner.run_trial(1)
         return log.times, log.delta_v
 
     times, base = delta_v(np.zeros(5))
