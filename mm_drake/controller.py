@@ -15,8 +15,8 @@ class HybridController(LeafSystem):
 
     Input ports: ``state`` (10, the measured q, qdot), ``acceleration`` (2, the estimate of
     q21'', q22''), ``lambda`` (3, the measured force), ``v`` (5, optional: zero when
-    unconnected), and the reference ``q2_desired``, ``q2dot_desired``, ``q2ddot_desired`` (2 each),
-    ``lambda_desired`` (3).
+    unconnected), and ``reference`` (9: q2^d, q2dot^d, q2ddot^d, lambda^d, laid out as
+    reference.ReferenceGenerator's output).
 
     Output ports:
       - ``tau`` (5): with ``implicit_force_loop`` (the default), tau_ff = tau0 + G lambda_d, for a
@@ -42,10 +42,7 @@ class HybridController(LeafSystem):
         self._accel = self.DeclareVectorInputPort("acceleration", 2)
         self._lambda = self.DeclareVectorInputPort("lambda", 3)
         self._v = self.DeclareVectorInputPort("v", 5)
-        self._q2_d = self.DeclareVectorInputPort("q2_desired", 2)
-        self._q2dot_d = self.DeclareVectorInputPort("q2dot_desired", 2)
-        self._q2ddot_d = self.DeclareVectorInputPort("q2ddot_desired", 2)
-        self._lambda_d = self.DeclareVectorInputPort("lambda_desired", 3)
+        self._reference = self.DeclareVectorInputPort("reference", 9)
 
         def ticket(port):
             return self.input_port_ticket(port.get_index())
@@ -55,8 +52,8 @@ class HybridController(LeafSystem):
             "reduced_model",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_model),
             prerequisites_of_calc={ticket(self._state)})
-        reference = {ticket(p) for p in (self._q2_d, self._q2dot_d, self._q2ddot_d)}
-        tau_needs = {self._model.ticket(), ticket(self._v), ticket(self._lambda_d)} | reference
+        reference = ticket(self._reference)
+        tau_needs = {self._model.ticket(), ticket(self._v), reference}
         if not implicit_force_loop:
             tau_needs.add(ticket(self._lambda))
         self.DeclareVectorOutputPort("tau", 5, self._calc_tau, prerequisites_of_calc=tau_needs)
@@ -65,7 +62,7 @@ class HybridController(LeafSystem):
         self.DeclareVectorOutputPort(
             "delta_v", 5, self._calc_delta_v,
             prerequisites_of_calc={self._model.ticket(), ticket(self._accel),
-                                   ticket(self._lambda), ticket(self._lambda_d)} | reference)
+                                   ticket(self._lambda), reference})
 
     def _calc_model(self, context, value) -> None:
         """(q2, q2dot, reduced_terms(q2, q2dot), G)."""
@@ -75,17 +72,13 @@ class HybridController(LeafSystem):
         value.set_value((q2, q2dot, model,
                          control_law.force_gain_terms(model, self._gain_constants)))
 
-    def _reference(self, context):
-        return (self._q2_d.Eval(context).tolist(), self._q2dot_d.Eval(context).tolist(),
-                self._q2ddot_d.Eval(context).tolist())
-
     def _calc_tau(self, context, output: BasicVector) -> None:
         q2, q2dot, model, G = self._model.Eval(context)
         port = self._v
         v = port.Eval(context).tolist() if port.HasValue(context) else (0.0,) * 5
-        tau = control_law.torque_terms(model, self._gain_constants, q2, q2dot,
-                                       *self._reference(context), v,
-                                       self._lambda_d.Eval(context).tolist())
+        r = self._reference.Eval(context).tolist()
+        tau = control_law.torque_terms(model, self._gain_constants, q2, q2dot, r[0:2], r[2:4],
+                                       r[4:6], v, r[6:9])
         if not self._implicit:
             l1, l2, l3 = self._lambda.Eval(context).tolist()
             tau = [tau[i] - G[3 * i] * l1 - G[3 * i + 1] * l2 - G[3 * i + 2] * l3
@@ -97,7 +90,7 @@ class HybridController(LeafSystem):
 
     def _calc_delta_v(self, context, output: BasicVector) -> None:
         q2, q2dot, model, _ = self._model.Eval(context)
+        r = self._reference.Eval(context).tolist()
         output.SetFromVector(control_law.control_error_terms(
             model, self._gain_constants, q2, q2dot, self._accel.Eval(context).tolist(),
-            *self._reference(context), self._lambda.Eval(context).tolist(),
-            self._lambda_d.Eval(context).tolist()))
+            r[0:2], r[2:4], r[4:6], self._lambda.Eval(context).tolist(), r[6:9]))

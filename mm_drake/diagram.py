@@ -16,7 +16,7 @@ from .controller import HybridController
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .plant import TwoArmPlant
-from .reference import ReferenceGenerator
+from .reference import Q2DDOT, ReferenceGenerator
 from .scenarios import JointFriction
 
 # The loggers every diagram has: name -> (subsystem, output port).
@@ -25,8 +25,7 @@ LOGS = {
     "lambda_log": ("plant", "lambda"),
     "residual_log": ("plant", "constraint_residual"),
     "delta_v_log": ("controller", "delta_v"),
-    "q2_desired_log": ("reference", "q2_desired"),
-    "lambda_desired_log": ("reference", "lambda_desired"),
+    "reference_log": ("reference", "reference"),
 }
 
 
@@ -136,8 +135,7 @@ def build_diagram(config: Config):
         builder.Connect(controller.GetOutputPort("tau"), plant.GetInputPort("tau"))
     builder.Connect(measured_state, controller.GetInputPort("state"))
     builder.Connect(acceleration, controller.GetInputPort("acceleration"))
-    for name in ("q2_desired", "q2dot_desired", "q2ddot_desired", "lambda_desired"):
-        builder.Connect(reference.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(reference.GetOutputPort("reference"), controller.GetInputPort("reference"))
     if implicit:
         builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
         builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
@@ -153,8 +151,14 @@ def build_diagram(config: Config):
     if compensator is not None:
         builder.AddNamedSystem("compensator", compensator)
         builder.Connect(measured_state, compensator.GetInputPort("state"))
-        network_acceleration = (acceleration if config.network.acceleration_input == "estimated"
-                                else reference.GetOutputPort("q2ddot_desired"))
+        if config.network.acceleration_input == "estimated":
+            network_acceleration = acceleration
+        else:  # q2ddot^d, selected from the reference
+            select = np.zeros((2, 9))
+            select[:, Q2DDOT] = np.eye(2)
+            desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
+            builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
+            network_acceleration = desired.get_output_port()
         builder.Connect(network_acceleration, compensator.GetInputPort("acceleration"))
         builder.Connect(controller.GetOutputPort("delta_v"), compensator.GetInputPort("delta_v"))
         builder.Connect(compensator.GetOutputPort("v"), controller.GetInputPort("v"))

@@ -21,7 +21,7 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import EventStatus
 
-from . import kinematics, scenarios
+from . import kinematics, reference, scenarios
 from .config import Config, load_config
 from .diagram import build_diagram
 
@@ -103,9 +103,8 @@ class TrialRunner:
         self.compensator = (self.diagram.GetSubsystemByName("compensator")
                             if self.diagram.HasSubsystemNamed("compensator") else None)
         self._loggers = {name: self.diagram.GetSubsystemByName(name)
-                         for name in ("state_log", "lambda_log", "lambda_desired_log",
-                                      "q2_desired_log", "delta_v_log", "residual_log",
-                                      "v_log", "weights_log")
+                         for name in ("state_log", "lambda_log", "reference_log",
+                                      "delta_v_log", "residual_log", "v_log", "weights_log")
                          if self.diagram.HasSubsystemNamed(name)}
         if initial_weights is not None:
             self.set_weights(initial_weights)
@@ -210,8 +209,8 @@ class TrialRunner:
         data = {name: log.data().copy() for name, log in logs.items()}
         return TrialLog(
             times=logs["state_log"].sample_times().copy(), state=data["state_log"],
-            lambda_=data["lambda_log"], lambda_desired=data["lambda_desired_log"],
-            q2_desired=data["q2_desired_log"], delta_v=data["delta_v_log"],
+            lambda_=data["lambda_log"], lambda_desired=data["reference_log"][reference.LAMBDA],
+            q2_desired=data["reference_log"][reference.Q2], delta_v=data["delta_v_log"],
             residual=data["residual_log"], v=data.get("v_log"), weights=data.get("weights_log"))
 
 

@@ -52,7 +52,7 @@ def test_runs_are_deterministic(tmp_path):
 
 def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path):
     full, cut = tmp_path / "full", tmp_path / "cut"
-    args = ["--config", "working", "--trials", "8"]
+    args = ["--config", "working", "--trials", "16"]
     assert run(*args, "--out", str(full)) == 0
     process = subprocess.Popen(
         [sys.executable, "-m", "mm_drake.cli", "run", *args, "--out", str(cut), "--no-figures",
@@ -68,12 +68,12 @@ def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path):
     assert process.returncode == cli.EXIT_INTERRUPTED, err
     assert "--resume" in err
     done = len(read_trials_csv(cut / "trials.csv"))
-    assert 2 <= done < 8, "the interrupt must land mid-run"
+    assert 2 <= done < 16, "the interrupt must land mid-run"
     assert run(*args, "--out", str(cut), "--resume") == 0
     assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(
         full / "trials.csv")
-    np.testing.assert_array_equal(np.load(cut / "weights" / "trial_0008.npy"),
-                                  np.load(full / "weights" / "trial_0008.npy"))
+    np.testing.assert_array_equal(np.load(cut / "weights" / "trial_0016.npy"),
+                                  np.load(full / "weights" / "trial_0016.npy"))
 
 
 def test_resume_extends_a_finished_run_but_refuses_another_config(tmp_path, capsys):

@@ -197,6 +197,11 @@ def fix_inputs(system, context, values):
         system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
 
 
+def reference_input(s):
+    """The controller's ``reference`` input (9) from the named desired signals of `s`."""
+    return np.r_[s["q2_d"], s["q2dot_d"], s["q2ddot_d"], s["lambda_d"]]
+
+
 def test_reference_outputs(rng):
     reference = ReferenceGenerator(INITIAL_Q2, FINAL_Q2, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)
     context = reference.CreateDefaultContext()
@@ -204,9 +209,8 @@ def test_reference_outputs(rng):
         context.SetTime(t)
         y, ydot, yddot = third_order_exponential(t, INITIAL_Q2, FINAL_Q2, 5.0)
         lam = third_order_exponential(t, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)[0]
-        for name, expected in (("q2_desired", y), ("q2dot_desired", ydot),
-                               ("q2ddot_desired", yddot), ("lambda_desired", lam)):
-            close(reference.GetOutputPort(name).Eval(context), expected, rtol=1e-14)
+        close(reference.GetOutputPort("reference").Eval(context), np.r_[y, ydot, yddot, lam],
+              rtol=1e-14)
 
 
 def test_plant_outputs(rng, initial_pose):
@@ -240,8 +244,7 @@ def test_controller_outputs(rng, implicit):
         state[3:5] = q2
         fix_inputs(controller, context, {
             "state": state, "acceleration": s["q2ddot"], "lambda": s["lambda_"], "v": s["v"],
-            "q2_desired": s["q2_d"], "q2dot_desired": s["q2dot_d"],
-            "q2ddot_desired": s["q2ddot_d"], "lambda_desired": s["lambda_d"]})
+            "reference": reference_input(s)})
         model = control_law.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
         a = control_law.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
                                                s["q2dot_d"], s["q2ddot_d"], s["v"])
@@ -262,9 +265,7 @@ def test_controller_without_v_input(rng):
     s = random_controller_inputs(rng, q2)
     fix_inputs(controller, context, {
         "state": np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]],
-        "acceleration": s["q2ddot"], "lambda": s["lambda_"], "q2_desired": s["q2_d"],
-        "q2dot_desired": s["q2dot_d"], "q2ddot_desired": s["q2ddot_d"],
-        "lambda_desired": s["lambda_d"]})
+        "acceleration": s["q2ddot"], "lambda": s["lambda_"], "reference": reference_input(s)})
     model = control_law.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
     a = control_law.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
                                            s["q2dot_d"], s["q2ddot_d"], np.zeros(5))
