@@ -173,19 +173,22 @@ class TrialRunner:
 
     def _monitor(self, root_context):
         """Stops the trial (TrialDiverged) on NaN, a constraint residual over its bound or a
-        signal over its bound; cheap when all is well (it runs after every step)."""
-        residual = np.abs(self._residual_port.Eval(root_context)).max()
-        signals = max(np.abs(self._state_port.Eval(root_context)).max(),
-                      np.abs(self._lambda_port.Eval(root_context)).max())
-        if residual <= self._residual_bound and signals <= self._signal_bound:
-            return EventStatus.Succeeded()  # NaN fails both comparisons and falls through
-        s = self.config.simulation
+        signal over its bound; cheap when all is well (it runs after every step: plain Python
+        comparisons on the ports' values, which the loggers have already computed)."""
+        residual = self._residual_port.Eval(root_context).tolist()
+        signals = (self._state_port.Eval(root_context).tolist()
+                   + self._lambda_port.Eval(root_context).tolist())
+        r, s = self._residual_bound, self._signal_bound
+        # NaN fails every comparison and falls through
+        if all(-r <= e <= r for e in residual) and all(-s <= e <= s for e in signals):
+            return EventStatus.Succeeded()
+        residual, signals = np.abs(residual).max(), np.abs(signals).max()
         if not (np.isfinite(residual) and np.isfinite(signals)):
             reason = "a signal is NaN or infinite"
-        elif residual > s.residual_bound:
-            reason = f"constraint residual {residual:.3g} over the bound {s.residual_bound:g}"
+        elif residual > r:
+            reason = f"constraint residual {residual:.3g} over the bound {r:g}"
         else:
-            reason = f"a signal exceeds the bound {s.signal_bound:g}"
+            reason = f"a signal exceeds the bound {s:g}"
         raise TrialDiverged(self._trial, root_context.get_time(), reason)
 
     def run_trial(self, trial: int) -> TrialLog:

@@ -4,11 +4,17 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py                 # N = 20 trials, widths 20 50 100
     .venv/bin/python scripts/benchmark.py --trials 5 --widths 20 --set simulation.step=0.0025
     .venv/bin/python scripts/benchmark.py --profile       # + where one trial's time goes
+    .venv/bin/python scripts/benchmark.py --floor         # + what the framework alone costs
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
 each repetition nudges that context (state, time or an input) so that every cache entry is
 recomputed, and the cost of the nudge alone is subtracted.
+
+--floor adds two lower bounds: the same diagram and simulator with every piece of math (the KKT
+solve, the control law, the network, the residual) replaced by constants, which leaves Drake's
+dispatch of the Python systems, the integrator, the loggers and the monitor; and the integrator
+alone, stepping empty Python systems with the diagram's continuous-state sizes.
 """
 from __future__ import annotations
 
@@ -17,10 +23,17 @@ import cProfile
 import io
 import pstats
 import time
+from unittest import mock
 
 import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
+from mm_drake import control_law, kinematics, plant
+from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
+from mm_drake.control_law import Gains
+from mm_drake.dynamics import parameter_constants
 from mm_drake.trials import TrialRunner
 
 SYSTEMS = ("plant", "controller", "compensator", "estimator", "reference")
@@ -130,7 +143,117 @@ def trial_times(runner: TrialRunner, trials: int):
     return np.array(walls), time.process_time() - cpu, evaluations, residual
 
 
-def benchmark(overrides, trials: int, repetitions: int, profile: bool) -> None:
+def _median_trial(runner: TrialRunner, first: int, trials: int) -> float:
+    walls = []
+    for p in range(first, first + trials):
+        start = time.perf_counter()
+        runner.run_trial(p)
+        walls.append(time.perf_counter() - start)
+    return float(np.median(walls))
+
+
+def _controller_constants(config):
+    """(parameter constants, gain constants) of the controller's model, from the config."""
+    g = config.gains
+    return (parameter_constants(config.controller_parameters.build()),
+            control_law.gain_constants(Gains(kp=tuple(g.kp), kv=tuple(g.kv), kf=tuple(g.kf))))
+
+
+def framework_floor(config, trials: int) -> float:
+    """s per trial of the same diagram with its math replaced by constant results (the values
+    at the start of trial 1), the monitor and loggers kept: what Drake's dispatch of the Python
+    systems, the integrator and the logging cost on their own."""
+    runner = TrialRunner(config)
+    ctx = runner.context
+    k, gains = _controller_constants(config)
+    q2 = runner.initial_pose[3:5].tolist()
+    model = control_law.reduced_terms(q2, [0.0, 0.0], k)
+    gain = control_law.force_gain_terms(model, gains)
+    five, zero_rates = (0.0,) * 5, [0.0] * 13
+    patches = [mock.patch.object(plant, "closed_chain_solution", lambda *a: zero_rates),
+               mock.patch.object(kinematics, "constraint_values", lambda q: (0.0, 0.0, 0.0)),
+               mock.patch.object(control_law, "reduced_terms", lambda *a: model),
+               mock.patch.object(control_law, "force_gain_terms", lambda *a: gain),
+               mock.patch.object(control_law, "torque_terms", lambda *a: five),
+               mock.patch.object(control_law, "control_error_terms", lambda *a: five)]
+    if isinstance(runner.compensator, NeuralCompensator):
+        n = runner.weights().size
+        forward, rates = (np.zeros(5), np.zeros(6)), np.zeros(n)
+        patches += [mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
+                    mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates)]
+    for patch in patches:
+        patch.start()
+    try:
+        return _median_trial(runner, 1, trials)
+    finally:
+        for patch in patches:
+            patch.stop()
+
+
+class _EmptySystem(LeafSystem):
+    """n continuous states with a zero derivative, set in one call."""
+
+    def __init__(self, n: int):
+        super().__init__()
+        self.DeclareContinuousState(n)
+        self._zero = np.zeros(n)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        derivatives.SetFromVector(self._zero)
+
+
+def integrator_floor(runner: TrialRunner, steps: int = 4000) -> float:
+    """µs per step of the configured integrator on empty Python systems with the continuous
+    state sizes of the diagram's subsystems, in a Diagram, without loggers or monitor."""
+    builder = DiagramBuilder()
+    for system in runner.diagram.GetSystems():
+        n = system.GetMyContextFromRoot(runner.context).num_continuous_states()
+        if n:
+            builder.AddSystem(_EmptySystem(n))
+    simulator = Simulator(builder.Build())
+    s = runner.config.simulation
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme=s.integration_scheme, max_step_size=s.step,
+        use_error_control=False, publish_every_time_step=False), simulator)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(steps * s.step)
+    return 1e6 * (time.perf_counter() - start) / steps
+
+
+def math_cost(runner: TrialRunner, repetitions: int) -> float:
+    """µs of the pure math behind one derivative evaluation (KKT solve, control law, network
+    input, forward pass and rate), called directly at the context's values."""
+    ctx, config = runner.context, runner.config
+    x = runner.diagram.GetOutputPort("state").Eval(ctx).tolist()
+    q2, q2dot = x[3:5], x[8:10]
+    reference = runner.diagram.GetSubsystemByName("reference")
+    r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(ctx)).tolist()
+    k, gains = _controller_constants(config)
+    plant_constants = parameter_constants(runner.plant.params)
+    compensator = runner.compensator
+    network = isinstance(compensator, NeuralCompensator)
+    if network:
+        comp_ctx = compensator.GetMyContextFromRoot(ctx)
+        weights = runner.weights()
+        delta_v = np.ones(5)
+
+    def work(_):
+        model = control_law.reduced_terms(q2, q2dot, k)
+        gain = control_law.force_gain_terms(model, gains)
+        tau = control_law.torque_terms(model, gains, q2, q2dot, r[0:2], r[2:4], r[4:6],
+                                       (0.0,) * 5, r[6:9])
+        plant.closed_chain_solution(x[:5], x[5:], tau, gain, plant_constants,
+                                    config.simulation.baumgarte)
+        control_law.control_error_terms(model, gains, q2, q2dot, (0.0, 0.0), r[0:2], r[2:4],
+                                        r[4:6], (0.0,) * 3, r[6:9])
+        if network:
+            v, trace = compensator.forward_pass(weights, compensator.inputs(comp_ctx))
+            compensator.weight_rates(weights, trace, delta_v)
+    return 1e6 * _best_per_call(work, repetitions)
+
+
+def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bool) -> None:
     config = load_config("working", overrides)
     build_start = time.perf_counter()
     runner = TrialRunner(config)
@@ -163,6 +286,16 @@ def benchmark(overrides, trials: int, repetitions: int, profile: bool) -> None:
           f"{1e3 * (per_trial - derivatives):.1f} ms = "
           f"{1e6 * (per_trial - derivatives) / steps:.0f} µs per step; "
           f"250 trials ~ {250 * per_trial:.1f} s")
+    if floor:
+        math = math_cost(runner, repetitions)
+        stepping = integrator_floor(runner)
+        bare = framework_floor(config, min(trials, 10))
+        print(f"    floor: the math of one evaluation alone {math:.1f} µs "
+              f"(x {evaluations[0]} = {1e-3 * math * evaluations[0]:.1f} ms per trial); "
+              f"the integrator alone on these state sizes {stepping:.1f} µs per step "
+              f"({1e-3 * stepping * steps:.1f} ms per trial); the diagram with its math "
+              f"replaced by constants {1e3 * bare:.1f} ms per trial (250 trials ~ "
+              f"{250 * bare:.1f} s)")
     if profile:
         profiler = cProfile.Profile()
         profiler.enable()
@@ -186,10 +319,13 @@ def main(argv=None) -> None:
                         metavar="KEY=VALUE", help="config override, repeatable")
     parser.add_argument("--profile", action="store_true",
                         help="print a cProfile of one trial at each width")
+    parser.add_argument("--floor", action="store_true",
+                        help="print lower bounds: the math alone, the integrator alone, and "
+                             "the diagram with its math replaced by constants")
     args = parser.parse_args(argv)
     for width in args.widths:
         overrides = list(args.overrides) + [f"network.hidden_sizes=[{width}, {width}]"]
-        benchmark(overrides, args.trials, args.repetitions, args.profile)
+        benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor)
 
 
 if __name__ == "__main__":
