@@ -458,8 +458,22 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     for component in range(3):
         paths += fig_lambda(results, component)
     paths += summary_errors(results)
+    drawn = _first_last(results)
+    remove_stale_animations(results.figures_dir, drawn)
     if animate:
         from .animation import animate_trial
-        for trial in _first_last(results):
+        for trial in drawn:
             paths.append(animate_trial(results, trial))
     return paths
+
+
+def remove_stale_animations(figures_dir: pathlib.Path, trials) -> list[pathlib.Path]:
+    """Deletes the arms_trial_NNNN.gif of trials other than `trials` (the first and the last
+    logged trial): after --resume extends a run, the earlier last trial's GIF is no longer one
+    of the figures. Returns the paths deleted."""
+    stale = [path for path in sorted(figures_dir.glob("arms_trial_*.gif"))
+             if (match := re.fullmatch(r"arms_trial_(\d+)\.gif", path.name))
+             and int(match.group(1)) not in set(trials)]
+    for path in stale:
+        path.unlink()
+    return stale

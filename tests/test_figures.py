@@ -5,7 +5,7 @@ from PIL import Image
 
 from mm_drake import cli
 from mm_drake.config import load_config
-from mm_drake.figures import Results, _weight_index, make_figures
+from mm_drake.figures import Results, _weight_index, make_figures, remove_stale_animations
 from mm_drake.network import make_spec
 from mm_drake.trials import run_experiment
 
@@ -52,6 +52,17 @@ def test_every_figure_and_both_animations(learning_run):
                 for suffix in (".png", ".svg")} | set(gifs)
     assert set(paths) == expected
     assert sorted(figures.iterdir()) == sorted(expected)
+
+
+def test_stale_animations_are_removed(tmp_path):
+    names = ["arms_trial_0001.gif", "arms_trial_0012.gif", "arms_trial_0014.gif",
+             "fig11_control_error.png", "notes.gif"]
+    for name in names:
+        (tmp_path / name).write_bytes(b"x")
+    removed = remove_stale_animations(tmp_path, [1, 14])
+    assert removed == [tmp_path / "arms_trial_0012.gif"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(set(names) - {
+        "arms_trial_0012.gif"})
 
 
 def test_first_and_last_trial_are_the_logged_ones(learning_run):
