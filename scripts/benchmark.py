@@ -143,15 +143,6 @@ def trial_times(runner: TrialRunner, trials: int):
     return np.array(walls), time.process_time() - cpu, evaluations, residual
 
 
-def _median_trial(runner: TrialRunner, first: int, trials: int) -> float:
-    walls = []
-    for p in range(first, first + trials):
-        start = time.perf_counter()
-        runner.run_trial(p)
-        walls.append(time.perf_counter() - start)
-    return float(np.median(walls))
-
-
 def _controller_constants(config):
     """(parameter constants, gain constants) of the controller's model, from the config."""
     g = config.gains
@@ -164,7 +155,6 @@ def framework_floor(config, trials: int) -> float:
     at the start of trial 1), the monitor and loggers kept: what Drake's dispatch of the Python
     systems, the integrator and the logging cost on their own."""
     runner = TrialRunner(config)
-    ctx = runner.context
     k, gains = _controller_constants(config)
     q2 = runner.initial_pose[3:5].tolist()
     model = control_law.reduced_terms(q2, [0.0, 0.0], k)
@@ -184,7 +174,7 @@ def framework_floor(config, trials: int) -> float:
     for patch in patches:
         patch.start()
     try:
-        return _median_trial(runner, 1, trials)
+        return float(np.median(trial_times(runner, trials)[0]))
     finally:
         for patch in patches:
             patch.stop()
