@@ -1,10 +1,12 @@
 import pathlib
 
+import numpy as np
 import pytest
 
 from mm_drake.config import load_config
 from mm_drake.diagram import build_diagram
 from mm_drake.graphviz import graphviz_string
+from mm_drake.reference import third_order_exponential
 
 DIAGRAMS = pathlib.Path(__file__).parents[1] / "diagrams"
 
@@ -28,3 +30,23 @@ def test_named_subsystems_and_no_algebraic_loop(name):
 def test_force_sensor_variant_builds():
     diagram = build_diagram(load_config("working", ["force_sensor.time_constant=0.03"]))
     assert diagram.HasSubsystemNamed("force_sensor")
+
+
+@pytest.mark.parametrize("source", ["estimated", "desired"])
+def test_network_acceleration_input(source):
+    """network.acceleration_input: the estimator's output, or q2ddot^d selected from the
+    reference's 9 entries."""
+    config = load_config("working", [f"network.acceleration_input={source}"])
+    diagram = build_diagram(config)
+    context = diagram.CreateDefaultContext()
+    context.SetTime(0.3)
+    t = config.trajectory
+    compensator = diagram.GetSubsystemByName("compensator")
+    fed = compensator.GetInputPort("acceleration").Eval(compensator.GetMyContextFromRoot(context))
+    desired = third_order_exponential(0.3, np.radians(t.q2_initial_deg),
+                                      np.radians(t.q2_final_deg), t.alpha)[2]
+    estimator = diagram.GetSubsystemByName("estimator")
+    estimated = estimator.GetOutputPort("acceleration").Eval(
+        estimator.GetMyContextFromRoot(context))
+    np.testing.assert_allclose(fed, desired if source == "desired" else estimated, rtol=1e-14)
+    assert np.abs(desired - estimated).max() > 1.0  # the two differ here: the check can fail
