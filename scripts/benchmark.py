@@ -5,6 +5,7 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --trials 5 --widths 20 --set simulation.step=0.0025
     .venv/bin/python scripts/benchmark.py --profile       # + where one trial's time goes
     .venv/bin/python scripts/benchmark.py --floor         # + what the framework alone costs
+    .venv/bin/python scripts/benchmark.py --accuracy 20   # + mu against a 10x smaller step
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import dataclasses
 import io
 import pstats
 import time
@@ -243,7 +245,23 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
     return 1e6 * _best_per_call(work, repetitions)
 
 
-def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bool) -> None:
+def accuracy(config, trials: int) -> tuple[float, float]:
+    """(worst relative difference of mu over the first `trials` trials, peak constraint
+    residual) of `config` against the same config at a ten times smaller step (the check of
+    tests/test_accuracy.py, for any integrator)."""
+    reference = dataclasses.replace(config, simulation=dataclasses.replace(
+        config.simulation, step=config.simulation.step / 10))
+    runs = []
+    for c in (config, reference):
+        runner = TrialRunner(c)
+        logs = [runner.run_trial(p).metrics() for p in range(1, trials + 1)]
+        runs.append((np.array([m["mu"] for m in logs]), max(m["peak_residual"] for m in logs)))
+    (mu, residual), (mu_ref, _) = runs
+    return float(np.max(np.abs(mu - mu_ref) / mu_ref)), residual
+
+
+def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bool,
+              accuracy_trials: int) -> None:
     config = load_config("working", overrides)
     build_start = time.perf_counter()
     runner = TrialRunner(config)
@@ -286,6 +304,10 @@ def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bo
               f"({1e-3 * stepping * steps:.1f} ms per trial); the diagram with its math "
               f"replaced by constants {1e3 * bare:.1f} ms per trial (250 trials ~ "
               f"{250 * bare:.1f} s)")
+    if accuracy_trials:
+        worst, peak = accuracy(config, accuracy_trials)
+        print(f"    accuracy: mu over {accuracy_trials} trials within {worst:.2e} (relative) of "
+              f"the same run at a {1e3 * s.step / 10:g} ms step; peak residual {peak:.2e}")
     if profile:
         profiler = cProfile.Profile()
         profiler.enable()
@@ -312,10 +334,13 @@ def main(argv=None) -> None:
     parser.add_argument("--floor", action="store_true",
                         help="print lower bounds: the math alone, the integrator alone, and "
                              "the diagram with its math replaced by constants")
+    parser.add_argument("--accuracy", type=int, default=0, metavar="N",
+                        help="also compare mu over N trials with a run at a 10x smaller step")
     args = parser.parse_args(argv)
     for width in args.widths:
         overrides = list(args.overrides) + [f"network.hidden_sizes=[{width}, {width}]"]
-        benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor)
+        benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor,
+                  args.accuracy)
 
 
 if __name__ == "__main__":
