@@ -5,11 +5,18 @@ import pathlib
 
 import numpy as np
 
-from .trials import ResultsDirectory, load_results
+from .trials import ResultsDirectory, ResultsError, load_results
 
 # Relative change of mu below which a rise is floating-point noise (the paper's literal
 # settings change mu by ~1e-15 per trial).
 NOISE = 1e-9
+
+
+def mu_rises(mu) -> np.ndarray:
+    """Where mu rises over the previous trial by more than NOISE (relative): a mask of
+    len(mu) - 1 entries, entry i for the step from trial i + 1 to trial i + 2."""
+    mu = np.asarray(mu, dtype=float)
+    return np.diff(mu) > NOISE * mu[:-1]
 
 
 def weight_change_ratio(results: ResultsDirectory, p: int) -> float | None:
@@ -33,15 +40,12 @@ def weight_change_ratio(results: ResultsDirectory, p: int) -> float | None:
 def evaluate(results_dir) -> dict:
     """Every claim's measured quantity, from trials.csv and the kept logs."""
     config, rows = load_results(results_dir)
+    if not rows:
+        raise ResultsError(f"{results_dir}: no finished trial to evaluate")
     results = ResultsDirectory(results_dir)
     mu = np.array([r["mu"] for r in rows])
     rises = np.diff(mu)
     first, last = rows[0], rows[-1]
-    kept_peak_weight = 0.0
-    for path in sorted((pathlib.Path(results_dir) / "logs").glob("trial_*.npz")):
-        with np.load(path) as log:
-            if "weights" in log:
-                kept_peak_weight = max(kept_peak_weight, float(np.abs(log["weights"]).max()))
     return {
         "trials": len(rows),
         "trials_asked": config.trials,
@@ -49,12 +53,10 @@ def evaluate(results_dir) -> dict:
         "peak_position_error_deg": max(r["peak_position_error_deg"] for r in rows),
         "peak_force_error": max(r["peak_force_error"] for r in rows),
         "max_weight_norm": max(r["weight_norm"] for r in rows),
-        "peak_weight_in_kept_trials": kept_peak_weight,
         "largest_weight_change": max(r["max_weight_change"] for r in rows),
         "ratio_5_6": weight_change_ratio(results, 5),
         "ratio_10_11": weight_change_ratio(results, 10),
-        "mu_rises": int((rises > 0).sum()),
-        "mu_rises_above_noise": int((rises > NOISE * mu[:-1]).sum()),
+        "mu_rises_above_noise": int(mu_rises(mu).sum()),
         "largest_mu_rise": float(rises.max()) if len(rises) else 0.0,
         "mu": {p: float(mu[p - 1]) for p in (1, 2, 5, 10, 50, 100, 150, 200, 250)
                if p <= len(mu)},

@@ -9,6 +9,7 @@ defaults), so every config is validated explicitly after loading (`Config.valida
 import dataclasses as dc
 import math
 import pathlib
+import re
 import typing
 
 import yaml
@@ -33,11 +34,11 @@ class _Loader(yaml.SafeLoader):
 
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
-    __import__("re").compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
         |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
         |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
         |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""", __import__("re").X),
+        |\.(?:nan|NaN|NAN))$""", re.X),
     list("-+0123456789."))
 
 
@@ -199,7 +200,7 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
     """A named config (see `named_configs()`) or a YAML file, then `key.path=value` overrides,
     loaded with yaml_load_typed and validated. Raises ConfigError."""
     path = pathlib.Path(name_or_path)
-    if not (path.suffix in (".yaml", ".yml") or path.exists()):
+    if not (path.suffix in (".yaml", ".yml") or path.is_file()):
         path = CONFIG_DIR / f"{name_or_path}.yaml"
         if not path.exists():
             raise ConfigError(f"config: unknown name {name_or_path!r}; named configs are "

@@ -30,6 +30,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from . import kinematics
+from .claims import NOISE, mu_rises
 from .config import Config, load_config
 from .parameters import BASE_POSITIONS
 from .trials import ResultsDirectory, read_trials_csv
@@ -142,21 +143,17 @@ def _save(fig, directory: pathlib.Path, stem: str) -> list[pathlib.Path]:
     return paths
 
 
-def draw_arms(ax, q, alpha=1.0, linestyle="-", label_prefix=None, joints=True):
+def draw_arms(ax, q, alpha=1.0, linestyle="-"):
     """Both arms at pose q: robot 1 and 2's own links, the common link (the two last links)
     as one grey bar, bases as triangles. Returns the line artists (robot 1, robot 2, common)."""
     arm1, arm2 = kinematics.joint_positions(q)
     kw = dict(alpha=alpha, linestyle=linestyle, solid_capstyle="round")
-    marker = dict(marker="o", markersize=4) if joints else {}
+    marker = dict(marker="o", markersize=4)
     lines = [
         ax.plot(arm1[:3, 0], arm1[:3, 1], color=ARM_COLORS[0], linewidth=3, **marker, **kw)[0],
         ax.plot(arm2[:2, 0], arm2[:2, 1], color=ARM_COLORS[1], linewidth=3, **marker, **kw)[0],
         ax.plot([arm1[2, 0], arm2[1, 0]], [arm1[2, 1], arm2[1, 1]], color=COMMON_COLOR,
                 linewidth=5, **kw)[0]]
-    if label_prefix:
-        lines[0].set_label(f"{label_prefix}: robot 1")
-        lines[1].set_label(f"{label_prefix}: robot 2")
-        lines[2].set_label(f"{label_prefix}: common link")
     return lines
 
 
@@ -174,7 +171,7 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     ax = axes[0, 0]
     q_start = kinematics.closed_chain_pose(d["q2"][:, 0])
     q_end = kinematics.closed_chain_pose(d["q2"][:, -1])
-    draw_arms(ax, q_start, label_prefix=None)
+    draw_arms(ax, q_start)
     draw_arms(ax, q_end, alpha=0.45, linestyle=(0, (4, 2)))
     draw_ground(ax)
     ax.plot(*d["tip"], color="crimson", linewidth=2.2, zorder=6,
@@ -310,13 +307,13 @@ def fig11_control_error(results: Results) -> list[pathlib.Path]:
     ax = axes[0, 0]
     style = dict(marker="o", markersize=3) if len(trials) <= 60 else {}
     ax.plot(trials, mu, color="black", **style, label=r"$\mu_p$")
-    rises = np.flatnonzero(np.diff(mu) > 0) + 1
+    rises = np.flatnonzero(mu_rises(mu)) + 1
     if rises.size:
         ax.plot(trials[rises], mu[rises], "v", color="tab:red", markersize=4,
-                label=f"rise over the previous trial ({rises.size})")
+                label=f"rise over the previous trial ({rises.size}; > {NOISE:g} relative)")
     ax.set_xlabel("trial p")
     ax.set_ylabel(r"$\mu_p = \|\Delta v(p)\|_2$ (rad s$^{-3/2}$)")
-    ax.set_ylim(bottom=0.0)
+    ax.set_ylim(0.0, 1.08 * mu.max())  # headroom: a flat mu would sit on the top spine
     ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
     ax.set_title(f"μ from {mu[0]:.3g} (trial {trials[0]}) to {mu[-1]:.3g} (trial {trials[-1]}),"
                  f" min {mu.min():.3g} (trial {trials[mu.argmin()]})", fontsize=9)

@@ -176,8 +176,8 @@ def summarise(result: dict) -> dict:
         row[f"{metric}_first"] = values[0] if values else math.nan
         row[f"{metric}_last"] = values[-1] if values else math.nan
         row[f"{metric}_half_at"] = trials_to_half(values) if values else None
-    row["mu_rises"] = int(sum(b > a * (1 + 1e-9) for a, b in zip(
-        [r["mu"] for r in rows], [r["mu"] for r in rows][1:])))
+    from .claims import mu_rises
+    row["mu_rises"] = int(mu_rises([r["mu"] for r in rows]).sum())
     return row
 
 

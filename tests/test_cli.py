@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
-from mm_drake.config import Config, load_config
-from mm_drake.trials import CSV_COLUMNS, TrialDiverged, TrialRunner, read_trials_csv
+from mm_drake.claims import mu_rises
+from mm_drake.config import CONFIG_DIR, Config, load_config
+from mm_drake.trials import (CSV_COLUMNS, ResultsDirectory, TrialDiverged, TrialRunner,
+                             read_trials_csv)
 
 
 def run(*args):
@@ -165,3 +167,23 @@ def test_a_crash_keeps_every_finished_trial(tmp_path, monkeypatch, capsys):
     assert "trial 3 diverged at t = 0.4200 s" in capsys.readouterr().err
     assert [r["trial"] for r in read_trials_csv(out / "trials.csv")] == [1, 2]
     assert (out / "weights" / "trial_0002.npy").exists()
+
+
+def test_a_directory_named_like_a_config_does_not_hide_it(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "working").mkdir()  # e.g. a results directory named after its config
+    assert load_config("working") == load_config(str(CONFIG_DIR / "working.yaml"))
+
+
+def test_claims_of_a_run_without_a_finished_trial(tmp_path, capsys):
+    out = tmp_path / "empty"
+    # what an interrupt in trial 1 leaves: the config and the CSV header
+    ResultsDirectory(out).start(load_config("working"), resume=False)
+    assert cli.main(["claims", str(out)]) == cli.EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no finished trial" in err, err
+
+
+def test_rises_of_mu_above_noise():
+    np.testing.assert_array_equal(mu_rises([7.1, 7.1 * (1 + 1e-13), 7.2, 7.0, 7.0 * (1 + 2e-9)]),
+                                  [False, True, False, True])
