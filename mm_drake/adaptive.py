@@ -16,8 +16,13 @@ import numpy as np
 from .compensator import LearningCompensator
 
 
-def lewis_sizes(hidden: int, inputs: int = 6, outputs: int = 5):
-    return (inputs + 1) * hidden, (hidden + 1) * outputs
+INPUTS, OUTPUTS = 6, 5  # Z (q2, q2dot, q2ddot) and v
+
+
+def lewis_sizes(hidden: int):
+    """(entries of V, entries of W): V is (INPUTS + 1) x hidden, W (hidden + 1) x OUTPUTS (the
+    1s carry the biases)."""
+    return (INPUTS + 1) * hidden, (hidden + 1) * OUTPUTS
 
 
 def lewis_forward(V, W, z):
@@ -47,13 +52,13 @@ class AdaptiveCompensator(LearningCompensator):
                  centre=None, half_range=None):
         nV, nW = lewis_sizes(hidden)
         rng = np.random.default_rng(seed)
-        V0 = rng.uniform(-1, 1, nV) * np.sqrt(6.0 / (7 + hidden))
+        V0 = rng.uniform(-1, 1, nV) * np.sqrt(6.0 / (INPUTS + 1 + hidden))
         super().__init__(np.concatenate([V0, np.zeros(nW)]), centre, half_range)
         self._hidden, self._F, self._G, self._kappa, self._nV = hidden, F, G, kappa, nV
 
     def _split(self, weights):
-        return (weights[:self._nV].reshape(7, self._hidden),
-                weights[self._nV:].reshape(self._hidden + 1, 5))
+        return (weights[:self._nV].reshape(INPUTS + 1, self._hidden),
+                weights[self._nV:].reshape(self._hidden + 1, OUTPUTS))
 
     def forward_pass(self, weights, z):
         return lewis_forward(*self._split(weights), z)

@@ -14,17 +14,14 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from . import kinematics
+from .figures import ARM_COLORS, COMMON_COLOR, Results, draw_ground
 from .parameters import BASE_POSITIONS
-
-ARM_COLORS = ("tab:blue", "tab:orange")
-COMMON_COLOR = "0.35"
 
 
 def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: float = 0.5,
                   size_in=(3.6, 4.2), dpi: int = 80) -> pathlib.Path:
     """Writes the GIF of `trial` (its log must exist) and returns its path. `results` is a
     results directory or a mm_drake.figures.Results."""
-    from .figures import Results
     if not isinstance(results, Results):
         results = Results(results)
     log = results.log(trial)
@@ -35,8 +32,7 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
     path.parent.mkdir(parents=True, exist_ok=True)
 
     times, q = log["times"], log["state"][:5]
-    tips = log["tips"] if "tips" in log else np.array(
-        [kinematics.tip_positions(p)[0] for p in q.T]).T
+    tips = log["tips"]
     lam = log["lambda"]
     dt = float(np.median(np.diff(times))) if len(times) > 1 else 1.0
     step = max(1, int(round(1.0 / (fps * dt))))
@@ -61,9 +57,7 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
     ax.set_xlabel("x (m)", fontsize=8)
     ax.set_ylabel("y (m)", fontsize=8)
     ax.tick_params(labelsize=7)
-    ax.axhline(0.0, color="black", linewidth=0.8)
-    for x, y in BASE_POSITIONS:
-        ax.plot([x], [y], marker="^", markersize=9, color="black")
+    draw_ground(ax)
     # legend entries for the artists drawn at each frame (over the static background)
     ax.plot([], [], color="black", linestyle="--", linewidth=1.0, label="desired tip path")
     ax.plot([], [], color="crimson", linewidth=1.4, label="tip path")

@@ -1,6 +1,7 @@
 import csv
 
-from mm_drake.sweep import load_sweep, run_sweep, trials_to_half
+from mm_drake import sweep_figures
+from mm_drake.sweep import Task, load_sweep, run_sweep, trials_to_half
 
 
 def test_two_task_sweep_on_a_local_cluster(tmp_path):
@@ -44,3 +45,26 @@ def test_sweep_command_line(tmp_path, capsys):
     bad.write_text("variants:\n  - {name: x, config: working, set: ['network.learning_rate=-1']}\n")
     assert cli.main(["sweep", str(bad), "--out", str(tmp_path / "b")]) == cli.EXIT_BAD_INPUT
     assert "network.learning_rate" in capsys.readouterr().err
+
+
+def test_final_error_figure_draws_one_line_per_variant_and_scenario(tmp_path, monkeypatch):
+    results, summary = [], []
+    for scenario, base in (("ideal", 1.0), ("noise", 10.0)):
+        for rate in (1e-4, 1e-3):
+            task = Task(f"net@{scenario}", "net", scenario, "working", (),
+                        (("network.learning_rate", rate),))
+            results.append({"task": task, "rows": [
+                {"trial": 1, "mu": base, "position_error": base, "force_error": base}]})
+            summary.append({"variant": "net", "scenario": scenario, "network.learning_rate": rate,
+                            "mu_last": base * (2 if rate > 5e-4 else 1),
+                            "position_error_last": base, "force_error_last": base})
+    lines = {}
+    save = sweep_figures._save
+
+    def spy(fig, folder, stem):
+        lines[stem] = {line.get_label(): list(line.get_ydata()) for line in fig.axes[0].lines}
+        return save(fig, folder, stem)
+    monkeypatch.setattr(sweep_figures, "_save", spy)
+    sweep_figures.sweep_figures(tmp_path, results, summary)
+    assert lines["sweep_final_vs_network_learning_rate"] == {
+        "net@ideal": [1.0, 2.0], "net@noise": [10.0, 20.0]}
