@@ -1,7 +1,8 @@
 """The `mm-drake` command: run the repeated-trial experiment, draw its figures.
 
 Exit codes: 0 done; 2 bad input (config, option, results directory); 3 a trial diverged;
-130 interrupted (Ctrl-C or SIGTERM). Finished trials are always on disk.
+130 interrupted (Ctrl-C or SIGTERM: a run stops once the current trial is on disk, at once on a
+second signal). Finished trials are always on disk.
 """
 from __future__ import annotations
 
@@ -23,6 +24,25 @@ def _on_sigterm(signum, frame):
     raise _Interrupted()
 
 
+class _StopAfterTrial:
+    """The SIGINT / SIGTERM handler while trials run: the first signal asks to stop once the
+    current trial is on disk (an exception raised at an arbitrary point inside Drake's Python
+    callbacks can surface as an unrelated TypeError from pybind's argument conversion); a
+    second one stops at once."""
+
+    def __init__(self):
+        self.requested = False
+
+    def __call__(self, signum, frame):
+        if self.requested:
+            raise _Interrupted()
+        self.requested = True
+
+    def check(self) -> None:
+        if self.requested:
+            raise _Interrupted()
+
+
 def _progress(row, total):
     print(f"trial {row['trial']:4d}/{total}  mu {row['mu']:.4f}  position {row['position_error']:.5f}"
           f"  force {row['force_error']:.4f}  dTheta {row['max_weight_change']:.2e}"
@@ -39,8 +59,19 @@ def _run(args) -> int:
         overrides.append(f"network.seed={args.seed}")
     config = load_config(args.config, overrides)
     print(f"mm-drake: {args.config}, {config.trials} trials -> {args.out}", flush=True)
-    rows = run_experiment(config, args.out, resume=args.resume,
-                          progress=None if args.quiet else _progress)
+    stop = _StopAfterTrial()
+
+    def progress(row, total):  # called once each trial is on disk
+        if not args.quiet:
+            _progress(row, total)
+        stop.check()
+    handled = (signal.SIGINT, signal.SIGTERM)
+    previous = [signal.signal(number, stop) for number in handled]
+    try:
+        rows = run_experiment(config, args.out, resume=args.resume, progress=progress)
+    finally:
+        for number, handler in zip(handled, previous):
+            signal.signal(number, handler)
     if rows:
         print(f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
               f"{sum(r['wall_time'] for r in rows):.1f} s of trials")

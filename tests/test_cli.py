@@ -187,3 +187,13 @@ def test_claims_of_a_run_without_a_finished_trial(tmp_path, capsys):
 def test_rises_of_mu_above_noise():
     np.testing.assert_array_equal(mu_rises([7.1, 7.1 * (1 + 1e-13), 7.2, 7.0, 7.0 * (1 + 2e-9)]),
                                   [False, True, False, True])
+
+
+def test_a_signal_stops_the_run_after_the_current_trial_and_a_second_at_once():
+    stop = cli._StopAfterTrial()
+    stop.check()  # nothing asked yet
+    stop(signal.SIGTERM, None)  # the handler returns: the trial in progress goes on
+    with pytest.raises(cli._Interrupted):
+        stop.check()  # at the end of that trial
+    with pytest.raises(cli._Interrupted):
+        stop(signal.SIGINT, None)  # a second signal
