@@ -14,9 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from .compensator import LearningCompensator
+from .layout import PAPER
 
 
-INPUTS, OUTPUTS = 6, 5  # Z (q2, q2dot, q2ddot) and v
+INPUTS, OUTPUTS = PAPER.network_inputs, PAPER.joints  # Z (q2, q2dot, q2ddot) and v
 
 
 def lewis_sizes(hidden: int):
@@ -45,8 +46,21 @@ def lewis_rates(V, W, trace, r, F: float, G: float, kappa: float):
 
 
 class AdaptiveCompensator(LearningCompensator):
-    """Ports and inputs as NeuralCompensator (see LearningCompensator); the state is (V, W),
-    V Glorot-uniform from `seed`, W zero."""
+    """Lewis's adaptive network in the paper's network's place.
+
+    .. pydrake_system::
+
+        name: AdaptiveCompensator
+        input_ports:
+        - state
+        - acceleration
+        - delta_v
+        output_ports:
+        - v
+        - weights
+
+    Ports and inputs as LearningCompensator's; the state is (V, W), V Glorot-uniform from
+    `seed`, W zero."""
 
     def __init__(self, hidden: int, F: float, G: float, kappa: float, seed: int,
                  centre=None, half_range=None):

@@ -14,14 +14,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from . import kinematics
-from .figures import ARM_COLORS, COMMON_COLOR, Results, draw_ground
+from .layout import STATE
+from .plotting import ARM_COLORS, COMMON_COLOR, desired_task, draw_ground
+from .results import Results
 from .parameters import BASE_POSITIONS
 
 
 def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: float = 0.5,
                   size_in=(3.6, 4.2), dpi: int = 80) -> pathlib.Path:
     """Writes the GIF of `trial` (its log must exist) and returns its path. `results` is a
-    results directory or a mm_drake.figures.Results."""
+    results directory or a mm_drake.results.Results."""
     if not isinstance(results, Results):
         results = Results(results)
     log = results.log(trial)
@@ -31,7 +33,7 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
         results.figures_dir / f"arms_trial_{trial:04d}.gif")
     path.parent.mkdir(parents=True, exist_ok=True)
 
-    times, q = log["times"], log["state"][:5]
+    times, q = log["times"], log["state"][STATE.q]
     tips = log["tips"]
     lam = log["lambda"]
     dt = float(np.median(np.diff(times))) if len(times) > 1 else 1.0
@@ -41,7 +43,7 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
         frames.append(len(times) - 1)
     frame_rate = 1.0 / (step * dt)
     frames += [frames[-1]] * int(round(hold_s * frame_rate))   # pause on the final pose
-    desired = results.desired(times)["tip"]
+    desired = desired_task(results.config, times)["tip"]
 
     poses = [kinematics.joint_positions(p) for p in q.T]
     points = np.vstack([np.vstack(p) for p in poses[::step]] + [np.array(BASE_POSITIONS)])

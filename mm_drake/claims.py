@@ -5,18 +5,8 @@ import pathlib
 
 import numpy as np
 
-from .trials import ResultsDirectory, ResultsError, load_results
-
-# Relative change of mu below which a rise is floating-point noise (the paper's literal
-# settings change mu by ~1e-15 per trial).
-NOISE = 1e-9
-
-
-def mu_rises(mu) -> np.ndarray:
-    """Where mu rises over the previous trial by more than NOISE (relative): a mask of
-    len(mu) - 1 entries, entry i for the step from trial i + 1 to trial i + 2."""
-    mu = np.asarray(mu, dtype=float)
-    return np.diff(mu) > NOISE * mu[:-1]
+from .metrics import NOISE, mu_rises
+from .results import ResultsDirectory, ResultsError, load_results
 
 
 def weight_change_ratio(results: ResultsDirectory, p: int) -> float | None:

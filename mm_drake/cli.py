@@ -1,4 +1,5 @@
-"""The `mm-drake` command: run the repeated-trial experiment, draw its figures.
+"""The `mm-drake` command: run the repeated-trial experiment, draw its figures, measure the
+paper's claims, run sweeps, print the README's tables and diagrams.
 
 Exit codes: 0 done; 2 bad input (config, option, results directory); 3 a trial diverged;
 130 interrupted (Ctrl-C or SIGTERM: a run stops once the current trial is on disk, at once on a
@@ -16,8 +17,8 @@ EXIT_DIVERGED = 3
 EXIT_INTERRUPTED = 130
 
 
-class _Interrupted(Exception):
-    pass
+class _Interrupted(BaseException):
+    """Like KeyboardInterrupt, not an Exception: a trial's error handling must not catch it."""
 
 
 def _on_sigterm(signum, frame):
@@ -95,8 +96,44 @@ def _figures(args) -> int:
 
 def _sweep(args) -> int:
     from .sweep import run_sweep
-    run_sweep(args.file, args.out, workers=args.workers, scheduler=args.scheduler)
+    from .sweep_figures import sweep_figures
+    results, summary = run_sweep(args.file, args.out, workers=args.workers,
+                                 scheduler=args.scheduler)
     print(f"wrote {args.out / 'summary.csv'} and {args.out / 'sweep.csv'}")
+    for path in sweep_figures(args.out, results, summary):
+        print(f"wrote {path}")
+    return 0
+
+
+def _table(args) -> int:
+    from .tables import TABLES
+    print(TABLES[args.kind](args.dirs))
+    return 0
+
+
+def _diagram(args) -> int:
+    from .config import load_config
+    from .diagram import build_diagram
+    from .graphviz import write_graphviz
+    from .open_loop import build_open_loop_diagram
+    config = load_config(args.config)
+    written = write_graphviz(build_diagram(config), args.out / "closed_loop", max_depth=1)
+    written += write_graphviz(build_open_loop_diagram(), args.out / "plant")
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+def _sensitivity(args) -> int:
+    import numpy as np
+    from .config import load_config
+    from .sensitivity import control_error_sensitivity
+    D, _, _ = control_error_sensitivity(load_config(args.config), args.eps)
+    np.set_printoptions(precision=3, suppress=True)
+    print("D = d(Delta_v)/dv averaged over the trial (t >= 0.1 s):")
+    print(D)
+    print("eigenvalues of D:", np.sort_complex(np.linalg.eigvals(D)))
+    print("eigenvalues of (D + D^T)/2:", np.linalg.eigvalsh(0.5 * (D + D.T)))
     return 0
 
 
@@ -107,12 +144,13 @@ def _claims(args) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
+    from .config import named_configs
     p = argparse.ArgumentParser(prog="mm-drake", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run the repeated-trial experiment")
     run.add_argument("--config", default="working",
-                     help="a named config (paper, working, no-compensator, exact-model) or a "
-                          "YAML file (default: working)")
+                     help=f"a named config ({', '.join(named_configs())}) or a YAML file "
+                          "(default: working)")
     run.add_argument("--trials", type=int, help="number of trials (overrides the config)")
     run.add_argument("--seed", type=int, help="network seed (overrides network.seed)")
     run.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
@@ -139,13 +177,34 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
                        "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
     sweep.set_defaults(func=_sweep)
+    table = sub.add_parser("table", help="print a README table (markdown) from results "
+                           "directories")
+    table.add_argument("kind", choices=("claims", "comparison", "ambition"),
+                       help="claims: the paper's claims per run directory; comparison and "
+                            "ambition: a sweep's summary (its --out directory)")
+    table.add_argument("dirs", nargs="+", type=pathlib.Path, metavar="DIR")
+    table.set_defaults(func=_table)
+    diagram = sub.add_parser("diagram", help="write the graphviz (.dot, and .svg where graphviz "
+                             "is installed) of the closed loop and of the plant alone")
+    diagram.add_argument("--config", default="working", help="config of the closed loop "
+                         "(default: working)")
+    diagram.add_argument("--out", type=pathlib.Path, default=pathlib.Path("diagrams"),
+                         help="folder (default: diagrams)")
+    diagram.set_defaults(func=_diagram)
+    sensitivity = sub.add_parser("sensitivity", help="measure D = d(Delta_v)/dv of the closed "
+                                 "loop with constant v probes (README, the ambition)")
+    sensitivity.add_argument("--config", default="no-compensator")
+    sensitivity.add_argument("--eps", type=float, default=0.05,
+                             help="size of the constant v probe")
+    sensitivity.set_defaults(func=_sensitivity)
     return p
 
 
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
     from .config import ConfigError
-    from .trials import ResultsError, TrialDiverged
+    from .results import ResultsError
+    from .trials import TrialDiverged
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)

@@ -7,17 +7,35 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from . import network
-from .network import NetworkSpec
+from .layout import PAPER, STATE
+from .network import NetworkEvaluator, NetworkSpec
 
 
 class LearningCompensator(LeafSystem):
-    """Input ports: ``state`` (10, the measured q, qdot), ``acceleration`` (2), ``delta_v``
-    (5). Output ports: ``v`` (5; depends on the weights, q2, q2dot and the acceleration, not on
-    delta_v) and ``weights`` (the state). The network reads Z = (q21, q22, q21', q22', q21'',
-    q22''), normalised as (Z - centre) / half_range. Subclasses give `forward_pass(weights, z)
-    -> (v, trace)`, computed once per context in a cache entry, and `weight_rates(weights,
-    trace, delta_v)`.
+    """A network whose weights are continuous state, learning from the control error.
+
+    .. pydrake_system::
+
+        name: LearningCompensator
+        input_ports:
+        - state
+        - acceleration
+        - delta_v
+        output_ports:
+        - v
+        - weights
+
+    - ``state`` (10): the measured q (rad), qdot (rad/s), laid out as layout.STATE.
+    - ``acceleration`` (2): q21'', q22'' (rad/s^2), estimated or desired.
+    - ``delta_v`` (5): the control error of eq. (7) (rad/s^2).
+    - ``v`` (5, rad/s^2): depends on the weights, q2, q2dot and the acceleration, not on
+      delta_v.
+    - ``weights``: the weights (the continuous state).
+
+    The network reads Z = (q21, q22, q21', q22', q21'', q22'') (layout.NETWORK_INPUT),
+    normalised as (Z - centre) / half_range. Subclasses give `forward_pass(weights, z) ->
+    (v, trace)`, computed once per context in a cache entry, and `weight_rates(weights, trace,
+    delta_v)`.
 
     per_trial: the weights hold still within a trial while their rate accumulates in a second
     half of the state, applied at the trial's end (`end_trial`): the setting of Theorem 2's
@@ -26,12 +44,13 @@ class LearningCompensator(LeafSystem):
 
     def __init__(self, weights0, centre=None, half_range=None, per_trial: bool = False):
         super().__init__()
-        centre = np.zeros(6) if centre is None else np.asarray(centre, dtype=float)
-        scale = 1.0 / (np.ones(6) if half_range is None else np.asarray(half_range, float))
+        inputs = PAPER.network_inputs
+        centre = np.zeros(inputs) if centre is None else np.asarray(centre, dtype=float)
+        scale = 1.0 / (np.ones(inputs) if half_range is None else np.asarray(half_range, float))
         self._normalization = tuple(zip(centre.tolist(), scale.tolist()))
-        self._state = self.DeclareVectorInputPort("state", 10)
-        self._accel = self.DeclareVectorInputPort("acceleration", 2)
-        self._delta_v = self.DeclareVectorInputPort("delta_v", 5)
+        self._state = self.DeclareVectorInputPort("state", PAPER.state)
+        self._accel = self.DeclareVectorInputPort("acceleration", PAPER.independent)
+        self._delta_v = self.DeclareVectorInputPort("delta_v", PAPER.joints)
         weights0 = np.asarray(weights0, dtype=float)
         self._n = len(weights0)
         self._per_trial = per_trial
@@ -47,7 +66,7 @@ class LearningCompensator(LeafSystem):
                                    self.input_port_ticket(self._state.get_index()),
                                    self.input_port_ticket(self._accel.get_index())})
         self.DeclareVectorOutputPort(
-            "v", 5, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
+            "v", PAPER.joints, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
             prerequisites_of_calc={self._forward.ticket()})
         if per_trial:
             self.DeclareVectorOutputPort(
@@ -69,12 +88,10 @@ class LearningCompensator(LeafSystem):
             context.SetContinuousState(state)
 
     def inputs(self, context) -> np.ndarray:
-        """Z normalised, (6,)."""
+        """Z normalised, laid out as layout.NETWORK_INPUT."""
         x = self._state.Eval(context).tolist()
-        a = self._accel.Eval(context).tolist()
-        (c1, s1), (c2, s2), (c3, s3), (c4, s4), (c5, s5), (c6, s6) = self._normalization
-        return np.array(((x[3] - c1) * s1, (x[4] - c2) * s2, (x[8] - c3) * s3,
-                         (x[9] - c4) * s4, (a[0] - c5) * s5, (a[1] - c6) * s6))
+        z = x[STATE.q2] + x[STATE.q2dot] + self._accel.Eval(context).tolist()
+        return np.array([(value - c) * s for value, (c, s) in zip(z, self._normalization)])
 
     def forward_pass(self, weights, z):
         raise NotImplementedError
@@ -94,16 +111,26 @@ class LearningCompensator(LeafSystem):
 
 
 class NeuralCompensator(LearningCompensator):
-    """v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16). The forward pass
-    and the rate run `network.fast_network` (Drake's C++ MLP or a numpy pass with fewer calls),
-    checked against `network.forward` and `network.weight_rate` (themselves checked against
-    torch autograd)."""
+    """The paper's network: v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v
+    (eq. 16), evaluated by `network.NetworkEvaluator`. Ports as LearningCompensator's.
+
+    .. pydrake_system::
+
+        name: NeuralCompensator
+        input_ports:
+        - state
+        - acceleration
+        - delta_v
+        output_ports:
+        - v
+        - weights
+    """
 
     def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
                  centre=None, half_range=None, per_trial: bool = False):
         super().__init__(theta0, centre, half_range, per_trial)
         self._spec = spec
-        self._fast = network.fast_network(spec)
+        self._fast = NetworkEvaluator(spec)
         self._rate = float(learning_rate)
 
     @property

@@ -1,60 +1,70 @@
-"""The experiment's configuration: dataclasses loaded from YAML with Drake's yaml_load_typed,
-named configs shipped in mm_drake/configs/, `key.path=value` overrides, and validation that names
-the field, the value and what is allowed.
+"""The experiment's configuration: dataclasses loaded from YAML with Drake's `yaml_load_typed`,
+named configs shipped in mm_drake/configs/, `key.path=value` overrides.
 
-yaml_load_typed assigns fields after constructing the defaults (a __post_init__ only sees the
-defaults), so every config is validated explicitly after loading (`Config.validate`).
+A config is built in layers, each loaded by `yaml_load_typed` onto the one before (its
+`defaults`): the dataclass defaults (the paper's literal settings), the file, then every
+`--set key.path=value`. Each layer's keys and value types are checked first, so that a mistake
+is one line naming the field, the value and what is allowed. `yaml_load_typed` assigns fields
+after constructing the defaults (a `__post_init__` sees only the defaults), so every config is
+validated after loading (`Config.validate`): the ranges and sizes are declared next to each field
+(`setting(...)`), the checks that involve several fields are in `_check_consistency`.
+
+The simulator's settings are Drake's own `SimulatorConfig` (`simulation.simulator`);
+`simulation.step` and `simulation.integration_scheme` are accepted as aliases of its
+`max_step_size` and `integration_scheme`.
 """
 
+# No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
+import copy
 import dataclasses as dc
 import math
 import pathlib
-import re
 import typing
 
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
+from .layout import PAPER
 from .parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters
 
 CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
-INTEGRATION_SCHEMES = ("runge_kutta2", "runge_kutta3", "runge_kutta5", "radau3",
-                       "implicit_euler", "semi_explicit_euler", "explicit_euler")
-
 
 # Where each explicit scheme is stable on the negative real axis (|h p| for a pole p): the
 # force-sensor pole -(1 + Kf)/tf must lie inside at the fixed step.
 REAL_STABILITY_LIMIT = {"runge_kutta2": 2.0, "runge_kutta3": 2.51, "runge_kutta5": 3.3,
                         "explicit_euler": 2.0, "semi_explicit_euler": 2.0}
 
-
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader with YAML 1.2 floats: 1e-5 is a number, not a string."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
-
-
-def parse_yaml(text: str):
-    return yaml.load(text, Loader=_Loader)
+# Sizes that fields refer to by name (`setting(size=...)`).
+SIZES = {"joints": PAPER.joints, "constraints": PAPER.constraints,
+         "independent": PAPER.independent}
 
 
 class ConfigError(ValueError):
     """A config that cannot be used; the message names the field, the value and what is allowed."""
 
 
+def setting(default, *, unit: str = "", doc: str = "", low=None, high=None,
+            low_open: bool = False, high_open: bool = False, size=None, choices=None):
+    """A config field with its unit, meaning and allowed values, checked by `Config.validate`:
+    numbers (each entry of a list) in [low, high] (open ends with low_open / high_open), lists of
+    `size` entries (an int or a name in SIZES), strings among `choices`."""
+    metadata = dict(unit=unit, doc=doc, low=low, high=high, low_open=low_open,
+                    high_open=high_open, size=size, choices=choices)
+    if isinstance(default, list):
+        return dc.field(default_factory=lambda: copy.deepcopy(default), metadata=metadata)
+    return dc.field(default=default, metadata=metadata)
+
+
+# ---------------------------------------------------------------- the sections
+
 @dc.dataclass
 class ParameterConfig:
-    """c1..c6 of the 3-link arm and c4..c6 of the 2-link arm (Table I), kg m^2."""
-    three_link: list[float] = dc.field(default_factory=lambda: TABLE_I_TRUE.as_lists()[0])
-    two_link: list[float] = dc.field(default_factory=lambda: TABLE_I_TRUE.as_lists()[1])
+    """c1..c6 of the 3-link arm and c4..c6 of the 2-link arm (Table I)."""
+    three_link: list[float] = setting(TABLE_I_TRUE.as_lists()[0], unit="kg m^2", size=6,
+                                      doc="c1..c6 of robot 1 (Appendix G)")
+    two_link: list[float] = setting(TABLE_I_TRUE.as_lists()[1], unit="kg m^2", size=3,
+                                    doc="c4..c6 of robot 2 (Appendix G)")
 
     def build(self) -> ModelParameters:
         return ModelParameters.from_lists(self.three_link, self.two_link)
@@ -67,103 +77,161 @@ def _estimated() -> ParameterConfig:
 
 @dc.dataclass
 class GainConfig:
-    """Eq. (6): Kp (1/s^2) and Kv (1/s) on q21, q22; Kf on lambda1..3."""
-    kp: list[float] = dc.field(default_factory=lambda: [50.0, 50.0])
-    kv: list[float] = dc.field(default_factory=lambda: [10.0, 20.0])
-    kf: list[float] = dc.field(default_factory=lambda: [10.0, 10.0, 10.0])
+    """The gains of eq. (6)."""
+    kp: list[float] = setting([50.0, 50.0], unit="1/s^2", low=0, low_open=True,
+                              size="independent", doc="Kp on q2")
+    kv: list[float] = setting([10.0, 20.0], unit="1/s", low=0, low_open=True,
+                              size="independent", doc="Kv on q2dot")
+    kf: list[float] = setting([10.0, 10.0, 10.0], low=0, size="constraints",
+                              doc="Kf on the force error (dimensionless)")
 
 
 @dc.dataclass
 class TrajectoryConfig:
-    """The third-order exponentials of section 6."""
-    alpha: float = 5.0
-    q2_initial_deg: list[float] = dc.field(default_factory=lambda: [90.0, 30.0])
-    q2_final_deg: list[float] = dc.field(default_factory=lambda: [70.0, 60.0])
-    lambda_initial: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    lambda_final: list[float] = dc.field(default_factory=lambda: [5.0, 0.0, 0.0])
+    """The desired task: third-order exponentials (section 6)."""
+    alpha: float = setting(5.0, unit="1/s", low=0, high=1e3, low_open=True,
+                           doc="rate of the exponentials")
+    q2_initial_deg: list[float] = setting([90.0, 30.0], unit="deg", low=-360, high=360,
+                                          size="independent", doc="q2 at t = 0")
+    q2_final_deg: list[float] = setting([70.0, 60.0], unit="deg", low=-360, high=360,
+                                        size="independent", doc="q2 as t -> infinity")
+    lambda_initial: list[float] = setting([0.0, 0.0, 0.0], unit="N, N, N m", low=-1e4,
+                                          high=1e4, size="constraints", doc="lambda^d at t = 0")
+    lambda_final: list[float] = setting([5.0, 0.0, 0.0], unit="N, N, N m", low=-1e4, high=1e4,
+                                        size="constraints", doc="lambda^d as t -> infinity")
 
 
 @dc.dataclass
 class EstimatorConfig:
-    """kind: "kalman" (the paper: Kalman-filtered velocities) or "exact" (the plant's true
-    acceleration; only without a compensator, since with one it closes an algebraic loop)."""
-    kind: str = "kalman"
-    bandwidth: float = 100.0  # rad/s, see mm_drake.estimator
+    """The acceleration estimator (mm_drake.estimator)."""
+    kind: str = setting("kalman", choices=("kalman", "exact"),
+                        doc="kalman: Kalman-filtered velocities (the paper); exact: the plant's "
+                            "true acceleration (only without a compensator: with one it closes "
+                            "an algebraic loop)")
+    bandwidth: float = setting(100.0, unit="rad/s", low=0, high=1e4, low_open=True,
+                               doc="radius of the filter's Butterworth poles")
 
 
 @dc.dataclass
 class ForceSensorConfig:
-    """time_constant 0: the force loop is closed exactly inside the plant (the paper). > 0: a
-    first-order force sensor with that time constant (s) and the law applied explicitly."""
-    time_constant: float = 0.0
+    """The force measurement."""
+    time_constant: float = setting(0.0, unit="s", low=0, high=10,
+                                   doc="0: the force loop is closed exactly inside the plant "
+                                       "(the paper); > 0: a first-order force sensor")
 
 
 @dc.dataclass
 class NetworkConfig:
-    """The compensator network (section 4), 6 inputs -> hidden_sizes -> 5 outputs, g = c tanh."""
-    enabled: bool = True
-    hidden_sizes: list[int] = dc.field(default_factory=lambda: [20, 20])
-    hidden_scale: float = 1.0
-    output_scale: list[float] = dc.field(default_factory=lambda: [30.0, 25.0, 5.0, 30.0, 25.0])
-    biases: bool = False
-    learning_rate: float = 5e-5
-    # "uniform": each layer U(-s, s); "glorot": s times the Glorot-uniform bound of the layer.
-    init: str = "uniform"
-    init_scale: list[float] = dc.field(default_factory=lambda: [1e-5, 1e-5, 1e-5])
-    # Centre and scale each input by its mid-point and half-range over the desired task.
-    normalize_inputs: bool = False
-    # The acceleration the network reads: "estimated" (the paper) or "desired".
-    acceleration_input: str = "estimated"
-    # "continuous": eq. (16), the weights learn during the trial (the paper). "per_trial": the
-    # rate of eq. (16) accumulates during the trial and is applied at its end (the setting of
-    # Theorem 2's proof).
-    update: str = "continuous"
-    seed: int = 0
+    """The compensator network (section 4): 6 inputs -> hidden_sizes -> 5 outputs, g = c tanh."""
+    enabled: bool = setting(True, doc="the network in the compensator's place")
+    hidden_sizes: list[int] = setting([20, 20], low=1, high=1024,
+                                      doc="widths of the hidden layers (1 to 4 layers)")
+    hidden_scale: float = setting(1.0, low=0, high=1e3, low_open=True,
+                                  doc="c of the hidden layers' c tanh")
+    output_scale: list[float] = setting([30.0, 25.0, 5.0, 30.0, 25.0], unit="rad/s^2", low=0,
+                                        high=1e4, low_open=True, size="joints",
+                                        doc="c of the output layer's c tanh")
+    biases: bool = setting(False, doc="biases in every layer (starting at 0)")
+    learning_rate: float = setting(5e-5, low=0, high=1.0, doc="lambda_n of eq. (16)")
+    init: str = setting("uniform", choices=("uniform", "glorot"),
+                        doc="uniform: each layer U(-s, s); glorot: s times the Glorot-uniform "
+                            "bound of the layer")
+    init_scale: list[float] = setting([1e-5, 1e-5, 1e-5], low=0, high=1e3, size="layers",
+                                      doc="s of each layer's initial weights")
+    normalize_inputs: bool = setting(False, doc="centre and scale each input by its mid-point "
+                                                "and half-range over the desired task")
+    acceleration_input: str = setting("estimated", choices=("estimated", "desired"),
+                                      doc="the acceleration the network reads")
+    update: str = setting("continuous", choices=("continuous", "per_trial"),
+                          doc="continuous: eq. (16), the weights learn during the trial (the "
+                              "paper); per_trial: the rate accumulates during the trial and is "
+                              "applied at its end (Theorem 2's proof)")
+    seed: int = setting(0, low=0, high=2**32 - 1, doc="seed of the initial weights")
 
 
 @dc.dataclass
 class BaselineConfig:
-    """Another compensator in the network's place (issue: baselines). kind "none": the network
-    section decides; "ilc": iterative learning control (mm_drake.ilc); "adaptive": Lewis's
-    adaptive network with e-modification (mm_drake.adaptive). Needs network.enabled: false."""
-    kind: str = "none"
-    ilc_gain: float = 0.5
-    ilc_window: int = 5
-    adaptive_hidden: int = 20
-    adaptive_F: float = 0.5
-    adaptive_G: float = 0.5
-    adaptive_kappa: float = 0.01
-    adaptive_seed: int = 0
+    """Another compensator in the network's place (needs network.enabled: false)."""
+    kind: str = setting("none", choices=("none", "ilc", "adaptive"),
+                        doc="none: the network section decides; ilc: iterative learning "
+                            "control (mm_drake.ilc); adaptive: Lewis's adaptive network "
+                            "(mm_drake.adaptive)")
+    ilc_gain: float = setting(0.5, low=0, high=2, high_open=True, doc="gamma of the ILC update")
+    ilc_window: int = setting(5, unit="samples", low=1, high=401,
+                              doc="length of the ILC's centred moving average")
+    adaptive_hidden: int = setting(20, low=1, high=1024, doc="hidden units of Lewis's network")
+    adaptive_F: float = setting(0.5, low=0, high=1e3, doc="F of Lewis's tuning law")
+    adaptive_G: float = setting(0.5, low=0, high=1e3, doc="G of Lewis's tuning law")
+    adaptive_kappa: float = setting(0.01, low=0, high=1e3, doc="kappa of the e-modification")
+    adaptive_seed: int = setting(0, low=0, high=2**32 - 1, doc="seed of V's initial weights")
 
 
 @dc.dataclass
 class ScenarioConfig:
     """Robustness scenarios (mm_drake.scenarios): all zero is the paper's ideal plant."""
-    noise_q: float = 0.0           # rad, std of the measurement noise on each joint angle
-    noise_qdot: float = 0.0        # rad/s
-    noise_lambda: float = 0.0      # N (N m for lambda3); needs force_sensor.time_constant > 0
-    noise_seed: int = 0
-    friction_viscous: list[float] = dc.field(default_factory=lambda: [0.0] * 5)  # N m s/rad
-    friction_coulomb: list[float] = dc.field(default_factory=lambda: [0.0] * 5)  # N m
-    friction_growth: float = 0.0   # per trial: coefficients x (1 + growth (p - 1))
-    payload_mass: float = 0.0      # kg at the common tip, from trial payload_trial on
-    payload_trial: int = 0         # 0: no payload
-    initial_offset_deg: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
+    noise_q: float = setting(0.0, unit="rad", low=0, high=1,
+                             doc="std of the measurement noise on each joint angle")
+    noise_qdot: float = setting(0.0, unit="rad/s", low=0, high=10,
+                                doc="std of the measurement noise on each joint rate")
+    noise_lambda: float = setting(0.0, unit="N (N m)", low=0, high=100,
+                                  doc="std of the force noise (needs a force sensor)")
+    noise_seed: int = setting(0, low=0, high=2**31 - 1, doc="seed of the noise draws")
+    friction_viscous: list[float] = setting([0.0] * 5, unit="N m s/rad", low=0, high=100,
+                                            size="joints", doc="viscous friction per joint")
+    friction_coulomb: list[float] = setting([0.0] * 5, unit="N m", low=0, high=100,
+                                            size="joints", doc="Coulomb friction per joint")
+    friction_growth: float = setting(0.0, unit="1/trial", low=0, high=10,
+                                     doc="coefficients x (1 + growth (p - 1)) at trial p")
+    payload_mass: float = setting(0.0, unit="kg", low=0, high=100,
+                                  doc="a point mass at the common tip")
+    payload_trial: int = setting(0, low=0, high=100000,
+                                 doc="first trial with the payload (0: none)")
+    initial_offset_deg: list[float] = setting([0.0, 0.0], unit="deg", low=-20, high=20,
+                                              size="independent",
+                                              doc="the plant starts at q2^d(0) + offset")
 
 
-@dc.dataclass
+def _default_simulator() -> SimulatorConfig:
+    # RK3 at the paper's 5 ms step (tests/test_accuracy.py: within 1 % of a 0.5 ms step)
+    return SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=0.005,
+                           use_error_control=False, publish_every_time_step=False)
+
+
+@dc.dataclass(eq=False)
 class SimulationConfig:
-    trial_duration: float = 2.0        # s
-    # RK3 at the paper's 5 ms step: mu of `working` within 0.3 % of a 0.5 ms reference over 20
-    # trials (tests/test_accuracy.py). RK2 is 1.6x cheaper but 2.4 % off with `working`'s
-    # learning rate (the learning amplifies the integration error); explicit Euler breaks the
-    # residual bound.
-    integration_scheme: str = "runge_kutta3"
-    step: float = 0.005                # s, fixed (the paper's step)
-    publish_period: float = 0.005      # s, for logs and metrics
-    baumgarte: float = 20.0            # 1/s, the plant's drift stabilisation
-    residual_bound: float = 1e-5       # the monitor stops a trial above this constraint residual
-    signal_bound: float = 1e6          # ... and when any signal's magnitude exceeds this
+    """How each trial is simulated and when it is stopped."""
+    trial_duration: float = setting(2.0, unit="s", low=0, high=1e3, low_open=True,
+                                    doc="length of a trial")
+    simulator: SimulatorConfig = dc.field(
+        default_factory=_default_simulator,
+        metadata=dict(doc="Drake's SimulatorConfig (integration_scheme, max_step_size, "
+                          "use_error_control, accuracy); start_time stays 0"))
+    publish_period: float = setting(0.005, unit="s", low=0, low_open=True,
+                                    doc="period of the logs and metrics (<= trial_duration)")
+    baumgarte: float = setting(20.0, unit="1/s", low=0, high=1e3,
+                               doc="the plant's drift stabilisation rate")
+    residual_bound: float = setting(1e-5, unit="m, rad", low=0, high=1, low_open=True,
+                                    doc="the monitor stops a trial above this constraint "
+                                        "residual")
+    signal_bound: float = setting(1e6, low=0, low_open=True,
+                                  doc="... and when any state or force exceeds this magnitude")
+
+    def __eq__(self, other) -> bool:  # Drake's SimulatorConfig has no ==: compare as YAML
+        return isinstance(other, SimulationConfig) and (
+            yaml_dump_typed(self) == yaml_dump_typed(other))
+
+    @property
+    def step(self) -> float:
+        """The fixed (or largest) integration step, s: simulator.max_step_size."""
+        return self.simulator.max_step_size
+
+    @property
+    def integration_scheme(self) -> str:
+        return self.simulator.integration_scheme
+
+
+# Keys accepted in place of others: simulation.ALIAS -> simulation.simulator.FIELD.
+SIMULATION_ALIASES = {"step": "max_step_size", "integration_scheme": "integration_scheme"}
 
 
 @dc.dataclass
@@ -178,13 +246,20 @@ class Config:
     baseline: BaselineConfig = dc.field(default_factory=BaselineConfig)
     scenario: ScenarioConfig = dc.field(default_factory=ScenarioConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
-    trials: int = 250
-    # Trials whose full logs are kept (the paper's figures use 1, 5, 6, 10, 11 and the last).
-    keep_logs: list[int] = dc.field(default_factory=lambda: [1, 5, 6, 10, 11])
+    trials: int = setting(250, low=1, high=100000, doc="number of trials")
+    keep_logs: list[int] = setting([1, 5, 6, 10, 11], low=1,
+                                   doc="trials whose full logs are kept (and the last)")
 
     def validate(self) -> "Config":
-        _validate(self)
+        if not 1 <= len(self.network.hidden_sizes) <= 4:
+            raise ConfigError(f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
+                              f"{self.network.hidden_sizes!r}")
+        _check_fields(self, "", self._sizes())
+        _check_consistency(self)
         return self
+
+    def _sizes(self) -> dict:
+        return {**SIZES, "layers": len(self.network.hidden_sizes) + 1}
 
     def to_yaml(self) -> str:
         return yaml_dump_typed(self)
@@ -196,94 +271,168 @@ def named_configs() -> list[str]:
     return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
 
 
+def read_yaml(text: str, what: str):
+    """The data of a YAML text; ConfigError naming `what` when it is not valid YAML."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
+
+
+def config_path(name_or_path: str) -> pathlib.Path:
+    """The file of a named config or a path to a YAML file."""
+    path = pathlib.Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.is_file():
+        return path
+    path = CONFIG_DIR / f"{name_or_path}.yaml"
+    if not path.exists():
+        raise ConfigError(f"config: unknown name {name_or_path!r}; named configs are "
+                          f"{', '.join(named_configs())}, or give a path to a YAML file")
+    return path
+
+
 def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = ()) -> Config:
     """A named config (see `named_configs()`) or a YAML file, then `key.path=value` overrides,
-    loaded with yaml_load_typed and validated. Raises ConfigError."""
-    path = pathlib.Path(name_or_path)
-    if not (path.suffix in (".yaml", ".yml") or path.is_file()):
-        path = CONFIG_DIR / f"{name_or_path}.yaml"
-        if not path.exists():
-            raise ConfigError(f"config: unknown name {name_or_path!r}; named configs are "
-                              f"{', '.join(named_configs())}, or give a path to a YAML file")
+    each a layer on the one before, validated. Raises ConfigError."""
+    path = config_path(name_or_path)
     try:
         text = path.read_text()
     except OSError as error:
         raise ConfigError(f"config: cannot read {str(path)!r}: {error.strerror}") from None
-    try:
-        data = parse_yaml(text) or {}
-    except yaml.YAMLError as error:
-        raise ConfigError(f"config: {str(path)!r} is not valid YAML: "
-                          f"{' '.join(str(error).split())}") from None
+    data = read_yaml(text, f"config: {str(path)!r}")
+    if data is None:
+        data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"config: {str(path)!r} must hold a mapping of fields, got "
                           f"{type(data).__name__}")
+    config = apply_layer(Config(), data)
     for item in overrides:
-        _apply_override(data, item)
-    return config_from_data(data)
-
-
-def config_from_data(data: dict) -> Config:
-    _check_shape(Config, data, "")
-    try:
-        config = yaml_load_typed(schema=Config, data=yaml.safe_dump(data))
-    except Exception as error:  # the shape check above should leave nothing for the loader
-        raise ConfigError(f"config: {error}") from None
+        config = apply_layer(config, override_layer(item))
     return config.validate()
 
 
-def _apply_override(data: dict, item: str) -> None:
+def config_from_yaml(text: str, what: str = "config") -> Config:
+    """A config from a whole YAML text (e.g. a results directory's config.yaml), validated."""
+    data = read_yaml(text, what)
+    if not isinstance(data, dict):
+        raise ConfigError(f"{what}: must hold a mapping of fields, got {type(data).__name__}")
+    return apply_layer(Config(), data).validate()
+
+
+def override_layer(item: str) -> dict:
+    """`key.path=value` as the nested mapping {key: {path: value}}."""
     key, sep, text = item.partition("=")
     if not sep or not key.strip():
         raise ConfigError(f"--set: expected key.path=value, got {item!r}")
-    try:
-        value = parse_yaml(text)
-    except yaml.YAMLError:
-        raise ConfigError(f"--set {key}: cannot parse value {text!r}") from None
+    value = read_yaml(text, f"--set {key}: the value {text!r}")
+    layer = node = {}
     parts = key.strip().split(".")
-    node = data
     for part in parts[:-1]:
-        node = node.setdefault(part, {})
-        if not isinstance(node, dict):
-            raise ConfigError(f"--set {key}: {part!r} is not a section")
+        node[part] = node = {}
     node[parts[-1]] = value
+    return layer
 
 
-def _check_shape(schema, data, path: str) -> None:
+def apply_layer(config: Config, data: dict, what: str = "") -> Config:
+    """`config` with the fields of `data` loaded onto it by yaml_load_typed (a new Config)."""
+    data = _resolve_aliases(copy.deepcopy(data), what)
+    _check_shape(Config, data, "", what)
+    try:
+        return yaml_load_typed(schema=Config, data=yaml.safe_dump(data), defaults=config)
+    except Exception as error:  # the shape check above should leave nothing for the loader
+        raise ConfigError(f"{what}config: {' '.join(str(error).split())}") from None
+
+
+def _resolve_aliases(data: dict, what: str) -> dict:
+    simulation = data.get("simulation") if isinstance(data, dict) else None
+    if not isinstance(simulation, dict):
+        return data
+    for alias, field in SIMULATION_ALIASES.items():
+        if alias in simulation:
+            value = simulation.pop(alias)
+            simulator = simulation.setdefault("simulator", {})
+            if not isinstance(simulator, dict):
+                raise ConfigError(f"{what}simulation.simulator: must be a mapping, got "
+                                  f"{simulator!r}")
+            if field in simulator and simulator[field] != value:
+                raise ConfigError(f"{what}simulation.{alias}: {value!r} contradicts "
+                                  f"simulation.simulator.{field}: {simulator[field]!r}")
+            simulator[field] = value
+    return data
+
+
+def _check_shape(schema, data, path: str, what: str) -> None:
     """Unknown keys and wrong types, named with the full dotted path."""
     if not isinstance(data, dict):
-        raise ConfigError(f"{path or 'config'}: must be a mapping, got {data!r}")
-    hints = typing.get_type_hints(schema)
+        raise ConfigError(f"{what}{path.rstrip('.') or 'config'}: must be a mapping, got "
+                          f"{data!r}")
+    hints = _field_types(schema)
     for key, value in data.items():
         name = f"{path}{key}"
         if key not in hints:
-            raise ConfigError(f"{name}: unknown field; allowed: {', '.join(hints)}")
+            allowed = list(hints)
+            if schema is SimulationConfig:
+                allowed += list(SIMULATION_ALIASES)
+            raise ConfigError(f"{what}{name}: unknown field; allowed: {', '.join(allowed)}")
         kind = hints[key]
-        if dc.is_dataclass(kind):
-            _check_shape(kind, value, name + ".")
+        if dc.is_dataclass(kind) or kind is SimulatorConfig:
+            _check_shape(kind, value, name + ".", what)
         elif typing.get_origin(kind) is list:
             item = typing.get_args(kind)[0]
             if not isinstance(value, list):
-                raise ConfigError(f"{name}: must be a list of {item.__name__}, got {value!r}")
+                raise ConfigError(f"{what}{name}: must be a list of {item.__name__}, got "
+                                  f"{value!r}")
             for element in value:
-                _check_scalar(item, element, name, value)
+                _check_scalar(item, element, name, value, what)
         else:
-            _check_scalar(kind, value, name, value)
+            _check_scalar(kind, value, name, value, what)
 
 
-def _check_scalar(kind, value, name, shown) -> None:
+def _field_types(schema) -> dict:
+    """name -> type of a dataclass or of a Drake struct bound with DefAttributesUsingSerialize
+    (SimulatorConfig)."""
+    if dc.is_dataclass(schema):
+        return typing.get_type_hints(schema)
+    return {field.name: field.type for field in schema.__fields__}
+
+
+def _is_float_text(value) -> bool:
+    """YAML 1.1 reads 1e-5 as a string; Drake's loader takes it as the float it is."""
+    try:
+        float(value)
+    except (TypeError, ValueError):
+        return False
+    return isinstance(value, str)
+
+
+def _check_scalar(kind, value, name, shown, what) -> None:
     ok = {bool: isinstance(value, bool),
           int: isinstance(value, int) and not isinstance(value, bool),
-          float: isinstance(value, (int, float)) and not isinstance(value, bool),
+          float: (isinstance(value, (int, float)) and not isinstance(value, bool))
+          or _is_float_text(value),
           str: isinstance(value, str)}[kind]
     if not ok:
-        raise ConfigError(f"{name}: must be {'a list of ' if shown is not value else ''}"
+        raise ConfigError(f"{what}{name}: must be {'a list of ' if shown is not value else ''}"
                           f"{kind.__name__}, got {shown!r}")
 
 
 # ---------------------------------------------------------------- validation
 
-def _number(name, value, low=None, high=None, low_open=False, high_open=False):
-    text = _range_text(low, high, low_open, high_open)
+def range_text(low, high, low_open=False, high_open=False) -> str:
+    def number(x):
+        return str(x) if isinstance(x, int) else f"{x:g}"
+    if low is not None and high is not None:
+        return (f"in {'(' if low_open else '['}{number(low)}, {number(high)}"
+                f"{')' if high_open else ']'}")
+    if low is not None:
+        return f"{'>' if low_open else '>='} {number(low)}"
+    if high is not None:
+        return f"{'<' if high_open else '<='} {number(high)}"
+    return ""
+
+
+def check_number(name, value, low=None, high=None, low_open=False, high_open=False) -> None:
+    text = range_text(low, high, low_open, high_open)
     if not (isinstance(value, (int, float)) and math.isfinite(value)):
         raise ConfigError(f"{name}: must be a finite number {text}, got {value!r}")
     if low is not None and (value < low or (low_open and value == low)):
@@ -292,116 +441,79 @@ def _number(name, value, low=None, high=None, low_open=False, high_open=False):
         raise ConfigError(f"{name}: must be {text}, got {value!r}")
 
 
-def _range_text(low, high, low_open, high_open):
-    if low is not None and high is not None:
-        return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
-    if low is not None:
-        return f"{'>' if low_open else '>='} {low:g}"
-    if high is not None:
-        return f"{'<' if high_open else '<='} {high:g}"
-    return ""
+def _check_fields(section, prefix: str, sizes: dict) -> None:
+    """Each field against its `setting(...)` declaration; sections recursively."""
+    for field in dc.fields(section):
+        name, value, meta = f"{prefix}{field.name}", getattr(section, field.name), field.metadata
+        if dc.is_dataclass(value):
+            _check_fields(value, name + ".", sizes)
+            continue
+        if meta.get("choices") and value not in meta["choices"]:
+            raise ConfigError(f"{name}: must be one of {', '.join(meta['choices'])}, got "
+                              f"{value!r}")
+        bounds = {k: meta.get(k) for k in ("low", "high", "low_open", "high_open")}
+        if isinstance(value, list):
+            size = meta.get("size")
+            size = sizes[size] if isinstance(size, str) else size
+            if size is not None and len(value) != size:
+                raise ConfigError(f"{name}: must have {size} values, got {len(value)} "
+                                  f"({value!r})")
+            if bounds["low"] is not None or bounds["high"] is not None:
+                for index, entry in enumerate(value):
+                    check_number(f"{name}[{index}]", entry, **bounds)
+        elif isinstance(value, (int, float)) and not isinstance(value, bool) and (
+                bounds["low"] is not None or bounds["high"] is not None):
+            check_number(name, value, **bounds)
 
 
-def _vector(name, values, size, low=None, high=None, low_open=False):
-    if len(values) != size:
-        raise ConfigError(f"{name}: must have {size} values, got {len(values)} ({values!r})")
-    for index, value in enumerate(values):
-        _number(f"{name}[{index}]", value, low, high, low_open)
-
-
-def _choice(name, value, allowed):
-    if value not in allowed:
-        raise ConfigError(f"{name}: must be one of {', '.join(allowed)}, got {value!r}")
-
-
-def _validate(c: Config) -> None:
+def _check_consistency(c: Config) -> None:
+    """The checks that involve more than one field."""
     for section in ("plant_parameters", "controller_parameters"):
         p = getattr(c, section)
-        _vector(f"{section}.three_link", p.three_link, 6)
-        _vector(f"{section}.two_link", p.two_link, 3)
-    _vector("gains.kp", c.gains.kp, 2, 0, low_open=True)
-    _vector("gains.kv", c.gains.kv, 2, 0, low_open=True)
-    _vector("gains.kf", c.gains.kf, 3, 0)
-    t = c.trajectory
-    _number("trajectory.alpha", t.alpha, 0, 1e3, low_open=True)
-    _vector("trajectory.q2_initial_deg", t.q2_initial_deg, 2, -360, 360)
-    _vector("trajectory.q2_final_deg", t.q2_final_deg, 2, -360, 360)
-    _vector("trajectory.lambda_initial", t.lambda_initial, 3, -1e4, 1e4)
-    _vector("trajectory.lambda_final", t.lambda_final, 3, -1e4, 1e4)
-    _check_path_reachable(t)
-    _choice("estimator.kind", c.estimator.kind, ("kalman", "exact"))
-    _number("estimator.bandwidth", c.estimator.bandwidth, 0, 1e4, low_open=True)
-    _number("force_sensor.time_constant", c.force_sensor.time_constant, 0, 10)
+        try:
+            ModelParameters.from_lists(p.three_link, p.two_link)
+        except (TypeError, ValueError) as error:
+            raise ConfigError(f"{section}.{error}") from None
+    _check_path_reachable(c.trajectory)
+    _check_simulator(c)
     _check_sensor_stability(c)
     n = c.network
-    if not 1 <= len(n.hidden_sizes) <= 4:
-        raise ConfigError(f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
-                          f"{n.hidden_sizes!r}")
-    for index, size in enumerate(n.hidden_sizes):
-        if not 1 <= size <= 1024:
-            raise ConfigError(f"network.hidden_sizes[{index}]: must be in [1, 1024], got {size!r}")
-    _number("network.hidden_scale", n.hidden_scale, 0, 1e3, low_open=True)
-    _vector("network.output_scale", n.output_scale, 5, 0, 1e4, low_open=True)
-    _number("network.learning_rate", n.learning_rate, 0, 1.0)
-    _choice("network.init", n.init, ("uniform", "glorot"))
-    _vector("network.init_scale", n.init_scale, len(n.hidden_sizes) + 1, 0, 1e3)
-    _choice("network.acceleration_input", n.acceleration_input, ("estimated", "desired"))
-    _choice("network.update", n.update, ("continuous", "per_trial"))
-    if not 0 <= n.seed < 2 ** 32:
-        raise ConfigError(f"network.seed: must be in [0, 2^32), got {n.seed!r}")
     if n.enabled and c.estimator.kind == "exact" and n.acceleration_input == "estimated":
         raise ConfigError("estimator.kind: 'exact' feeds the true acceleration to the network, an "
                           "algebraic loop through v; allowed with network.enabled: false or "
                           "network.acceleration_input: desired")
     b = c.baseline
-    _choice("baseline.kind", b.kind, ("none", "ilc", "adaptive"))
     if b.kind != "none" and n.enabled:
         raise ConfigError(f"baseline.kind: {b.kind!r} replaces the network; set "
                           "network.enabled: false")
-    _number("baseline.ilc_gain", b.ilc_gain, 0, 2, high_open=True)
-    if not 1 <= b.ilc_window <= 401:
-        raise ConfigError(f"baseline.ilc_window: must be in [1, 401] samples, got {b.ilc_window!r}")
-    if not 1 <= b.adaptive_hidden <= 1024:
-        raise ConfigError(f"baseline.adaptive_hidden: must be in [1, 1024], got "
-                          f"{b.adaptive_hidden!r}")
-    _number("baseline.adaptive_F", b.adaptive_F, 0, 1e3)
-    _number("baseline.adaptive_G", b.adaptive_G, 0, 1e3)
-    _number("baseline.adaptive_kappa", b.adaptive_kappa, 0, 1e3)
     if b.kind != "none" and c.estimator.kind == "exact":
         raise ConfigError("estimator.kind: 'exact' with a compensator closes an algebraic loop; "
                           "use kalman")
     sc = c.scenario
-    _number("scenario.noise_q", sc.noise_q, 0, 1)
-    _number("scenario.noise_qdot", sc.noise_qdot, 0, 10)
-    _number("scenario.noise_lambda", sc.noise_lambda, 0, 100)
     if sc.noise_lambda > 0 and c.force_sensor.time_constant == 0:
         raise ConfigError("scenario.noise_lambda: force noise enters through the force sensor; "
                           "set force_sensor.time_constant > 0 (e.g. 0.03)")
-    if not 0 <= sc.noise_seed < 2 ** 31:
-        raise ConfigError(f"scenario.noise_seed: must be in [0, 2^31), got {sc.noise_seed!r}")
-    _vector("scenario.friction_viscous", sc.friction_viscous, 5, 0, 100)
-    _vector("scenario.friction_coulomb", sc.friction_coulomb, 5, 0, 100)
-    _number("scenario.friction_growth", sc.friction_growth, 0, 10)
-    _number("scenario.payload_mass", sc.payload_mass, 0, 100)
-    if sc.payload_trial < 0:
-        raise ConfigError(f"scenario.payload_trial: must be >= 0 (0: none), got "
-                          f"{sc.payload_trial!r}")
-    _vector("scenario.initial_offset_deg", sc.initial_offset_deg, 2, -20, 20)
     start = [a + b for a, b in zip(c.trajectory.q2_initial_deg, sc.initial_offset_deg)]
     _check_pose("scenario.initial_offset_deg", start)
     s = c.simulation
-    _number("simulation.trial_duration", s.trial_duration, 0, 1e3, low_open=True)
-    _choice("simulation.integration_scheme", s.integration_scheme, INTEGRATION_SCHEMES)
-    _number("simulation.step", s.step, 0, 0.05, low_open=True)
-    _number("simulation.publish_period", s.publish_period, 0, s.trial_duration, low_open=True)
-    _number("simulation.baumgarte", s.baumgarte, 0, 1e3)
-    _number("simulation.residual_bound", s.residual_bound, 0, 1, low_open=True)
-    _number("simulation.signal_bound", s.signal_bound, 0, low_open=True)
-    if not 1 <= c.trials <= 100000:
-        raise ConfigError(f"trials: must be in [1, 100000], got {c.trials!r}")
-    for index, trial in enumerate(c.keep_logs):
-        if trial < 1:
-            raise ConfigError(f"keep_logs[{index}]: must be a trial number >= 1, got {trial!r}")
+    if s.publish_period > s.trial_duration:
+        raise ConfigError(f"simulation.publish_period: must be in (0, {s.trial_duration:g}] "
+                          f"(simulation.trial_duration), got {s.publish_period!r}")
+
+
+def _check_simulator(c: Config) -> None:
+    s = c.simulation.simulator
+    name = "simulation.simulator"
+    schemes = GetIntegrationSchemes()
+    if s.integration_scheme not in schemes:
+        raise ConfigError(f"simulation.integration_scheme ({name}.integration_scheme): must be "
+                          f"one of {', '.join(schemes)}, got {s.integration_scheme!r}")
+    check_number("simulation.step (simulation.simulator.max_step_size)", s.max_step_size, 0,
+                 0.05, low_open=True)
+    check_number(f"{name}.accuracy", s.accuracy, 0, 1, low_open=True)
+    check_number(f"{name}.target_realtime_rate", s.target_realtime_rate, 0)
+    if s.start_time != 0:
+        raise ConfigError(f"{name}.start_time: every trial starts at 0, got {s.start_time!r}")
 
 
 def _check_sensor_stability(c: Config) -> None:
@@ -429,7 +541,7 @@ def _check_path_reachable(t: TrajectoryConfig) -> None:
     """Every pose on the desired path must be in reach and away from singular poses."""
     import numpy as np
     from .kinematics import PoseError, omega
-    from .reference import third_order_exponential
+    from .trajectory import third_order_exponential
     start, end = np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg)
     for time in np.linspace(0.0, 10.0 / t.alpha, 201):
         q2 = third_order_exponential(time, start, end, t.alpha)[0]

@@ -10,38 +10,12 @@ as Drake's MultibodyPlant does for its implicit PD actuators.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from . import kinematics
-from .dynamics import bias_entries, bias_term, mass_entries, mass_matrix
-from .parameters import ModelParameters
+from .dynamics import bias_entries, mass_entries
 
 
-def constrained_dynamics(q, qdot, tau, params: ModelParameters, force_gain=None,
-                         stabilization: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
-    """(qddot (5,), lambda (3,)) of the closed chain under tau_ff = tau and force law G.
-
-    force_gain: G (5, 3) or None for none; stabilization: the Baumgarte rate a in 1/s
-    (critically damped: the constraint error obeys e'' + 2 a e' + a^2 e = 0); 0 turns it off.
-    """
-    q = np.asarray(q, dtype=float)
-    qdot = np.asarray(qdot, dtype=float)
-    J = kinematics.constraint_jacobian(q)
-    K = np.zeros((8, 8))
-    K[:5, :5] = mass_matrix(q, params)
-    K[:5, 5:] = J.T if force_gain is None else J.T + force_gain
-    K[5:, :5] = J
-    rhs = np.empty(8)
-    rhs[:5] = np.asarray(tau, dtype=float) - bias_term(q, qdot, params)
-    rhs[5:] = -kinematics.constraint_bias(q, qdot)
-    if stabilization:
-        a = stabilization
-        rhs[5:] -= 2 * a * (J @ qdot) + a * a * kinematics.constraint(q)
-    solution = np.linalg.solve(K, rhs)
-    return solution[:5], solution[5:]
-
-
-# ---------------------------------------------------------------- fast scalar path
+# In scalar code (tuples of Python floats, no numpy): the plant solves it at every derivative
+# evaluation. tests/oracle.py has the matrix form the tests compare it to.
 
 def solve_3x3(a, r) -> tuple:
     """x with a x = r for a 3x3 matrix a (three row 3-tuples) and r (3), by cofactors; raises
@@ -153,12 +127,12 @@ def closed_chain_solution(q, qdot, tau, gain, k: tuple, stabilization: float = 2
            y4 - u4 * l1 - v4 * l2 - w4 * l3,
            y5 - u5 * l1 - v5 * l2 - w5 * l3,
            l1, l2, l3]
-    if gain is None:
-        out.extend(tau)
-    else:
-        out += (tau[0] - g[0] * l1 - g[1] * l2 - g[2] * l3,
-                tau[1] - g[3] * l1 - g[4] * l2 - g[5] * l3,
-                tau[2] - g[6] * l1 - g[7] * l2 - g[8] * l3,
-                tau[3] - g[9] * l1 - g[10] * l2 - g[11] * l3,
-                tau[4] - g[12] * l1 - g[13] * l2 - g[14] * l3)
+    out += tau if gain is None else apply_force_gain(tau, gain, (l1, l2, l3))
     return out
+
+
+def apply_force_gain(tau, gain, lambda_) -> list:
+    """The affine force law tau - G lambda (5 floats), G row-major (15 floats)."""
+    l1, l2, l3 = lambda_
+    return [tau[i] - gain[3 * i] * l1 - gain[3 * i + 1] * l2 - gain[3 * i + 2] * l3
+            for i in range(5)]

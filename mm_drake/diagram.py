@@ -1,11 +1,14 @@
-"""The closed loop of Figure 1 as one Drake Diagram, built from a Config."""
+"""The closed loop of Figure 1 as one Drake Diagram, built from a Config, and the Simulator
+that runs it."""
+
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.common import RandomDistribution
-from pydrake.systems.primitives import Adder, LinearSystem, LogVectorOutput, MatrixGain, \
-    RandomSource
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (Adder, LinearSystem, LogVectorOutput, MatrixGain,
+                                        RandomSource)
 
 from . import network
 from .adaptive import AdaptiveCompensator
@@ -16,7 +19,8 @@ from .controller import HybridController
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .plant import TwoArmPlant
-from .reference import Q2DDOT, ReferenceGenerator
+from .layout import PAPER, REFERENCE, STATE
+from .reference import ReferenceGenerator
 from .scenarios import JointFriction
 
 # The loggers every diagram has: name -> (subsystem, output port).
@@ -108,8 +112,9 @@ def build_diagram(config: Config):
     sc = config.scenario
     period = config.simulation.step
     measured_state = _add_noise(builder, plant.GetOutputPort("state"),
-                                [sc.noise_q] * 5 + [sc.noise_qdot] * 5, "state", period)
-    measured_lambda = _add_noise(builder, plant.GetOutputPort("lambda"), [sc.noise_lambda] * 3,
+                                [sc.noise_q] * PAPER.joints + [sc.noise_qdot] * PAPER.joints,
+                                "state", period)
+    measured_lambda = _add_noise(builder, plant.GetOutputPort("lambda"), [sc.noise_lambda] * PAPER.constraints,
                                  "lambda", period)
 
     if config.estimator.kind == "kalman":
@@ -117,8 +122,8 @@ def build_diagram(config: Config):
             "estimator", make_acceleration_estimator(config.estimator.bandwidth))
         builder.Connect(measured_state, estimator.GetInputPort("state"))
     else:  # the plant's true acceleration of q21, q22
-        select = np.zeros((2, 5))
-        select[:, 3:] = np.eye(2)
+        select = np.zeros((PAPER.independent, PAPER.joints))
+        select[:, STATE.q2] = np.eye(PAPER.independent)
         estimator = builder.AddNamedSystem("estimator", MatrixGain(select))
         builder.Connect(plant.GetOutputPort("qddot"), estimator.get_input_port())
     acceleration = estimator.get_output_port()
@@ -126,7 +131,7 @@ def build_diagram(config: Config):
     if any(sc.friction_viscous) or any(sc.friction_coulomb):  # wear and tear, in the plant
         friction = builder.AddNamedSystem(
             "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb))
-        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, 5))
+        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, PAPER.joints))
         builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
         builder.Connect(controller.GetOutputPort("tau"), joint_torque.get_input_port(0))
         builder.Connect(friction.GetOutputPort("tau_friction"), joint_torque.get_input_port(1))
@@ -140,9 +145,9 @@ def build_diagram(config: Config):
         builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
         builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
     else:
-        tf = config.force_sensor.time_constant
+        tf, m = config.force_sensor.time_constant, PAPER.constraints
         sensor = builder.AddNamedSystem("force_sensor", LinearSystem(
-            A=-np.eye(3) / tf, B=np.eye(3) / tf, C=np.eye(3), D=np.zeros((3, 3))))
+            A=-np.eye(m) / tf, B=np.eye(m) / tf, C=np.eye(m), D=np.zeros((m, m))))
         builder.Connect(measured_lambda, sensor.get_input_port())
         builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
 
@@ -154,8 +159,8 @@ def build_diagram(config: Config):
         if config.network.acceleration_input == "estimated":
             network_acceleration = acceleration
         else:  # q2ddot^d, selected from the reference
-            select = np.zeros((2, 9))
-            select[:, Q2DDOT] = np.eye(2)
+            select = np.zeros((PAPER.independent, PAPER.reference))
+            select[:, REFERENCE.q2ddot] = np.eye(PAPER.independent)
             desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
             builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
             network_acceleration = desired.get_output_port()
@@ -177,3 +182,11 @@ def build_diagram(config: Config):
     diagram = builder.Build()
     diagram.set_name("mm_drake")
     return diagram
+
+
+def make_simulator(diagram, simulator_config: SimulatorConfig) -> Simulator:
+    """A Simulator of `diagram` with Drake's SimulatorConfig applied (the one place a simulator
+    is made: trials, the open-loop plant, the tests, the benchmark)."""
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(simulator_config, simulator)
+    return simulator

@@ -2,7 +2,8 @@
 
 M(q) qddot + C(q, qdot) qdot = tau - J^T lambda, with M = diag(M1, M2), h = C qdot (planar, no
 gravity). Appendix G misprints M1[1,1] (it loses 2 c2 cos q13) and C1 (not the Christoffel
-matrix of M1); here C is the Christoffel matrix, written out, and Mdot - 2C is skew-symmetric.
+matrix of M1); here h = C qdot with C the Christoffel matrix of M (tests/oracle.py writes C and
+Mdot out, and the tests check that Mdot - 2C is skew-symmetric and h = C qdot).
 """
 from __future__ import annotations
 
@@ -25,50 +26,10 @@ def mass_matrix(q, params: ModelParameters) -> np.ndarray:
                      [0.0, 0.0, 0.0, n12, n22]])
 
 
-def coriolis_matrix(q, qdot, params: ModelParameters) -> np.ndarray:
-    """C(q, qdot), (5, 5): the Christoffel-symbol Coriolis/centrifugal matrix (C1 corrected)."""
-    a, b = params.three_link, params.two_link
-    s2, s3, s23 = math.sin(q[1]), math.sin(q[2]), math.sin(q[1] + q[2])
-    d1, d2, d3 = qdot[0], qdot[1], qdot[2]
-    p = a.c2 * s3
-    r = a.c3 * s23
-    k = a.c5 * s2
-    C = np.zeros((5, 5))
-    C[0] = (-k * d2 - p * d3 - r * (d2 + d3),
-            -k * (d1 + d2) - p * d3 - r * (d1 + d2 + d3),
-            -(p + r) * (d1 + d2 + d3), 0.0, 0.0)
-    C[1, :3] = ((k + r) * d1 - p * d3, -p * d3, -p * (d1 + d2 + d3))
-    C[2, :3] = ((p + r) * d1 + p * d2, p * (d1 + d2), 0.0)
-    sb = b.c5 * math.sin(q[4])
-    e1, e2 = qdot[3], qdot[4]
-    C[3, 3:] = (-sb * e2, -sb * (e1 + e2))
-    C[4, 3:] = (sb * e1, 0.0)
-    return C
-
-
 def bias_term(q, qdot, params: ModelParameters) -> np.ndarray:
     """h = C(q, qdot) qdot, (5,): Coriolis and centrifugal torques (no gravity, no friction),
-    from `bias_entries`; tests check it against coriolis_matrix @ qdot and MultibodyPlant."""
+    from `bias_entries`."""
     return np.array(bias_entries(q, qdot, parameter_constants(params)))
-
-
-def mass_matrix_rate(q, qdot, params: ModelParameters) -> np.ndarray:
-    """Mdot = sum_k dM/dq_k qdot_k, (5, 5); with C it gives the skew-symmetry check."""
-    a, b = params.three_link, params.two_link
-    s2, s3, s23 = math.sin(q[1]), math.sin(q[2]), math.sin(q[1] + q[2])
-    d2, d3 = qdot[1], qdot[2]
-    w23 = a.c3 * s23 * (d2 + d3)
-    m11 = -2 * (a.c5 * s2 * d2 + a.c2 * s3 * d3 + w23)
-    m12 = -(a.c5 * s2 * d2 + 2 * a.c2 * s3 * d3 + w23)
-    m13 = -(a.c2 * s3 * d3 + w23)
-    m22 = -2 * a.c2 * s3 * d3
-    m23 = -a.c2 * s3 * d3
-    nb = -b.c5 * math.sin(q[4]) * qdot[4]
-    return np.array([[m11, m12, m13, 0.0, 0.0],
-                     [m12, m22, m23, 0.0, 0.0],
-                     [m13, m23, 0.0, 0.0, 0.0],
-                     [0.0, 0.0, 0.0, 2 * nb, nb],
-                     [0.0, 0.0, 0.0, nb, 0.0]])
 
 
 def kinetic_energy(q, qdot, params: ModelParameters) -> float:

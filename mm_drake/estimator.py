@@ -14,6 +14,8 @@ from pydrake.systems.estimators import SteadyStateKalmanFilter
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LinearSystem
 
+from .layout import PAPER, STATE
+
 
 def kalman_gain(bandwidth: float) -> np.ndarray:
     """Steady-state gain L (2,) of the per-joint filter (states v_hat, a_hat)."""
@@ -28,18 +30,30 @@ def estimator_matrices(bandwidth: float):
     """(A, B, C, D) of the filter for both joints: state (v_hat1, v_hat2, a_hat1, a_hat2),
     input the plant state (10: q, qdot), output (a_hat1, a_hat2)."""
     l1, l2 = kalman_gain(bandwidth)
-    I2 = np.eye(2)
-    A = np.block([[-l1 * I2, I2], [-l2 * I2, np.zeros((2, 2))]])
-    select = np.zeros((2, 10))
-    select[:, 8:10] = I2  # q21dot, q22dot
+    k = PAPER.independent
+    I = np.eye(k)
+    A = np.block([[-l1 * I, I], [-l2 * I, np.zeros((k, k))]])
+    select = np.zeros((k, PAPER.state))
+    select[:, STATE.q2dot] = I  # q21dot, q22dot
     B = np.vstack([l1 * select, l2 * select])
-    C = np.hstack([np.zeros((2, 2)), I2])
-    return A, B, C, np.zeros((2, 10))
+    C = np.hstack([np.zeros((k, k)), I])
+    return A, B, C, np.zeros((k, PAPER.state))
 
 
 def make_acceleration_estimator(bandwidth: float):
-    """A Diagram wrapping the C++ LinearSystem with named ports: input ``state`` (10), output
-    ``acceleration`` (2), rad/s^2. Its 4 states start at zero (the arms start at rest)."""
+    """A Diagram wrapping the C++ LinearSystem with named ports. Its 4 states start at zero (the
+    arms start at rest).
+
+    .. pydrake_system::
+
+        name: estimator
+        input_ports:
+        - state
+        output_ports:
+        - acceleration
+
+    ``state`` (10): the measured q, qdot (layout.STATE); ``acceleration`` (2): the estimate of
+    q21'', q22'' (rad/s^2)."""
     builder = DiagramBuilder()
     kalman = builder.AddNamedSystem("kalman", LinearSystem(*estimator_matrices(bandwidth)))
     builder.ExportInput(kalman.get_input_port(), "state")

@@ -21,153 +21,23 @@ touched.
 """
 from __future__ import annotations
 
-import functools
 import pathlib
 import re
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from . import kinematics
-from .claims import NOISE, mu_rises
-from .config import Config, load_config
-from .parameters import BASE_POSITIONS
-from .trials import ResultsDirectory, read_trials_csv
-
-DESIRED = dict(color="black", linestyle="--", linewidth=1.4)
-FIRST = dict(color="tab:red", linewidth=1.4)
-LAST = dict(color="tab:blue", linewidth=1.4)
-ARM_COLORS = ("tab:blue", "tab:orange")
-COMMON_COLOR = "0.35"
-LAMBDA_UNITS = ("N", "N", "N m")
-SQRT_S = r"s$^{1/2}$"
-
-
-# ---------------------------------------------------------------- reading a results directory
-
-class Results:
-    """A results directory read back: config, rows of trials.csv, the kept trials' logs."""
-
-    def __init__(self, root):
-        self.root = pathlib.Path(root)
-        directory = ResultsDirectory(self.root)
-        if not directory.config_path.exists():
-            raise FileNotFoundError(f"{directory.config_path}: no config.yaml, not a results "
-                                    "directory written by mm_drake.trials.run_experiment")
-        self.config: Config = load_config(str(directory.config_path))
-        self.rows = read_trials_csv(directory.csv)
-        self.log_paths = {}
-        for path in sorted((self.root / "logs").glob("trial_*.npz")):
-            match = re.fullmatch(r"trial_(\d+)\.npz", path.name)
-            if match:
-                self.log_paths[int(match.group(1))] = path
-        self.figures_dir = self.root / "figures"
-        self._logs = {}
-
-    @property
-    def logged_trials(self) -> list[int]:
-        return sorted(self.log_paths)
-
-    @property
-    def first_trial(self) -> int | None:
-        """Trial 1 when its log is there, else the first logged trial."""
-        return self.logged_trials[0] if self.log_paths else None
-
-    @property
-    def last_trial(self) -> int | None:
-        return self.logged_trials[-1] if self.log_paths else None
-
-    def log(self, trial: int) -> dict | None:
-        """The arrays of logs/trial_NNNN.npz (read once), None when that trial has no log."""
-        if trial not in self._logs:
-            path = self.log_paths.get(trial)
-            if path is None:
-                return None
-            with np.load(path) as data:
-                self._logs[trial] = {name: data[name] for name in data.files}
-        return self._logs[trial]
-
-    @functools.cached_property
-    def network(self):
-        """The compensator's NetworkSpec (as diagram.make_network builds it, without drawing the
-        initial weights, which needs torch), None without a compensator."""
-        n = self.config.network
-        if not n.enabled:
-            return None
-        from .network import make_spec
-        return make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
-
-    def desired(self, times=None) -> dict:
-        """The desired task sampled at `times` (default: the trial at the publish period):
-        times, q2 (2, n) rad, tip (2, n) m, lambda (3, n)."""
-        return desired_task(self.config, times)
-
-
-def desired_task(config: Config, times=None) -> dict:
-    from .diagram import make_reference
-    s = config.simulation
-    if times is None:
-        count = int(round(s.trial_duration / s.publish_period))
-        times = np.linspace(0.0, count * s.publish_period, count + 1)
-    reference = make_reference(config)
-    q2 = np.array([reference.motion(t)[0] for t in times]).T
-    lam = np.array([reference.force(t) for t in times]).T
-    tip = np.array([kinematics.tip_positions(kinematics.closed_chain_pose(q))[0]
-                    for q in q2.T]).T
-    return {"times": np.asarray(times, float), "q2": q2, "tip": tip, "lambda": lam}
-
-
-# ---------------------------------------------------------------- helpers
-
-def _figure(width=6.4, height=4.2, rows=1, cols=1, **kwargs):
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, cols, squeeze=False, **kwargs)
-    for ax in axes.flat:
-        ax.grid(True, alpha=0.3)
-    return fig, axes
-
-
-def _save(fig, directory: pathlib.Path, stem: str) -> list[pathlib.Path]:
-    directory.mkdir(parents=True, exist_ok=True)
-    paths = []
-    # constrained layout needs two passes to settle (axis offset texts, shared axes): one here,
-    # one in the PNG's savefig; the SVG then reuses that layout.
-    fig.get_layout_engine().execute(fig)
-    for suffix, options in ((".png", dict(dpi=150)), (".svg", {})):
-        path = directory / f"{stem}{suffix}"
-        fig.savefig(path, **options)
-        paths.append(path)
-        fig.set_layout_engine("none")
-    return paths
-
-
-def draw_arms(ax, q, alpha=1.0, linestyle="-"):
-    """Both arms at pose q: robot 1 and 2's own links, the common link (the two last links)
-    as one grey bar, bases as triangles. Returns the line artists (robot 1, robot 2, common)."""
-    arm1, arm2 = kinematics.joint_positions(q)
-    kw = dict(alpha=alpha, linestyle=linestyle, solid_capstyle="round")
-    marker = dict(marker="o", markersize=4)
-    lines = [
-        ax.plot(arm1[:3, 0], arm1[:3, 1], color=ARM_COLORS[0], linewidth=3, **marker, **kw)[0],
-        ax.plot(arm2[:2, 0], arm2[:2, 1], color=ARM_COLORS[1], linewidth=3, **marker, **kw)[0],
-        ax.plot([arm1[2, 0], arm2[1, 0]], [arm1[2, 1], arm2[1, 1]], color=COMMON_COLOR,
-                linewidth=5, **kw)[0]]
-    return lines
-
-
-def draw_ground(ax):
-    for x, _ in BASE_POSITIONS:
-        ax.plot([x], [0.0], marker="^", markersize=11, color="black", zorder=5)
-    ax.axhline(0.0, color="black", linewidth=0.8, zorder=0)
-
+from .metrics import NOISE, mu_rises
+from .network import make_spec
+from .plotting import (ARM_COLORS, COMMON_COLOR, DESIRED, FIRST, LAMBDA_UNITS, LAST, SQRT_S,
+                       desired_task, draw_arms, draw_ground, new_figure, save_figure)
+from .results import Results
 
 # ---------------------------------------------------------------- the figures
 
 def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
-    d = results.desired()
-    fig, axes = _figure(10.0, 4.4, 1, 2, width_ratios=(1.15, 1.0))
+    d = desired_task(results.config)
+    fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.15, 1.0))
     ax = axes[0, 0]
     q_start = kinematics.closed_chain_pose(d["q2"][:, 0])
     q_end = kinematics.closed_chain_pose(d["q2"][:, -1])
@@ -201,12 +71,12 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     q0, qf = results.config.trajectory.q2_initial_deg, results.config.trajectory.q2_final_deg
     fig.suptitle(f"Fig. 5. Desired task trajectory: q21, q22 from ({q0[0]:g}°, {q0[1]:g}°) to "
                  f"({qf[0]:g}°, {qf[1]:g}°), α = {results.config.trajectory.alpha:g} 1/s")
-    return _save(fig, results.figures_dir, "fig05_desired_tip_path")
+    return save_figure(fig, results.figures_dir, "fig05_desired_tip_path")
 
 
 def fig06_desired_lambda1(results: Results) -> list[pathlib.Path]:
-    d = results.desired()
-    fig, axes = _figure(6.4, 4.0)
+    d = desired_task(results.config)
+    fig, axes = new_figure(6.4, 4.0)
     ax = axes[0, 0]
     ax.plot(d["times"], d["lambda"][0], color="black", linewidth=1.6, label=r"$\lambda_1^d$")
     ax.set_xlabel("time within the trial (s)")
@@ -214,7 +84,7 @@ def fig06_desired_lambda1(results: Results) -> list[pathlib.Path]:
     ax.set_xlim(d["times"][0], d["times"][-1])
     ax.legend()
     fig.suptitle(r"Fig. 6. Desired trajectory of $\lambda_1$")
-    return _save(fig, results.figures_dir, "fig06_desired_lambda1")
+    return save_figure(fig, results.figures_dir, "fig06_desired_lambda1")
 
 
 # Weights of Figs. 7-10: (name, layer index into the network, row, column), 1-based as the paper.
@@ -234,6 +104,15 @@ def _weight_index(spec, which: str):
     return int(spec.weight(np.arange(spec.size, dtype=float), layer, row, col))
 
 
+def network_spec(config):
+    """The compensator's NetworkSpec (as diagram.make_network builds it, without drawing the
+    initial weights, which needs torch), None without the paper's network."""
+    n = config.network
+    if not n.enabled:
+        return None
+    return make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
+
+
 WEIGHT_FIGURES = (
     (7, "R", "R_{(5,5)}", (5, 6)),
     (8, "R", "R_{(5,5)}", (10, 11)),
@@ -243,9 +122,9 @@ WEIGHT_FIGURES = (
 
 
 def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> list[pathlib.Path]:
-    if results.network is None:
+    spec = network_spec(results.config)
+    if spec is None:
         return []
-    spec = results.network
     index = _weight_index(spec, which)
     logs = [results.log(trial) for trial in pair]
     if index is None or any(log is None or "weights" not in log for log in logs):
@@ -258,7 +137,7 @@ def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> 
     n = min(len(tp), len(tq))
     change_p, change_q = wp[:n] - wp[0], wq[:n] - wq[0]
     difference = change_q - change_p
-    fig, axes = _figure(6.4, 6.0, 2, 1, sharex=True)
+    fig, axes = new_figure(6.4, 6.0, 2, 1, sharex=True)
     ax = axes[0, 0]
     both = np.concatenate([wp, wq])
     span, size = both.max() - both.min(), np.abs(both).max()
@@ -295,7 +174,7 @@ def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> 
     fig.suptitle(f"Fig. {number}. Dynamics and difference between change of weight ${tex}$: "
                  f"trials {p} and {q}", fontsize=11)
     name = "R55" if which == "R" else "W25"
-    return _save(fig, results.figures_dir, f"fig{number:02d}_{name}_trials_{p:02d}_{q:02d}")
+    return save_figure(fig, results.figures_dir, f"fig{number:02d}_{name}_trials_{p:02d}_{q:02d}")
 
 
 def fig11_control_error(results: Results) -> list[pathlib.Path]:
@@ -303,7 +182,7 @@ def fig11_control_error(results: Results) -> list[pathlib.Path]:
         return []
     trials = np.array([r["trial"] for r in results.rows])
     mu = np.array([r["mu"] for r in results.rows])
-    fig, axes = _figure(6.4, 4.2)
+    fig, axes = new_figure(6.4, 4.2)
     ax = axes[0, 0]
     style = dict(marker="o", markersize=3) if len(trials) <= 60 else {}
     ax.plot(trials, mu, color="black", **style, label=r"$\mu_p$")
@@ -319,7 +198,7 @@ def fig11_control_error(results: Results) -> list[pathlib.Path]:
                  f" min {mu.min():.3g} (trial {trials[mu.argmin()]})", fontsize=9)
     ax.legend(fontsize=8)
     fig.suptitle(r"Fig. 11. Control error: $\mathcal{L}_2$-norm of $\Delta v$ against trial")
-    return _save(fig, results.figures_dir, "fig11_control_error")
+    return save_figure(fig, results.figures_dir, "fig11_control_error")
 
 
 def _first_last(results: Results):
@@ -330,17 +209,13 @@ def _first_last(results: Results):
     return [first] if first == last else [first, last]
 
 
-def _row(results: Results, trial: int) -> dict | None:
-    return next((r for r in results.rows if r["trial"] == trial), None)
-
-
 def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     trials = _first_last(results)
     if not trials:
         return []
     reference_times = results.log(trials[0])["times"]
-    d = results.desired(reference_times)
-    fig, axes = _figure(10.0, 4.4, 1, 2, width_ratios=(1.0, 1.1))
+    d = desired_task(results.config, reference_times)
+    fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.0, 1.1))
     ax, ax_err = axes[0, 0], axes[0, 1]
     ax.plot(*d["tip"], **DESIRED, label="desired", zorder=5)
     ax.plot(*d["tip"][:, 0], "o", color="black", markersize=5)
@@ -348,9 +223,9 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     for trial, style in zip(trials, (FIRST, LAST)):
         log = results.log(trial)
         tips = log["tips"]
-        desired = results.desired(log["times"])["tip"]
+        desired = desired_task(results.config, log["times"])["tip"]
         error_mm = 1000 * np.hypot(*(tips - desired))
-        row = _row(results, trial)
+        row = results.row(trial)
         extra = (f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})"
                  if row else "")
         ax.plot(*tips, **style, label=f"trial {trial}{extra}")
@@ -368,7 +243,7 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     ax_err.legend(fontsize=8)
     fig.suptitle("Fig. 12. Position trajectory in task coordinates: "
                  + " and ".join(f"trial {t}" for t in trials))
-    return _save(fig, results.figures_dir, "fig12_tip_path")
+    return save_figure(fig, results.figures_dir, "fig12_tip_path")
 
 
 def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
@@ -377,14 +252,14 @@ def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
         return []
     number = 13 + component
     unit = LAMBDA_UNITS[component]
-    fig, axes = _figure(6.4, 4.2)
+    fig, axes = new_figure(6.4, 4.2)
     ax = axes[0, 0]
     first_log = results.log(trials[0])
     ax.plot(first_log["times"], first_log["lambda_desired"][component], **DESIRED,
             label=f"desired $\\lambda_{component + 1}^d$", zorder=5)
     for trial, style in zip(trials, (FIRST, LAST)):
         log = results.log(trial)
-        row = _row(results, trial)
+        row = results.row(trial)
         extra = (f" (‖e‖ = {row[f'force_error_lambda{component + 1}']:.3g} {unit} {SQRT_S})"
                  if row else "")
         ax.plot(log["times"], log["lambda"][component], **style, label=f"trial {trial}{extra}")
@@ -395,7 +270,7 @@ def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
     note = " (regulated to zero)" if component else ""
     fig.suptitle(f"Fig. {number}. Trajectory of $\\lambda_{component + 1}${note}: "
                  + " and ".join(f"trial {t}" for t in trials))
-    return _save(fig, results.figures_dir, f"fig{number:02d}_lambda{component + 1}")
+    return save_figure(fig, results.figures_dir, f"fig{number:02d}_lambda{component + 1}")
 
 
 def summary_errors(results: Results) -> list[pathlib.Path]:
@@ -404,7 +279,7 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
     rows = results.rows
     trials = np.array([r["trial"] for r in rows])
     col = lambda name: np.array([r[name] for r in rows])  # noqa: E731
-    fig, axes = _figure(13.0, 4.2, 1, 3)
+    fig, axes = new_figure(13.0, 4.2, 1, 3)
     ax = axes[0, 0]
     ax.plot(trials, col("position_error"), color="black", linewidth=1.8, label="q2 (both)")
     ax.plot(trials, col("position_error_q21"), color="tab:green", label="q21")
@@ -436,7 +311,7 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
         ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
     fig.suptitle(r"Position and force errors ($\mathcal{L}_2$ norms over each trial) "
                  "against trial")
-    return _save(fig, results.figures_dir, "summary_errors")
+    return save_figure(fig, results.figures_dir, "summary_errors")
 
 
 # ---------------------------------------------------------------- all of them

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
+from .layout import PAPER
+
 
 def ilc_update(table, delta_v, gain: float, window: int):
     """Q[v + gain Delta_v], per output row, samples along the last axis."""
@@ -26,24 +28,39 @@ def ilc_update(table, delta_v, gain: float, window: int):
 
 
 class IterativeLearningCompensator(LeafSystem):
-    """Output ``v`` (5): the table linearly interpolated at the trial's time. The inputs
-    ``state``, ``acceleration`` and ``delta_v`` are declared so that it plugs in where the
-    network does; the table is learned from the trial's logged Delta_v in `end_trial`."""
+    """P-type ILC in the network's place.
+
+    .. pydrake_system::
+
+        name: IterativeLearningCompensator
+        input_ports:
+        - state
+        - acceleration
+        - delta_v
+        output_ports:
+        - v
+
+    ``v`` (5, rad/s^2): the table linearly interpolated at the trial's time. The inputs are
+    declared (sized as the network's) so that it plugs in where the network does; the table
+    (numeric parameter 0, 5 rows of samples) is learned from the trial's logged Delta_v in
+    `end_trial`."""
 
     def __init__(self, duration: float, period: float, gain: float, window: int):
         super().__init__()
         self._times = np.arange(0.0, duration + 0.5 * period, period)
         self._gain, self._window = float(gain), int(window)
-        self.DeclareVectorInputPort("state", 10)
-        self.DeclareVectorInputPort("acceleration", 2)
-        self.DeclareVectorInputPort("delta_v", 5)
-        self._table = self.DeclareNumericParameter(BasicVector(np.zeros(5 * len(self._times))))
+        n = PAPER.joints
+        self.DeclareVectorInputPort("state", PAPER.state)
+        self.DeclareVectorInputPort("acceleration", PAPER.independent)
+        self.DeclareVectorInputPort("delta_v", n)
+        self._table = self.DeclareNumericParameter(BasicVector(np.zeros(n * len(self._times))))
         self.DeclareVectorOutputPort(
-            "v", 5, self._calc_v,
-            prerequisites_of_calc={self.time_ticket(), self.numeric_parameter_ticket(NumericParameterIndex(0))})
+            "v", n, self._calc_v,
+            prerequisites_of_calc={self.time_ticket(),
+                                   self.numeric_parameter_ticket(NumericParameterIndex(0))})
 
     def table(self, context) -> np.ndarray:
-        return context.get_numeric_parameter(0).get_value().reshape(5, -1)
+        return context.get_numeric_parameter(0).get_value().reshape(PAPER.joints, -1)
 
     def learned_state(self, context) -> np.ndarray:
         return context.get_numeric_parameter(0).CopyToVector()

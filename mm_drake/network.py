@@ -1,11 +1,11 @@
 """The compensator network of section 4: v = g(Z, Theta), g = c tanh, trained by eq. (16).
 
-Defined in torch (`TorchNetwork`); the inner loop of the simulation uses `forward` and
-`weight_rate`, a numpy manual backpropagation of the same network, checked against torch
-autograd in the tests. Theta packs the layers from the input to the output, each as its weight
-matrix (row-major) then its bias when biases are on. In the paper's notation, for 6-20-20-5:
-S (20x6), R (20x20), W (5x20).
+Defined in torch (`TorchNetwork`); the simulation evaluates it with `NetworkEvaluator`, Drake's
+C++ MultilayerPerceptron, which the tests check against torch autograd. Theta packs the layers
+from the input to the output, each as its weight matrix (row-major) then its bias when biases
+are on. In the paper's notation, for 6-20-20-5: S (20x6), R (20x20), W (5x20).
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -74,37 +74,6 @@ def initial_weights(spec: NetworkSpec, init: str, init_scale, seed: int) -> np.n
     return theta
 
 
-def forward(spec: NetworkSpec, theta, z):
-    """v (outputs,) and the per-layer (input, tanh) kept for `weight_rate`."""
-    h = np.asarray(z, dtype=float)
-    trace = []
-    for (W, b), c in zip(spec.unpack(theta), spec.scales):
-        pre = W @ h
-        if b is not None:
-            pre += b
-        t = np.tanh(pre)
-        trace.append((h, t))
-        h = c * t
-    return h, trace
-
-
-def weight_rate(spec: NetworkSpec, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
-    """Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16 with d(Delta_v)/dTheta = -dv/dTheta)."""
-    rate = np.empty(spec.size)
-    layers = spec.unpack(theta)
-    grad = learning_rate * np.asarray(delta_v, dtype=float)  # d J / d(layer output), scaled
-    for index in range(len(layers) - 1, -1, -1):
-        (W, _), (h, t), c = layers[index], trace[index], spec.scales[index]
-        w_slice, b_slice = spec.slices[index]
-        delta = grad * c * (1.0 - t * t)
-        rate[w_slice] = np.outer(delta, h).reshape(-1)
-        if b_slice is not None:
-            rate[b_slice] = delta
-        if index:
-            grad = W.T @ delta
-    return rate
-
-
 class TorchNetwork:
     """The network in torch: the definition the numpy fast path is tested against."""
 
@@ -136,89 +105,27 @@ class TorchNetwork:
         return np.concatenate([p.detach().numpy().reshape(-1) for p in self.parameters()])
 
 
-class FastNetwork:
-    """`forward` and `weight_rate` with fewer numpy calls, for the simulation's inner loop.
+class NetworkEvaluator:
+    """v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16), evaluated by
+    Drake's C++ MultilayerPerceptron.
 
-    The same arithmetic as the functions above (tests/test_fast_paths.py checks it at random
-    weights and inputs), with the per-layer views into Theta made once: each call copies Theta
-    into its own buffer (one copy, so the views stay valid and no call sees another's data),
-    tanh is taken in place, the hidden layers' scale is skipped when it is 1, and the rate is
-    written into a buffer through precomputed views."""
-
-    def __init__(self, spec: NetworkSpec):
-        self.spec = spec
-        self._forward_theta = np.empty(spec.size)
-        self._backward_theta = np.empty(spec.size)
-        self._rate = np.empty(spec.size)
-
-        def views(buffer):
-            return [(buffer[w].reshape(shape), None if b is None else buffer[b])
-                    for (w, b), shape in zip(spec.slices, spec.layer_shapes)]
-        self._forward_layers = views(self._forward_theta)
-        self._backward_layers = views(self._backward_theta)
-        self._rate_layers = views(self._rate)
-        self._scales = [None if (np.ndim(c) == 0 and float(c) == 1.0) else c
-                        for c in spec.scales]
-
-    def forward(self, theta, z):
-        """(v, trace) as `forward(spec, theta, z)`; v is a new array."""
-        self._forward_theta[:] = theta
-        h = z
-        trace = []
-        for (W, b), c in zip(self._forward_layers, self._scales):
-            t = W @ h
-            if b is not None:
-                t += b
-            np.tanh(t, out=t)
-            trace.append((h, t))
-            h = t if c is None else c * t
-        return h, trace
-
-    def weight_rate(self, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
-        """`weight_rate(spec, theta, trace, delta_v, learning_rate)`, in a buffer that the next
-        call overwrites (copy it, or use it at once)."""
-        self._backward_theta[:] = theta
-        grad = learning_rate * np.asarray(delta_v, dtype=float)
-        last = len(trace) - 1
-        for index in range(last, -1, -1):
-            h, t = trace[index]
-            c = self._scales[index]
-            delta = t * t
-            np.subtract(1.0, delta, out=delta)
-            delta *= grad
-            if c is not None:
-                delta *= c
-            W_rate, b_rate = self._rate_layers[index]
-            np.multiply.outer(delta, h, out=W_rate)
-            if b_rate is not None:
-                b_rate[:] = delta
-            if index:
-                grad = delta @ self._backward_layers[index][0]
-        return self._rate
-
-
-class DrakeNetwork:
-    """`forward`'s v and `weight_rate` evaluated by Drake's C++ MultilayerPerceptron.
-
-    The MLP is tanh on every layer, the output scale c is applied outside it (v = c tanh(.)),
-    and the rate is the MLP's backpropagation of the loss lambda_n (c * Delta_v) . y, which is
-    lambda_n (dv/dTheta)^T Delta_v. Theta is mapped to the MLP's parameter layout (per layer
-    the weights column-major, then the biases) with one index array; without biases the MLP's
-    biases stay zero. Only for hidden scales of 1 (`supports`); tests/test_fast_paths.py
-    checks it against `forward` and `weight_rate`."""
-
-    @staticmethod
-    def supports(spec: NetworkSpec) -> bool:
-        return all(np.ndim(c) == 0 and float(c) == 1.0 for c in spec.scales[:-1])
+    The MLP is tanh on every layer, y_(l+1) = tanh(W'_l y_l + b_l). The network's hidden scale c
+    (h_(l+1) = c tanh(.)) is folded into the next layer's weights, W'_l = c W_l for l >= 1, and the
+    output scale is applied outside (v = c_out tanh(.)). The rate is the MLP's backpropagation of
+    the loss lambda_n (c_out * Delta_v) . y, which is lambda_n (dv/dTheta)^T Delta_v, times the
+    same fold. Theta is mapped to the MLP's parameter layout (per layer the weights column-major,
+    then the biases) with one index array; without biases the MLP's biases stay zero."""
 
     def __init__(self, spec: NetworkSpec):
-        if not self.supports(spec):
-            raise ValueError("DrakeNetwork: hidden layers must have scale 1")
         self.spec = spec
         self._mlp = None  # made at the first call: a System made while a diagram is being
         # built would shift the system ids that Drake writes into the diagram's graphviz
         self._output_scale = np.asarray(spec.scales[-1], dtype=float)
         self._dloss = np.zeros(spec.sizes[-1])
+        fold = np.ones(spec.size)
+        for layer, (w, _) in enumerate(spec.slices[1:], start=1):
+            fold[w] = float(spec.scales[layer - 1])
+        self._fold = None if (fold == 1.0).all() else fold
 
     def _make(self) -> None:
         from pydrake.systems.primitives import MultilayerPerceptron, PerceptronActivationType
@@ -243,12 +150,12 @@ class DrakeNetwork:
     def _set(self, theta) -> None:
         if self._mlp is None:
             self._make()
-        self._parameters[self._index] = theta
+        self._parameters[self._index] = theta if self._fold is None else theta * self._fold
         self._mlp.SetParameters(self._context, self._parameters)
 
     def forward(self, theta, z):
-        """(v, trace) as FastNetwork.forward; the trace is z itself (the backpropagation
-        repeats the forward pass in C++)."""
+        """(v, trace): v a new array, the trace what `weight_rate` needs (z itself: the
+        backpropagation repeats the forward pass in C++)."""
         self._set(theta)
         z = np.asarray(z, dtype=float)
         y = self._mlp.BatchOutput(self._context, z.reshape(-1, 1))
@@ -260,21 +167,11 @@ class DrakeNetwork:
 
     def weight_rate(self, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
         """Theta_dot = lambda_n (dv/dTheta)^T Delta_v at Theta and the input of `forward`'s
-        trace, a new array."""
+        trace (eq. 16), a new array."""
         self._set(theta)
         np.multiply(self._output_scale, delta_v, out=self._dloss)
         self._dloss *= learning_rate
         self._mlp.Backpropagation(self._context, trace.reshape(-1, 1), self._loss,
                                   self._gradient)
-        return self._gradient[self._index]
-
-
-def fast_network(spec: NetworkSpec):
-    """The quickest evaluator of `forward` and `weight_rate` for spec (both have
-    forward(theta, z) -> (v, trace) and weight_rate(theta, trace, delta_v, learning_rate)):
-    Drake's C++ MLP for hidden layers up to 32 wide with scale 1, where it measured faster than
-    numpy (6-20-20-5: 3.6 + 7 us against 5 + 12 us per forward pass and rate; at width 50 numpy
-    is faster), otherwise FastNetwork."""
-    if DrakeNetwork.supports(spec) and max(spec.sizes[1:-1], default=0) <= 32:
-        return DrakeNetwork(spec)
-    return FastNetwork(spec)
+        rate = self._gradient[self._index]
+        return rate if self._fold is None else rate * self._fold

@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, Sine
 
 from . import kinematics
 from .parameters import TABLE_I_TRUE, ModelParameters
+from .diagram import make_simulator
 from .plant import TwoArmPlant
 
 INITIAL_Q2 = np.radians([90.0, 30.0])
@@ -34,9 +35,8 @@ def simulate_open_loop(duration: float = 2.0, step: float = 0.005):
 
     Returns (diagram, worst absolute constraint residual over the run)."""
     diagram = build_open_loop_diagram()
-    simulator = Simulator(diagram)
-    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=step,
-                                         use_error_control=False), simulator)
+    simulator = make_simulator(diagram, SimulatorConfig(
+        integration_scheme="runge_kutta3", max_step_size=step, use_error_control=False))
     context = simulator.get_mutable_context()
     plant = diagram.GetSubsystemByName("plant")
     plant.SetPose(plant.GetMyMutableContextFromRoot(context),

@@ -15,6 +15,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
+from .layout import PAPER, STATE
 from .parameters import LINK_LENGTHS, ModelParameters, ThreeLinkParameters, TwoLinkParameters
 
 FRICTION_SMOOTHING = 0.01  # rad/s: tanh replaces sign(qdot) below this speed
@@ -46,15 +47,26 @@ def with_payload(params: ModelParameters, mass: float) -> ModelParameters:
 
 
 class JointFriction(LeafSystem):
-    """Input ``state`` (10); output ``tau_friction`` (5). The coefficients (b, c) are a numeric
-    parameter (10) of the context, so the trial runner can let them grow between trials."""
+    """Joint friction of the true arms (wear and tear).
+
+    .. pydrake_system::
+
+        name: JointFriction
+        input_ports:
+        - state
+        output_ports:
+        - tau_friction
+
+    ``state`` (10): q, qdot (layout.STATE); ``tau_friction`` (5, N m): friction_torque of
+    qdot. The coefficients (b, c) are numeric parameter 0 of the context (10: b then c), so the
+    trial runner can let them grow between trials."""
 
     def __init__(self, viscous, coulomb):
         super().__init__()
-        self._state = self.DeclareVectorInputPort("state", 10)
+        self._state = self.DeclareVectorInputPort("state", PAPER.state)
         self.DeclareNumericParameter(BasicVector(np.concatenate([viscous, coulomb])))
         self.DeclareVectorOutputPort(
-            "tau_friction", 5, self._calc,
+            "tau_friction", PAPER.joints, self._calc,
             prerequisites_of_calc={self.input_port_ticket(self._state.get_index()),
                                    self.numeric_parameter_ticket(NumericParameterIndex(0))})
 
@@ -63,4 +75,6 @@ class JointFriction(LeafSystem):
 
     def _calc(self, context, output: BasicVector) -> None:
         bc = context.get_numeric_parameter(0).get_value()
-        output.SetFromVector(friction_torque(self._state.Eval(context)[5:], bc[:5], bc[5:]))
+        n = PAPER.joints
+        output.SetFromVector(friction_torque(self._state.Eval(context)[STATE.qdot], bc[:n],
+                                             bc[n:]))

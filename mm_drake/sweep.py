@@ -4,7 +4,8 @@ A sweep file lists variants (a named config or YAML file plus overrides: a contr
 scenario), optionally crossed with a grid of overrides and with random draws. Each task builds
 its own diagram from its config, in its own worker process, and writes a results directory of
 its own (so a sweep resumes task by task). The tables: OUT/sweep.csv (every trial of every
-task) and OUT/summary.csv (one row per task); comparison figures in OUT/figures/.
+task) and OUT/summary.csv (one row per task); `mm-drake sweep` then draws the comparison figures into OUT/figures/ and
+`mm-drake table comparison OUT` prints the summary as markdown.
 
     trials: 250                # for every task (a variant may override)
     variants:
@@ -31,7 +32,8 @@ import time
 
 import numpy as np
 
-from .config import ConfigError, load_config, parse_yaml
+from .config import ConfigError, load_config, read_yaml
+from .metrics import mu_rises, trials_to_half
 
 
 @dc.dataclass(frozen=True)
@@ -58,12 +60,10 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     """The tasks of a sweep file, each config loaded once to validate it. Raises ConfigError."""
     path = pathlib.Path(path)
     try:
-        spec = parse_yaml(path.read_text()) or {}
+        text = path.read_text()
     except OSError as error:
         raise ConfigError(f"sweep: cannot read {str(path)!r}: {error.strerror}") from None
-    except Exception as error:
-        raise ConfigError(f"sweep: {str(path)!r} is not valid YAML: "
-                          f"{' '.join(str(error).split())}") from None
+    spec = read_yaml(text, f"sweep: {str(path)!r}") or {}
     allowed = {"trials", "variants", "scenarios", "grid", "random", "workers"}
     if not isinstance(spec, dict) or not set(spec) <= allowed:
         raise ConfigError(f"sweep: {str(path)!r} must be a mapping with keys among "
@@ -144,7 +144,8 @@ def _draws(random):
 
 def run_task(task: Task, out_dir: str) -> dict:
     """Runs one task into out_dir/tasks/NAME (resuming what is there); returns its rows."""
-    from .trials import TrialDiverged, read_trials_csv, run_experiment
+    from .results import read_trials_csv
+    from .trials import TrialDiverged, run_experiment
     config = load_config(task.config, task.overrides)
     directory = pathlib.Path(out_dir) / "tasks" / task.name
     started = time.perf_counter()
@@ -155,14 +156,6 @@ def run_task(task: Task, out_dir: str) -> dict:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
     return {"task": task, "rows": read_trials_csv(directory / "trials.csv"), "status": status,
             "wall_time": time.perf_counter() - started}
-
-
-def trials_to_half(values) -> int | None:
-    """The first trial whose value is at most half the first trial's (None if never)."""
-    for index, value in enumerate(values):
-        if value <= 0.5 * values[0]:
-            return index + 1
-    return None
 
 
 def summarise(result: dict) -> dict:
@@ -176,7 +169,6 @@ def summarise(result: dict) -> dict:
         row[f"{metric}_first"] = values[0] if values else math.nan
         row[f"{metric}_last"] = values[-1] if values else math.nan
         row[f"{metric}_half_at"] = trials_to_half(values) if values else None
-    from .claims import mu_rises
     row["mu_rises"] = int(mu_rises([r["mu"] for r in rows]).sum())
     return row
 
@@ -184,7 +176,7 @@ def summarise(result: dict) -> dict:
 def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None = None,
               progress=print) -> list[dict]:
     """Runs every task of the sweep file on Dask (a local cluster of `workers` processes, or
-    the scheduler at `scheduler`) and writes the tables and figures; returns the summary."""
+    the scheduler at `scheduler`) and writes the tables; returns (results, summary)."""
     from dask.distributed import Client, LocalCluster, as_completed
     tasks, spec = load_sweep(path)
     out = pathlib.Path(out_dir)
@@ -216,12 +208,10 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
     results.sort(key=lambda r: order[r["task"].name])
     summary = [summarise(r) for r in results]
     _write_tables(out, results, summary)
-    from .sweep_figures import sweep_figures
-    sweep_figures(out, results, summary)
     if progress:
         progress(f"sweep: {len(tasks)} tasks on {workers if not scheduler else scheduler} "
                  f"workers in {time.perf_counter() - started:.1f} s -> {out}")
-    return summary
+    return results, summary
 
 
 def _write_tables(out: pathlib.Path, results, summary) -> None:
@@ -242,22 +232,3 @@ def _write_tables(out: pathlib.Path, results, summary) -> None:
         writer = csv.DictWriter(handle, columns)
         writer.writeheader()
         writer.writerows(summary)
-
-
-def comparison_table(out_dir) -> str:
-    """Markdown: for each scenario and controller, the first and last trial's mu, position and
-    force errors and the trial at which each first halves, from OUT/summary.csv."""
-    with (pathlib.Path(out_dir) / "summary.csv").open(newline="") as handle:
-        rows = list(csv.DictReader(handle))
-
-    def cell(row, metric):
-        half = row[f"{metric}_half_at"] or "never"
-        return (f"{float(row[f'{metric}_first']):.3g} -> {float(row[f'{metric}_last']):.3g} "
-                f"({half})")
-    lines = ["| scenario | controller | trials | mu: first -> last (halved at) | "
-             "position error | force error | status |", "|---|---|---|---|---|---|---|"]
-    for row in sorted(rows, key=lambda r: (r.get("scenario", ""), 0)):
-        lines.append(f"| {row.get('scenario', '')} | {row['variant']} | {row['trials']} | "
-                     f"{cell(row, 'mu')} | {cell(row, 'position_error')} | "
-                     f"{cell(row, 'force_error')} | {row['status']} |")
-    return "\n".join(lines)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pathlib
 
-from .figures import _figure, _save
+from .plotting import new_figure, save_figure
 
 METRICS = (("mu", "mu_p (L2 norm of Delta_v)"), ("position_error", "position error (rad s^0.5)"),
            ("force_error", "force error (N s^0.5)"))
@@ -13,7 +13,7 @@ METRICS = (("mu", "mu_p (L2 norm of Delta_v)"), ("position_error", "position err
 def sweep_figures(out, results, summary) -> list[pathlib.Path]:
     folder = pathlib.Path(out) / "figures"
     written = []
-    fig, axes = _figure(15, 4.5, 1, 3)
+    fig, axes = new_figure(15, 4.5, 1, 3)
     axes = axes[0]
     for r in results:
         trials = [row["trial"] for row in r["rows"]]
@@ -25,13 +25,13 @@ def sweep_figures(out, results, summary) -> list[pathlib.Path]:
         ax.set_yscale("log")
     axes[0].legend(fontsize=7)
     fig.suptitle("Errors against trial, every task of the sweep")
-    written += _save(fig, folder, "sweep_errors_by_trial")
+    written += save_figure(fig, folder, "sweep_errors_by_trial")
     swept = sorted({k for r in results for k, _ in r["task"].swept})
     for key in swept:
         rows = [s for s in summary if isinstance(s.get(key), (int, float))]
         if not rows:
             continue
-        fig, axes = _figure(15, 4.5, 1, 3)
+        fig, axes = new_figure(15, 4.5, 1, 3)
         axes = axes[0]
         for variant, scenario in sorted({(s["variant"], s["scenario"]) for s in rows}):
             mine = sorted((s for s in rows
@@ -46,5 +46,5 @@ def sweep_figures(out, results, summary) -> list[pathlib.Path]:
             ax.set_ylabel(f"last trial: {text}")
         axes[0].legend(fontsize=8)
         fig.suptitle(f"Final errors against {key}")
-        written += _save(fig, folder, f"sweep_final_vs_{key.replace('.', '_')}")
+        written += save_figure(fig, folder, f"sweep_final_vs_{key.replace('.', '_')}")
     return written

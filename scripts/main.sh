@@ -8,5 +8,5 @@ bash scripts/setup.sh
 OUT=${OUT:-results}
 .venv/bin/mm-drake run --config working --trials 250 --out "$OUT/working" --resume
 .venv/bin/mm-drake run --config paper --trials 250 --out "$OUT/paper" --resume --no-animation
-.venv/bin/python scripts/claims_table.py "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
+.venv/bin/mm-drake table claims "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
 bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper"

@@ -1,5 +1,6 @@
 """The mm-drake command end to end: results on disk, resume, overrides, bad input, divergence."""
 import csv
+import re
 import os
 import signal
 import subprocess
@@ -10,10 +11,10 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
-from mm_drake.claims import mu_rises
 from mm_drake.config import CONFIG_DIR, Config, load_config
-from mm_drake.trials import (CSV_COLUMNS, ResultsDirectory, TrialDiverged, TrialRunner,
-                             read_trials_csv)
+from mm_drake.metrics import mu_rises
+from mm_drake.results import CSV_COLUMNS, ResultsDirectory, read_trials_csv
+from mm_drake.trials import TrialDiverged, TrialRunner
 
 
 def run(*args):
@@ -116,7 +117,8 @@ def test_bad_override_is_one_clear_line(override, field, tmp_path, capsys):
     assert run("--config", "working", "--out", str(out), "--set", override) == cli.EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err
-    assert err.startswith(f"mm-drake: error: {field}:"), err
+    # the field as written first (an alias may add the field it stands for in brackets)
+    assert re.match(rf"mm-drake: error: {re.escape(field)}( \(.*\))?: ", err), err
     assert not out.exists(), "nothing may be simulated or written"
 
 

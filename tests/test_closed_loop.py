@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
+import oracle
 from mm_drake import control_law
 from mm_drake.config import load_config
 from mm_drake.diagram import build_diagram
@@ -75,7 +76,7 @@ def test_delta_v_equals_eta_minus_v_from_the_true_model():
         x = diagram.GetOutputPort("state").Eval(context)
         qddot = plant.GetOutputPort("qddot").Eval(plant.GetMyContextFromRoot(context))
         v = diagram.GetOutputPort("v").Eval(context)
-        eta = control_law.model_error(x[3:5], x[8:10], qddot[3:5], TABLE_I_ESTIMATED, TABLE_I_TRUE)
+        eta = oracle.model_error(x[3:5], x[8:10], qddot[3:5], TABLE_I_ESTIMATED, TABLE_I_TRUE)
         delta_v = diagram.GetOutputPort("delta_v").Eval(context)
         # equal up to the plant's drift stabilisation (phi ~ 1e-8 off the manifold)
         np.testing.assert_allclose(delta_v, eta - v, rtol=1e-5, atol=1e-5)

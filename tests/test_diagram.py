@@ -15,7 +15,7 @@ def test_committed_closed_loop_graphviz_matches_the_code():
     committed = (DIAGRAMS / "closed_loop.dot").read_text()
     current = graphviz_string(build_diagram(load_config("working")), max_depth=1)
     assert committed == current, ("diagrams/closed_loop.dot is stale: run "
-                                  "python scripts/closed_loop_diagram.py")
+                                  "mm-drake diagram")
 
 
 @pytest.mark.parametrize("name", ["paper", "working", "no-compensator", "exact-model"])

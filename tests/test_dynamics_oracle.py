@@ -17,6 +17,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (FixedOffsetFrame, RevoluteJoint, RotationalInertia,
                                     SpatialInertia)
 
+from oracle import coriolis_matrix
 from mm_drake import dynamics
 from mm_drake.parameters import (BASE_POSITIONS, LINK_LENGTHS, PHYSICAL_ARMS, TABLE_I_TRUE)
 
@@ -142,7 +143,7 @@ def test_appendix_g_printed_c1_is_wrong(oracle):
     a = TABLE_I_TRUE.three_link
     q = np.array([0.2, 0.4, 1.3, -0.5, 0.9])
     qdot = np.array([1.5, -2.0, 2.5, 0.7, -1.2])
-    C = dynamics.coriolis_matrix(q, qdot, TABLE_I_TRUE)
+    C = coriolis_matrix(q, qdot, TABLE_I_TRUE)
     printed = -a.c3 * (qdot[1] + qdot[2])
     assert abs(printed - C[0, 0]) > 0.5
     # Substituting it into our C moves h1 by |printed - C11| qd11, far from the oracle.

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+import oracle
 from mm_drake import constrained, control_law, dynamics, kinematics, network
 from mm_drake.compensator import NeuralCompensator
 from mm_drake.controller import HybridController
@@ -51,7 +52,7 @@ def test_bias_entries_are_the_christoffel_matrix_times_qdot(rng, params):
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
         close(dynamics.bias_entries(q.tolist(), qdot.tolist(), k),
-              dynamics.coriolis_matrix(q, qdot, params) @ qdot)
+              oracle.coriolis_matrix(q, qdot, params) @ qdot)
 
 
 def test_constraint_terms(rng):
@@ -102,7 +103,7 @@ def test_closed_chain_solution(rng, initial_pose, with_gain, stabilization):
         q = initial_pose + rng.normal(scale=0.05, size=5)
         qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
         G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else None
-        qddot, lam = constrained.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G,
+        qddot, lam = oracle.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G,
                                                       stabilization)
         applied = tau if G is None else tau - G @ lam
         fast = constrained.closed_chain_solution(
@@ -125,11 +126,11 @@ def test_control_law_terms(rng):
     g = control_law.gain_constants(GAINS)
     for q2 in reachable_q2(rng, 50):
         s = random_controller_inputs(rng, q2)
-        model = control_law.reduced_model(s["q2"], s["q2dot"], TABLE_I_ESTIMATED)
-        a = control_law.commanded_acceleration(model, GAINS, s["q2"], s["q2dot"], s["q2_d"],
+        model = oracle.reduced_model(s["q2"], s["q2dot"], TABLE_I_ESTIMATED)
+        a = oracle.commanded_acceleration(model, GAINS, s["q2"], s["q2dot"], s["q2_d"],
                                                s["q2dot_d"], s["q2ddot_d"], s["v"])
-        tau, G = control_law.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
-        delta_v = control_law.control_error(
+        tau, G = oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
+        delta_v = oracle.control_error(
             model, GAINS, s["q2"], s["q2dot"], s["q2ddot"], s["q2_d"], s["q2dot_d"],
             s["q2ddot_d"], s["lambda_"], s["lambda_d"])
         f = {key: value.tolist() for key, value in s.items()}
@@ -163,31 +164,17 @@ def torch_reference(spec, theta, z, delta_v, learning_rate):
 
 
 @pytest.mark.parametrize("spec", SPECS, ids=lambda s: f"{s.sizes}-b{int(s.biases)}")
-def test_network_paths_equal_torch_autograd(rng, spec):
-    evaluators = [network.FastNetwork(spec), network.fast_network(spec)]
-    if network.DrakeNetwork.supports(spec):
-        evaluators.append(network.DrakeNetwork(spec))
-    else:
-        with pytest.raises(ValueError):
-            network.DrakeNetwork(spec)
+def test_network_evaluator_equals_torch_autograd(rng, spec):
+    """The simulation's network (Drake's C++ MLP, hidden scales folded into the weights) against
+    the torch definition: v and eq. (16)'s rate by autograd."""
+    evaluator = network.NetworkEvaluator(spec)
     for _ in range(5):
         theta = rng.normal(scale=0.4, size=spec.size)
         z, delta_v = rng.normal(size=6), rng.normal(size=5)
         v_torch, rate_torch = torch_reference(spec, theta, z, delta_v, 5e-4)
-        v, trace = network.forward(spec, theta, z)
-        rate = network.weight_rate(spec, theta, trace, delta_v, 5e-4)
+        v, trace = evaluator.forward(theta, z)
         close(v, v_torch, rtol=1e-13)
-        close(rate, rate_torch, rtol=1e-12)
-        for evaluator in evaluators:
-            v_fast, trace_fast = evaluator.forward(theta, z)
-            close(v_fast, v, rtol=1e-13)
-            close(evaluator.weight_rate(theta, trace_fast, delta_v, 5e-4), rate, rtol=1e-12)
-
-
-def test_fast_network_choice():
-    assert isinstance(network.fast_network(SPECS[0]), network.DrakeNetwork)
-    assert isinstance(network.fast_network(SPECS[2]), network.FastNetwork)  # hidden scale 0.5
-    assert isinstance(network.fast_network(SPECS[3]), network.FastNetwork)  # width 50
+        close(evaluator.weight_rate(theta, trace, delta_v, 5e-4), rate_torch, rtol=1e-12)
 
 
 # ---------------------------------------------------------------- the systems
@@ -223,7 +210,7 @@ def test_plant_outputs(rng, initial_pose):
         plant.SetPose(context, q, qdot)
         fix_inputs(plant, context, {"tau": tau} | ({"force_gain": G.ravel()} if with_gain
                                                      else {}))
-        qddot, lam = constrained.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G)
+        qddot, lam = oracle.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G)
         close(plant.GetOutputPort("qddot").Eval(context), qddot, rtol=1e-10)
         close(plant.GetOutputPort("lambda").Eval(context), lam, rtol=1e-10)
         close(plant.GetOutputPort("tau_applied").Eval(context),
@@ -245,15 +232,15 @@ def test_controller_outputs(rng, implicit):
         fix_inputs(controller, context, {
             "state": state, "acceleration": s["q2ddot"], "lambda": s["lambda_"], "v": s["v"],
             "reference": reference_input(s)})
-        model = control_law.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
-        a = control_law.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
+        model = oracle.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
+        a = oracle.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
                                                s["q2dot_d"], s["q2ddot_d"], s["v"])
-        tau, G = control_law.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
+        tau, G = oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
         if not implicit:
             tau = tau - G @ s["lambda_"]
         close(controller.GetOutputPort("tau").Eval(context), tau)
         close(controller.GetOutputPort("force_gain").Eval(context), G.ravel())
-        close(controller.GetOutputPort("delta_v").Eval(context), control_law.control_error(
+        close(controller.GetOutputPort("delta_v").Eval(context), oracle.control_error(
             model, GAINS, q2, s["q2dot"], s["q2ddot"], s["q2_d"], s["q2dot_d"], s["q2ddot_d"],
             s["lambda_"], s["lambda_d"]), rtol=1e-10)
 
@@ -266,11 +253,11 @@ def test_controller_without_v_input(rng):
     fix_inputs(controller, context, {
         "state": np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]],
         "acceleration": s["q2ddot"], "lambda": s["lambda_"], "reference": reference_input(s)})
-    model = control_law.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
-    a = control_law.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
+    model = oracle.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
+    a = oracle.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
                                            s["q2dot_d"], s["q2ddot_d"], np.zeros(5))
     close(controller.GetOutputPort("tau").Eval(context),
-          control_law.torque_and_force_gain(model, GAINS, a, s["lambda_d"])[0])
+          oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])[0])
 
 
 @pytest.mark.parametrize("spec", SPECS[:3], ids=lambda s: f"{s.sizes}-b{int(s.biases)}")
@@ -284,9 +271,8 @@ def test_compensator_outputs(rng, spec):
                                       "delta_v": delta_v})
     z = (np.r_[state[3:5], state[8:10], accel] - centre) / half
     close(compensator.inputs(context), z, rtol=1e-14)
-    v, trace = network.forward(spec, theta, z)
+    v, rate = torch_reference(spec, theta, z, delta_v, 5e-4)
     close(compensator.GetOutputPort("v").Eval(context), v, rtol=1e-13)
-    close(compensator.EvalTimeDerivatives(context).CopyToVector(),
-          network.weight_rate(spec, theta, trace, delta_v, 5e-4), rtol=1e-12)
+    close(compensator.EvalTimeDerivatives(context).CopyToVector(), rate, rtol=1e-12)
     assert math.isclose(float(np.abs(compensator.GetOutputPort("weights").Eval(context)
                                      - theta).max()), 0.0)

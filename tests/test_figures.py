@@ -5,7 +5,8 @@ from PIL import Image
 
 from mm_drake import cli
 from mm_drake.config import load_config
-from mm_drake.figures import Results, _weight_index, make_figures, remove_stale_animations
+from mm_drake.figures import _weight_index, make_figures, network_spec, remove_stale_animations
+from mm_drake.results import Results
 from mm_drake.network import make_spec
 from mm_drake.trials import run_experiment
 
@@ -76,7 +77,7 @@ def test_weight_difference_is_the_footnotes(learning_run):
     """Delta R(xi) = [R(6, xi) - R(6, 0)] - [R(5, xi) - R(5, 0)], read back from the logs."""
     out, _ = learning_run
     results = Results(out)
-    spec = results.network
+    spec = network_spec(results.config)
     index = _weight_index(spec, "R")
     r5, r6 = (results.log(t)["weights"][index] for t in (5, 6))
     theta6 = results.log(6)["weights"][:, -1]

@@ -5,8 +5,9 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import BasicVector, DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
+import oracle
 from mm_drake import dynamics, kinematics
-from mm_drake.constrained import constrained_dynamics
+from oracle import constrained_dynamics
 from mm_drake.parameters import TABLE_I_TRUE
 from mm_drake.plant import TwoArmPlant
 
@@ -91,7 +92,7 @@ def test_instantaneous_power_balance(rng, initial_pose):
         qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
         qddot, lam = constrained_dynamics(q, qdot, tau, TABLE_I_TRUE)
         M = dynamics.mass_matrix(q, TABLE_I_TRUE)
-        Mdot = dynamics.mass_matrix_rate(q, qdot, TABLE_I_TRUE)
+        Mdot = oracle.mass_matrix_rate(q, qdot, TABLE_I_TRUE)
         dke = qdot @ M @ qddot + 0.5 * qdot @ Mdot @ qdot
         expected = qdot @ tau - (kinematics.constraint_jacobian(q) @ qdot) @ lam
         assert dke == pytest.approx(expected, rel=1e-10, abs=1e-10)

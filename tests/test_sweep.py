@@ -1,14 +1,16 @@
 import csv
 
 from mm_drake import sweep_figures
-from mm_drake.sweep import Task, load_sweep, run_sweep, trials_to_half
+from mm_drake.metrics import trials_to_half
+from mm_drake.sweep import Task, load_sweep, run_sweep
 
 
 def test_two_task_sweep_on_a_local_cluster(tmp_path):
     spec = tmp_path / "sweep.yaml"
     spec.write_text("trials: 2\nvariants:\n  - {name: none, config: no-compensator}\n"
                     "  - {name: ilc, config: ilc}\n")
-    summary = run_sweep(spec, tmp_path / "out", workers=2, progress=None)
+    results, summary = run_sweep(spec, tmp_path / "out", workers=2, progress=None)
+    sweep_figures.sweep_figures(tmp_path / "out", results, summary)
     assert [s["task"] for s in summary] == ["none", "ilc"]
     with open(tmp_path / "out" / "summary.csv") as handle:
         rows = list(csv.DictReader(handle))
@@ -59,12 +61,12 @@ def test_final_error_figure_draws_one_line_per_variant_and_scenario(tmp_path, mo
                             "mu_last": base * (2 if rate > 5e-4 else 1),
                             "position_error_last": base, "force_error_last": base})
     lines = {}
-    save = sweep_figures._save
+    save = sweep_figures.save_figure
 
     def spy(fig, folder, stem):
         lines[stem] = {line.get_label(): list(line.get_ydata()) for line in fig.axes[0].lines}
         return save(fig, folder, stem)
-    monkeypatch.setattr(sweep_figures, "_save", spy)
+    monkeypatch.setattr(sweep_figures, "save_figure", spy)
     sweep_figures.sweep_figures(tmp_path, results, summary)
     assert lines["sweep_final_vs_network_learning_rate"] == {
         "net@ideal": [1.0, 2.0], "net@noise": [10.0, 20.0]}
