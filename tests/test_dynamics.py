@@ -2,15 +2,22 @@ import math
 
 import numpy as np
 import pytest
+from arm_sets import DISTINCT_ARMS, lumped_parameters
 
 from mm_drake import dynamics
 from mm_drake.parameters import (TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters,
                                  ThreeLinkParameters, TwoLinkParameters)
 
+# Table I "True" (c2 = c3: blind to a swap of the two) and a physical set whose nine lumped
+# constants all differ (tests/arm_sets.py).
+PHYSICAL_SETS = pytest.mark.parametrize(
+    "params", [TABLE_I_TRUE, lumped_parameters(DISTINCT_ARMS)], ids=["table_i_true", "distinct"])
 
-def test_mass_matrix_symmetric_positive_definite(rng):
+
+@PHYSICAL_SETS
+def test_mass_matrix_symmetric_positive_definite(rng, params):
     for _ in range(100):
-        M = dynamics.mass_matrix(rng.uniform(-math.pi, math.pi, 5), TABLE_I_TRUE)
+        M = dynamics.mass_matrix(rng.uniform(-math.pi, math.pi, 5), params)
         np.testing.assert_array_equal(M, M.T)
         assert np.linalg.eigvalsh(M).min() > 0
 
@@ -24,29 +31,33 @@ def test_estimated_set_is_not_physical():
     assert min(eigs) < 0
 
 
-def test_mdot_minus_2c_is_skew_symmetric(rng):
+@PHYSICAL_SETS
+def test_mdot_minus_2c_is_skew_symmetric(rng, params):
     for _ in range(50):
         q, qdot = rng.uniform(-3, 3, 5), rng.uniform(-3, 3, 5)
-        S = (dynamics.mass_matrix_rate(q, qdot, TABLE_I_TRUE)
-             - 2 * dynamics.coriolis_matrix(q, qdot, TABLE_I_TRUE))
+        S = (dynamics.mass_matrix_rate(q, qdot, params)
+             - 2 * dynamics.coriolis_matrix(q, qdot, params))
         np.testing.assert_allclose(S, -S.T, atol=1e-12)
 
 
-def test_mass_matrix_rate_and_bias_from_lagrange(rng):
+@PHYSICAL_SETS
+def test_mass_matrix_rate_and_bias_from_lagrange(rng, params):
     """Mdot by finite differences; h = Mdot qdot - 1/2 d(qdot^T M qdot)/dq (Euler-Lagrange)."""
     eps = 1e-6
     for _ in range(10):
         q, qdot = rng.uniform(-3, 3, 5), rng.uniform(-3, 3, 5)
 
         def M(x):
-            return dynamics.mass_matrix(x, TABLE_I_TRUE)
+            return dynamics.mass_matrix(x, params)
         Mdot = (M(q + eps * qdot) - M(q - eps * qdot)) / (2 * eps)
-        np.testing.assert_allclose(dynamics.mass_matrix_rate(q, qdot, TABLE_I_TRUE), Mdot,
-                                   atol=1e-7)
+        np.testing.assert_allclose(dynamics.mass_matrix_rate(q, qdot, params), Mdot, atol=1e-7)
         grad = np.array([(qdot @ M(q + eps * e) @ qdot - qdot @ M(q - eps * e) @ qdot) / (2 * eps)
                          for e in np.eye(5)])
-        np.testing.assert_allclose(dynamics.bias_term(q, qdot, TABLE_I_TRUE),
+        np.testing.assert_allclose(dynamics.bias_term(q, qdot, params),
                                    Mdot @ qdot - 0.5 * grad, atol=1e-6)
+        # h = C qdot, the scalar path against the matrix one
+        np.testing.assert_allclose(dynamics.bias_term(q, qdot, params),
+                                   dynamics.coriolis_matrix(q, qdot, params) @ qdot, atol=1e-12)
 
 
 def test_parameter_sets_are_immutable():
