@@ -1,6 +1,37 @@
-"""The paper's claims, measured on a results directory (section 5 and 6)."""
+"""The paper's claims, measured on a results directory (section 5 and 6).
+
+Each verdict is a stated, falsifiable criterion; its thresholds come from the run's config or
+are the named constants below, each with its source:
+
+- Theorem 1 (all signals bounded, BIBO): every asked trial finished (the simulator's monitor
+  stops a trial on NaN, a signal over `simulation.signal_bound` or a constraint residual over
+  `simulation.residual_bound`), the peak constraint residual of every trial is within
+  `simulation.residual_bound` and the peak errors are finite. A run with fewer finished trials
+  than asked fails (the directory does not say whether a monitor or an interruption stopped it).
+- Corollary 3 (weights bounded within a trial): Appendix D's bound. The proof bounds the rate
+  of an output-layer weight by |W_ij'| <= lambda_n |Delta_v_i| g_i' |vbar_j| with g_i' <= c_i
+  (the output scale) and |vbar_j| <= c_h (the hidden scale; 1 for an output bias), so over a
+  trial of T seconds |W_ij(p, T) - W_ij(p, 0)| <= lambda_n c_out c_in sqrt(T) mu_p
+  (Cauchy-Schwarz: the integral of |Delta_v_i| is at most sqrt(T) mu_p), with c_out the largest
+  output scale and c_in = max(c_h, 1). The proof claims the hidden layers "similarly"; this is
+  the only explicit bound it gives, and the CSV records the largest change of any weight, so
+  every weight is held to it. Holds when every trial's largest weight change is within its
+  trial's bound and every weight norm is finite; n/a without a network.
+- Proposition 1 (||dTheta(p+1, xi) - dTheta(p, xi)||_Tinf << 1): relative to the change within
+  trial p (`weight_change_ratio`), since Appendix F uses the proposition to replace
+  Theta(p+1, xi) - Theta(p, xi) by Theta(p+1, 0) - Theta(p, 0), the change of trial p (in
+  absolute terms any change of the paper's 1e-5 weights is << 1). "<<" is read as one order of
+  magnitude (MUCH_LESS); between that and LESS (the inequality without "much") it holds
+  partly; n/a without the logs of trials 5, 6, 10, 11.
+- Theorem 2 (mu_p strictly decreasing until it converges): no rise of mu over the previous
+  trial by more than NOISE (relative), and at least one fall by more than NOISE; with neither,
+  "fails: mu does not move". n/a with a single trial.
+- The conjecture (position and force errors fall): both last / first ratios below 1 - NOISE.
+"""
 from __future__ import annotations
 
+import itertools
+import math
 import pathlib
 
 import numpy as np
@@ -8,8 +39,13 @@ import numpy as np
 from .trials import ResultsDirectory, ResultsError, load_results
 
 # Relative change of mu below which a rise is floating-point noise (the paper's literal
-# settings change mu by ~1e-15 per trial).
+# settings change mu by ~1e-15 per trial). Also the noise level of a fall of mu or of the errors.
 NOISE = 1e-9
+
+# Proposition 1: "<<" read as at least one order of magnitude smaller (a convention: the paper
+# gives no number); below LESS the difference is at least smaller than the change itself.
+MUCH_LESS = 0.1
+LESS = 1.0
 
 
 def mu_rises(mu) -> np.ndarray:
@@ -17,6 +53,20 @@ def mu_rises(mu) -> np.ndarray:
     len(mu) - 1 entries, entry i for the step from trial i + 1 to trial i + 2."""
     mu = np.asarray(mu, dtype=float)
     return np.diff(mu) > NOISE * mu[:-1]
+
+
+def _mu_falls(mu) -> np.ndarray:
+    mu = np.asarray(mu, dtype=float)
+    return np.diff(mu) < -NOISE * mu[:-1]
+
+
+def largest_relative_rise(mu) -> float:
+    """max over steps of (mu_{p+1} - mu_p) / mu_p: the largest rise relative to the previous
+    mu; 0 when mu never rises (never negative)."""
+    mu = [float(x) for x in mu]
+    rises = [(b - a) / a if a > 0 else (math.inf if b > a else 0.0)
+             for a, b in itertools.pairwise(mu)]
+    return max([0.0, *rises])
 
 
 def weight_change_ratio(results: ResultsDirectory, p: int) -> float | None:
@@ -37,63 +87,132 @@ def weight_change_ratio(results: ResultsDirectory, p: int) -> float | None:
     return float(np.abs(changes[1][:, :n] - changes[0][:, :n]).max() / scale) if scale else None
 
 
+def weight_change_bound(config, mu: float) -> float:
+    """Corollary 3: Appendix D's bound on the change of an output-layer weight within a trial
+    with control error mu (the module's docstring derives it)."""
+    n = config.network
+    return (n.learning_rate * max(n.output_scale) * max(n.hidden_scale, 1.0)
+            * math.sqrt(config.simulation.trial_duration) * mu)
+
+
+def _peak(values) -> float:
+    """The largest value; NaN if any is NaN (Python's max would depend on the order)."""
+    return float(np.max(list(values)))
+
+
+def _ratio(last: float, first: float) -> float | None:
+    return last / first if first else None
+
+
+def _over(change: float, bound: float) -> float:
+    """change / bound; 0 / 0 is 0 (nothing changed, nothing allowed) and x / 0 infinite."""
+    if bound > 0:
+        return change / bound
+    return 0.0 if change == 0 else math.inf
+
+
 def evaluate(results_dir) -> dict:
-    """Every claim's measured quantity, from trials.csv and the kept logs."""
+    """Every claim's measured quantity, from trials.csv, the kept logs and the config."""
     config, rows = load_results(results_dir)
     if not rows:
         raise ResultsError(f"{results_dir}: no finished trial to evaluate")
     results = ResultsDirectory(results_dir)
     mu = np.array([r["mu"] for r in rows])
-    rises = np.diff(mu)
     first, last = rows[0], rows[-1]
+    network = config.network.enabled
+    # Corollary 3: the largest weight change of each trial over its trial's bound, at worst
+    over_bound = (_peak(_over(r["max_weight_change"], weight_change_bound(config, r["mu"]))
+                        for r in rows) if network else None)
     return {
         "trials": len(rows),
         "trials_asked": config.trials,
-        "peak_residual": max(r["peak_residual"] for r in rows),
-        "peak_position_error_deg": max(r["peak_position_error_deg"] for r in rows),
-        "peak_force_error": max(r["peak_force_error"] for r in rows),
-        "max_weight_norm": max(r["weight_norm"] for r in rows),
-        "largest_weight_change": max(r["max_weight_change"] for r in rows),
+        "residual_bound": config.simulation.residual_bound,
+        "peak_residual": _peak(r["peak_residual"] for r in rows),
+        "peak_position_error_deg": _peak(r["peak_position_error_deg"] for r in rows),
+        "peak_force_error": _peak(r["peak_force_error"] for r in rows),
+        "network": network,
+        "max_weight_norm": _peak(r["weight_norm"] for r in rows),
+        "largest_weight_change": _peak(r["max_weight_change"] for r in rows),
+        "weight_change_over_bound": over_bound,
         "ratio_5_6": weight_change_ratio(results, 5),
         "ratio_10_11": weight_change_ratio(results, 10),
         "mu_rises_above_noise": int(mu_rises(mu).sum()),
-        "largest_mu_rise": float(rises.max()) if len(rises) else 0.0,
+        "mu_falls_above_noise": int(_mu_falls(mu).sum()),
+        "largest_mu_rise": largest_relative_rise(mu),
         "mu": {p: float(mu[p - 1]) for p in (1, 2, 5, 10, 50, 100, 150, 200, 250)
                if p <= len(mu)},
-        "mu_ratio": float(mu[-1] / mu[0]),
-        "position_ratio": last["position_error"] / first["position_error"],
-        "force_ratio": last["force_error"] / first["force_error"],
+        "mu_ratio": _ratio(float(mu[-1]), float(mu[0])),
+        "position_ratio": _ratio(last["position_error"], first["position_error"]),
+        "force_ratio": _ratio(last["force_error"], first["force_error"]),
         "wall_time": sum(r["wall_time"] for r in rows),
     }
+
+
+def _theorem_1(m: dict) -> str:
+    finite = all(math.isfinite(m[k]) for k in
+                 ("peak_residual", "peak_position_error_deg", "peak_force_error"))
+    bounded = (m["trials"] >= m["trials_asked"] and finite
+               and m["peak_residual"] <= m["residual_bound"])
+    return "holds" if bounded else "fails"
+
+
+def _corollary_3(m: dict) -> str:
+    if not m["network"]:
+        return "n/a"
+    within = math.isfinite(m["max_weight_norm"]) and m["weight_change_over_bound"] <= 1.0
+    return "holds" if within else "fails"
+
+
+def _proposition_1(m: dict) -> str:
+    ratios = [x for x in (m["ratio_5_6"], m["ratio_10_11"]) if x is not None]
+    if not ratios:
+        return "n/a"
+    worst = max(ratios)
+    return "holds" if worst < MUCH_LESS else "partly" if worst < LESS else "fails"
+
+
+def _theorem_2(m: dict) -> str:
+    if m["trials"] < 2:
+        return "n/a"
+    if m["mu_rises_above_noise"] > 0:
+        return "fails"
+    return "holds" if m["mu_falls_above_noise"] > 0 else "fails: mu does not move"
+
+
+def _conjecture(m: dict) -> str:
+    ratios = (m["position_ratio"], m["force_ratio"])
+    if m["trials"] < 2 or None in ratios:
+        return "n/a"
+    return "holds" if all(r < 1 - NOISE for r in ratios) else "fails"
 
 
 def verdicts(m: dict) -> list[tuple[str, str, str]]:
     """(claim, what was measured, verdict) rows for a report."""
     def fmt(x):
         return "n/a" if x is None else f"{x:.3g}"
-    bounded = m["trials"] == m["trials_asked"] and m["peak_residual"] < 1e-5
-    prop = [x for x in (m["ratio_5_6"], m["ratio_10_11"]) if x is not None]
+    stopped = "" if m["trials"] >= m["trials_asked"] else ", the others stopped or not run"
+    theorem_1 = (f"{m['trials']}/{m['trials_asked']} trials without a monitor stop{stopped}; "
+                 f"peak constraint residual {m['peak_residual']:.2g} of at most "
+                 f"{m['residual_bound']:g}; peak joint error "
+                 f"{m['peak_position_error_deg']:.3g} deg")
+    corollary_3 = (f"largest 2-norm of Theta {m['max_weight_norm']:.3g}, largest change of a "
+                   f"weight in a trial {m['largest_weight_change']:.3g}")
+    if m["weight_change_over_bound"] is not None:
+        corollary_3 += f", {m['weight_change_over_bound']:.2g} of Appendix D's bound"
+    proposition_1 = (f"ratio trials 5/6 {fmt(m['ratio_5_6'])}, 10/11 {fmt(m['ratio_10_11'])}; "
+                     f"holds below {MUCH_LESS:g}, partly below {LESS:g}")
+    theorem_2 = (f"{m['mu_rises_above_noise']} rises (> {NOISE:g} relative) in "
+                 f"{m['trials'] - 1} steps; largest rise {m['largest_mu_rise']:.3g} of the "
+                 f"previous mu; mu_last / mu_1 = {fmt(m['mu_ratio'])}")
+    conjecture = (f"last / first: position {fmt(m['position_ratio'])}, "
+                  f"force {fmt(m['force_ratio'])}")
     return [
-        ("Theorem 1: all signals bounded",
-         f"{m['trials']}/{m['trials_asked']} trials without a monitor stop; peak constraint "
-         f"residual {m['peak_residual']:.2g}; peak joint error {m['peak_position_error_deg']:.3g} deg",
-         "holds" if bounded else "fails"),
-        ("Corollary 3: weights bounded within a trial",
-         f"largest 2-norm of Theta {m['max_weight_norm']:.3g}, largest change of a weight in a trial "
-         f"{m['largest_weight_change']:.3g}", "holds" if np.isfinite(m["max_weight_norm"])
-         else "fails"),
-        ("Proposition 1: successive weight changes nearly equal",
-         f"ratio trials 5/6 {fmt(m['ratio_5_6'])}, 10/11 {fmt(m['ratio_10_11'])}",
-         "n/a" if not prop else ("holds" if max(prop) < 0.1 else "partly" if max(prop) < 0.5
-                                 else "fails")),
-        ("Theorem 2: mu_p strictly decreasing",
-         f"{m['mu_rises_above_noise']} rises (> {NOISE:g} relative) in {m['trials'] - 1} steps; "
-         f"largest rise {m['largest_mu_rise']:.3g}; mu_last / mu_1 = {m['mu_ratio']:.3g}",
-         "holds" if m["mu_rises_above_noise"] == 0 and m["mu_ratio"] < 1 - 1e-6 else
-         ("fails: mu does not move" if abs(m["mu_ratio"] - 1) < 1e-6 else "fails")),
-        ("Conjecture: position and force errors fall",
-         f"last / first: position {m['position_ratio']:.3g}, force {m['force_ratio']:.3g}",
-         "holds" if m["position_ratio"] < 1 - 1e-6 and m["force_ratio"] < 1 - 1e-6 else "fails"),
+        ("Theorem 1: all signals bounded", theorem_1, _theorem_1(m)),
+        ("Corollary 3: weights bounded within a trial", corollary_3, _corollary_3(m)),
+        ("Proposition 1: successive weight changes nearly equal", proposition_1,
+         _proposition_1(m)),
+        ("Theorem 2: mu_p strictly decreasing", theorem_2, _theorem_2(m)),
+        ("Conjecture: position and force errors fall", conjecture, _conjecture(m)),
     ]
 
 
