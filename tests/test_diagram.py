@@ -6,7 +6,7 @@ import pytest
 from mm_drake.config import load_config
 from mm_drake.diagram import build_diagram
 from mm_drake.graphviz import graphviz_string
-from mm_drake.reference import third_order_exponential
+from mm_drake.trajectory import third_order_exponential
 
 DIAGRAMS = pathlib.Path(__file__).parents[1] / "diagrams"
 
