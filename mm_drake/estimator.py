@@ -4,8 +4,8 @@ Noise model, per joint: the velocity v is measured with white noise of intensity
 acceleration a is a random walk driven by white noise of intensity q (vdot = a, adot = w).
 With q / r = bandwidth^4 the steady-state Kalman gain is (sqrt(2) w, w^2): the estimator's poles
 are a Butterworth pair of radius w, so ``bandwidth`` (rad/s) is the one tuning knob. Larger is
-faster and less lagged but passes more sensor noise; with RK3 at 5 ms it must stay below about
-500 rad/s (it diverges at 600).
+faster and less lagged but passes more sensor noise, and the poles w (-1 +- j) / sqrt(2) must
+lie in the explicit integrator's stability region at the step.
 """
 from __future__ import annotations
 

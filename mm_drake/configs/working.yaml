@@ -7,7 +7,8 @@
 #   task): each input then spans [-1, 1] and the tanh units are not saturated.
 # - output_scale (15, 15, 15, 3, 3): 15 is above max |eta| ~ 11 without compensation, so no
 #   output clips (the paper's c3 = 5 clips eta3 ~ 10.7); the motion outputs at 3 learn slower,
-#   which removed nearly all rises of mu (at lr 2e-3: 4 rises with 3, 8 with 5, 87 with 8).
+#   which removed nearly all rises of mu (README, the ambition table: at lr 8e-3, 1 rise in 250
+#   trials with 3, 22 with 5, 30 with 8, 17 with all five at 15).
 # - learning_rate 8e-3 (160 x the paper's): the network learns much within trial 1; with it mu
 #   rises only once (trial 2) in 250 trials and falls to 0.18 of trial 1.
 network:
