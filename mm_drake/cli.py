@@ -60,6 +60,11 @@ def _run(args) -> int:
     config = load_config(args.config, overrides)
     print(f"mm-drake: {args.config}, {config.trials} trials -> {args.out}", flush=True)
     stop = _StopAfterTrial()
+    live = None
+    if args.meshcat:  # a Meshcat server for the run; each finished trial is replayed there
+        from .meshcat_scene import LiveView
+        live = LiveView()
+        print(f"mm-drake: live view (Meshcat) at {live.url}", flush=True)
 
     def progress(row, total):  # called once each trial is on disk
         if not args.quiet:
@@ -68,7 +73,10 @@ def _run(args) -> int:
     handled = (signal.SIGINT, signal.SIGTERM)
     previous = [signal.signal(number, stop) for number in handled]
     try:
-        rows = run_experiment(config, args.out, resume=args.resume, progress=progress)
+        rows = run_experiment(config, args.out, resume=args.resume, progress=progress,
+                              on_log=live.offer if live else None)
+        if live:
+            live.finish()
     finally:
         for number, handler in zip(handled, previous):
             signal.signal(number, handler)
@@ -83,6 +91,8 @@ def _run(args) -> int:
         from .figures import make_figures
         for path in make_figures(args.out, animate=not args.no_animation):
             print(f"wrote {path}")
+    if live:
+        live.wait()
     return 0
 
 
@@ -121,12 +131,17 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", action="store_true",
                      help="continue the run in --out from its last finished trial")
     run.add_argument("--no-figures", action="store_true", help="skip the figures at the end")
-    run.add_argument("--no-animation", action="store_true", help="skip the animations")
+    run.add_argument("--no-animation", action="store_true",
+                     help="skip the animations (GIFs and Meshcat recordings)")
+    run.add_argument("--meshcat", action="store_true",
+                     help="a live view: a Meshcat server on localhost, its address printed, "
+                          "where each finished trial is replayed")
     run.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     run.set_defaults(func=_run)
     fig = sub.add_parser("figures", help="draw the paper's figures from a results directory")
     fig.add_argument("dir", type=pathlib.Path)
-    fig.add_argument("--no-animation", action="store_true", help="skip the animations")
+    fig.add_argument("--no-animation", action="store_true",
+                     help="skip the animations (GIFs and Meshcat recordings)")
     fig.set_defaults(func=_figures)
     claims = sub.add_parser("claims", help="measure the paper's claims on a results directory")
     claims.add_argument("dir", type=pathlib.Path)

@@ -15,8 +15,9 @@ mm_drake.trials) and writes PNG and SVG files into results_dir/figures/:
   summary_errors              position and force errors (L2 norms) against the trial
 
 and, with animate=True, arms_trial_NNNN.gif for the first and the last logged trial
-(mm_drake.animation). A figure whose logs are absent (no compensator, too few trials, trials not
-in keep_logs) is skipped. Only matplotlib's Agg canvas is used: pyplot's global state is never
+(mm_drake.animation) and trial_NNNN.html, a Meshcat recording, for every logged trial
+(mm_drake.meshcat_scene). A figure whose logs are absent (no compensator, too few trials, trials
+not in keep_logs) is skipped. Only matplotlib's Agg canvas is used: pyplot's global state is never
 touched.
 """
 from __future__ import annotations
@@ -461,6 +462,8 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
         from .animation import animate_trial
         for trial in drawn:
             paths.append(animate_trial(results, trial))
+        from .meshcat_scene import write_recordings  # trial_NNNN.html of every kept trial
+        paths += write_recordings(results.root)
     return paths
 
 

@@ -317,9 +317,10 @@ def _atomic_save(path: pathlib.Path, write) -> None:
 
 
 def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=None,
-                   keep_last: bool = True) -> list[dict]:
+                   keep_last: bool = True, on_log=None) -> list[dict]:
     """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
-    the trials run now. Each finished trial is on disk before the next starts."""
+    the trials run now. Each finished trial is on disk before the next starts; then
+    on_log(trial, log) (a TrialLog, kept or not) and progress(row, total) are called."""
     results = ResultsDirectory(out_dir) if out_dir is not None else None
     done = results.start(config, resume) if results else 0
     initial = None
@@ -342,6 +343,8 @@ def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=
         if results:
             results.record(row, theta, log if trial in keep else None)
         rows.append(row)
+        if on_log:
+            on_log(trial, log)
         if progress:
             progress(row, config.trials)
     return rows

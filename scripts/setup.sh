@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Creates or reuses ./.venv and installs mm_drake with its test extra; installs Debian's graphviz
-# where `dot` is missing and apt-get can. Idempotent: a second run with an unchanged
-# pyproject.toml installs nothing.
+# and chromium-headless-shell where they are missing and apt-get can. Idempotent: a second run
+# with an unchanged pyproject.toml installs nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3.11}
@@ -16,11 +16,19 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! .venv/bin/python -
     .venv/bin/python -m pip install --quiet -e ".[test]"
     echo "$want" > "$stamp"
 fi
-if ! command -v dot >/dev/null; then
+# Debian packages: graphviz's dot renders the diagrams to SVG; chromium-headless-shell renders
+# the Meshcat recordings in the browser tests (tests/test_meshcat.py).
+missing=()
+command -v dot >/dev/null || missing+=(graphviz)
+command -v chromium-headless-shell >/dev/null || missing+=(chromium-headless-shell)
+if [ ${#missing[@]} -gt 0 ]; then
     if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
-        (apt-get update -qq && apt-get install -y -qq graphviz) >/dev/null 2>&1 \
-            || echo "setup: could not install graphviz; SVG diagrams will be skipped" >&2
+        (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+            "${missing[@]}") >/dev/null 2>&1 \
+            || echo "setup: could not install ${missing[*]} with apt-get; without dot the SVG" \
+                    "diagrams are skipped, without a browser the browser tests" >&2
     else
-        echo "setup: graphviz's dot is missing; SVG diagrams will be skipped" >&2
+        echo "setup: ${missing[*]} missing (apt-get as root installs it); without dot the SVG" \
+             "diagrams are skipped, without a browser the browser tests" >&2
     fi
 fi

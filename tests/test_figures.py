@@ -49,7 +49,8 @@ def test_every_figure_and_both_animations(learning_run):
     # 0.5 s at 20 frames per second, the first and the last sample
     assert _frames(gifs[0]) >= 10
     expected = {figures / f"{stem}{suffix}" for stem in STATIC + WEIGHTS
-                for suffix in (".png", ".svg")} | set(gifs)
+                for suffix in (".png", ".svg")} | set(gifs) | {  # Meshcat: every kept trial
+        figures / f"trial_{trial:04d}.html" for trial in (1, 5, 6, 10, 11, 12)}
     assert set(paths) == expected
     assert sorted(figures.iterdir()) == sorted(expected)
 
@@ -107,7 +108,7 @@ def test_too_few_trials_skip_the_weight_figures(tmp_path):
     figures = tmp_path / "figures"
     _check_images(figures, STATIC)
     assert not any(p.name.startswith(("fig07", "fig08", "fig09", "fig10")) for p in paths)
-    assert not list(figures.glob("*.gif"))
+    assert not list(figures.glob("*.gif")) and not list(figures.glob("*.html"))
     assert Results(tmp_path).last_trial == 3   # the last trial is kept besides keep_logs
 
 

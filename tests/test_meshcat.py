@@ -1,0 +1,294 @@
+"""The arms in Meshcat: the drawing plant's geometry, replaying a log, the recordings on disk, the
+live view, and a real browser's screenshot of both (headless Chromium, WebGL in software)."""
+import base64
+import colorsys
+import math
+import re
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from mm_drake import cli, kinematics
+from mm_drake import meshcat_scene as ms
+from mm_drake.trials import ResultsError
+
+from conftest import FINAL_Q2, INITIAL_Q2
+
+BROWSER = ms.find_browser()
+needs_browser = pytest.mark.skipif(
+    BROWSER is None, reason="no headless Chromium on PATH: scripts/setup.sh installs Debian's "
+                            "chromium-headless-shell with apt-get where it runs as root")
+WINDOW = (900, 700)
+
+
+def trial_log(duration=0.5, dt=0.005):
+    """A log as trials.py writes it: the chain moves from the paper's initial to its final
+    pose; lambda = (5 s, 1, 0.2), lambda^d = (5 s, 0, 0), s rising from 0 to 1."""
+    times = np.arange(0.0, duration + dt / 2, dt)
+    s = 0.5 - 0.5 * np.cos(np.pi * times / duration)
+    q2 = INITIAL_Q2[:, None] + (FINAL_Q2 - INITIAL_Q2)[:, None] * s
+    q = np.array([kinematics.closed_chain_pose(x) for x in q2.T]).T
+    return {"times": times, "state": np.vstack([q, np.zeros_like(q)]), "q2_desired": q2,
+            "lambda": np.vstack([5 * s, np.ones_like(s), 0.2 * np.ones_like(s)]),
+            "lambda_desired": np.vstack([5 * s, 0 * s, 0 * s]),
+            "tips": np.array([kinematics.tip_positions(x)[0] for x in q.T]).T}
+
+
+# ---------------------------------------------------------------- geometry
+
+def test_paper_team_is_the_kinematics_of_section_6(rng):
+    team = ms.paper_team()
+    assert team.num_positions == 5
+    assert [s.indices(5)[:2] for s in team.joint_slices()] == [(0, 3), (3, 5)]
+    assert team.object_links == ((0, 2), (1, 1))
+    for _ in range(5):
+        q = kinematics.closed_chain_pose(INITIAL_Q2 + rng.uniform() * (FINAL_Q2 - INITIAL_Q2))
+        arm1, arm2 = team.joint_positions(q)
+        expected1, expected2 = kinematics.joint_positions(q)
+        np.testing.assert_allclose(arm1, expected1, atol=1e-12)
+        np.testing.assert_allclose(arm2, expected2, atol=1e-12)
+        # both tips hold the object: at a closed-chain pose they coincide
+        np.testing.assert_allclose(team.grasp(q), kinematics.tip_positions(q)[0], atol=1e-9)
+
+
+def test_drawing_plant_puts_each_link_where_the_kinematics_does(rng):
+    """Through MultibodyPositionToGeometryPose and SceneGraph: the centre of every link's box
+    is the middle of that link, every joint disc on its joint, for a general q (also off the
+    closed chain) and a team with a turned base."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+    meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False))
+    turned = ms.PlanarTeam((ms.PlanarArm((0.3, -0.2), (0.7, 0.4, 0.2), base_angle=0.5),
+                            ms.PlanarArm((2.0, 0.5), (1.0,))), holders=(0,))
+    for team in (ms.paper_team(), turned):
+        scene = ms.ArmScene(team, meshcat)
+        scene_graph = scene.scene_graph
+        for _ in range(3):
+            q = rng.uniform(-np.pi, np.pi, team.num_positions)
+            scene.publish(0.0, q)
+            sg_context = scene_graph.GetMyContextFromRoot(scene.context)
+            query = scene_graph.get_query_output_port().Eval(sg_context)
+            inspector = query.inspector()
+            centres = {inspector.GetName(g).split("::")[-1]: query.GetPoseInWorld(g).translation()
+                       for g in inspector.GetAllGeometryIds()}
+            for i, joints in enumerate(team.joint_positions(q)):
+                for k in range(team.arms[i].num_joints):
+                    np.testing.assert_allclose(centres[f"arm{i}_link{k}"][:2],
+                                               (joints[k] + joints[k + 1]) / 2, atol=1e-12)
+                    np.testing.assert_allclose(centres[f"arm{i}_joint{k}"][:2], joints[k],
+                                               atol=1e-12)
+            assert len(centres) == sum(2 * a.num_joints + 1 for a in team.arms)
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0, -0.5)),)), "arms[0].link_lengths[1]"),
+    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), ()),)), "arms[0].link_lengths"),
+    (lambda: ms.PlanarTeam((ms.PlanarArm((0, math.nan), (1.0,)),)), "arms[0].base"),
+    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,), math.inf),)), "arms[0].base_angle"),
+    (lambda: ms.PlanarTeam(()), "arms"),
+    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), holders=(1,)), "holders[0]"),
+    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), object_links=((0, 1),)),
+     "object_links[0]"),
+])
+def test_a_bad_team_names_the_field(make, field):
+    with pytest.raises(ms.GeometryError, match="^" + re.escape(field) + ": "):
+        make()
+
+
+# ---------------------------------------------------------------- replaying a log
+
+def test_replay_of_a_log():
+    log = trial_log()
+    team = ms.paper_team()
+    replay = ms.Replay.from_log(log, team)
+    assert replay.q.shape == (5, len(log["times"]))
+    # 200 samples/s drawn at 50 frames/s: every 4th sample, and the last
+    frames = replay.frames()
+    assert replay.stride() == 4 and frames[0] == 0 and frames[-1] == len(log["times"]) - 1
+    assert set(np.diff(frames[:-1])) == {4}
+    # the desired object path is the tip of the closed chain at q2^d: here the logged tip
+    np.testing.assert_allclose(replay.desired_path, log["tips"], atol=1e-9)
+    np.testing.assert_array_equal(replay.force, log["lambda"][:2])
+    view = replay.view(team)
+    every_joint = np.vstack([np.vstack(team.joint_positions(q)) for q in replay.q.T])
+    assert view.xmin < every_joint[:, 0].min() and view.ymax > every_joint[:, 1].max()
+    bad = dict(log, state=log["state"][:, :-1])
+    with pytest.raises(ms.GeometryError, match=r"^log.state: must be \(5 positions"):
+        ms.Replay.from_log(bad, team)
+
+
+def test_ribbon_is_a_strip_of_the_width_along_the_path():
+    points = np.array([[0.0, 1.0, 2.0, 2.0], [0.0, 0.0, 0.0, 0.0]])   # a repeated last point
+    vertices, faces = ms.ribbon(points, 0.1)
+    assert vertices.shape == (3, 6) and faces.shape == (3, 4)
+    np.testing.assert_allclose(vertices[1], [0.05, -0.05] * 3)
+    np.testing.assert_allclose(vertices[0], [0, 0, 1, 1, 2, 2])
+    assert faces.max() == 5
+
+
+def test_recordings_of_the_kept_trials(tmp_path):
+    (tmp_path / "logs").mkdir()
+    for trial in (1, 12):
+        np.savez_compressed(tmp_path / "logs" / f"trial_{trial:04d}.npz", **trial_log())
+    paths = ms.write_recordings(tmp_path)
+    assert paths == [tmp_path / "figures" / "trial_0001.html",
+                     tmp_path / "figures" / "trial_0012.html"]
+    html = paths[0].read_text()
+    assert html.startswith("<!DOCTYPE html>")
+    # the page's scene: Meshcat's commands, msgpack in base64 data URIs
+    commands = b"".join(base64.b64decode(data) for data in re.findall(
+        r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html))
+    for name in (b"arm0_link0", b"arm1_link1", b"/drake/mm_drake/force",
+                 b"/drake/mm_drake/desired_path", b"set_animation"):
+        assert name in commands, name
+    assert not list((tmp_path / "figures").glob("*.partial"))
+
+
+def test_a_log_without_the_state_is_one_clear_error(tmp_path):
+    (tmp_path / "logs").mkdir()
+    log = trial_log()
+    del log["state"]
+    np.savez_compressed(tmp_path / "logs" / "trial_0003.npz", **log)
+    with pytest.raises(ResultsError, match=r"trial_0003.npz: log.state: missing"):
+        ms.write_recordings(tmp_path)
+    with pytest.raises(FileNotFoundError, match="no log of trial 4"):
+        ms.write_recording(tmp_path, 4)
+
+
+# ---------------------------------------------------------------- the live view
+
+def test_live_view_replays_a_trial_unless_the_last_is_still_playing():
+    now = [100.0]
+    live = ms.LiveView(clock=lambda: now[0])
+    assert live.url.startswith("http://localhost:")
+    log = trial_log(duration=0.5)
+    assert live.offer(1, log)
+    now[0] += 0.2                      # trial 1's replay (0.5 s) is still playing
+    assert not live.offer(2, log) and not live.offer(3, log)
+    now[0] += 0.31
+    assert live.offer(4, log)
+    now[0] += 0.1
+    assert not live.offer(5, log)
+    live.finish()                      # the last trial offered is drawn at the end
+    assert live.shown == [1, 4, 5]
+    live.finish()
+    assert live.shown == [1, 4, 5]
+
+
+def test_run_with_meshcat_prints_its_address(tmp_path, capsys):
+    assert cli.main(["run", "--config", "working", "--trials", "2", "--out", str(tmp_path),
+                     "--set", "simulation.trial_duration=0.2", "--no-figures", "--quiet",
+                     "--meshcat"]) == 0
+    printed = capsys.readouterr().out
+    assert "mm-drake: live view (Meshcat) at http://localhost:" in printed
+
+
+# ---------------------------------------------------------------- a real browser
+
+ARM_HUES = [colorsys.rgb_to_hsv(*rgb)[0] * 360 for rgb in ms.ARM_RGBA]
+
+
+def _hsv(window):
+    rgb = window.reshape(-1, 3) / 255.0
+    return np.array([colorsys.rgb_to_hsv(*p) for p in rgb])
+
+
+def _fraction(image, pixel, test, half=3):
+    x, y = (int(round(c)) for c in pixel)
+    window = image[max(y - half, 0):y + half + 1, max(x - half, 0):x + half + 1]
+    hsv = _hsv(window)
+    return float(np.mean([test(*p) for p in hsv])) if len(hsv) else 0.0
+
+
+def _arm_colour(i):
+    hue = ARM_HUES[i]
+    return lambda h, s, v: (min(abs(h * 360 - hue), 360 - abs(h * 360 - hue)) < 15
+                            and s > 0.35 and v > 0.35)
+
+
+def _object_grey(h, s, v):
+    return s < 0.12 and 0.35 < v < 0.8
+
+
+def _link_points(team, q, fractions=(0.3, 0.5, 0.7)):
+    """(arm, link, point) at fractions along every link at q (away from the joint discs)."""
+    for i, joints in enumerate(team.joint_positions(q)):
+        for k in range(team.arms[i].num_joints):
+            for f in fractions:
+                yield i, k, joints[k] + f * (joints[k + 1] - joints[k])
+
+
+def drawn_links(png, team, q, view):
+    """The links drawn in their colour where the projection of q puts them: {(arm, link)}
+    whose every sample point is at least half of that colour."""
+    image = np.asarray(Image.open(png).convert("RGB"))
+    assert image.shape[:2] == (WINDOW[1], WINDOW[0])
+    found = {}
+    for i, k, point in _link_points(team, q):
+        test = _object_grey if (i, k) in team.object_links else _arm_colour(i)
+        ok = _fraction(image, view.pixel(point, image.shape[0]), test) >= 0.5
+        found[(i, k)] = found.get((i, k), True) and ok
+    return {link for link, ok in found.items() if ok}
+
+
+def _assert_final_pose_drawn(png, team, log, view):
+    q_first, q_last = log["state"][:5, 0], log["state"][:5, -1]
+    every = {(i, k) for i, a in enumerate(team.arms) for k in range(a.num_joints)}
+    assert drawn_links(png, team, q_last, view) == every
+    # the recording has played: where the first pose's arms were (and the last's are not),
+    # there is no arm colour any more
+    image = np.asarray(Image.open(png).convert("RGB"))
+    last_links = [(j[k], j[k + 1]) for j in team.joint_positions(q_last) for k in range(len(j) - 1)]
+    moved = 0
+    for i, k, point in _link_points(team, q_first):
+        if (i, k) in team.object_links or min(_distance(point, a, b) for a, b in last_links) < 0.1:
+            continue
+        moved += 1
+        assert _fraction(image, view.pixel(point, image.shape[0]), _arm_colour(i)) < 0.1
+    assert moved >= 3
+    # the force arrow (crimson) half-way along lambda, from the grasp
+    grasp = team.grasp(q_last)
+    middle = grasp + 0.5 * ms.FORCE_SCALE * log["lambda"][:2, -1]
+    crimson = colorsys.rgb_to_hsv(*ms.FORCE_RGBA)[0] * 360
+    assert _fraction(image, view.pixel(middle, image.shape[0]), lambda h, s, v: min(
+        abs(h * 360 - crimson), 360 - abs(h * 360 - crimson)) < 20 and s > 0.3, half=1) >= 0.5
+
+
+def _distance(p, a, b):
+    t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    return float(np.hypot(*(p - (a + t * (b - a)))))
+
+
+@needs_browser
+def test_browser_shows_the_arms_of_a_recording(tmp_path):
+    """A recording written by write_recording, opened from disk by headless Chromium: once it
+    has played, each link is in its colour where the last logged q puts it, the first pose is
+    gone, the force arrow is drawn; the same page without the links' geometry fails the
+    check (the check sees arms, not just a page)."""
+    (tmp_path / "logs").mkdir()
+    log = trial_log()
+    np.savez_compressed(tmp_path / "logs" / "trial_0001.npz", **log)
+    page = ms.write_recording(tmp_path, 1)
+    team = ms.paper_team()
+    view = ms.Replay.from_log(log, team).view(team)
+    png = ms.screenshot(page, tmp_path / "shot.png", size=WINDOW)
+    _assert_final_pose_drawn(png, team, log, view)
+
+    html, control_view = ms.recording_html(ms.Replay.from_log(log, team), team,
+                                           draw_links=False)
+    assert control_view == view
+    (tmp_path / "control.html").write_text(html)
+    control = ms.screenshot(tmp_path / "control.html", tmp_path / "control.png", size=WINDOW)
+    assert drawn_links(control, team, log["state"][:5, -1], view) == set()
+
+
+@needs_browser
+def test_browser_shows_the_arms_of_the_live_view(tmp_path):
+    """The live view's page, served by its Meshcat server: the trial offered has been replayed
+    and the arms are at its last pose."""
+    live = ms.LiveView()
+    log = trial_log()
+    assert live.offer(1, log)
+    png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
+    team = ms.paper_team()
+    _assert_final_pose_drawn(png, team, log, ms.Replay.from_log(log, team).view(team))
