@@ -464,7 +464,8 @@ def recording_html(replay: Replay, team: PlanarTeam | None = None,
                    draw_links: bool = True) -> tuple[str, View]:
     """One self-contained HTML page of the recording, and its view."""
     team = team if team is not None else paper_team()
-    meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False))
+    # an ephemeral port: the server only builds the page and leaves 7000.. to live views
+    meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
     scene = ArmScene(team, meshcat, draw_links=draw_links)
     view = record(scene, replay)
     return meshcat.StaticHtml(), view

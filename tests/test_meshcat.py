@@ -57,7 +57,7 @@ def test_drawing_plant_puts_each_link_where_the_kinematics_does(rng):
     is the middle of that link, every joint disc on its joint, for a general q (also off the
     closed chain) and a team with a turned base."""
     from pydrake.geometry import Meshcat, MeshcatParams
-    meshcat = Meshcat(MeshcatParams(host="localhost", show_stats_plot=False))
+    meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
     turned = ms.PlanarTeam((ms.PlanarArm((0.3, -0.2), (0.7, 0.4, 0.2), base_angle=0.5),
                             ms.PlanarArm((2.0, 0.5), (1.0,))), holders=(0,))
     for team in (ms.paper_team(), turned):
@@ -194,7 +194,7 @@ def _hsv(window):
 
 
 def _fraction(image, pixel, test, half=3):
-    x, y = (int(round(c)) for c in pixel)
+    x, y = (int(np.rint(c)) for c in pixel)
     window = image[max(y - half, 0):y + half + 1, max(x - half, 0):x + half + 1]
     hsv = _hsv(window)
     return float(np.mean([test(*p) for p in hsv])) if len(hsv) else 0.0
