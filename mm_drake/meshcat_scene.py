@@ -19,7 +19,7 @@ is planar (Set2dRenderMode, looking down on the x-y plane). The recording plays 
 the final pose; the viewer's Animations panel replays it.
 
   write_recordings(results_dir)   results_dir/figures/trial_NNNN.html for every kept trial's log
-                                  (logs/trial_NNNN.npz): one self-contained page (~2.3 MB) that
+                                  (logs/trial_NNNN.npz): one self-contained page (~2.4 MB) that
                                   opens offline in a browser.
   LiveView                        the Meshcat server of `mm-drake run --meshcat`: each finished
                                   trial is replayed there once it is done (see its docstring).
@@ -212,9 +212,17 @@ def paper_desired_path(q2_desired) -> np.ndarray:
 # ---------------------------------------------------------------- the drawing diagram
 
 class ArmScene:
-    """The drawing Diagram of a team on a Meshcat: its input port "q" (the team's q) feeds
-    MultibodyPositionToGeometryPose, whose poses SceneGraph hands to MeshcatVisualizer. The
-    MultibodyPlant only holds the geometry and the joints; it is never simulated."""
+    """The drawing Diagram of a team on a Meshcat (`self.diagram`, named arm_scene):
+
+    .. pydrake_system::
+
+        name: arm_scene
+        input_ports:
+        - q
+
+    q (the team's joint angles, rad) feeds MultibodyPositionToGeometryPose, whose poses
+    SceneGraph hands to MeshcatVisualizer (paths under /drake/arms). The MultibodyPlant only
+    holds the geometry and the joints; it is never simulated. publish(t, q) draws a pose."""
 
     def __init__(self, team: PlanarTeam, meshcat: Meshcat, draw_links: bool = True):
         self.team, self.meshcat = team, meshcat
@@ -522,10 +530,10 @@ class LiveView:
     """`mm-drake run --meshcat`: a Meshcat server on this machine (localhost, the first free
     port from 7000) for the run. `offer(trial, log)` after each finished trial replays it there
     as a recording, in real time; while one is still playing, the trials that finish are not
-    drawn (a trial simulates ~10x faster than real time, and building a recording costs ~0.1 s:
-    drawing all of them would slow the run several times over); `finish()` draws the last
-    trial offered if it was skipped. Nothing is added to the simulated diagram, so the run
-    itself is as fast as without the view. The view lives as long as the process."""
+    drawn (a 2 s trial simulates in ~0.16 s and a replay costs ~27 ms: drawing every trial would
+    slow the run by ~17 %, one per 2 s of replay costs ~1 %); `finish()` draws the last trial
+    offered if it was skipped. Nothing is added to the simulated diagram, so the trials run as
+    fast as without the view. The view lives as long as the process (`wait()`)."""
 
     def __init__(self, team: PlanarTeam | None = None, port: int | None = None,
                  clock=time.monotonic):
