@@ -504,7 +504,7 @@ def write_recording(results_dir, trial: int, team: PlanarTeam | None = None) -> 
     try:
         replay = Replay.from_log(log, team)
     except GeometryError as error:
-        from .trials import ResultsError
+        from .results import ResultsError
         raise ResultsError(f"{log_path}: {error}") from None
     html, _ = recording_html(replay, team)
     path = recording_path(results_dir, trial)

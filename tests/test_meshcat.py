@@ -11,7 +11,7 @@ from PIL import Image
 
 from mm_drake import cli, kinematics
 from mm_drake import meshcat_scene as ms
-from mm_drake.trials import ResultsError
+from mm_drake.results import ResultsError
 
 from conftest import FINAL_Q2, INITIAL_Q2
 
