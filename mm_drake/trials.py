@@ -249,6 +249,7 @@ class ResultsDirectory:
                                    "with the same config (only `trials` may differ), or use a "
                                    "new --out directory")
             self.config_path.write_text(text)
+            repair_trials_csv(self.csv)
             rows = read_trials_csv(self.csv)
             done = rows[-1]["trial"] if rows else 0
             learns = config.network.enabled or config.baseline.kind != "none"
@@ -282,6 +283,51 @@ class ResultsDirectory:
             csv.writer(handle).writerow([_format(row[c]) for c in CSV_COLUMNS])
             handle.flush()
             os.fsync(handle.fileno())
+
+
+def repair_trials_csv(path) -> bool:
+    """Checks a trials.csv before a resume appends to it. A last write cut short (power loss, a
+    full disk: the file does not end in a line break) is repaired: the file is cut back to its
+    last whole line (the header rewritten if it was cut), so resume reruns that trial from the
+    weights written before the last whole row. Other damage (a header of other columns, a row
+    that is not the next trial's number and all numbers) raises ResultsError naming the line.
+    Returns whether it cut anything."""
+    path = pathlib.Path(path)
+    data = path.read_bytes()
+    cut = not data.endswith(b"\n")
+    if cut:
+        keep = data.rfind(b"\n") + 1
+        with path.open("r+b") as handle:
+            handle.truncate(keep)
+            if keep == 0:
+                handle.write((",".join(CSV_COLUMNS) + "\r\n").encode())
+            handle.flush()
+            os.fsync(handle.fileno())
+    with path.open(newline="", errors="replace") as handle:
+        lines = csv.reader(handle)
+        try:
+            damaged = next(((lines.line_num, values) for values in lines
+                            if not _whole_line(lines.line_num, values)), None)
+        except csv.Error as error:  # e.g. a line over the field size limit
+            damaged = (lines.line_num + 1, [str(error)])
+    if damaged is None:
+        return cut
+    number, values = damaged
+    want = ("the header " + ",".join(CSV_COLUMNS) if number == 1 else
+            f"trial {number - 1} and {len(CSV_COLUMNS) - 1} more numbers")
+    raise ResultsError(f"--resume: {path} line {number} is damaged: want {want}, got "
+                       f"{','.join(values)[:60]!r}; resume into a new --out")
+
+
+def _whole_line(number: int, values: list) -> bool:
+    """Whether line `number` (1: the header) of a trials.csv is as the CSV writer writes it."""
+    if number == 1:
+        return tuple(values) == CSV_COLUMNS
+    try:
+        numbers = [float(v) for v in values]
+    except ValueError:
+        return False
+    return len(numbers) == len(CSV_COLUMNS) and values[0] == str(number - 1)
 
 
 def _same_run(saved_yaml: str, config: Config) -> bool:
