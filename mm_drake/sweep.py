@@ -143,7 +143,11 @@ def _draws(random):
 
 
 def run_task(task: Task, out_dir: str) -> dict:
-    """Runs one task into out_dir/tasks/NAME (resuming what is there); returns its rows."""
+    """Runs one task into out_dir/tasks/NAME (resuming what is there); returns its rows.
+
+    Dask runs a task at least once: when a worker dies, the scheduler gives its tasks to
+    another (up to distributed.scheduler.allowed-failures deaths). A rerun continues from the
+    last trial on disk, so it gives the same rows as one undisturbed run."""
     from .trials import TrialDiverged, read_trials_csv, run_experiment
     config = load_config(task.config, task.overrides)
     directory = pathlib.Path(out_dir) / "tasks" / task.name
@@ -155,6 +159,17 @@ def run_task(task: Task, out_dir: str) -> dict:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
     return {"task": task, "rows": read_trials_csv(directory / "trials.csv"), "status": status,
             "wall_time": time.perf_counter() - started}
+
+
+def lost_task(task: Task, out_dir, error) -> dict:
+    """The result of a task that the scheduler gave up on (KilledWorker: every worker that ran
+    it died): the trials it left on disk; running the sweep again resumes it."""
+    from .trials import read_trials_csv
+    rows = read_trials_csv(pathlib.Path(out_dir) / "tasks" / task.name / "trials.csv")
+    deaths = error.allowed_failures + 1
+    return {"task": task, "rows": rows, "wall_time": math.nan,
+            "status": f"failed: {deaths} worker{'s' if deaths > 1 else ''} died while running "
+                      f"it (allowed-failures {error.allowed_failures})"}
 
 
 def trials_to_half(values) -> int | None:
@@ -184,8 +199,9 @@ def summarise(result: dict) -> dict:
 def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None = None,
               progress=print) -> list[dict]:
     """Runs every task of the sweep file on Dask (a local cluster of `workers` processes, or
-    the scheduler at `scheduler`) and writes the tables and figures; returns the summary."""
-    from dask.distributed import Client, LocalCluster, as_completed
+    the scheduler at `scheduler`) and writes the tables and figures; returns the summary. A
+    task whose workers all died is in the tables as failed, with the trials it finished."""
+    from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
     tasks, spec = load_sweep(path)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -200,9 +216,13 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
     try:
         futures = [client.submit(run_task, task, str(out), key=f"task-{task.name}", pure=False)
                    for task in tasks]
+        task_of = {future.key: task for future, task in zip(futures, tasks)}
         results = []
         for future in as_completed(futures):
-            result = future.result()
+            try:
+                result = future.result()
+            except KilledWorker as error:
+                result = lost_task(task_of[future.key], out, error)
             results.append(result)
             if progress:
                 progress(f"sweep: {result['task'].name}: {result['status']}, "
@@ -219,8 +239,13 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
     from .sweep_figures import sweep_figures
     sweep_figures(out, results, summary)
     if progress:
-        progress(f"sweep: {len(tasks)} tasks on {workers if not scheduler else scheduler} "
-                 f"workers in {time.perf_counter() - started:.1f} s -> {out}")
+        where = f"the scheduler at {scheduler}" if scheduler else f"{workers} workers"
+        progress(f"sweep: {len(tasks)} tasks on {where} in "
+                 f"{time.perf_counter() - started:.1f} s -> {out}")
+        failed = [row["task"] for row in summary if row["status"].startswith("failed")]
+        if failed:
+            progress(f"sweep: {len(failed)} failed ({', '.join(failed)}): run the same sweep "
+                     "again to resume them")
     return summary
 
 
