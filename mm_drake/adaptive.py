@@ -14,16 +14,13 @@ from __future__ import annotations
 import numpy as np
 
 from .compensator import LearningCompensator
-from .layout import PAPER
+from .layout import PAPER, STATE
 
 
-INPUTS, OUTPUTS = PAPER.network_inputs, PAPER.joints  # Z (q2, q2dot, q2ddot) and v
-
-
-def lewis_sizes(hidden: int):
-    """(entries of V, entries of W): V is (INPUTS + 1) x hidden, W (hidden + 1) x OUTPUTS (the
-    1s carry the biases)."""
-    return (INPUTS + 1) * hidden, (hidden + 1) * OUTPUTS
+def lewis_sizes(hidden: int, inputs: int, outputs: int):
+    """(entries of V, entries of W): V is (inputs + 1) x hidden, W (hidden + 1) x outputs (the
+    1s carry the biases); inputs Z = (q2, q2dot, q2ddot), outputs v."""
+    return (inputs + 1) * hidden, (hidden + 1) * outputs
 
 
 def lewis_forward(V, W, z):
@@ -63,16 +60,20 @@ class AdaptiveCompensator(LearningCompensator):
     `seed`, W zero."""
 
     def __init__(self, hidden: int, F: float, G: float, kappa: float, seed: int,
-                 centre=None, half_range=None):
-        nV, nW = lewis_sizes(hidden)
+                 centre=None, half_range=None, sizes=PAPER, q2_state=STATE.q2,
+                 q2dot_state=STATE.q2dot):
+        inputs, outputs = sizes.network_inputs, sizes.joints
+        nV, nW = lewis_sizes(hidden, inputs, outputs)
         rng = np.random.default_rng(seed)
-        V0 = rng.uniform(-1, 1, nV) * np.sqrt(6.0 / (INPUTS + 1 + hidden))
-        super().__init__(np.concatenate([V0, np.zeros(nW)]), centre, half_range)
+        V0 = rng.uniform(-1, 1, nV) * np.sqrt(6.0 / (inputs + 1 + hidden))
+        super().__init__(np.concatenate([V0, np.zeros(nW)]), centre, half_range,
+                         sizes=sizes, q2_state=q2_state, q2dot_state=q2dot_state)
         self._hidden, self._F, self._G, self._kappa, self._nV = hidden, F, G, kappa, nV
+        self._shapes = ((inputs + 1, hidden), (hidden + 1, outputs))
 
     def _split(self, weights):
-        return (weights[:self._nV].reshape(INPUTS + 1, self._hidden),
-                weights[self._nV:].reshape(self._hidden + 1, OUTPUTS))
+        return (weights[:self._nV].reshape(self._shapes[0]),
+                weights[self._nV:].reshape(self._shapes[1]))
 
     def forward_pass(self, weights, z):
         return lewis_forward(*self._split(weights), z)

@@ -13,11 +13,8 @@ from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from . import kinematics
-from .layout import STATE
-from .plotting import ARM_COLORS, COMMON_COLOR, desired_task, draw_ground
+from .plotting import COMMON_COLOR, arm_color, desired_task, draw_ground
 from .results import Results
-from .parameters import BASE_POSITIONS
 
 
 def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: float = 0.5,
@@ -33,7 +30,8 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
         results.figures_dir / f"arms_trial_{trial:04d}.gif")
     path.parent.mkdir(parents=True, exist_ok=True)
 
-    times, q = log["times"], log["state"][STATE.q]
+    team = results.config.team()
+    times, q = log["times"], log["state"][:team.sizes.joints]
     tips = log["tips"]
     lam = log["lambda"]
     dt = float(np.median(np.diff(times))) if len(times) > 1 else 1.0
@@ -45,8 +43,9 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
     frames += [frames[-1]] * int(round(hold_s * frame_rate))   # pause on the final pose
     desired = desired_task(results.config, times)["tip"]
 
-    poses = [kinematics.joint_positions(p) for p in q.T]
-    points = np.vstack([np.vstack(p) for p in poses[::step]] + [np.array(BASE_POSITIONS)])
+    drawings = [team.drawing(p) for p in q.T]
+    points = np.vstack([points for drawing in drawings[::step] for points, _ in drawing]
+                       + [np.array(team.bases)])
     low, high = points.min(axis=0) - 0.25, points.max(axis=0) + 0.25
 
     fig = Figure(figsize=size_in, dpi=dpi, layout="constrained")
@@ -59,16 +58,17 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
     ax.set_xlabel("x (m)", fontsize=8)
     ax.set_ylabel("y (m)", fontsize=8)
     ax.tick_params(labelsize=7)
-    draw_ground(ax)
+    draw_ground(ax, team)
     # legend entries for the artists drawn at each frame (over the static background)
     ax.plot([], [], color="black", linestyle="--", linewidth=1.0, label="desired tip path")
     ax.plot([], [], color="crimson", linewidth=1.4, label="tip path")
-    ax.plot([], [], color=ARM_COLORS[0], linewidth=3, label="robot 1")
-    ax.plot([], [], color=ARM_COLORS[1], linewidth=3, label="robot 2")
-    ax.plot([], [], color=COMMON_COLOR, linewidth=5, label="common link")
+    for index, label in enumerate(team.arm_labels):
+        ax.plot([], [], color=arm_color(index), linewidth=3, label=label.split(" (")[0])
+    ax.plot([], [], color=COMMON_COLOR, linewidth=5, label=team.object_label)
     fig.legend(fontsize=6, loc="outside lower center", ncol=3, handlelength=1.5,
                columnspacing=1.0, frameon=False)
-    ax.set_title(f"trial {trial}: two arms holding a common link", fontsize=9)
+    ax.set_title(f"trial {trial}: {len(team.arm_labels)} arms holding a "
+                 f"{team.object_label}", fontsize=9)
 
     # Render the static part once, then show it as a raster behind the same axes: each frame
     # then draws only the moving arms, the trace and the clock (a few ms instead of ~50).
@@ -83,11 +83,11 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
 
     trace, = ax.plot([], [], color="crimson", linewidth=1.4, zorder=4)
     tip_marker, = ax.plot([], [], "o", color="crimson", markersize=3.5, zorder=5)
-    arm1_line, = ax.plot([], [], color=ARM_COLORS[0], linewidth=3, marker="o", markersize=3,
-                         solid_capstyle="round")
-    arm2_line, = ax.plot([], [], color=ARM_COLORS[1], linewidth=3, marker="o", markersize=3,
-                         solid_capstyle="round")
-    common_line, = ax.plot([], [], color=COMMON_COLOR, linewidth=5, solid_capstyle="round")
+    lines = [ax.plot([], [], color=COMMON_COLOR, linewidth=5, solid_capstyle="round")[0]
+             if arm is None else
+             ax.plot([], [], color=arm_color(arm), linewidth=3, marker="o", markersize=3,
+                     solid_capstyle="round")[0]
+             for _, arm in drawings[0]]
     ax.plot(*desired, color="black", linestyle="--", linewidth=1.0, zorder=3)
     text = ax.text(0.98, 0.98, "", transform=ax.transAxes, ha="right", va="top",
                    fontsize=7, family="monospace")
@@ -95,15 +95,12 @@ def animate_trial(results, trial: int, path=None, fps: float = 20.0, hold_s: flo
     writer = PillowWriter(fps=frame_rate)
     with writer.saving(fig, str(path), dpi=dpi):
         for index in frames:
-            arm1, arm2 = poses[index]
-            arm1_line.set_data(arm1[:3, 0], arm1[:3, 1])
-            arm2_line.set_data(arm2[:2, 0], arm2[:2, 1])
-            common_line.set_data([arm1[2, 0], arm2[1, 0]], [arm1[2, 1], arm2[1, 1]])
+            for line, (points, _) in zip(lines, drawings[index]):
+                line.set_data(points[:, 0], points[:, 1])
             trace.set_data(tips[0, :index + 1], tips[1, :index + 1])
             tip_marker.set_data(tips[:, index:index + 1])
-            text.set_text(f"t = {times[index]:4.2f} s\n"
-                          f"λ1 = {lam[0, index]:5.2f} N\n"
-                          f"λ2 = {lam[1, index]:5.2f} N\n"
-                          f"λ3 = {lam[2, index]:5.2f} N m")
+            text.set_text(f"t = {times[index]:4.2f} s\n" + "\n".join(
+                f"λ{k + 1} = {lam[k, index]:5.2f} {unit}"
+                for k, unit in enumerate(team.force_units()[:3])))
             writer.grab_frame()
     return path

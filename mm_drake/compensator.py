@@ -42,15 +42,18 @@ class LearningCompensator(LeafSystem):
     proof, in which the weights change only from trial to trial. The ``weights`` port then
     gives the weights alone."""
 
-    def __init__(self, weights0, centre=None, half_range=None, per_trial: bool = False):
+    def __init__(self, weights0, centre=None, half_range=None, per_trial: bool = False,
+                 sizes=PAPER, q2_state=STATE.q2, q2dot_state=STATE.q2dot):
         super().__init__()
-        inputs = PAPER.network_inputs
+        inputs = sizes.network_inputs
         centre = np.zeros(inputs) if centre is None else np.asarray(centre, dtype=float)
         scale = 1.0 / (np.ones(inputs) if half_range is None else np.asarray(half_range, float))
         self._normalization = tuple(zip(centre.tolist(), scale.tolist()))
-        self._state = self.DeclareVectorInputPort("state", PAPER.state)
-        self._accel = self.DeclareVectorInputPort("acceleration", PAPER.independent)
-        self._delta_v = self.DeclareVectorInputPort("delta_v", PAPER.joints)
+        self._q2 = q2_state if isinstance(q2_state, slice) else list(q2_state)
+        self._q2dot = q2dot_state if isinstance(q2dot_state, slice) else list(q2dot_state)
+        self._state = self.DeclareVectorInputPort("state", sizes.state)
+        self._accel = self.DeclareVectorInputPort("acceleration", sizes.independent)
+        self._delta_v = self.DeclareVectorInputPort("delta_v", sizes.joints)
         weights0 = np.asarray(weights0, dtype=float)
         self._n = len(weights0)
         self._per_trial = per_trial
@@ -66,7 +69,7 @@ class LearningCompensator(LeafSystem):
                                    self.input_port_ticket(self._state.get_index()),
                                    self.input_port_ticket(self._accel.get_index())})
         self.DeclareVectorOutputPort(
-            "v", PAPER.joints, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
+            "v", sizes.joints, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
             prerequisites_of_calc={self._forward.ticket()})
         if per_trial:
             self.DeclareVectorOutputPort(
@@ -89,8 +92,8 @@ class LearningCompensator(LeafSystem):
 
     def inputs(self, context) -> np.ndarray:
         """Z normalised, laid out as layout.NETWORK_INPUT."""
-        x = self._state.Eval(context).tolist()
-        z = x[STATE.q2] + x[STATE.q2dot] + self._accel.Eval(context).tolist()
+        x = self._state.Eval(context)
+        z = x[self._q2].tolist() + x[self._q2dot].tolist() + self._accel.Eval(context).tolist()
         return np.array([(value - c) * s for value, (c, s) in zip(z, self._normalization)])
 
     def forward_pass(self, weights, z):
@@ -127,8 +130,9 @@ class NeuralCompensator(LearningCompensator):
     """
 
     def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
-                 centre=None, half_range=None, per_trial: bool = False):
-        super().__init__(theta0, centre, half_range, per_trial)
+                 centre=None, half_range=None, per_trial: bool = False, sizes=PAPER,
+                 q2_state=STATE.q2, q2dot_state=STATE.q2dot):
+        super().__init__(theta0, centre, half_range, per_trial, sizes, q2_state, q2dot_state)
         self._spec = spec
         self._fast = NetworkEvaluator(spec)
         self._rate = float(learning_rate)

@@ -25,7 +25,6 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from .layout import PAPER
 from .parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters
 
 CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
@@ -35,11 +34,6 @@ CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
 REAL_STABILITY_LIMIT = {"runge_kutta2": 2.0, "runge_kutta3": 2.51, "runge_kutta5": 3.3,
                         "explicit_euler": 2.0, "semi_explicit_euler": 2.0}
 
-# Sizes that fields refer to by name (`setting(size=...)`).
-SIZES = {"joints": PAPER.joints, "constraints": PAPER.constraints,
-         "independent": PAPER.independent}
-
-
 class ConfigError(ValueError):
     """A config that cannot be used; the message names the field, the value and what is allowed."""
 
@@ -48,7 +42,8 @@ def setting(default, *, unit: str = "", doc: str = "", low=None, high=None,
             low_open: bool = False, high_open: bool = False, size=None, choices=None):
     """A config field with its unit, meaning and allowed values, checked by `Config.validate`:
     numbers (each entry of a list) in [low, high] (open ends with low_open / high_open), lists of
-    `size` entries (an int or a name in SIZES), strings among `choices`."""
+    `size` entries (an int, or the name of a size of the system: joints, constraints,
+    independent; or layers, the network's), strings among `choices`."""
     metadata = dict(unit=unit, doc=doc, low=low, high=high, low_open=low_open,
                     high_open=high_open, size=size, choices=choices)
     if isinstance(default, list):
@@ -236,6 +231,14 @@ SIMULATION_ALIASES = {"step": "max_step_size", "integration_scheme": "integratio
 
 @dc.dataclass
 class Config:
+    system: str = setting("paper", doc="the cooperative system: paper (the pair of section 6 in "
+                                       "Appendix G's closed form), a shipped description "
+                                       "(mm_drake/teams/: paper-generic, three-arms) or a path "
+                                       "to one")
+    controller_model: str = setting("nominal", choices=("nominal", "exact"),
+                                    doc="the controller's model: nominal (Table I 'Estimated', a "
+                                        "description's nominal) or exact (the plant's own "
+                                        "values)")
     plant_parameters: ParameterConfig = dc.field(default_factory=ParameterConfig)
     controller_parameters: ParameterConfig = dc.field(default_factory=_estimated)
     gains: GainConfig = dc.field(default_factory=GainConfig)
@@ -254,12 +257,21 @@ class Config:
         if not 1 <= len(self.network.hidden_sizes) <= 4:
             raise ConfigError(f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
                               f"{self.network.hidden_sizes!r}")
-        _check_fields(self, "", self._sizes())
-        _check_consistency(self)
+        team = self.team()
+        sizes = team.sizes
+        _check_fields(self, "", {"joints": sizes.joints, "constraints": sizes.constraints,
+                                 "independent": sizes.independent,
+                                 "layers": len(self.network.hidden_sizes) + 1})
+        _check_consistency(self, team)
         return self
 
-    def _sizes(self) -> dict:
-        return {**SIZES, "layers": len(self.network.hidden_sizes) + 1}
+    def team(self):
+        """The cooperative system (mm_drake.team.load_team(system))."""
+        if not isinstance(self.system, str) or not self.system:
+            raise ConfigError(f"system: must name a system or a description, got "
+                              f"{self.system!r}")
+        from .team import load_team
+        return load_team(self.system)
 
     def to_yaml(self) -> str:
         return yaml_dump_typed(self)
@@ -455,6 +467,9 @@ def _check_fields(section, prefix: str, sizes: dict) -> None:
         if isinstance(value, list):
             size = meta.get("size")
             size = sizes[size] if isinstance(size, str) else size
+            if size is not None and len(value) != size and value and not any(value) and (
+                    field.default_factory is not dc.MISSING and not any(field.default_factory())):
+                value[:] = [0.0] * size  # zeros ("none", the default) take the system's size
             if size is not None and len(value) != size:
                 raise ConfigError(f"{name}: must have {size} values, got {len(value)} "
                                   f"({value!r})")
@@ -466,7 +481,7 @@ def _check_fields(section, prefix: str, sizes: dict) -> None:
             check_number(name, value, **bounds)
 
 
-def _check_consistency(c: Config) -> None:
+def _check_consistency(c: Config, team) -> None:
     """The checks that involve more than one field."""
     for section in ("plant_parameters", "controller_parameters"):
         p = getattr(c, section)
@@ -474,7 +489,12 @@ def _check_consistency(c: Config) -> None:
             ModelParameters.from_lists(p.three_link, p.two_link)
         except (TypeError, ValueError) as error:
             raise ConfigError(f"{section}.{error}") from None
-    _check_path_reachable(c.trajectory)
+        if team.name != "paper" and p != getattr(Config(), section):
+            raise ConfigError(f"{section}: sets the paper's Table I values, which system "
+                              f"{c.system!r} does not use (its description holds its true and "
+                              "nominal values; controller_model: exact gives the controller "
+                              "the true ones)")
+    _check_path_reachable(c.trajectory, team)
     _check_simulator(c)
     _check_sensor_stability(c)
     n = c.network
@@ -494,7 +514,7 @@ def _check_consistency(c: Config) -> None:
         raise ConfigError("scenario.noise_lambda: force noise enters through the force sensor; "
                           "set force_sensor.time_constant > 0 (e.g. 0.03)")
     start = [a + b for a, b in zip(c.trajectory.q2_initial_deg, sc.initial_offset_deg)]
-    _check_pose("scenario.initial_offset_deg", start)
+    _check_pose("scenario.initial_offset_deg", start, team)
     s = c.simulation
     if s.publish_period > s.trial_duration:
         raise ConfigError(f"simulation.publish_period: must be in (0, {s.trial_duration:g}] "
@@ -528,26 +548,27 @@ def _check_sensor_stability(c: Config) -> None:
                 f"integrator's stability region), got {tf!r}")
 
 
-def _check_pose(name: str, q2_deg) -> None:
+def _check_pose(name: str, q2_deg, team) -> None:
     import numpy as np
-    from .kinematics import PoseError, omega
+    from .kinematics import PoseError
     try:
-        omega(np.radians(q2_deg), singular_margin=1e-3)
+        team.check_pose(np.radians(q2_deg))
     except PoseError as error:
         raise ConfigError(f"{name}: the starting pose {list(q2_deg)} deg: {error}") from None
 
 
-def _check_path_reachable(t: TrajectoryConfig) -> None:
+def _check_path_reachable(t: TrajectoryConfig, team) -> None:
     """Every pose on the desired path must be in reach and away from singular poses."""
     import numpy as np
-    from .kinematics import PoseError, omega
+    from .kinematics import PoseError
     from .trajectory import third_order_exponential
     start, end = np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg)
-    for time in np.linspace(0.0, 10.0 / t.alpha, 201):
-        q2 = third_order_exponential(time, start, end, t.alpha)[0]
-        try:
-            omega(q2, singular_margin=1e-3)
-        except PoseError as error:
-            which = "q2_initial_deg" if time == 0 else "q2_final_deg"
-            raise ConfigError(f"trajectory.{which}: the path from {t.q2_initial_deg} to "
-                              f"{t.q2_final_deg} deg leaves robot 1's workspace: {error}") from None
+    path = [third_order_exponential(time, start, end, t.alpha)[0]
+            for time in np.linspace(0.0, 10.0 / t.alpha, 201)]
+    try:
+        team.check_path(path)
+    except PoseError as error:
+        which = "q2_initial_deg" if getattr(error, "index", None) == 0 else "q2_final_deg"
+        raise ConfigError(f"trajectory.{which}: the path from {t.q2_initial_deg} to "
+                          f"{t.q2_final_deg} deg leaves the closed chain's workspace: "
+                          f"{error}") from None

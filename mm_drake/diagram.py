@@ -18,10 +18,12 @@ from .control_law import Gains
 from .controller import HybridController
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
+from .layout import reference_layout
 from .plant import TwoArmPlant
-from .layout import PAPER, REFERENCE, STATE
 from .reference import ReferenceGenerator
 from .scenarios import JointFriction
+from .team import PaperTeam
+from .team_systems import CooperativeController, CooperativePlant
 
 # The loggers every diagram has: name -> (subsystem, output port).
 LOGS = {
@@ -50,9 +52,10 @@ def input_normalization(config: Config):
 
 
 def make_network(config: Config):
-    """(spec, initial Theta) of the compensator network."""
+    """(spec, initial Theta) of the compensator network: 3 k inputs, n outputs."""
     n = config.network
-    spec = network.make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
+    spec = network.make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases,
+                             inputs=config.team().sizes.network_inputs)
     return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
 
 
@@ -77,19 +80,50 @@ def make_compensator(config: Config):
     """The system in the compensator's place: the paper's network, a baseline, or None."""
     normalization = (input_normalization(config) if config.network.normalize_inputs
                      else (None, None))
+    team = config.team()
+    where = dict(sizes=team.sizes, q2_state=_index(team.q2_state),
+                 q2dot_state=_index(team.q2dot_state))
     b = config.baseline
     if config.network.enabled:
         spec, theta0 = make_network(config)
         return NeuralCompensator(spec, theta0, config.network.learning_rate, *normalization,
-                                 per_trial=config.network.update == "per_trial")
+                                 per_trial=config.network.update == "per_trial", **where)
     if b.kind == "ilc":
         return IterativeLearningCompensator(config.simulation.trial_duration,
                                             config.simulation.publish_period, b.ilc_gain,
-                                            b.ilc_window)
+                                            b.ilc_window, sizes=team.sizes)
     if b.kind == "adaptive":
         return AdaptiveCompensator(b.adaptive_hidden, b.adaptive_F, b.adaptive_G,
-                                   b.adaptive_kappa, b.adaptive_seed, *normalization)
+                                   b.adaptive_kappa, b.adaptive_seed, *normalization, **where)
     return None
+
+
+def _index(indices):
+    """A run of consecutive indices as a slice (the paper's q2 = q[3:5]), else a tuple."""
+    indices = tuple(indices)
+    if indices == tuple(range(indices[0], indices[0] + len(indices))):
+        return slice(indices[0], indices[0] + len(indices))
+    return indices
+
+
+def make_plant_and_controller(config: Config):
+    """(plant, controller) of the config's system: TwoArmPlant and HybridController for the
+    paper's closed form, CooperativePlant and CooperativeController for a team."""
+    team = config.team()
+    gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv),
+                  kf=tuple(config.gains.kf))
+    implicit = config.force_sensor.time_constant == 0
+    true_model = config.controller_model == "exact"
+    if isinstance(team, PaperTeam):
+        plant = TwoArmPlant(config.plant_parameters.build(), config.simulation.baumgarte)
+        nominal = (config.plant_parameters if true_model else config.controller_parameters)
+        controller = HybridController(nominal.build(), gains, implicit_force_loop=implicit)
+        return plant, controller
+    plant = CooperativePlant(team, stabilization=config.simulation.baumgarte)
+    controller = CooperativeController(
+        team, gains, params=team.true_parameters if true_model else team.nominal_parameters,
+        implicit_force_loop=implicit)
+    return plant, controller
 
 
 def build_diagram(config: Config):
@@ -99,31 +133,29 @@ def build_diagram(config: Config):
     and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
     ``weights``)."""
     config.validate()
+    team = config.team()
+    sizes = team.sizes
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", TwoArmPlant(config.plant_parameters.build(),
-                                                        config.simulation.baumgarte))
+    plant_system, controller_system = make_plant_and_controller(config)
+    plant = builder.AddNamedSystem("plant", plant_system)
     reference = builder.AddNamedSystem("reference", make_reference(config))
-    gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv),
-                  kf=tuple(config.gains.kf))
     implicit = config.force_sensor.time_constant == 0
-    controller = builder.AddNamedSystem("controller", HybridController(
-        config.controller_parameters.build(), gains, implicit_force_loop=implicit))
+    controller = builder.AddNamedSystem("controller", controller_system)
 
     sc = config.scenario
     period = config.simulation.step
     measured_state = _add_noise(builder, plant.GetOutputPort("state"),
-                                [sc.noise_q] * PAPER.joints + [sc.noise_qdot] * PAPER.joints,
+                                [sc.noise_q] * sizes.joints + [sc.noise_qdot] * sizes.joints,
                                 "state", period)
-    measured_lambda = _add_noise(builder, plant.GetOutputPort("lambda"), [sc.noise_lambda] * PAPER.constraints,
-                                 "lambda", period)
+    measured_lambda = _add_noise(builder, plant.GetOutputPort("lambda"),
+                                 [sc.noise_lambda] * sizes.constraints, "lambda", period)
 
     if config.estimator.kind == "kalman":
-        estimator = builder.AddNamedSystem(
-            "estimator", make_acceleration_estimator(config.estimator.bandwidth))
+        estimator = builder.AddNamedSystem("estimator", make_acceleration_estimator(
+            config.estimator.bandwidth, _index(team.q2dot_state), sizes.state))
         builder.Connect(measured_state, estimator.GetInputPort("state"))
-    else:  # the plant's true acceleration of q21, q22
-        select = np.zeros((PAPER.independent, PAPER.joints))
-        select[:, STATE.q2] = np.eye(PAPER.independent)
+    else:  # the plant's true acceleration of q2
+        select = np.eye(sizes.joints)[list(team.independent)]
         estimator = builder.AddNamedSystem("estimator", MatrixGain(select))
         builder.Connect(plant.GetOutputPort("qddot"), estimator.get_input_port())
     acceleration = estimator.get_output_port()
@@ -131,7 +163,7 @@ def build_diagram(config: Config):
     if any(sc.friction_viscous) or any(sc.friction_coulomb):  # wear and tear, in the plant
         friction = builder.AddNamedSystem(
             "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb))
-        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, PAPER.joints))
+        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))
         builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
         builder.Connect(controller.GetOutputPort("tau"), joint_torque.get_input_port(0))
         builder.Connect(friction.GetOutputPort("tau_friction"), joint_torque.get_input_port(1))
@@ -145,7 +177,7 @@ def build_diagram(config: Config):
         builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
         builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
     else:
-        tf, m = config.force_sensor.time_constant, PAPER.constraints
+        tf, m = config.force_sensor.time_constant, sizes.constraints
         sensor = builder.AddNamedSystem("force_sensor", LinearSystem(
             A=-np.eye(m) / tf, B=np.eye(m) / tf, C=np.eye(m), D=np.zeros((m, m))))
         builder.Connect(measured_lambda, sensor.get_input_port())
@@ -159,8 +191,8 @@ def build_diagram(config: Config):
         if config.network.acceleration_input == "estimated":
             network_acceleration = acceleration
         else:  # q2ddot^d, selected from the reference
-            select = np.zeros((PAPER.independent, PAPER.reference))
-            select[:, REFERENCE.q2ddot] = np.eye(PAPER.independent)
+            select = np.zeros((sizes.independent, sizes.reference))
+            select[:, reference_layout(sizes).q2ddot] = np.eye(sizes.independent)
             desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
             builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
             network_acceleration = desired.get_output_port()

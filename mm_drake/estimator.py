@@ -26,23 +26,24 @@ def kalman_gain(bandwidth: float) -> np.ndarray:
     return SteadyStateKalmanFilter(A, C, W, V)[:, 0]
 
 
-def estimator_matrices(bandwidth: float):
-    """(A, B, C, D) of the filter for both joints: state (v_hat1, v_hat2, a_hat1, a_hat2),
-    input the plant state (10: q, qdot), output (a_hat1, a_hat2)."""
+def estimator_matrices(bandwidth: float, q2dot_state=STATE.q2dot, state_size=PAPER.state):
+    """(A, B, C, D) of the filter for the k independent joints: state (v_hat, a_hat), input the
+    plant state (q, qdot), output a_hat (k); q2dot_state: where q2dot sits in the state."""
     l1, l2 = kalman_gain(bandwidth)
-    k = PAPER.independent
-    I = np.eye(k)
-    A = np.block([[-l1 * I, I], [-l2 * I, np.zeros((k, k))]])
-    select = np.zeros((k, PAPER.state))
-    select[:, STATE.q2dot] = I  # q21dot, q22dot
+    select = np.eye(state_size)[np.arange(state_size)[q2dot_state if isinstance(
+        q2dot_state, slice) else list(q2dot_state)]]  # q2dot (q21dot, q22dot for the paper)
+    k = select.shape[0]
+    eye = np.eye(k)
+    A = np.block([[-l1 * eye, eye], [-l2 * eye, np.zeros((k, k))]])
     B = np.vstack([l1 * select, l2 * select])
-    C = np.hstack([np.zeros((k, k)), I])
-    return A, B, C, np.zeros((k, PAPER.state))
+    C = np.hstack([np.zeros((k, k)), eye])
+    return A, B, C, np.zeros((k, state_size))
 
 
-def make_acceleration_estimator(bandwidth: float):
-    """A Diagram wrapping the C++ LinearSystem with named ports. Its 4 states start at zero (the
-    arms start at rest).
+def make_acceleration_estimator(bandwidth: float, q2dot_state=STATE.q2dot,
+                                state_size=PAPER.state):
+    """A Diagram wrapping the C++ LinearSystem with named ports. Its 2 k states start at zero
+    (the arms start at rest).
 
     .. pydrake_system::
 
@@ -52,10 +53,11 @@ def make_acceleration_estimator(bandwidth: float):
         output_ports:
         - acceleration
 
-    ``state`` (10): the measured q, qdot (layout.STATE); ``acceleration`` (2): the estimate of
-    q21'', q22'' (rad/s^2)."""
+    ``state`` (2 n): the measured q, qdot; ``acceleration`` (k): the estimate of q2'' (rad/s^2;
+    q21'', q22'' for the paper)."""
     builder = DiagramBuilder()
-    kalman = builder.AddNamedSystem("kalman", LinearSystem(*estimator_matrices(bandwidth)))
+    kalman = builder.AddNamedSystem("kalman", LinearSystem(
+        *estimator_matrices(bandwidth, q2dot_state, state_size)))
     builder.ExportInput(kalman.get_input_port(), "state")
     builder.ExportOutput(kalman.get_output_port(), "acceleration")
     return builder.Build()

@@ -27,36 +27,40 @@ import re
 
 import numpy as np
 
-from . import kinematics
 from .metrics import NOISE, mu_rises
 from .network import make_spec
-from .plotting import (ARM_COLORS, COMMON_COLOR, DESIRED, FIRST, LAMBDA_UNITS, LAST, SQRT_S,
-                       desired_task, draw_arms, draw_ground, new_figure, save_figure)
+from .plotting import (COMMON_COLOR, DESIRED, FIRST, LAST, SQRT_S, arm_color, desired_task,
+                       draw_arms, draw_ground, new_figure, save_figure)
+
+FORCE_COLORS = ("tab:red", "tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray")
 from .results import Results
 
 # ---------------------------------------------------------------- the figures
 
 def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     d = desired_task(results.config)
+    team = results.config.team()
     fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.15, 1.0))
     ax = axes[0, 0]
-    q_start = kinematics.closed_chain_pose(d["q2"][:, 0])
-    q_end = kinematics.closed_chain_pose(d["q2"][:, -1])
-    draw_arms(ax, q_start)
-    draw_arms(ax, q_end, alpha=0.45, linestyle=(0, (4, 2)))
-    draw_ground(ax)
+    q_start, q_end = team.poses_along([d["q2"][:, 0], d["q2"][:, -1]])
+    draw_arms(ax, q_start, team)
+    draw_arms(ax, q_end, team, alpha=0.45, linestyle=(0, (4, 2)))
+    draw_ground(ax, team)
     ax.plot(*d["tip"], color="crimson", linewidth=2.2, zorder=6,
             label="desired tip path (● start, ■ end)")
     ax.plot(*d["tip"][:, 0], "o", color="crimson", markersize=6, zorder=7)
     ax.plot(*d["tip"][:, -1], "s", color="crimson", markersize=6, zorder=7)
     # legend proxies
-    ax.plot([], [], color=ARM_COLORS[0], linewidth=3, label="robot 1 (3 links)")
-    ax.plot([], [], color=ARM_COLORS[1], linewidth=3, label="robot 2 (2 links)")
-    ax.plot([], [], color=COMMON_COLOR, linewidth=5, label="common link")
+    for index, label in enumerate(team.arm_labels):
+        ax.plot([], [], color=arm_color(index), linewidth=3, label=label)
+    ax.plot([], [], color=COMMON_COLOR, linewidth=5, label=team.object_label)
     ax.plot([], [], color="0.5", linewidth=2, linestyle=(0, (4, 2)), label="final pose (dashed)")
     ax.set_aspect("equal")
-    ax.set_xlim(-0.6, 1.9)
-    ax.set_ylim(-0.15, 2.2)
+    points = np.vstack([p for q in (q_start, q_end) for p, _ in team.drawing(q)]
+                       + [np.array(team.bases)])
+    low, high = points.min(axis=0), points.max(axis=0)
+    ax.set_xlim(low[0] - 0.6, high[0] + 0.3)
+    ax.set_ylim(min(low[1], 0.0) - 0.15, high[1] + 0.6)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title("(a) the arms at the initial (solid) and final (dashed) pose", fontsize=9)
@@ -70,8 +74,10 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     ax.set_title("(b) desired tip coordinates against time", fontsize=9)
     ax.legend(fontsize=8)
     q0, qf = results.config.trajectory.q2_initial_deg, results.config.trajectory.q2_final_deg
-    fig.suptitle(f"Fig. 5. Desired task trajectory: q21, q22 from ({q0[0]:g}°, {q0[1]:g}°) to "
-                 f"({qf[0]:g}°, {qf[1]:g}°), α = {results.config.trajectory.alpha:g} 1/s")
+    names = ", ".join(team.joint_names[j] for j in team.independent)
+    fig.suptitle(f"Fig. 5. Desired task trajectory: {names} from "
+                 f"({', '.join(f'{x:g}°' for x in q0)}) to ({', '.join(f'{x:g}°' for x in qf)}),"
+                 f" α = {results.config.trajectory.alpha:g} 1/s")
     return save_figure(fig, results.figures_dir, "fig05_desired_tip_path")
 
 
@@ -111,7 +117,8 @@ def network_spec(config):
     n = config.network
     if not n.enabled:
         return None
-    return make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases)
+    return make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases,
+                     inputs=config.team().sizes.network_inputs)
 
 
 WEIGHT_FIGURES = (
@@ -235,7 +242,8 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title("(a) common-tip path (○ start, □ end)", fontsize=9)
+    ax.set_title(f"(a) path of the {results.config.team().object_label}'s reference point "
+                 "(○ start, □ end)", fontsize=9)
     ax.legend(fontsize=7)
     ax_err.set_xlabel("time within the trial (s)")
     ax_err.set_ylabel("tip position error |p − p$^d$| (mm)")
@@ -252,7 +260,7 @@ def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
     if not trials:
         return []
     number = 13 + component
-    unit = LAMBDA_UNITS[component]
+    unit = results.config.team().force_units()[component]
     fig, axes = new_figure(6.4, 4.2)
     ax = axes[0, 0]
     first_log = results.log(trials[0])
@@ -282,18 +290,19 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
     col = lambda name: np.array([r[name] for r in rows])  # noqa: E731
     fig, axes = new_figure(13.0, 4.2, 1, 3)
     ax = axes[0, 0]
-    ax.plot(trials, col("position_error"), color="black", linewidth=1.8, label="q2 (both)")
-    ax.plot(trials, col("position_error_q21"), color="tab:green", label="q21")
-    ax.plot(trials, col("position_error_q22"), color="tab:purple", label="q22")
+    team = results.config.team()
+    ax.plot(trials, col("position_error"), color="black", linewidth=1.8, label="q2 (all)")
+    for k, joint in enumerate(team.independent, start=1):
+        ax.plot(trials, col(f"position_error_q2{k}"), color=arm_color(k + 1),
+                label=team.joint_names[joint])
     ax.set_ylabel(f"‖q2$^d$ − q2‖$_2$ (rad {SQRT_S})")
     ax.set_title("(a) position error", fontsize=9)
     ax = axes[0, 1]
     ax.plot(trials, col("force_error"), color="black", linewidth=1.8, label="λ (all)")
-    for k, color in zip((1, 2, 3), ("tab:red", "tab:orange", "tab:cyan")):
-        unit = LAMBDA_UNITS[k - 1]
-        ax.plot(trials, col(f"force_error_lambda{k}"), color=color,
+    for k, unit in enumerate(team.force_units(), start=1):
+        ax.plot(trials, col(f"force_error_lambda{k}"), color=FORCE_COLORS[(k - 1) % 6],
                 label=f"λ{k} ({unit} {SQRT_S})")
-    ax.set_ylabel(f"‖λ$^d$ − λ‖$_2$ (N {SQRT_S}; λ3: N m {SQRT_S})")
+    ax.set_ylabel(f"‖λ$^d$ − λ‖$_2$ (N {SQRT_S}; moments: N m {SQRT_S})")
     ax.set_title("(b) force error", fontsize=9)
     ax = axes[0, 2]
     for name, label, color in (("mu", "μ = ‖Δv‖", "0.4"),
@@ -328,7 +337,7 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
         paths += weight_figure(results, number, which, tex, pair)
     paths += fig11_control_error(results)
     paths += fig12_tip_path(results)
-    for component in range(3):
+    for component in range(results.config.team().sizes.constraints):
         paths += fig_lambda(results, component)
     paths += summary_errors(results)
     drawn = _first_last(results)
@@ -337,8 +346,11 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
         from .animation import animate_trial
         for trial in drawn:
             paths.append(animate_trial(results, trial))
-        from .meshcat_scene import write_recordings  # trial_NNNN.html of every kept trial
-        paths += write_recordings(results.root)
+        from .meshcat_scene import drawing_team, write_recordings
+        # trial_NNNN.html of every kept trial
+        paths += write_recordings(results.root, team=drawing_team(results.config.team()),
+                                  desired_path=lambda times: desired_task(results.config,
+                                                                          times)["tip"])
     return paths
 
 

@@ -45,13 +45,13 @@ class IterativeLearningCompensator(LeafSystem):
     (numeric parameter 0, 5 rows of samples) is learned from the trial's logged Delta_v in
     `end_trial`."""
 
-    def __init__(self, duration: float, period: float, gain: float, window: int):
+    def __init__(self, duration: float, period: float, gain: float, window: int, sizes=PAPER):
         super().__init__()
         self._times = np.arange(0.0, duration + 0.5 * period, period)
         self._gain, self._window = float(gain), int(window)
-        n = PAPER.joints
-        self.DeclareVectorInputPort("state", PAPER.state)
-        self.DeclareVectorInputPort("acceleration", PAPER.independent)
+        n = self._n = sizes.joints
+        self.DeclareVectorInputPort("state", sizes.state)
+        self.DeclareVectorInputPort("acceleration", sizes.independent)
         self.DeclareVectorInputPort("delta_v", n)
         self._table = self.DeclareNumericParameter(BasicVector(np.zeros(n * len(self._times))))
         self.DeclareVectorOutputPort(
@@ -60,7 +60,7 @@ class IterativeLearningCompensator(LeafSystem):
                                    self.numeric_parameter_ticket(NumericParameterIndex(0))})
 
     def table(self, context) -> np.ndarray:
-        return context.get_numeric_parameter(0).get_value().reshape(PAPER.joints, -1)
+        return context.get_numeric_parameter(0).get_value().reshape(self._n, -1)
 
     def learned_state(self, context) -> np.ndarray:
         return context.get_numeric_parameter(0).CopyToVector()

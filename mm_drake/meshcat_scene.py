@@ -144,6 +144,9 @@ class PlanarTeam:
     arms: tuple[PlanarArm, ...]
     holders: tuple[int, ...] = ()
     object_links: tuple[tuple[int, int], ...] = ()
+    # a held object that is a body of its own: (arm, link, x, y, angle, length), a bar of that
+    # length (m) centred at (x, y) (m) and turned by angle (rad) in that link's frame
+    object_bar: tuple = ()
 
     def __post_init__(self):
         if len(self.arms) == 0:
@@ -199,6 +202,32 @@ def paper_team() -> PlanarTeam:
                  for base, lengths in zip(BASE_POSITIONS, LINK_LENGTHS))
     return PlanarTeam(arms, holders=(1, 0),
                       object_links=tuple((i, arm.num_joints - 1) for i, arm in enumerate(arms)))
+
+
+def drawing_team(team) -> PlanarTeam:
+    """The drawing geometry of a mm_drake.team.Team: the paper's pair, or a planar team whose
+    object is a bar through its grasps on the carrying arm's last link; the force is drawn at
+    the tip of the arm whose constraint comes first in lambda."""
+    from .team import PaperTeam
+    if isinstance(team, PaperTeam):
+        return paper_team()
+    d, k = team.description, team.kinematics
+    arms = tuple(PlanarArm(tuple(a.base), tuple(link.length for link in a.links),
+                           math.radians(a.base_angle_deg)) for a in d.arms)
+    grasps = d.object.grasps
+    xs = [g.position[0] for g in grasps]
+    g0 = grasps[0]
+    # the bar's centre and axis in the object frame, then in the carrier's last-link frame:
+    # link -> tip (l, 0) -> object (grasp 0 inverted)
+    centre = ((min(xs) + max(xs)) / 2, float(np.mean([g.position[1] for g in grasps])))
+    c, s = math.cos(math.radians(g0.angle_deg)), math.sin(math.radians(g0.angle_deg))
+    dx, dy = centre[0] - g0.position[0], centre[1] - g0.position[1]
+    x, y = c * dx + s * dy, -s * dx + c * dy
+    carrier = int(k.carrier)
+    length = arms[carrier].link_lengths[-1]
+    bar = (carrier, len(arms[carrier].link_lengths) - 1, length + x, y,
+           -math.radians(g0.angle_deg), max(xs) - min(xs) + 2 * OBJECT_WIDTH)
+    return PlanarTeam(arms, holders=(int(k.holders[0]), carrier), object_bar=bar)
 
 
 def paper_desired_path(q2_desired) -> np.ndarray:
@@ -278,6 +307,12 @@ class ArmScene:
                 plant.RegisterVisualGeometry(
                     body, RigidTransform(), Cylinder(JOINT_RADIUS, 1.5 * THICKNESS),
                     f"arm{i}_joint{k}", _diffuse(JOINT_RGBA))
+                if team.object_bar and team.object_bar[:2] == (i, k):
+                    _, _, x, y, angle, bar = team.object_bar
+                    plant.RegisterVisualGeometry(
+                        body, RigidTransform(RotationMatrix.MakeZRotation(angle), [x, y, 0.0]),
+                        Box(bar, OBJECT_WIDTH, THICKNESS), f"arm{i}_object",
+                        _diffuse(OBJECT_RGBA))
                 parent_frame, X_PJ = body.body_frame(), RigidTransform([length, 0.0, 0.0])
 
     def publish(self, t: float, q) -> None:
@@ -492,8 +527,11 @@ def logged_trials(results_dir) -> dict[int, pathlib.Path]:
     return found
 
 
-def write_recording(results_dir, trial: int, team: PlanarTeam | None = None) -> pathlib.Path:
-    """results_dir/figures/trial_NNNN.html from logs/trial_NNNN.npz; returns its path."""
+def write_recording(results_dir, trial: int, team: PlanarTeam | None = None,
+                    desired_path=None) -> pathlib.Path:
+    """results_dir/figures/trial_NNNN.html from logs/trial_NNNN.npz; returns its path.
+    desired_path: a function of the log's times giving the desired object path (2, samples)
+    (default: the paper's pair's)."""
     log_path = pathlib.Path(results_dir) / "logs" / f"trial_{trial:04d}.npz"
     if not log_path.exists():
         raise FileNotFoundError(f"{log_path}: no log of trial {trial} (only kept trials have "
@@ -502,7 +540,9 @@ def write_recording(results_dir, trial: int, team: PlanarTeam | None = None) -> 
     with np.load(log_path) as data:
         log = {name: data[name] for name in data.files}
     try:
-        replay = Replay.from_log(log, team)
+        path_points = (desired_path(log["times"]) if desired_path is not None
+                       and "times" in log else None)
+        replay = Replay.from_log(log, team, path_points)
     except GeometryError as error:
         from .results import ResultsError
         raise ResultsError(f"{log_path}: {error}") from None
@@ -515,13 +555,13 @@ def write_recording(results_dir, trial: int, team: PlanarTeam | None = None) -> 
     return path
 
 
-def write_recordings(results_dir, trials=None, team: PlanarTeam | None = None
-                     ) -> list[pathlib.Path]:
+def write_recordings(results_dir, trials=None, team: PlanarTeam | None = None,
+                     desired_path=None) -> list[pathlib.Path]:
     """A recording for each kept trial (default: every log in results_dir/logs); returns the
     paths written."""
     logs = logged_trials(results_dir)
     trials = sorted(logs) if trials is None else list(trials)
-    return [write_recording(results_dir, trial, team) for trial in trials]
+    return [write_recording(results_dir, trial, team, desired_path) for trial in trials]
 
 
 # ---------------------------------------------------------------- the live view

@@ -10,32 +10,31 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from . import kinematics
 from .config import Config
-from .parameters import BASE_POSITIONS
+from .team import PAPER_TEAM
 
 DESIRED = dict(color="black", linestyle="--", linewidth=1.4)
 FIRST = dict(color="tab:red", linewidth=1.4)
 LAST = dict(color="tab:blue", linewidth=1.4)
-ARM_COLORS = ("tab:blue", "tab:orange")
+ARM_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
 COMMON_COLOR = "0.35"
-LAMBDA_UNITS = ("N", "N", "N m")
 SQRT_S = r"s$^{1/2}$"
 
 
 def desired_task(config: Config, times=None) -> dict:
     """The desired task sampled at `times` (default: the trial at the publish period):
-    times, q2 (2, n) rad, tip (2, n) m, lambda (3, n)."""
+    times, q2 (k, samples) rad, tip (2, samples) m (the object's reference point through the
+    closed chain), lambda (m, samples)."""
     from .diagram import make_reference
     s = config.simulation
     if times is None:
         count = int(round(s.trial_duration / s.publish_period))
         times = np.linspace(0.0, count * s.publish_period, count + 1)
     reference = make_reference(config)
+    team = config.team()
     q2 = np.array([reference.motion(t)[0] for t in times]).T
     lam = np.array([reference.force(t) for t in times]).T
-    tip = np.array([kinematics.tip_positions(kinematics.closed_chain_pose(q))[0]
-                    for q in q2.T]).T
+    tip = np.array([team.object_point(q) for q in team.poses_along(q2.T)]).T
     return {"times": np.asarray(times, float), "q2": q2, "tip": tip, "lambda": lam}
 
 
@@ -64,21 +63,28 @@ def save_figure(fig, directory: pathlib.Path, stem: str) -> list[pathlib.Path]:
     return paths
 
 
-def draw_arms(ax, q, alpha=1.0, linestyle="-"):
-    """Both arms at pose q: robot 1 and 2's own links, the common link (the two last links)
-    as one grey bar, bases as triangles. Returns the line artists (robot 1, robot 2, common)."""
-    arm1, arm2 = kinematics.joint_positions(q)
+def draw_arms(ax, q, team=None, alpha=1.0, linestyle="-"):
+    """The team at pose q (default: the paper's pair): each arm's links in its colour, the held
+    object as one grey bar. Returns the line artists (arms, then the object)."""
+    team = PAPER_TEAM if team is None else team
     kw = dict(alpha=alpha, linestyle=linestyle, solid_capstyle="round")
-    marker = dict(marker="o", markersize=4)
-    lines = [
-        ax.plot(arm1[:3, 0], arm1[:3, 1], color=ARM_COLORS[0], linewidth=3, **marker, **kw)[0],
-        ax.plot(arm2[:2, 0], arm2[:2, 1], color=ARM_COLORS[1], linewidth=3, **marker, **kw)[0],
-        ax.plot([arm1[2, 0], arm2[1, 0]], [arm1[2, 1], arm2[1, 1]], color=COMMON_COLOR,
-                linewidth=5, **kw)[0]]
+    lines = []
+    for points, arm in team.drawing(q):
+        if arm is None:
+            lines.append(ax.plot(points[:, 0], points[:, 1], color=COMMON_COLOR, linewidth=5,
+                                 **kw)[0])
+        else:
+            lines.append(ax.plot(points[:, 0], points[:, 1], color=arm_color(arm), linewidth=3,
+                                 marker="o", markersize=4, **kw)[0])
     return lines
 
 
-def draw_ground(ax):
-    for x, _ in BASE_POSITIONS:
-        ax.plot([x], [0.0], marker="^", markersize=11, color="black", zorder=5)
-    ax.axhline(0.0, color="black", linewidth=0.8, zorder=0)
+def arm_color(index: int) -> str:
+    return ARM_COLORS[index % len(ARM_COLORS)]
+
+
+def draw_ground(ax, team=None):
+    team = PAPER_TEAM if team is None else team
+    for x, y in team.bases:
+        ax.plot([x], [y], marker="^", markersize=11, color="black", zorder=5)
+    ax.axhline(min(y for _, y in team.bases), color="black", linewidth=0.8, zorder=0)

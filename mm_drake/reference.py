@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .layout import PAPER
 from .trajectory import exponential_profile, third_order_exponential
 
 
@@ -20,8 +19,9 @@ class ReferenceGenerator(LeafSystem):
         output_ports:
         - reference
 
-    ``reference`` (9): (q2^d, q2dot^d, q2ddot^d, lambda^d), laid out as layout.REFERENCE. One
-    port, so that the controller reads the whole task with one evaluation.
+    ``reference`` (3 k + m; 9 for the paper's pair): (q2^d, q2dot^d, q2ddot^d, lambda^d), laid
+    out as layout.reference_layout. One port, so that the controller reads the whole task with
+    one evaluation.
     """
 
     def __init__(self, q2_initial, q2_final, lambda_initial, lambda_final, alpha: float):
@@ -34,7 +34,8 @@ class ReferenceGenerator(LeafSystem):
         self._q2_step = tuple((self._q2[1] - self._q2[0]).tolist())
         self._lam_start = tuple(self._lam[0].tolist())
         self._lam_step = tuple((self._lam[1] - self._lam[0]).tolist())
-        self.DeclareVectorOutputPort("reference", PAPER.reference, self._calc_reference,
+        size = 3 * len(self._q2_start) + len(self._lam_start)
+        self.DeclareVectorOutputPort("reference", size, self._calc_reference,
                                      prerequisites_of_calc={self.time_ticket()})
 
     def motion(self, t: float):
@@ -47,8 +48,7 @@ class ReferenceGenerator(LeafSystem):
 
     def _calc_reference(self, context, output: BasicVector) -> None:
         f, fdot, fddot = exponential_profile(context.get_time(), self._alpha)
-        (y1, y2), (d1, d2) = self._q2_start, self._q2_step
-        (z1, z2, z3), (e1, e2, e3) = self._lam_start, self._lam_step
-        output.SetFromVector((y1 + d1 - d1 * f, y2 + d2 - d2 * f, d1 * fdot, d2 * fdot,
-                              d1 * fddot, d2 * fddot,
-                              z1 + e1 - e1 * f, z2 + e2 - e2 * f, z3 + e3 - e3 * f))
+        steps = self._q2_step
+        output.SetFromVector([y + d - d * f for y, d in zip(self._q2_start, steps)]
+                             + [d * fdot for d in steps] + [d * fddot for d in steps]
+                             + [z + e - e * f for z, e in zip(self._lam_start, self._lam_step)])

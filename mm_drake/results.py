@@ -1,6 +1,6 @@
 """The results directory of a run: written as each trial finishes, read back, resumed.
 
-  trials.csv              one row per finished trial (CSV_COLUMNS), appended and synced per trial
+  trials.csv              one row per finished trial (csv_columns), appended and synced per trial
   config.yaml             the fully resolved config (loadable with mm_drake.config.load_config)
   weights/trial_NNNN.npy  what the compensator learned (Theta, the ILC table), end of every trial
   logs/trial_NNNN.npz     full logs of the kept trials (config.keep_logs and the last)
@@ -20,11 +20,19 @@ import numpy as np
 
 from .config import Config, ConfigError, config_from_yaml
 
-CSV_COLUMNS = (
-    "trial", "mu", "position_error", "force_error", "position_error_q21", "position_error_q22",
-    "force_error_lambda1", "force_error_lambda2", "force_error_lambda3",
-    "peak_position_error_deg", "peak_force_error", "weight_norm", "max_weight_change",
-    "peak_residual", "wall_time")
+
+
+def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
+    """The columns of trials.csv for k independent joints and m constraints: the errors in total
+    and per component (position_error_q21.., force_error_lambda1..)."""
+    return ("trial", "mu", "position_error", "force_error",
+            *(f"position_error_q2{i}" for i in range(1, independent + 1)),
+            *(f"force_error_lambda{i}" for i in range(1, constraints + 1)),
+            "peak_position_error_deg", "peak_force_error", "weight_norm", "max_weight_change",
+            "peak_residual", "wall_time")
+
+
+CSV_COLUMNS = csv_columns()  # the paper's pair
 
 
 class ResultsError(RuntimeError):
@@ -41,10 +49,11 @@ def read_trials_csv(path) -> list[dict]:
 
 
 class ResultsDirectory:
-    def __init__(self, root):
+    def __init__(self, root, columns=CSV_COLUMNS):
         self.root = pathlib.Path(root)
         self.csv = self.root / "trials.csv"
         self.config_path = self.root / "config.yaml"
+        self.columns = tuple(columns)
 
     def weights_path(self, trial: int) -> pathlib.Path:
         return self.root / "weights" / f"trial_{trial:04d}.npy"
@@ -55,13 +64,15 @@ class ResultsDirectory:
     def start(self, config: Config, resume: bool) -> int:
         """Prepares the directory; returns the number of trials already finished."""
         text = config.to_yaml()
+        sizes = config.team().sizes
+        self.columns = csv_columns(sizes.independent, sizes.constraints)
         if resume and self.csv.exists():
             if self.config_path.exists() and not _same_run(self.config_path.read_text(), config):
                 raise ResultsError(f"--resume: {self.config_path} holds another config; resume "
                                    "with the same config (only `trials` may differ), or use a "
                                    "new --out directory")
             self.config_path.write_text(text)
-            repair_trials_csv(self.csv)
+            repair_trials_csv(self.csv, self.columns)
             rows = read_trials_csv(self.csv)
             done = rows[-1]["trial"] if rows else 0
             learns = config.network.enabled or config.baseline.kind != "none"
@@ -74,7 +85,7 @@ class ResultsDirectory:
         self.root.mkdir(parents=True, exist_ok=True)
         self.config_path.write_text(text)
         with self.csv.open("w", newline="") as handle:
-            csv.writer(handle).writerow(CSV_COLUMNS)
+            csv.writer(handle).writerow(self.columns)
         return 0
 
     def initial_weights(self, done: int) -> np.ndarray | None:
@@ -91,12 +102,12 @@ class ResultsDirectory:
         if arrays is not None:
             atomic_save(self.log_path(trial), lambda f: np.savez_compressed(f, **arrays))
         with self.csv.open("a", newline="") as handle:
-            csv.writer(handle).writerow([_format(row[c]) for c in CSV_COLUMNS])
+            csv.writer(handle).writerow([_format(row[c]) for c in self.columns])
             handle.flush()
             os.fsync(handle.fileno())
 
 
-def repair_trials_csv(path) -> bool:
+def repair_trials_csv(path, columns=CSV_COLUMNS) -> bool:
     """Checks a trials.csv before a resume appends to it. A last write cut short (power loss, a
     full disk: the file does not end in a line break) is repaired: the file is cut back to its
     last whole line (the header rewritten if it was cut), so resume reruns that trial from the
@@ -111,34 +122,34 @@ def repair_trials_csv(path) -> bool:
         with path.open("r+b") as handle:
             handle.truncate(keep)
             if keep == 0:
-                handle.write((",".join(CSV_COLUMNS) + "\r\n").encode())
+                handle.write((",".join(columns) + "\r\n").encode())
             handle.flush()
             os.fsync(handle.fileno())
     with path.open(newline="", errors="replace") as handle:
         lines = csv.reader(handle)
         try:
             damaged = next(((lines.line_num, values) for values in lines
-                            if not _whole_line(lines.line_num, values)), None)
+                            if not _whole_line(lines.line_num, values, columns)), None)
         except csv.Error as error:  # e.g. a line over the field size limit
             damaged = (lines.line_num + 1, [str(error)])
     if damaged is None:
         return cut
     number, values = damaged
-    want = ("the header " + ",".join(CSV_COLUMNS) if number == 1 else
-            f"trial {number - 1} and {len(CSV_COLUMNS) - 1} more numbers")
+    want = ("the header " + ",".join(columns) if number == 1 else
+            f"trial {number - 1} and {len(columns) - 1} more numbers")
     raise ResultsError(f"--resume: {path} line {number} is damaged: want {want}, got "
                        f"{','.join(values)[:60]!r}; resume into a new --out")
 
 
-def _whole_line(number: int, values: list) -> bool:
+def _whole_line(number: int, values: list, columns) -> bool:
     """Whether line `number` (1: the header) of a trials.csv is as the CSV writer writes it."""
     if number == 1:
-        return tuple(values) == CSV_COLUMNS
+        return tuple(values) == tuple(columns)
     try:
         numbers = [float(v) for v in values]
     except ValueError:
         return False
-    return len(numbers) == len(CSV_COLUMNS) and values[0] == str(number - 1)
+    return len(numbers) == len(columns) and values[0] == str(number - 1)
 
 
 def _same_run(saved_yaml: str, config: Config) -> bool:

@@ -15,7 +15,6 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
-from .layout import PAPER, STATE
 from .parameters import LINK_LENGTHS, ModelParameters, ThreeLinkParameters, TwoLinkParameters
 
 FRICTION_SMOOTHING = 0.01  # rad/s: tanh replaces sign(qdot) below this speed
@@ -57,16 +56,17 @@ class JointFriction(LeafSystem):
         output_ports:
         - tau_friction
 
-    ``state`` (10): q, qdot (layout.STATE); ``tau_friction`` (5, N m): friction_torque of
-    qdot. The coefficients (b, c) are numeric parameter 0 of the context (10: b then c), so the
-    trial runner can let them grow between trials."""
+    ``state`` (2 n): q, qdot; ``tau_friction`` (n, N m): friction_torque of qdot. The
+    coefficients (b, c) are numeric parameter 0 of the context (2 n: b then c), so the trial
+    runner can let them grow between trials."""
 
     def __init__(self, viscous, coulomb):
         super().__init__()
-        self._state = self.DeclareVectorInputPort("state", PAPER.state)
+        n = self._n = len(viscous)
+        self._state = self.DeclareVectorInputPort("state", 2 * n)
         self.DeclareNumericParameter(BasicVector(np.concatenate([viscous, coulomb])))
         self.DeclareVectorOutputPort(
-            "tau_friction", PAPER.joints, self._calc,
+            "tau_friction", n, self._calc,
             prerequisites_of_calc={self.input_port_ticket(self._state.get_index()),
                                    self.numeric_parameter_ticket(NumericParameterIndex(0))})
 
@@ -75,6 +75,5 @@ class JointFriction(LeafSystem):
 
     def _calc(self, context, output: BasicVector) -> None:
         bc = context.get_numeric_parameter(0).get_value()
-        n = PAPER.joints
-        output.SetFromVector(friction_torque(self._state.Eval(context)[STATE.qdot], bc[:n],
-                                             bc[n:]))
+        n = self._n
+        output.SetFromVector(friction_torque(self._state.Eval(context)[n:], bc[:n], bc[n:]))

@@ -11,12 +11,13 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.framework import EventStatus
 
-from . import kinematics, scenarios
+from . import scenarios
 from .config import Config
 from .diagram import build_diagram, make_simulator
-from .layout import REFERENCE, STATE
+from .layout import reference_layout
 from .metrics import trial_metrics
 from .results import ResultsDirectory
+from .team import PaperTeam, Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
 LOGGERS = {"state": "state_log", "lambda_": "lambda_log", "reference": "reference_log",
@@ -36,7 +37,8 @@ class TrialDiverged(RuntimeError):
 
 @dc.dataclass
 class TrialLog:
-    """The logged signals of one trial (sample times along the last axis)."""
+    """The logged signals of one trial of `team` (sample times along the last axis)."""
+    team: Team
     times: np.ndarray
     state: np.ndarray
     lambda_: np.ndarray
@@ -48,22 +50,24 @@ class TrialLog:
 
     @property
     def q2_desired(self) -> np.ndarray:
-        return self.reference[REFERENCE.q2]
+        return self.reference[reference_layout(self.team.sizes).q2]
 
     @property
     def lambda_desired(self) -> np.ndarray:
-        return self.reference[REFERENCE.lambda_]
+        return self.reference[reference_layout(self.team.sizes).lambda_]
 
     def metrics(self) -> dict:
-        return trial_metrics(self.times, self.state[STATE.q2], self.q2_desired, self.lambda_,
-                             self.lambda_desired, self.delta_v, self.residual)
+        return trial_metrics(self.times, self.state[list(self.team.q2_state)], self.q2_desired,
+                             self.lambda_, self.lambda_desired, self.delta_v, self.residual)
 
     def tips(self) -> np.ndarray:
-        """Tip of robot 1 (x, y) at every sample, (2, n)."""
-        return np.array([kinematics.tip_positions(q)[0] for q in self.state[STATE.q].T]).T
+        """The held object's reference point (x, y) at every sample, (2, samples): the common
+        tip of the paper's pair."""
+        n = self.team.sizes.joints
+        return np.array([self.team.object_point(q) for q in self.state[:n].T]).T
 
     def arrays(self) -> dict:
-        """The arrays of logs/trial_NNNN.npz."""
+        """The arrays of logs/trial_NNNN.npz (README, the results directory)."""
         arrays = {"times": self.times, "state": self.state, "tips": self.tips(),
                   "lambda": self.lambda_, "lambda_desired": self.lambda_desired,
                   "q2_desired": self.q2_desired, "delta_v": self.delta_v,
@@ -79,10 +83,12 @@ class TrialRunner:
 
     def __init__(self, config: Config, initial_weights: np.ndarray | None = None):
         self.config = config.validate()
+        self.team = config.team()
         self.diagram = build_diagram(config)
         self.simulator = make_simulator(self.diagram, config.simulation.simulator)
         self.context = self.simulator.get_mutable_context()
         self.plant = self.diagram.GetSubsystemByName("plant")
+        self.controller = self.diagram.GetSubsystemByName("controller")
         self.compensator = (self.diagram.GetSubsystemByName("compensator")
                             if self.diagram.HasSubsystemNamed("compensator") else None)
         self._loggers = {field: self.diagram.GetSubsystemByName(name)
@@ -91,7 +97,7 @@ class TrialRunner:
         if initial_weights is not None:
             self.set_weights(initial_weights)
         t, sc = config.trajectory, config.scenario
-        self.initial_pose = kinematics.closed_chain_pose(
+        self.initial_pose = self.team.closed_chain_pose(
             np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg)))
         self._trial = 0
         self._stop = None  # (time, reason) when the monitor stopped the trial
@@ -125,6 +131,8 @@ class TrialRunner:
         self.context.SetTime(0.0)
         self.plant.SetPose(self.plant.GetMyMutableContextFromRoot(self.context),
                            self.initial_pose)
+        if hasattr(self.controller, "reset_guess"):  # Newton's warm start, trial by trial
+            self.controller.reset_guess(self.initial_pose)
         for name in ("estimator", "force_sensor"):
             if self.diagram.HasSubsystemNamed(name):
                 system = self.diagram.GetSubsystemByName(name)
@@ -144,9 +152,12 @@ class TrialRunner:
                                       np.multiply(k, sc.friction_viscous),
                                       np.multiply(k, sc.friction_coulomb))
         if sc.payload_trial:
-            params = self.config.plant_parameters.build()
-            if trial >= sc.payload_trial:
-                params = scenarios.with_payload(params, sc.payload_mass)
+            mass = sc.payload_mass if trial >= sc.payload_trial else 0.0
+            if isinstance(self.team, PaperTeam):
+                params = self.config.plant_parameters.build()
+                params = scenarios.with_payload(params, mass) if mass else params
+            else:
+                params = self.team.parameters(payload=mass)
             self.plant.set_parameters(self.plant.GetMyMutableContextFromRoot(self.context),
                                       params)
         for name in ("state_noise", "lambda_noise"):
@@ -199,7 +210,7 @@ class TrialRunner:
         """The logs of the trial run last (up to where it stopped)."""
         logs = {field: logger.FindLog(self.context) for field, logger in self._loggers.items()}
         data = {field: log.data().copy() for field, log in logs.items()}
-        return TrialLog(times=logs["state"].sample_times().copy(), **data)
+        return TrialLog(team=self.team, times=logs["state"].sample_times().copy(), **data)
 
 
 def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=None,

@@ -1,0 +1,427 @@
+"""The cooperative systems the method runs on: the paper's pair in Appendix G's closed form
+(`PaperTeam`, the default and the oracle), and any planar team from a description
+(`PlanarTeam`, mm_drake.description + mm_drake.planar + mm_drake.closed_chain).
+
+A team gives its sizes (n joints, m constraints, k independent joints), which joints are
+independent, the closed-chain pose Q(0, q2), the points to draw, and its plant and controller
+systems. `load_team(name_or_path)`: "paper", a shipped description (mm_drake/teams/), or a path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from . import closed_chain, kinematics, planar
+from .description import TeamDescription, load_description
+from .kinematics import PoseError
+from .layout import PAPER, Sizes
+from .parameters import BASE_POSITIONS
+
+NEWTON_TOLERANCE = 1e-13   # m, rad: largest |phi| at which Omega's Newton iteration stops
+NEWTON_ITERATIONS = 50
+# Configs keep the task away from singular poses: Omega's derivative -J1^-1 J2 must exist with
+# margin (the paper's pair: |cos q12| <= 1 - SINGULAR_MARGIN; a team: the smallest singular
+# value of J1 at least SINGULAR_VALUE).
+SINGULAR_MARGIN = 1e-3
+SINGULAR_VALUE = 1e-2
+
+
+class PathError(PoseError):
+    """A pose of a path (sample `index`) the closed chain cannot take."""
+
+    def __init__(self, index: int, message: str):
+        super().__init__(message)
+        self.index = index
+
+
+class Team:
+    """What the diagram, the runner and the figures need of a cooperative system."""
+
+    name: str
+    sizes: Sizes
+    independent: tuple   # indices of q2 in q
+    dependent: tuple     # indices of q1 in q
+    joint_names: tuple
+
+    @property
+    def q2_state(self) -> tuple:
+        """Indices of q2 in the state (q, qdot)."""
+        return self.independent
+
+    @property
+    def q2dot_state(self) -> tuple:
+        return tuple(self.sizes.joints + j for j in self.independent)
+
+    def closed_chain_pose(self, q2) -> np.ndarray:
+        """Q(0, q2): the whole pose with the dependent joints closing the chain. Raises
+        PoseError where that is not possible."""
+        raise NotImplementedError
+
+    def check_pose(self, q2) -> np.ndarray:
+        """Q(0, q2) away from singular poses; PoseError otherwise."""
+        raise NotImplementedError
+
+    def check_path(self, path) -> None:
+        """Every q2 of `path` (in order) can be taken; PathError naming the first that cannot."""
+        for index, q2 in enumerate(path):
+            try:
+                self.check_pose(q2)
+            except PoseError as error:
+                raise PathError(index, str(error)) from None
+
+    def arm_points(self, q) -> list[np.ndarray]:
+        """Per arm, (links + 1, 2): base, joints, tip (m), for drawing."""
+        raise NotImplementedError
+
+    def object_point(self, q) -> np.ndarray:
+        """The held object's reference point (x, y), whose path the figures draw."""
+        raise NotImplementedError
+
+    def drawing(self, q) -> list[tuple[np.ndarray, int | None]]:
+        """What a figure draws at q: (points (p, 2), arm index, or None for the held object)."""
+        raise NotImplementedError
+
+    arm_labels: tuple = ()
+    object_label = "held object"
+    bases: tuple = ()
+
+    def poses_along(self, path) -> list[np.ndarray]:
+        """Q(0, q2) at each q2 of `path`, in order."""
+        return [self.closed_chain_pose(q2) for q2 in path]
+
+    def force_units(self) -> tuple:
+        """The unit of each multiplier: per grasp constraint x, y force (N), moment (N m)."""
+        return ("N", "N", "N m") * (self.sizes.constraints // 3)
+
+
+# ---------------------------------------------------------------- the paper's pair
+
+class PaperTeam(Team):
+    """The paper's 3-link and 2-link arms in Appendix G's closed form (kinematics, dynamics)."""
+
+    name = "paper"
+    sizes = PAPER
+    independent = (3, 4)
+    dependent = (0, 1, 2)
+    joint_names = ("q11", "q12", "q13", "q21", "q22")
+
+    def closed_chain_pose(self, q2) -> np.ndarray:
+        return kinematics.closed_chain_pose(q2)
+
+    def check_pose(self, q2) -> np.ndarray:
+        return np.concatenate([kinematics.omega(q2, singular_margin=SINGULAR_MARGIN), q2])
+
+    def arm_points(self, q) -> list[np.ndarray]:
+        return list(kinematics.joint_positions(q))
+
+    def object_point(self, q) -> np.ndarray:
+        return kinematics.tip_positions(q)[0]
+
+    arm_labels = ("robot 1 (3 links)", "robot 2 (2 links)")
+    object_label = "common link"
+    bases = tuple(tuple(b) for b in BASE_POSITIONS)
+
+    def drawing(self, q):
+        """Robot 1's and robot 2's own links, then the common link (the two last links)."""
+        arm1, arm2 = kinematics.joint_positions(q)
+        return [(arm1[:3], 0), (arm2[:2], 1), (np.array([arm1[2], arm2[1]]), None)]
+
+
+# ---------------------------------------------------------------- planar teams
+
+@numba.njit(cache=True)
+def _newton(q2, guess, dependent, independent, lengths, arm, first, last, base, carrier,
+            holders, relative, tolerance, iterations):
+    """(q, iterations used or -1 when it did not converge): the dependent joints that close the
+    chain at q2, by Newton's method from `guess`."""
+    q = guess.copy()
+    for c in range(independent.shape[0]):
+        q[independent[c]] = q2[c]
+    m = dependent.shape[0]
+    for step in range(iterations):
+        phi, J, _ = planar.closure_terms(q, q, lengths, arm, first, last, base, carrier,
+                                         holders, relative)
+        if np.abs(phi).max() <= tolerance:
+            return q, step
+        J1 = np.empty((m, m))
+        for r in range(m):
+            for c in range(m):
+                J1[r, c] = J[r, dependent[c]]
+        delta = np.linalg.solve(J1, phi)
+        for c in range(m):
+            q[dependent[c]] -= delta[c]
+    return q, -1
+
+
+@numba.njit(cache=True)
+def _plant_solution(q, qdot, tau, G, params, a, lengths, arm, first, last, base, carrier,
+                    holders, relative):
+    M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
+    phi, J, jdq = planar.closure_terms(q, qdot, lengths, arm, first, last, base, carrier,
+                                       holders, relative)
+    return closed_chain.kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a)
+
+
+@numba.njit(cache=True)
+def _manifold_model(q, q2dot, params, dependent, independent, lengths, arm, first, last, base,
+                    carrier, holders, relative):
+    """(M~, h~, D, J1) of eq. (3) at a closed pose q and q2dot."""
+    _, J, _ = planar.closure_terms(q, q, lengths, arm, first, last, base, carrier, holders,
+                                   relative)
+    qdot, D, J1 = closed_chain.manifold_velocity(J, q2dot, dependent, independent)
+    M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
+    _, _, jdq = planar.closure_terms(q, qdot, lengths, arm, first, last, base, carrier,
+                                     holders, relative)
+    Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, dependent, independent)
+    return Mr, hr, D, J1
+
+
+class PlanarTeam(Team):
+    """A planar team from a description: kinematics and dynamics of planar.py, the equations
+    of closed_chain.py, all compiled."""
+
+    def __init__(self, description: TeamDescription):
+        d = description
+        self.description = d
+        self.name = d.name
+        lengths, arm, first, last, base = [], [], [], [], []
+        for index, a in enumerate(d.arms):
+            first.append(len(lengths))
+            for link in a.links:
+                lengths.append(link.length)
+                arm.append(index)
+            last.append(len(lengths) - 1)
+            base.append([*a.base, math.radians(a.base_angle_deg)])
+        names = [a.name for a in d.arms]
+        grasps = d.object.grasps
+        g0 = _pose(grasps[0])
+        relative = [_compose(_invert(g0), _pose(g)) for g in grasps[1:]]
+        self.kinematics = planar.TeamKinematics(
+            lengths=np.array(lengths, float), arm=np.array(arm, np.int64),
+            first=np.array(first, np.int64), last=np.array(last, np.int64),
+            base=np.array(base, float), carrier=names.index(grasps[0].arm),
+            holders=np.array([names.index(g.arm) for g in grasps[1:]], np.int64),
+            relative=np.array(relative, float).reshape(-1, 3))
+        n = len(lengths)
+        self.independent = d.independent_indices
+        self.dependent = d.dependent_indices
+        self.sizes = Sizes(joints=n, constraints=self.kinematics.constraints,
+                           independent=len(self.independent))
+        self.joint_names = tuple(d.joint_names)
+        self._independent = np.array(self.independent, np.int64)
+        self._dependent = np.array(self.dependent, np.int64)
+        self.start = np.radians(np.concatenate([a.start_deg for a in d.arms]))
+        self.true_parameters = self.parameters(payload=0.0)
+        self.nominal_parameters = self._nominal_parameters()
+
+    # ---- parameters
+    def _arm_coefficients(self, arm_index: int, links, object_mass, object_com, object_inertia):
+        a = self.description.arms[arm_index]
+        lengths = [link.length for link in a.links]
+        masses = [link.mass for link in links]
+        coms = [list(link.com) for link in links]
+        inertias = [link.inertia for link in links]
+        if arm_index == self.kinematics.carrier and object_mass > 0:
+            # the object rides on the carrier's last link: a composite body
+            grasp = _pose(self.description.object.grasps[0])
+            x, y, _ = _compose(_invert(grasp), (*object_com, 0.0))
+            com = np.array([lengths[-1] + x, y])
+            total = masses[-1] + object_mass
+            moment = masses[-1] * np.array(coms[-1]) + object_mass * com
+            joint_inertia = (inertias[-1] + masses[-1] * float(np.dot(coms[-1], coms[-1]))
+                             + object_inertia + object_mass * float(com @ com))
+            masses[-1], coms[-1] = total, list(moment / total) if total else [0.0, 0.0]
+            inertias[-1] = joint_inertia - total * float(np.dot(coms[-1], coms[-1]))
+        return planar.arm_coefficients(lengths, masses, coms, inertias)
+
+    def parameters(self, payload: float = 0.0) -> np.ndarray:
+        """The true parameters (planar.pack_parameters), with a point mass `payload` (kg) at
+        the object's origin."""
+        o = self.description.object
+        mass = o.mass + payload
+        com = (np.array(o.com) * o.mass / mass).tolist() if mass else [0.0, 0.0]
+        inertia = (o.inertia + o.mass * float(np.dot(o.com, o.com))
+                   - mass * float(np.dot(com, com))) if mass else 0.0
+        blocks = [self._arm_coefficients(i, arm.links, mass, com, inertia)
+                  for i, arm in enumerate(self.description.arms)]
+        return self._pack(blocks)
+
+    def _nominal_parameters(self) -> np.ndarray:
+        nominal = self.description.nominal
+        if not nominal.arms:
+            return self.true_parameters.copy()
+        o = nominal.object if nominal.object is not None else self.description.object
+        blocks = []
+        for index, (arm, model) in enumerate(zip(self.description.arms, nominal.arms)):
+            if model.links:
+                blocks.append(self._arm_coefficients(index, model.links, o.mass, list(o.com),
+                                                     o.inertia))
+            else:
+                c, size = model.coefficients, len(arm.links)
+                blocks.append((np.array(c.A, float),
+                               np.array(c.B, float) if c.B else np.zeros((size, size)),
+                               np.array(c.Gamma, float) if c.Gamma else np.zeros((size, 2))))
+        return self._pack(blocks)
+
+    def _pack(self, blocks) -> np.ndarray:
+        n = self.sizes.joints
+        A, B, Gamma = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, 2))
+        for index, (a, b, gamma) in enumerate(blocks):
+            part = slice(self.kinematics.first[index], self.kinematics.last[index] + 1)
+            A[part, part], B[part, part], Gamma[part] = a, b, gamma
+        return planar.pack_parameters(A, B, Gamma, self.description.gravity)
+
+    # ---- what the systems evaluate
+    def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
+        """(qddot, lambda) of the constrained dynamics (closed_chain.kkt_solution)."""
+        k = self.kinematics
+        return _plant_solution(q, qdot, tau, G, params, stabilization, k.lengths, k.arm,
+                               k.first, k.last, k.base, k.carrier, k.holders, k.relative)
+
+    def terms(self, q, qdot, params):
+        """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
+        k = self.kinematics
+        M, h = planar.joint_dynamics(q, qdot, params, k.arm, k.first, k.last, k.base)
+        phi, J, jdq = planar.closure_terms(q, qdot, k.lengths, k.arm, k.first, k.last, k.base,
+                                           k.carrier, k.holders, k.relative)
+        return M, h, phi, J, jdq
+
+    def residual(self, q) -> np.ndarray:
+        k = self.kinematics
+        return planar.closure_terms(q, q, k.lengths, k.arm, k.first, k.last, k.base,
+                                    k.carrier, k.holders, k.relative)[0]
+
+    def solve_closure(self, q2, guess) -> np.ndarray:
+        """Q(0, q2) by Newton from `guess` (n); PoseError when it does not converge."""
+        k = self.kinematics
+        q2 = np.asarray(q2, float)
+        q, used = _newton(q2, np.asarray(guess, float), self._dependent, self._independent,
+                          k.lengths, k.arm, k.first, k.last, k.base, k.carrier, k.holders,
+                          k.relative, NEWTON_TOLERANCE, NEWTON_ITERATIONS)
+        if used < 0 or not np.isfinite(q).all():
+            shown = ", ".join(f"{math.degrees(x):.3f}" for x in q2)
+            raise PoseError(f"q2 = ({shown}) deg: Newton's method did not close the chain in "
+                            f"{NEWTON_ITERATIONS} steps (largest |phi| "
+                            f"{np.abs(self.residual(q)).max():.3g}): out of reach or singular")
+        return q
+
+    def closed_chain_pose(self, q2) -> np.ndarray:
+        return self.solve_closure(q2, self.start)
+
+    def check_pose(self, q2, guess=None) -> np.ndarray:
+        q = self.solve_closure(q2, self.start if guess is None else guess)
+        _, J = self.residual_and_jacobian(q)
+        smallest = np.linalg.svd(J[:, list(self.dependent)], compute_uv=False).min()
+        if smallest < SINGULAR_VALUE:
+            shown = ", ".join(f"{math.degrees(x):.3f}" for x in q2)
+            raise PoseError(f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
+                            f"block J1 of the constraint Jacobian has a singular value "
+                            f"{smallest:.2g} < {SINGULAR_VALUE:g}")
+        return q
+
+    def check_path(self, path) -> None:
+        guess = self.start
+        for index, q2 in enumerate(path):  # Newton from the pose before, as the controller does
+            try:
+                guess = self.check_pose(q2, guess)
+            except PoseError as error:
+                raise PathError(index, str(error)) from None
+
+    def residual_and_jacobian(self, q):
+        """(phi, J) at q."""
+        k = self.kinematics
+        phi, J, _ = planar.closure_terms(np.asarray(q, float), np.asarray(q, float), k.lengths,
+                                         k.arm, k.first, k.last, k.base, k.carrier, k.holders,
+                                         k.relative)
+        return phi, J
+
+    def manifold_model(self, q, q2dot, params):
+        """(M~, h~, D, J1) at a closed pose q (closed_chain.reduced_model)."""
+        k = self.kinematics
+        return _manifold_model(q, np.asarray(q2dot, float), params, self._dependent,
+                               self._independent, k.lengths, k.arm, k.first, k.last, k.base,
+                               k.carrier, k.holders, k.relative)
+
+    # ---- drawing
+    def arm_points(self, q) -> list[np.ndarray]:
+        k = self.kinematics
+        theta = planar.absolute_angles(np.asarray(q, float), k.arm, k.first, k.base)
+        points = []
+        for index in range(len(k.first)):
+            part = slice(k.first[index], k.last[index] + 1)
+            steps = np.c_[np.cos(theta[part]), np.sin(theta[part])] * k.lengths[part, None]
+            points.append(np.vstack([k.base[index, :2],
+                                     k.base[index, :2] + np.cumsum(steps, axis=0)]))
+        return points
+
+    @property
+    def arm_labels(self) -> tuple:
+        return tuple(f"{a.name} ({len(a.links)} links)" for a in self.description.arms)
+
+    @property
+    def bases(self) -> tuple:
+        return tuple(tuple(a.base) for a in self.description.arms)
+
+    def drawing(self, q):
+        """Each arm's links, then the object through the grasps (in order along its x axis)."""
+        arms = self.arm_points(q)
+        grasps = self.description.object.grasps
+        names = [a.name for a in self.description.arms]
+        order = sorted(range(len(grasps)), key=lambda i: grasps[i].position[0])
+        tips = np.array([arms[names.index(grasps[i].arm)][-1] for i in order])
+        return [(points, index) for index, points in enumerate(arms)] + [(tips, None)]
+
+    def poses_along(self, path) -> list[np.ndarray]:
+        poses, guess = [], self.start
+        for q2 in path:  # Newton from the pose before
+            guess = self.solve_closure(q2, guess)
+            poses.append(guess)
+        return poses
+
+    def tips(self, q) -> np.ndarray:
+        """(N, 3): each arm's tip x, y, angle."""
+        k = self.kinematics
+        return planar.tip_poses(np.asarray(q, float), k.lengths, k.arm, k.first, k.last, k.base)
+
+    def object_point(self, q) -> np.ndarray:
+        """The object frame's origin: grasp 0's tip frame moved by (grasp 0)^-1."""
+        x, y, angle = self.tips(q)[self.kinematics.carrier]
+        ox, oy, _ = _compose((x, y, angle), _invert(_pose(self.description.object.grasps[0])))
+        return np.array([ox, oy])
+
+
+def _pose(grasp) -> tuple:
+    return (float(grasp.position[0]), float(grasp.position[1]), math.radians(grasp.angle_deg))
+
+
+def _compose(a, b) -> tuple:
+    """a b for planar poses (x, y, angle)."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
+
+
+def _invert(a) -> tuple:
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (-(c * a[0] + s * a[1]), -(-s * a[0] + c * a[1]), -a[2])
+
+
+# ---------------------------------------------------------------- loading
+
+PAPER_TEAM = PaperTeam()
+
+
+_TEAMS: dict = {}  # id of a (cached) description -> (description, its PlanarTeam)
+
+
+def load_team(name_or_path: str) -> Team:
+    """"paper" (the closed form) or a description's PlanarTeam (one per description)."""
+    if name_or_path == "paper":
+        return PAPER_TEAM
+    description = load_description(name_or_path)
+    key = id(description)
+    if key not in _TEAMS:
+        _TEAMS[key] = (description, PlanarTeam(description))
+    return _TEAMS[key][1]
