@@ -254,7 +254,7 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
     names = [arm.name for arm in d.arms]
     for index, arm in enumerate(d.arms):
         field = f"{prefix}arms[{index}]"
-        if not arm.name or "." in arm.name or names.count(arm.name) > 1:
+        if not arm.name or "." in arm.name or arm.name in names[:index]:
             raise DescriptionError(f"{field}.name: must be a unique name without '.', got "
                                    f"{arm.name!r}")
         _vector(f"{field}.base", arm.base, 2, -100, 100)
@@ -275,7 +275,7 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
     held = [g.arm for g in o.grasps]
     for index, grasp in enumerate(o.grasps):
         field = f"{prefix}object.grasps[{index}]"
-        if grasp.arm not in names or held.count(grasp.arm) > 1:
+        if grasp.arm not in names or grasp.arm in held[:index]:
             raise DescriptionError(f"{field}.arm: must name an arm ({', '.join(names)}) once, "
                                    f"got {grasp.arm!r}")
         _vector(f"{field}.position", grasp.position, 2, -100, 100)

@@ -136,24 +136,35 @@ class PaperTeam(Team):
 def _newton(q2, guess, dependent, independent, lengths, arm, first, last, base, carrier,
             holders, relative, tolerance, iterations):
     """(q, iterations used or -1 when it did not converge): the dependent joints that close the
-    chain at q2, by Newton's method from `guess`."""
+    chain at q2, by Newton's method from `guess`, each step halved until |phi| falls."""
     q = guess.copy()
     for c in range(independent.shape[0]):
         q[independent[c]] = q2[c]
     m = dependent.shape[0]
+    phi, J, _ = planar.closure_terms(q, q, lengths, arm, first, last, base, carrier, holders,
+                                     relative)
+    size = np.abs(phi).max()
     for step in range(iterations):
-        phi, J, _ = planar.closure_terms(q, q, lengths, arm, first, last, base, carrier,
-                                         holders, relative)
-        if np.abs(phi).max() <= tolerance:
+        if size <= tolerance:
             return q, step
         J1 = np.empty((m, m))
         for r in range(m):
             for c in range(m):
                 J1[r, c] = J[r, dependent[c]]
         delta = np.linalg.solve(J1, phi)
-        for c in range(m):
-            q[dependent[c]] -= delta[c]
-    return q, -1
+        scale = 1.0
+        for _ in range(30):
+            trial = q.copy()
+            for c in range(m):
+                trial[dependent[c]] -= scale * delta[c]
+            phi_t, J_t, _ = planar.closure_terms(trial, trial, lengths, arm, first, last, base,
+                                                 carrier, holders, relative)
+            size_t = np.abs(phi_t).max()
+            if size_t < size or size_t <= tolerance:
+                break
+            scale *= 0.5
+        q, phi, J, size = trial, phi_t, J_t, size_t
+    return q, -1 if size > tolerance else iterations
 
 
 @numba.njit(cache=True)
