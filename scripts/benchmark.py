@@ -240,7 +240,7 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
         control_law.control_error_terms(model, gains, q2, q2dot, (0.0, 0.0), r[0:2], r[2:4],
                                         r[4:6], (0.0,) * 3, r[6:9])
         if network:
-            v, trace = compensator.forward_pass(weights, compensator.inputs(comp_ctx))
+            _, trace = compensator.forward_pass(weights, compensator.inputs(comp_ctx))
             compensator.weight_rates(weights, trace, delta_v)
     return 1e6 * _best_per_call(work, repetitions)
 
