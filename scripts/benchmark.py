@@ -6,6 +6,7 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --profile       # + where one trial's time goes
     .venv/bin/python scripts/benchmark.py --floor         # + what the framework alone costs
     .venv/bin/python scripts/benchmark.py --accuracy 20   # + mu against a 10x smaller step
+    .venv/bin/python scripts/benchmark.py --end-to-end 20 # only: the whole run vs plain numpy
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -16,6 +17,16 @@ recomputed, and the cost of the nudge alone is subtracted.
 solve, the control law, the network, the residual) replaced by constants, which leaves Drake's
 dispatch of the Python systems, the integrator, the loggers and the monitor; and the integrator
 alone, stepping empty Python systems with the diagram's continuous-state sizes.
+
+--end-to-end N replaces the timings above with the whole run: the wall time of
+`mm-drake run --config working --trials N` (the venv's command as a subprocess, into a temporary
+--out), its phases measured in this process by calling the library functions in the order the
+CLI's `run` calls them (load_config, run_experiment, claims.report, figures.make_figures; inside
+run_experiment the build, the trials and the writing of results, timed by wrapping
+TrialRunner.__init__, TrialRunner.run_trial and ResultsDirectory.start / record; the imports
+timed in a fresh interpreter), and next to them the plain numpy loop (mm_drake.numpy_loop: RK4
+at the same step, no Drake) for the same N trials, and the ratio. --set overrides apply to both
+loops; --widths is not used.
 """
 from __future__ import annotations
 
@@ -23,7 +34,13 @@ import argparse
 import cProfile
 import dataclasses
 import io
+import os
+import pathlib
 import pstats
+import re
+import subprocess
+import sys
+import tempfile
 import time
 from unittest import mock
 
@@ -36,7 +53,7 @@ from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
 from mm_drake.control_law import Gains
 from mm_drake.dynamics import parameter_constants
-from mm_drake.trials import TrialRunner
+from mm_drake.trials import ResultsDirectory, TrialRunner, run_experiment
 
 SYSTEMS = ("plant", "controller", "compensator", "estimator", "reference")
 
@@ -320,6 +337,135 @@ def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bo
                         if line.strip()))
 
 
+# ---------------------------------------------------------------- --end-to-end
+
+class _Stopwatch:
+    """Wraps methods of a class to add their wall time to a named total while in use."""
+
+    def __init__(self):
+        self.totals: dict[str, float] = {}
+        self.calls: dict[str, int] = {}
+        self._patches = []
+
+    def wrap(self, owner, method: str, phase: str) -> None:
+        original = getattr(owner, method)
+
+        def timed(*args, **kwargs):
+            started = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                self.totals[phase] = self.totals.get(phase, 0.0) + time.perf_counter() - started
+                self.calls[phase] = self.calls.get(phase, 0) + 1
+        self._patches.append(mock.patch.object(owner, method, timed))
+
+    def __enter__(self):
+        for patch in self._patches:
+            patch.start()
+        return self
+
+    def __exit__(self, *exc):
+        for patch in self._patches:
+            patch.stop()
+
+
+def _timed_subprocess(command, repeat: int = 1) -> tuple[float, str]:
+    """(the smallest wall time over `repeat` runs in s, the last run's stdout); raises on a
+    non-zero exit with the command's stderr."""
+    best, out = float("inf"), ""
+    for _ in range(repeat):
+        started = time.perf_counter()
+        done = subprocess.run(command, check=False, capture_output=True, text=True)
+        best = min(best, time.perf_counter() - started)
+        if done.returncode:
+            raise SystemExit(f"benchmark: {' '.join(map(str, command))} exited "
+                             f"{done.returncode}: {done.stderr.strip()}")
+        out = done.stdout
+    return best, out
+
+
+# What the CLI's `run` imports before its first trial (mm_drake.cli, then in _run config and
+# trials), timed inside a fresh interpreter.
+_IMPORTS = ("import time; t = time.perf_counter(); import mm_drake.cli; "
+            "from mm_drake.config import load_config; from mm_drake.trials import run_experiment; "
+            "print(time.perf_counter() - t)")
+
+
+def end_to_end(overrides, trials: int) -> None:
+    from mm_drake.numpy_loop import run_numpy_loop
+    python = sys.executable
+    command = pathlib.Path(python).with_name("mm-drake")
+    sets = [item for o in overrides for item in ("--set", o)]
+    print(f"--- end to end: mm-drake run --config working --trials {trials} "
+          f"{' '.join(sets)}".rstrip())
+    print(f"    load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+          f"on {os.cpu_count()} cores (a shared machine: other jobs change these figures)")
+    with tempfile.TemporaryDirectory(prefix="mm_drake_benchmark_") as tmp:
+        tmp = pathlib.Path(tmp)
+        # the real command, as a user runs it
+        wall, out = _timed_subprocess([command, "run", "--config", "working", "--trials",
+                                       str(trials), "--out", tmp / "cli", *sets])
+        found = re.search(r"([\d.]+) s of trials", out)
+        own = f" (it reports {found.group(1)} s of trials)" if found else ""
+        print(f"    the command: {wall:.2f} s wall{own}")
+
+        # its phases, in this process, in the CLI's order
+        interpreter, _ = _timed_subprocess([python, "-c", "pass"], repeat=3)
+        imports = min(float(_timed_subprocess([python, "-c", _IMPORTS])[1]) for _ in range(3))
+        out_dir = tmp / "phases"
+        started = time.perf_counter()
+        config = load_config("working", [*overrides, f"trials={trials}"])
+        configured = time.perf_counter() - started
+        watch = _Stopwatch()
+        watch.wrap(ResultsDirectory, "start", "results")
+        watch.wrap(TrialRunner, "__init__", "build")
+        watch.wrap(TrialRunner, "run_trial", "trials")
+        watch.wrap(ResultsDirectory, "record", "results")
+        started = time.perf_counter()
+        with watch:
+            rows = run_experiment(config, out_dir, progress=lambda row, total: None)
+        experiment = time.perf_counter() - started
+        figures_imported = "mm_drake.figures" in sys.modules
+        started = time.perf_counter()
+        from mm_drake.claims import report
+        (out_dir / "claims.md").write_text(report(out_dir) + "\n")
+        claims = time.perf_counter() - started
+        started = time.perf_counter()
+        from mm_drake import animation
+        from mm_drake.figures import make_figures
+        drawing = _Stopwatch()  # make_figures imports animate_trial when it animates
+        drawing.wrap(animation, "animate_trial", "animations")
+        with drawing:
+            written = make_figures(out_dir, animate=True)
+        figures = time.perf_counter() - started
+        animations = drawing.totals.get("animations", 0.0)
+
+        # the plain numpy loop, the same trials
+        numpy = run_numpy_loop(config, trials)
+
+    t = watch.totals
+    simulated = t["trials"]
+    rest = experiment - t["build"] - simulated - t["results"]
+    startup = interpreter + imports + configured + t["build"]
+    phases = startup + simulated + t["results"] + rest + claims + figures
+    print(f"    phases (in process): start-up {startup:.2f} s (interpreter {interpreter:.2f}, "
+          f"imports {imports:.2f}, load_config {configured:.3f}, build {t['build']:.2f}); "
+          f"trials {simulated:.2f} s ({simulated / trials:.3f} s each, "
+          f"{len(rows)} run); writing results {t['results']:.3f} s "
+          f"({watch.calls['results'] - 1} records); metrics and bookkeeping {rest:.3f} s; "
+          f"claims {claims:.2f} s; figures {figures:.2f} s ({len(written)} files, of which "
+          f"{drawing.calls.get('animations', 0)} animations {animations:.2f} s"
+          f"{'' if figures_imported else '; the import of matplotlib included'}); "
+          f"sum {phases:.2f} s")
+    per_trial = np.array([r["wall_time"] for r in numpy.rows])
+    print(f"    plain numpy loop (RK4 at {1e3 * config.simulation.step:g} ms): "
+          f"{numpy.wall_time:.2f} s for {trials} trials ({np.median(per_trial):.3f} s per trial, "
+          f"median; 250 trials ~ {250 * np.median(per_trial):.0f} s); last mu "
+          f"{numpy.rows[-1]['mu']:.4f} (diagram {rows[-1]['mu']:.4f})")
+    print(f"    ratio numpy loop / the command {numpy.wall_time / wall:.2f}; numpy loop / the "
+          f"diagram's trials alone {numpy.wall_time / simulated:.2f}")
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=20, help="N trials timed (default 20)")
@@ -336,7 +482,13 @@ def main(argv=None) -> None:
                              "the diagram with its math replaced by constants")
     parser.add_argument("--accuracy", type=int, default=0, metavar="N",
                         help="also compare mu over N trials with a run at a 10x smaller step")
+    parser.add_argument("--end-to-end", type=int, default=0, metavar="N",
+                        help="instead: the whole `mm-drake run --config working --trials N`, "
+                             "its phases, and the plain numpy loop for the same N trials")
     args = parser.parse_args(argv)
+    if args.end_to_end:
+        end_to_end(args.overrides, args.end_to_end)
+        return
     for width in args.widths:
         overrides = list(args.overrides) + [f"network.hidden_sizes=[{width}, {width}]"]
         benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor,
