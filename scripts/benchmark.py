@@ -54,7 +54,8 @@ from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
 from mm_drake.control_law import Gains
 from mm_drake.dynamics import parameter_constants
-from mm_drake.trials import ResultsDirectory, TrialRunner, run_experiment
+from mm_drake.results import ResultsDirectory
+from mm_drake.trials import TrialRunner, run_experiment
 
 SYSTEMS = ("plant", "controller", "compensator", "estimator", "reference")
 
@@ -240,7 +241,8 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
     reference = runner.diagram.GetSubsystemByName("reference")
     r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(ctx)).tolist()
     k, gains = _controller_constants(config)
-    plant_constants = parameter_constants(runner.plant.params)
+    plant_constants = parameter_constants(runner.plant.parameters(
+        runner.plant.GetMyContextFromRoot(runner.context)))
     compensator = runner.compensator
     network = isinstance(compensator, NeuralCompensator)
     if network:
