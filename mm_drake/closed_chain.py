@@ -18,8 +18,54 @@ order; tau and G are returned in q order.
 
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numba
 import numpy as np
+
+
+@dc.dataclass(frozen=True)
+class Gains:
+    """Kp, Kv (k each, 1/s^2 and 1/s) on x2 = q2; Kf (m, dimensionless) on the force error."""
+    kp: tuple
+    kv: tuple
+    kf: tuple
+
+
+@numba.njit(cache=True, error_model="numpy")
+def solve(A, b):
+    """x with A x = b (b a vector or a matrix of columns), by Gaussian elimination with partial
+    pivoting: the small systems here cost less this way than through LAPACK, and an exactly
+    singular A gives inf or NaN (which the trial's monitor reports) instead of an exception."""
+    n = A.shape[0]
+    M = A.copy()
+    X = b.copy().reshape((n, -1))
+    for col in range(n):
+        pivot = col
+        for row in range(col + 1, n):
+            if abs(M[row, col]) > abs(M[pivot, col]):
+                pivot = row
+        if pivot != col:
+            for c in range(n):
+                M[col, c], M[pivot, c] = M[pivot, c], M[col, c]
+            for c in range(X.shape[1]):
+                X[col, c], X[pivot, c] = X[pivot, c], X[col, c]
+        inverse = 1.0 / M[col, col]
+        for row in range(col + 1, n):
+            factor = M[row, col] * inverse
+            if factor != 0.0:
+                for c in range(col + 1, n):
+                    M[row, c] -= factor * M[col, c]
+                for c in range(X.shape[1]):
+                    X[row, c] -= factor * X[col, c]
+    for col in range(n - 1, -1, -1):
+        inverse = 1.0 / M[col, col]
+        for c in range(X.shape[1]):
+            total = X[col, c]
+            for k in range(col + 1, n):
+                total -= M[col, k] * X[k, c]
+            X[col, c] = total * inverse
+    return X.reshape(b.shape)
 
 
 @numba.njit(cache=True)
@@ -34,7 +80,7 @@ def kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a):
     rhs = np.empty(n + m)
     rhs[:n] = tau - h
     rhs[n:] = -jdq - 2.0 * a * (J @ qdot) - a * a * phi
-    return np.linalg.solve(K, rhs)
+    return solve(K, rhs)
 
 
 @numba.njit(cache=True)
@@ -49,7 +95,7 @@ def manifold_velocity(J, qdot_independent, dependent, independent):
             J1[r, c] = J[r, dependent[c]]
         for c in range(k):
             J2[r, c] = J[r, independent[c]]
-    D = -np.linalg.solve(J1, J2)
+    D = -solve(J1, J2)
     qdot = np.empty(n)
     w = D @ qdot_independent
     for c in range(m):
@@ -74,7 +120,7 @@ def reduced_model(M, h, jdq, D, J1, dependent, independent):
     T = np.eye(n)
     T[:m, m:] = D
     Tdot_xdot = np.zeros(n)
-    Tdot_xdot[:m] = -np.linalg.solve(J1, jdq)
+    Tdot_xdot[:m] = -solve(J1, jdq)
     hx = np.empty(n)
     for r in range(n):
         hx[r] = h[order[r]]
@@ -129,6 +175,55 @@ def control_error(Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddo
     n = Mr.shape[0]
     force = np.zeros(n)
     force[:m] = (1.0 + kf) * (J1.T @ (lambda_d - lambda_))
-    delta_v = np.linalg.solve(Mr, force)
+    delta_v = solve(Mr, force)
     delta_v[m:] += motion_terms(q2, q2dot, q2_d, q2dot_d, q2ddot_d, kp, kv) - q2ddot
     return delta_v
+
+
+# ---------------------------------------------------------------- what the systems evaluate
+# One compiled call per evaluation: the blocks of the diagram read their whole input vectors
+# (the state (q, qdot), the reference (q2^d, q2dot^d, q2ddot^d, lambda^d)) and split them here.
+
+@numba.njit(cache=True)
+def plant_outputs(M, h, J, jdq, phi, x, tau, G, a):
+    """The plant's cached solution (layout.solution_layout): qddot, lambda, the applied torque
+    tau - G lambda, then the state derivative (qdot, qddot)."""
+    n, m = M.shape[0], J.shape[0]
+    qdot = x[n:]
+    solution = kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a)
+    out = np.empty(4 * n + m)
+    out[:n + m] = solution
+    out[n + m:2 * n + m] = tau - G @ solution[n:]
+    out[2 * n + m:3 * n + m] = qdot
+    out[3 * n + m:] = solution[:n]
+    return out
+
+
+@numba.njit(cache=True)
+def _split(x, r, independent, m):
+    """(q2, q2dot) from the state and (q2^d, q2dot^d, q2ddot^d, lambda^d) from the reference."""
+    k = independent.shape[0]
+    n = x.shape[0] // 2
+    q2, q2dot = np.empty(k), np.empty(k)
+    for c in range(k):
+        q2[c] = x[independent[c]]
+        q2dot[c] = x[n + independent[c]]
+    return q2, q2dot, r[:k], r[k:2 * k], r[2 * k:3 * k], r[3 * k:3 * k + m]
+
+
+@numba.njit(cache=True)
+def controller_outputs(Mr, hr, D, J1, dependent, independent, kp, kv, kf, x, r, v):
+    """(tau_ff, G) of eq. (6) at the state x and the reference r."""
+    q2, q2dot, q2_d, q2dot_d, q2ddot_d, lambda_d = _split(x, r, independent, dependent.shape[0])
+    return (torque(Mr, hr, D, J1, dependent, independent, kp, kv, kf, q2, q2dot, q2_d, q2dot_d,
+                   q2ddot_d, lambda_d, v),
+            force_gain(D, J1, dependent, independent, kf))
+
+
+@numba.njit(cache=True)
+def controller_error(Mr, J1, independent, kp, kv, kf, x, r, q2ddot, lambda_):
+    """Delta_v of eq. (7) at the state x, the reference r, the estimated q2'' and the force."""
+    m = J1.shape[0]
+    q2, q2dot, q2_d, q2dot_d, q2ddot_d, lambda_d = _split(x, r, independent, m)
+    return control_error(Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d,
+                         lambda_, lambda_d)

@@ -8,7 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from .layout import PAPER, STATE
-from .network import NetworkEvaluator, NetworkSpec
+from .network import NetworkEvaluator, NetworkSpec, normalized_inputs
 
 
 class LearningCompensator(LeafSystem):
@@ -48,9 +48,10 @@ class LearningCompensator(LeafSystem):
         inputs = sizes.network_inputs
         centre = np.zeros(inputs) if centre is None else np.asarray(centre, dtype=float)
         scale = 1.0 / (np.ones(inputs) if half_range is None else np.asarray(half_range, float))
-        self._normalization = tuple(zip(centre.tolist(), scale.tolist()))
-        self._q2 = q2_state if isinstance(q2_state, slice) else list(q2_state)
-        self._q2dot = q2dot_state if isinstance(q2dot_state, slice) else list(q2dot_state)
+        self._centre, self._scale = centre, scale
+        index = np.arange(sizes.state)
+        self._q2 = index[q2_state if isinstance(q2_state, slice) else list(q2_state)]
+        self._q2dot = index[q2dot_state if isinstance(q2dot_state, slice) else list(q2dot_state)]
         self._state = self.DeclareVectorInputPort("state", sizes.state)
         self._accel = self.DeclareVectorInputPort("acceleration", sizes.independent)
         self._delta_v = self.DeclareVectorInputPort("delta_v", sizes.joints)
@@ -92,9 +93,8 @@ class LearningCompensator(LeafSystem):
 
     def inputs(self, context) -> np.ndarray:
         """Z normalised, laid out as layout.NETWORK_INPUT."""
-        x = self._state.Eval(context)
-        z = x[self._q2].tolist() + x[self._q2dot].tolist() + self._accel.Eval(context).tolist()
-        return np.array([(value - c) * s for value, (c, s) in zip(z, self._normalization)])
+        return normalized_inputs(self._state.Eval(context), self._accel.Eval(context), self._q2,
+                                 self._q2dot, self._centre, self._scale)
 
     def forward_pass(self, weights, z):
         raise NotImplementedError

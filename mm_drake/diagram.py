@@ -14,14 +14,14 @@ from . import network
 from .adaptive import AdaptiveCompensator
 from .compensator import NeuralCompensator
 from .config import Config
-from .control_law import Gains
-from .controller import HybridController
+from .closed_chain import Gains
+from .dynamics import parameter_constants
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .layout import reference_layout
-from .plant import TwoArmPlant
-from .reference import ReferenceGenerator
-from .scenarios import JointFriction
+from .reference import make_reference as make_reference_system
+from .trajectory import third_order_exponential
+from .scenarios import JointFriction, with_payload
 from .team import PaperTeam
 from .team_systems import CooperativeController, CooperativePlant
 
@@ -35,17 +35,30 @@ LOGS = {
 }
 
 
-def make_reference(config: Config) -> ReferenceGenerator:
+def make_reference(config: Config):
+    """The reference system of the config's task (mm_drake.reference)."""
     t = config.trajectory
-    return ReferenceGenerator(np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg),
-                              t.lambda_initial, t.lambda_final, t.alpha)
+    return make_reference_system(np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg),
+                                 t.lambda_initial, t.lambda_final, t.alpha)
+
+
+def desired_motion(config: Config, time: float):
+    """(q2^d, q2dot^d, q2ddot^d) at `time`, arrays."""
+    t = config.trajectory
+    return third_order_exponential(time, np.radians(t.q2_initial_deg),
+                                   np.radians(t.q2_final_deg), t.alpha)
+
+
+def desired_force(config: Config, time: float) -> np.ndarray:
+    """lambda^d at `time`."""
+    t = config.trajectory
+    return third_order_exponential(time, t.lambda_initial, t.lambda_final, t.alpha)[0]
 
 
 def input_normalization(config: Config):
     """(centre, half range) of each network input over the desired task: q2, q2dot, q2ddot."""
-    reference = make_reference(config)
     times = np.linspace(0.0, config.simulation.trial_duration, 401)
-    samples = np.array([np.concatenate(reference.motion(t)) for t in times])
+    samples = np.array([np.concatenate(desired_motion(config, t)) for t in times])
     low, high = samples.min(axis=0), samples.max(axis=0)
     half = 0.5 * (high - low)
     return 0.5 * (high + low), np.where(half > 1e-12, half, 1.0)
@@ -106,23 +119,37 @@ def _index(indices):
     return indices
 
 
+def plant_parameters(config: Config, payload: float = 0.0) -> np.ndarray:
+    """The true parameters of the config's system (the plant's numeric parameter): the paper's
+    lumped constants (config.plant_parameters) or a team's link-pair coefficients, with a point
+    mass `payload` (kg) at the held object (the common tip of the paper's pair)."""
+    team = config.team()
+    if isinstance(team, PaperTeam):
+        params = config.plant_parameters.build()
+        return np.array(parameter_constants(with_payload(params, payload) if payload
+                                            else params))
+    return team.parameters(payload=payload)
+
+
+def controller_parameters(config: Config) -> np.ndarray:
+    """The model the controller believes: the nominal one, or the plant's own
+    (controller_model: exact)."""
+    team = config.team()
+    if config.controller_model == "exact":
+        return plant_parameters(config)
+    if isinstance(team, PaperTeam):
+        return np.array(parameter_constants(config.controller_parameters.build()))
+    return team.nominal_parameters
+
+
 def make_plant_and_controller(config: Config):
-    """(plant, controller) of the config's system: TwoArmPlant and HybridController for the
-    paper's closed form, CooperativePlant and CooperativeController for a team."""
+    """(plant, controller): the closed chain of the config's system and eq. (6) on its model."""
     team = config.team()
     gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv),
                   kf=tuple(config.gains.kf))
-    implicit = config.force_sensor.time_constant == 0
-    true_model = config.controller_model == "exact"
-    if isinstance(team, PaperTeam):
-        plant = TwoArmPlant(config.plant_parameters.build(), config.simulation.baumgarte)
-        nominal = (config.plant_parameters if true_model else config.controller_parameters)
-        controller = HybridController(nominal.build(), gains, implicit_force_loop=implicit)
-        return plant, controller
-    plant = CooperativePlant(team, stabilization=config.simulation.baumgarte)
-    controller = CooperativeController(
-        team, gains, params=team.true_parameters if true_model else team.nominal_parameters,
-        implicit_force_loop=implicit)
+    plant = CooperativePlant(team, plant_parameters(config), config.simulation.baumgarte)
+    controller = CooperativeController(team, gains, controller_parameters(config),
+                                       implicit_force_loop=config.force_sensor.time_constant == 0)
     return plant, controller
 
 

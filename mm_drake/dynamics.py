@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from .parameters import ModelParameters
@@ -18,7 +19,7 @@ def mass_matrix(q, params: ModelParameters) -> np.ndarray:
     """M(q), (5, 5), symmetric; positive definite for a physical parameter set. M1[1,1] =
     c1 + c4 + c6 + 2 c5 cos q12 + 2 c2 cos q13 + 2 c3 cos(q12 + q13) (erratum: the printed one
     loses 2 c2 cos q13); the entries are those of `mass_entries`."""
-    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(q, parameter_constants(params))
+    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(np.asarray(q, float), parameter_constants(params))
     return np.array([[m11, m12, m13, 0.0, 0.0],
                      [m12, m22, m23, 0.0, 0.0],
                      [m13, m23, m33, 0.0, 0.0],
@@ -29,7 +30,8 @@ def mass_matrix(q, params: ModelParameters) -> np.ndarray:
 def bias_term(q, qdot, params: ModelParameters) -> np.ndarray:
     """h = C(q, qdot) qdot, (5,): Coriolis and centrifugal torques (no gravity, no friction),
     from `bias_entries`."""
-    return np.array(bias_entries(q, qdot, parameter_constants(params)))
+    return np.array(bias_entries(np.asarray(q, float), np.asarray(qdot, float),
+                                 parameter_constants(params)))
 
 
 def kinetic_energy(q, qdot, params: ModelParameters) -> float:
@@ -39,9 +41,8 @@ def kinetic_energy(q, qdot, params: ModelParameters) -> float:
 
 
 # ---------------------------------------------------------------- scalar path
-# M and h as tuples of Python floats (no numpy arrays): the simulation evaluates them thousands
-# of times per trial, on 5x5 matrices where numpy's per-call overhead dominates. mass_matrix and
-# bias_term above are these entries as arrays.
+# M and h entry by entry, compiled (numba): the simulation evaluates them thousands of times per
+# trial (mm_drake.appendix_g). mass_matrix and bias_term above are these entries as arrays.
 
 def parameter_constants(params: ModelParameters) -> tuple:
     """(c1, ..., c6 of robot 1, c4, c5, c6 of robot 2) as a flat tuple of floats."""
@@ -49,6 +50,7 @@ def parameter_constants(params: ModelParameters) -> tuple:
     return (a.c1, a.c2, a.c3, a.c4, a.c5, a.c6, b.c4, b.c5, b.c6)
 
 
+@numba.njit(cache=True)
 def mass_entries(q, k: tuple) -> tuple:
     """The independent entries of M(q): (m11, m12, m13, m22, m23, m33) of M1 and
     (n11, n12, n22) of M2; k = parameter_constants(params)."""
@@ -67,6 +69,7 @@ def mass_entries(q, k: tuple) -> tuple:
     return (m11, m12, m13, m22, m23, m33, e4 + e6 + 2.0 * e5 * cb, n12, e4)
 
 
+@numba.njit(cache=True)
 def bias_entries(q, qdot, k: tuple) -> tuple:
     """h = C(q, qdot) qdot as a 5-tuple of floats; k = parameter_constants(params)."""
     c2, c3, c5, e5 = k[1], k[2], k[4], k[7]

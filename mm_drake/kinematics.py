@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from .parameters import BASE_POSITIONS, LINK_LENGTHS
@@ -18,7 +19,7 @@ _B2X = BASE_POSITIONS[1][0]
 
 def tip_positions(q) -> tuple[np.ndarray, np.ndarray]:
     """The tip (x, y) of robot 1 and of robot 2, in m."""
-    x1, x2, x3, y1, y2, y3, v1, v2, z1, z2 = link_vectors(q)
+    x1, x2, x3, y1, y2, y3, v1, v2, z1, z2 = link_vectors(_array(q))
     return np.array([x1 + x2 + x3, y1 + y2 + y3]), np.array([_B2X + v1 + v2, z1 + z2])
 
 
@@ -35,18 +36,22 @@ def joint_positions(q) -> tuple[np.ndarray, np.ndarray]:
 
 def constraint(q) -> np.ndarray:
     """phi1..phi3 of section 6: tip x, tip y (m) and orientation (rad) mismatch."""
-    return np.array(constraint_values(q))
+    return np.array(constraint_values(_array(q)))
 
 
 def constraint_jacobian(q) -> np.ndarray:
     """J = d phi / dq, (3, 5)."""
-    jx, jy = jacobian_rows(link_vectors(q))
+    jx, jy = jacobian_rows(link_vectors(_array(q)))
     return np.array([jx, jy, (1.0, 1.0, 1.0, -1.0, -1.0)])
 
 
 def constraint_bias(q, qdot) -> np.ndarray:
     """Jdot qdot, (3,): the constraint acceleration at zero joint acceleration."""
-    return np.array([*jdot_qdot(link_vectors(q), qdot), 0.0])
+    return np.array([*jdot_qdot(link_vectors(_array(q)), _array(qdot)), 0.0])
+
+
+def _array(x) -> np.ndarray:
+    return np.asarray(x, dtype=float)
 
 
 class PoseError(ValueError):
@@ -65,28 +70,46 @@ def omega(q2, singular_margin: float = 1e-6) -> np.ndarray:
 
 def omega_angles(q21: float, q22: float, singular_margin: float = 1e-6) -> tuple:
     """Omega(q21, q22) as a tuple (q11, q12, q13) of floats; raises PoseError as omega does."""
+    status, q11, q12, q13, wx, wy, cos12 = omega_core(q21, q22, singular_margin)
+    if status == OMEGA_NOT_FINITE:
+        raise PoseError(f"q2 = {q21!r}, {q22!r}: must be finite")
+    l1, l2 = _L1[0], _L1[1]
+    if status == OMEGA_OUT_OF_REACH:
+        raise PoseError(
+            f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is out of reach: "
+            f"robot 1's wrist is {math.hypot(wx, wy):.4f} m from its base, reach is "
+            f"[{abs(l1 - l2):.1f}, {l1 + l2:.1f}] m")
+    if status == OMEGA_SINGULAR:
+        raise PoseError(
+            f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is a singular pose of "
+            f"robot 1 (elbow q12 within {math.degrees(math.sqrt(2 * singular_margin)):.3f} deg "
+            "of 0 or 180 deg)")
+    return q11, q12, q13
+
+
+OMEGA_OK, OMEGA_NOT_FINITE, OMEGA_OUT_OF_REACH, OMEGA_SINGULAR = 0, 1, 2, 3
+
+
+@numba.njit(cache=True)
+def omega_core(q21, q22, singular_margin):
+    """(status, q11, q12, q13, wx, wy, cos q12) of Omega(q21, q22), compiled: status OMEGA_OK,
+    or why there is no Omega (robot 1's wrist (wx, wy) out of reach, a singular elbow)."""
     # robot 1's wrist = common tip moved back along the common link (robot 1's last link
     # points opposite to robot 2's).
     wx = _B2X + _L2[0] * math.cos(q21) + (_L2[1] + _L1[2]) * math.cos(q21 + q22)
     wy = _L2[0] * math.sin(q21) + (_L2[1] + _L1[2]) * math.sin(q21 + q22)
     if not (math.isfinite(wx) and math.isfinite(wy)):
-        raise PoseError(f"q2 = {q21!r}, {q22!r}: must be finite")
+        return 1, 0.0, 0.0, 0.0, wx, wy, 0.0
     l1, l2 = _L1[0], _L1[1]
     cos12 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2 * l1 * l2)
     if abs(cos12) > 1.0:
-        raise PoseError(
-            f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is out of reach: "
-            f"robot 1's wrist is {math.hypot(wx, wy):.4f} m from its base, reach is "
-            f"[{abs(l1 - l2):.1f}, {l1 + l2:.1f}] m")
+        return 2, 0.0, 0.0, 0.0, wx, wy, cos12
     if abs(cos12) > 1.0 - singular_margin:
-        raise PoseError(
-            f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is a singular pose of "
-            f"robot 1 (elbow q12 within {math.degrees(math.sqrt(2 * singular_margin)):.3f} deg "
-            "of 0 or 180 deg)")
+        return 3, 0.0, 0.0, 0.0, wx, wy, cos12
     q12 = -math.acos(cos12)
     q11 = math.atan2(wy, wx) - math.atan2(l2 * math.sin(q12), l1 + l2 * math.cos(q12))
     q13 = q21 + q22 - math.pi - q11 - q12
-    return q11, q12, q13
+    return 0, q11, q12, q13, wx, wy, cos12
 
 
 def omega_jacobian(q) -> np.ndarray:
@@ -101,9 +124,10 @@ def closed_chain_pose(q2) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- scalar path
-# As tuples of Python floats: the simulation evaluates these thousands of times per trial. The
-# array functions above are built on them.
+# Compiled (numba): the simulation evaluates them thousands of times per trial
+# (mm_drake.appendix_g). The array functions above are built on them.
 
+@numba.njit(cache=True)
 def link_vectors(q) -> tuple:
     """The links as vectors, (x1, x2, x3, y1, y2, y3) of robot 1 and (v1, v2, z1, z2) of
     robot 2 (x, v: the x components, y, z: the y components), floats."""
@@ -119,6 +143,7 @@ def link_vectors(q) -> tuple:
             l21 * math.cos(b1), l22 * math.cos(b2), l21 * math.sin(b1), l22 * math.sin(b2))
 
 
+@numba.njit(cache=True)
 def jacobian_rows(links) -> tuple:
     """(jx, jy): the first two rows of J from link_vectors (5-tuples); the third row of J is
     (1, 1, 1, -1, -1)."""
@@ -128,6 +153,7 @@ def jacobian_rows(links) -> tuple:
     return ((-(y1 + s2), -s2, -y3, z1 + z2, z2), (x1 + c2, c2, x3, -(v1 + v2), -v2))
 
 
+@numba.njit(cache=True)
 def jdot_qdot(links, qdot) -> tuple:
     """The first two entries of Jdot qdot = constraint_bias(q, qdot) (the third is 0)."""
     x1, x2, x3, y1, y2, y3, v1, v2, z1, z2 = links
@@ -141,6 +167,7 @@ def jdot_qdot(links, qdot) -> tuple:
             z1 * u1 + z2 * u2 - y1 * w1 - y2 * w2 - y3 * w3)
 
 
+@numba.njit(cache=True)
 def constraint_terms(q, qdot) -> tuple:
     """phi, J and Jdot qdot in one pass, as Python floats (no numpy arrays):
     (jx, jy, phi, jdot_qdot) with jx, jy the first two rows of J (5-tuples; the third row is
@@ -151,11 +178,13 @@ def constraint_terms(q, qdot) -> tuple:
     return jx, jy, _phi(jx, jy, q), jdot_qdot(links, qdot)
 
 
+@numba.njit(cache=True)
 def _phi(jx, jy, q) -> tuple:
     # tip 1 = (jy[0], -jx[0]); tip 2 = (base x - jy[3], jx[3])
     return (jy[0] + jy[3] - _B2X, -jx[0] - jx[3], q[0] + q[1] + q[2] - q[3] - q[4] + math.pi)
 
 
+@numba.njit(cache=True)
 def constraint_values(q) -> tuple:
     """constraint(q) as a 3-tuple of floats."""
     jx, jy = jacobian_rows(link_vectors(q))

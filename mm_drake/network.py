@@ -1,7 +1,8 @@
 """The compensator network of section 4: v = g(Z, Theta), g = c tanh, trained by eq. (16).
 
-Defined in torch (`TorchNetwork`); the simulation evaluates it with `NetworkEvaluator`, Drake's
-C++ MultilayerPerceptron, which the tests check against torch autograd. Theta packs the layers
+Defined in torch (`TorchNetwork`); the simulation evaluates it with `NetworkEvaluator`, the
+forward pass and eq. (16) by backpropagation compiled with numba, which the tests check against
+torch autograd. Theta packs the layers
 from the input to the output, each as its weight matrix (row-major) then its bias when biases
 are on. In the paper's notation, for 6-20-20-5: S (20x6), R (20x20), W (5x20).
 """
@@ -10,7 +11,9 @@ from __future__ import annotations
 
 import dataclasses as dc
 import functools
+import math
 
+import numba
 import numpy as np
 
 
@@ -105,73 +108,112 @@ class TorchNetwork:
         return np.concatenate([p.detach().numpy().reshape(-1) for p in self.parameters()])
 
 
-class NetworkEvaluator:
-    """v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16), evaluated by
-    Drake's C++ MultilayerPerceptron.
+@numba.njit(cache=True)
+def normalized_inputs(x, acceleration, q2, q2dot, centre, scale):
+    """Z = (q2, q2dot, q2'') from the state x (at the indices q2, q2dot) and the acceleration,
+    as (Z - centre) * scale (scale: 1 / half range)."""
+    k = q2.shape[0]
+    z = np.empty(3 * k)
+    for c in range(k):
+        z[c] = (x[q2[c]] - centre[c]) * scale[c]
+        z[k + c] = (x[q2dot[c]] - centre[k + c]) * scale[k + c]
+        z[2 * k + c] = (acceleration[c] - centre[2 * k + c]) * scale[2 * k + c]
+    return z
 
-    The MLP is tanh on every layer, y_(l+1) = tanh(W'_l y_l + b_l). The network's hidden scale c
-    (h_(l+1) = c tanh(.)) is folded into the next layer's weights, W'_l = c W_l for l >= 1, and the
-    output scale is applied outside (v = c_out tanh(.)). The rate is the MLP's backpropagation of
-    the loss lambda_n (c_out * Delta_v) . y, which is lambda_n (dv/dTheta)^T Delta_v, times the
-    same fold. Theta is mapped to the MLP's parameter layout (per layer the weights column-major,
-    then the biases) with one index array; without biases the MLP's biases stay zero."""
+
+@numba.njit(cache=True)
+def network_forward(theta, z, sizes, unit_scale, biases):
+    """(v, trace) of v = g(Z, Theta): per layer h_(l+1) = c_l tanh(W_l h_l + b_l), with W_l
+    row-major then b_l (when biases) in Theta, layer after layer; unit_scale holds c of every
+    unit of every layer (the hidden scale repeated, then the output scales). trace: the input
+    and every layer's tanh, concatenated (what network_rate needs)."""
+    layers = sizes.shape[0] - 1
+    total = z.shape[0]
+    for l in range(layers):
+        total += sizes[l + 1]
+    trace = np.empty(total)
+    trace[:z.shape[0]] = z
+    h = z.copy()
+    offset, start, unit = 0, z.shape[0], 0
+    for l in range(layers):
+        rows, columns = sizes[l + 1], sizes[l]
+        out = np.empty(rows)
+        for r in range(rows):
+            acc = 0.0
+            base = offset + r * columns
+            for c in range(columns):
+                acc += theta[base + c] * h[c]
+            if biases:
+                acc += theta[offset + rows * columns + r]
+            t = math.tanh(acc)
+            trace[start + r] = t
+            out[r] = unit_scale[unit + r] * t
+        offset += rows * columns + (rows if biases else 0)
+        start += rows
+        unit += rows
+        h = out
+    return h, trace
+
+
+@numba.njit(cache=True)
+def network_rate(theta, trace, delta_v, learning_rate, sizes, unit_scale, biases):
+    """Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16 with d(Delta_v)/dTheta = -dv/dTheta)
+    by backpropagation through the trace of network_forward."""
+    layers = sizes.shape[0] - 1
+    rate = np.empty(theta.shape[0])
+    # where each layer's parameters, tanh values and unit scales start
+    offsets = np.empty(layers, np.int64)
+    starts = np.empty(layers + 1, np.int64)
+    units = np.empty(layers, np.int64)
+    offset, start, unit = 0, 0, 0
+    for l in range(layers):
+        offsets[l], starts[l], units[l] = offset, start, unit
+        offset += sizes[l + 1] * sizes[l] + (sizes[l + 1] if biases else 0)
+        start += sizes[l]
+        unit += sizes[l + 1]
+    starts[layers] = start
+    grad = learning_rate * delta_v
+    for l in range(layers - 1, -1, -1):
+        rows, columns = sizes[l + 1], sizes[l]
+        t0 = starts[l + 1]      # this layer's tanh in the trace
+        h0 = starts[l]          # its input: z, or the previous layer's c * tanh
+        delta = np.empty(rows)
+        for r in range(rows):
+            t = trace[t0 + r]
+            delta[r] = grad[r] * unit_scale[units[l] + r] * (1.0 - t * t)
+        for r in range(rows):
+            base = offsets[l] + r * columns
+            for c in range(columns):
+                h = trace[h0 + c] if l == 0 else unit_scale[units[l - 1] + c] * trace[h0 + c]
+                rate[base + c] = delta[r] * h
+            if biases:
+                rate[offsets[l] + rows * columns + r] = delta[r]
+        if l:
+            back = np.zeros(columns)
+            for r in range(rows):
+                base = offsets[l] + r * columns
+                for c in range(columns):
+                    back[c] += theta[base + c] * delta[r]
+            grad = back
+    return rate
+
+
+class NetworkEvaluator:
+    """v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v (eq. 16) for a spec,
+    compiled (network_forward, network_rate); tests check both against torch autograd."""
 
     def __init__(self, spec: NetworkSpec):
         self.spec = spec
-        self._mlp = None  # made at the first call: a System made while a diagram is being
-        # built would shift the system ids that Drake writes into the diagram's graphviz
-        self._output_scale = np.asarray(spec.scales[-1], dtype=float)
-        self._dloss = np.zeros(spec.sizes[-1])
-        fold = np.ones(spec.size)
-        for layer, (w, _) in enumerate(spec.slices[1:], start=1):
-            fold[w] = float(spec.scales[layer - 1])
-        self._fold = None if (fold == 1.0).all() else fold
-
-    def _make(self) -> None:
-        from pydrake.systems.primitives import MultilayerPerceptron, PerceptronActivationType
-        spec = self.spec
-        mlp = MultilayerPerceptron(list(spec.sizes),
-                                   [PerceptronActivationType.kTanh] * len(spec.layer_shapes))
-        context = mlp.CreateDefaultContext()
-        count = mlp.num_parameters()
-        # where each MLP parameter is: set them to their own index and read them back per layer
-        mlp.SetParameters(context, np.arange(count, dtype=float))
-        index = np.empty(spec.size, dtype=np.intp)
-        for layer, ((w, b), shape) in enumerate(zip(spec.slices, spec.layer_shapes)):
-            index[w] = mlp.GetWeights(context, layer).reshape(-1)  # row-major
-            if b is not None:
-                index[b] = mlp.GetBiases(context, layer)
-        self._index = index
-        self._parameters = np.zeros(count)
-        self._gradient = np.zeros(count)
-        self._context = context
-        self._mlp = mlp
-
-    def _set(self, theta) -> None:
-        if self._mlp is None:
-            self._make()
-        self._parameters[self._index] = theta if self._fold is None else theta * self._fold
-        self._mlp.SetParameters(self._context, self._parameters)
+        self._sizes = np.array(spec.sizes, dtype=np.int64)
+        self._unit_scale = np.concatenate([np.broadcast_to(np.asarray(c, float), (o,))
+                                           for c, (o, _) in zip(spec.scales, spec.layer_shapes)])
+        self._biases = bool(spec.biases)
 
     def forward(self, theta, z):
-        """(v, trace): v a new array, the trace what `weight_rate` needs (z itself: the
-        backpropagation repeats the forward pass in C++)."""
-        self._set(theta)
-        z = np.asarray(z, dtype=float)
-        y = self._mlp.BatchOutput(self._context, z.reshape(-1, 1))
-        return self._output_scale * y[:, 0], z
-
-    def _loss(self, y, dloss_dy):
-        dloss_dy[:, 0] = self._dloss
-        return 0.0
+        """(v, trace): v a new array, the trace what `weight_rate` needs."""
+        return network_forward(theta, z, self._sizes, self._unit_scale, self._biases)
 
     def weight_rate(self, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
-        """Theta_dot = lambda_n (dv/dTheta)^T Delta_v at Theta and the input of `forward`'s
-        trace (eq. 16), a new array."""
-        self._set(theta)
-        np.multiply(self._output_scale, delta_v, out=self._dloss)
-        self._dloss *= learning_rate
-        self._mlp.Backpropagation(self._context, trace.reshape(-1, 1), self._loss,
-                                  self._gradient)
-        rate = self._gradient[self._index]
-        return rate if self._fold is None else rate * self._fold
+        """Theta_dot at Theta and the trace of `forward`, a new array."""
+        return network_rate(theta, trace, np.asarray(delta_v, float), float(learning_rate),
+                            self._sizes, self._unit_scale, self._biases)

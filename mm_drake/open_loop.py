@@ -9,7 +9,9 @@ from pydrake.systems.primitives import LogVectorOutput, Sine
 from . import kinematics
 from .parameters import TABLE_I_TRUE, ModelParameters
 from .diagram import make_simulator
-from .plant import TwoArmPlant
+from .dynamics import parameter_constants
+from .team import PAPER_TEAM
+from .team_systems import CooperativePlant
 
 INITIAL_Q2 = np.radians([90.0, 30.0])
 
@@ -18,9 +20,11 @@ def build_open_loop_diagram(params: ModelParameters = TABLE_I_TRUE,
                             amplitudes=(6.0, -4.0, 2.0, 5.0, -3.0),
                             frequencies=(3.0, 5.0, 7.0, 4.0, 6.0),
                             publish_period: float = 0.005):
-    """plant (TwoArmPlant) driven by torques (Sine); logs of state and constraint residual."""
+    """plant (the paper's pair, CooperativePlant) driven by torques (Sine); logs of state and
+    constraint residual."""
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", TwoArmPlant(params))
+    plant = builder.AddNamedSystem("plant", CooperativePlant(
+        PAPER_TEAM, np.array(parameter_constants(params))))
     torques = builder.AddNamedSystem("torques", Sine(
         amplitudes=list(amplitudes), frequencies=list(frequencies), phases=[0.0] * 5))
     builder.Connect(torques.get_output_port(0), plant.GetInputPort("tau"))

@@ -25,15 +25,14 @@ def desired_task(config: Config, times=None) -> dict:
     """The desired task sampled at `times` (default: the trial at the publish period):
     times, q2 (k, samples) rad, tip (2, samples) m (the object's reference point through the
     closed chain), lambda (m, samples)."""
-    from .diagram import make_reference
+    from .diagram import desired_force, desired_motion
     s = config.simulation
     if times is None:
         count = int(round(s.trial_duration / s.publish_period))
         times = np.linspace(0.0, count * s.publish_period, count + 1)
-    reference = make_reference(config)
     team = config.team()
-    q2 = np.array([reference.motion(t)[0] for t in times]).T
-    lam = np.array([reference.force(t) for t in times]).T
+    q2 = np.array([desired_motion(config, t)[0] for t in times]).T
+    lam = np.array([desired_force(config, t) for t in times]).T
     tip = np.array([team.object_point(q) for q in team.poses_along(q2.T)]).T
     return {"times": np.asarray(times, float), "q2": q2, "tip": tip, "lambda": lam}
 

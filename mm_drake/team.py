@@ -14,11 +14,12 @@ import math
 import numba
 import numpy as np
 
-from . import closed_chain, kinematics, planar
+from . import appendix_g, closed_chain, kinematics, planar
 from .description import TeamDescription, load_description
 from .kinematics import PoseError
 from .layout import PAPER, Sizes
-from .parameters import BASE_POSITIONS
+from .dynamics import parameter_constants
+from .parameters import BASE_POSITIONS, TABLE_I_ESTIMATED, TABLE_I_TRUE
 
 NEWTON_TOLERANCE = 1e-13   # m, rad: largest |phi| at which Omega's Newton iteration stops
 NEWTON_ITERATIONS = 50
@@ -27,6 +28,7 @@ NEWTON_ITERATIONS = 50
 # value of J1 at least SINGULAR_VALUE).
 SINGULAR_MARGIN = 1e-3
 SINGULAR_VALUE = 1e-2
+OMEGA_SINGULAR_MARGIN = 1e-6  # at run time: where Omega's derivative stops existing
 
 
 class PathError(PoseError):
@@ -100,16 +102,50 @@ class Team:
 # ---------------------------------------------------------------- the paper's pair
 
 class PaperTeam(Team):
-    """The paper's 3-link and 2-link arms in Appendix G's closed form (kinematics, dynamics)."""
+    """The paper's 3-link and 2-link arms in Appendix G's closed form (kinematics, dynamics;
+    mm_drake.appendix_g). Its parameters are the 9 lumped constants of Table I
+    (dynamics.parameter_constants)."""
 
     name = "paper"
     sizes = PAPER
     independent = (3, 4)
     dependent = (0, 1, 2)
     joint_names = ("q11", "q12", "q13", "q21", "q22")
+    true_parameters = np.array(parameter_constants(TABLE_I_TRUE))
+    nominal_parameters = np.array(parameter_constants(TABLE_I_ESTIMATED))
+    start = kinematics.closed_chain_pose(np.radians([90.0, 30.0]))
 
     def closed_chain_pose(self, q2) -> np.ndarray:
         return kinematics.closed_chain_pose(q2)
+
+    def solve_closure(self, q2, guess=None) -> np.ndarray:
+        """Q(0, q2) by the analytic inverse kinematics (on the initial pose's elbow branch)."""
+        return kinematics.closed_chain_pose(q2)
+
+    def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
+        return appendix_g.plant_solution(q, qdot, tau, G, params, stabilization)
+
+    def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
+        return appendix_g.plant_outputs(x, tau, G, params, stabilization)
+
+    def controller_model(self, x, r, v, guess, params, gains):
+        """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x; PoseError where Omega
+        does not exist (the analytic inverse kinematics; `guess` is not used)."""
+        kp, kv, kf = gains
+        status, tau, G, Mr, J1 = appendix_g.controller_model(x, r, v, params, kp, kv, kf,
+                                                             OMEGA_SINGULAR_MARGIN)
+        if status:
+            kinematics.omega_angles(x[3], x[4], OMEGA_SINGULAR_MARGIN)  # raises, naming it
+        return None, tau, G, Mr, J1
+
+    def terms(self, q, qdot, params):
+        return appendix_g.terms(np.asarray(q, float), np.asarray(qdot, float), params)
+
+    def residual(self, q) -> np.ndarray:
+        return np.array(kinematics.constraint_values(np.asarray(q, float)))
+
+    def manifold_model(self, q, q2dot, params):
+        return appendix_g.manifold_model(q, np.asarray(q2dot, float), params)
 
     def check_pose(self, q2) -> np.ndarray:
         return np.concatenate([kinematics.omega(q2, singular_margin=SINGULAR_MARGIN), q2])
@@ -151,7 +187,7 @@ def _newton(q2, guess, dependent, independent, lengths, arm, first, last, base, 
         for r in range(m):
             for c in range(m):
                 J1[r, c] = J[r, dependent[c]]
-        delta = np.linalg.solve(J1, phi)
+        delta = closed_chain.solve(J1, phi)
         scale = 1.0
         for _ in range(30):
             trial = q.copy()
@@ -188,6 +224,39 @@ def _manifold_model(q, q2dot, params, dependent, independent, lengths, arm, firs
                                      holders, relative)
     Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, dependent, independent)
     return Mr, hr, D, J1
+
+
+@numba.njit(cache=True)
+def _plant_outputs(x, tau, G, params, a, lengths, arm, first, last, base, carrier, holders,
+                   relative):
+    n = lengths.shape[0]
+    q, qdot = x[:n], x[n:]
+    M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
+    phi, J, jdq = planar.closure_terms(q, qdot, lengths, arm, first, last, base, carrier,
+                                       holders, relative)
+    return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, a)
+
+
+@numba.njit(cache=True)
+def _controller_model(x, r, v, guess, params, kp, kv, kf, dependent, independent, lengths, arm,
+                      first, last, base, carrier, holders, relative, tolerance, iterations):
+    """(Newton's iterations or -1, q = Q(0, q2), tau_ff, G, M~, J1) at the state x."""
+    n = lengths.shape[0]
+    k = independent.shape[0]
+    q2, q2dot = np.empty(k), np.empty(k)
+    for c in range(k):
+        q2[c] = x[independent[c]]
+        q2dot[c] = x[n + independent[c]]
+    q, used = _newton(q2, guess, dependent, independent, lengths, arm, first, last, base,
+                      carrier, holders, relative, tolerance, iterations)
+    if used < 0:
+        empty = np.empty((0, 0))
+        return used, q, np.empty(0), empty, empty, empty
+    Mr, hr, D, J1 = _manifold_model(q, q2dot, params, dependent, independent, lengths, arm,
+                                    first, last, base, carrier, holders, relative)
+    tau, G = closed_chain.controller_outputs(Mr, hr, D, J1, dependent, independent, kp, kv, kf,
+                                             x, r, v)
+    return used, q, tau, G, Mr, J1
 
 
 class PlanarTeam(Team):
@@ -291,6 +360,25 @@ class PlanarTeam(Team):
         k = self.kinematics
         return _plant_solution(q, qdot, tau, G, params, stabilization, k.lengths, k.arm,
                                k.first, k.last, k.base, k.carrier, k.holders, k.relative)
+
+    def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
+        """The plant's cached solution at the state x (closed_chain.plant_outputs)."""
+        k = self.kinematics
+        return _plant_outputs(x, tau, G, params, stabilization, k.lengths, k.arm, k.first,
+                              k.last, k.base, k.carrier, k.holders, k.relative)
+
+    def controller_model(self, x, r, v, guess, params, gains):
+        """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x, by Newton from
+        `guess`; PoseError when the chain cannot close."""
+        k = self.kinematics
+        kp, kv, kf = gains
+        used, q, tau, G, Mr, J1 = _controller_model(
+            x, r, v, guess, params, kp, kv, kf, self._dependent, self._independent, k.lengths,
+            k.arm, k.first, k.last, k.base, k.carrier, k.holders, k.relative, NEWTON_TOLERANCE,
+            NEWTON_ITERATIONS)
+        if used < 0:
+            self.solve_closure(x[list(self.independent)], guess)  # raises, naming the pose
+        return q, tau, G, Mr, J1
 
     def terms(self, q, qdot, params):
         """(M, h, phi, J, Jdot qdot) at (q, qdot)."""

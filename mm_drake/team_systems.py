@@ -1,6 +1,6 @@
-"""The plant and the controller of any planar team (mm_drake.team.PlanarTeam) as Drake systems:
-the same blocks as TwoArmPlant and HybridController, sized from the team, on the compiled
-equations of mm_drake.closed_chain."""
+"""The plant and the controller of a cooperative system (mm_drake.team: the paper's pair in
+Appendix G's closed form, or a planar team from a description) as Drake systems, sized from the
+team, on the compiled equations of mm_drake.closed_chain."""
 
 from __future__ import annotations
 
@@ -13,22 +13,22 @@ from pydrake.systems.framework import (BasicVector, LeafSystem, NumericParameter
 
 from . import closed_chain
 from .layout import reference_layout, solution_layout
-from .team import PlanarTeam
+from .team import Team
 
 
-class ReducedModel(NamedTuple):
-    """The controller's cached model at (q2, q2dot): eq. (3) and G of eq. (6)."""
-    q2: np.ndarray
-    q2dot: np.ndarray
-    M_reduced: np.ndarray
-    h_reduced: np.ndarray
-    D: np.ndarray
-    J1: np.ndarray
+class Control(NamedTuple):
+    """The controller's cached evaluation at the state x: eq. (6) as tau_ff and G, and what
+    eq. (7) needs of the reduced model (M~, J1)."""
+    tau: np.ndarray
     G: np.ndarray
+    M_reduced: np.ndarray
+    J1: np.ndarray
+    x: np.ndarray
 
 
 class CooperativePlant(LeafSystem):
-    """N planar arms rigidly holding one object: n joints, m closure constraints.
+    """Arms rigidly holding one object: n joints, m closure constraints (the paper's pair: 5 and
+    3).
 
     .. pydrake_system::
 
@@ -43,15 +43,32 @@ class CooperativePlant(LeafSystem):
         - constraint_residual
         - tau_applied
 
-    State (2 n, continuous): q (rad), then qdot (rad/s). Numeric parameter 0: the true arms'
-    link-pair coefficients and gravity (planar.pack_parameters), so a scenario changes them in
-    the Context. Ports as TwoArmPlant's, sized n (tau, qddot, tau_applied), m (lambda,
-    constraint_residual) and n m (force_gain, row-major). qddot and lambda come from one KKT
-    solve per context (closed_chain.kkt_solution with the force law folded in), cached; drift is
-    stabilised by Baumgarte's method at the rate ``stabilization`` (1/s).
+    State (2 n, continuous): q (rad), then qdot (rad/s). Numeric parameter 0: the true
+    parameters (the paper's lumped constants c1..c6, c4..c6; a team's link-pair coefficients
+    and gravity, planar.pack_parameters), so a scenario changes them in the Context.
+
+    - ``tau`` (n): joint torques tau_ff, N m.
+    - ``force_gain`` (n m, optional): the gain G of an affine force law, row-major. The torque
+      applied is then tau = tau_ff - G lambda with lambda at the same instant; a controller
+      tau = tau0 + G (lambda_d - lambda) sends tau_ff = tau0 + G lambda_d. The plant solves tau
+      and lambda together, [M, J^T + G; J, 0], so the force loop is closed exactly, with no
+      delay and no algebraic loop in the diagram (as MultibodyPlant does for implicit PD
+      actuators). Unconnected: G = 0.
+    - ``state`` (2 n): q, qdot.
+    - ``lambda`` (m): the Lagrange multipliers of phi (N, N, N m per grasp); f = J^T lambda.
+    - ``qddot`` (n): joint accelerations, rad/s^2.
+    - ``constraint_residual`` (m): phi(q) (m, m, rad per grasp).
+    - ``tau_applied`` (n): the torque the joints receive, tau_ff - G lambda, N m.
+
+    qddot and lambda come from one KKT solve per context (closed_chain.kkt_solution), cached and
+    shared by the outputs and the derivatives. Drift is stabilised by Baumgarte's method
+    (``stabilization`` = a, 1/s): the constraint is imposed at acceleration level as
+    phi'' + 2 a phi' + a^2 phi = 0. It keeps the ODE that Drake's explicit integrators take and
+    pulls integration drift back at the rate a; the exact solution, which has phi = 0, is not
+    changed.
     """
 
-    def __init__(self, team: PlanarTeam, params=None, stabilization: float = 20.0):
+    def __init__(self, team: Team, params=None, stabilization: float = 20.0):
         super().__init__()
         self._team = team
         sizes = team.sizes
@@ -85,7 +102,7 @@ class CooperativePlant(LeafSystem):
                                      prerequisites_of_calc=solved)
 
     @property
-    def team(self) -> PlanarTeam:
+    def team(self) -> Team:
         return self._team
 
     def parameters(self, context) -> np.ndarray:
@@ -99,16 +116,13 @@ class CooperativePlant(LeafSystem):
         context.SetContinuousState(np.concatenate([q, qdot]))
 
     def _solve(self, context, value) -> None:
-        n = self._team.sizes.joints
         x = context.get_continuous_state_vector().CopyToVector()
-        q, qdot = x[:n], x[n:]
-        tau = self._tau.Eval(context)
         port = self._force_gain
-        G = (port.Eval(context).reshape(n, -1) if port.HasValue(context) else self._no_gain)
-        params = context.get_numeric_parameter(self._params).get_value()
-        solution = self._team.plant_solution(q, qdot, tau, G, params, self._stabilization)
-        lam = solution[n:]
-        value.set_value(np.concatenate([solution[:n], lam, tau - G @ lam, qdot, solution[:n]]))
+        G = (port.Eval(context).reshape(self._no_gain.shape) if port.HasValue(context)
+             else self._no_gain)
+        value.set_value(self._team.plant_outputs(
+            x, self._tau.Eval(context), G, context.get_numeric_parameter(self._params).get_value(),
+            self._stabilization))
 
     def _output(self, part: slice):
         def calc(context, output: BasicVector) -> None:
@@ -142,15 +156,28 @@ class CooperativeController(LeafSystem):
         - force_gain
         - delta_v
 
-    Ports as HybridController's, sized from the team: ``state`` (2 n), ``acceleration`` (k,
-    the estimate of q2''), ``lambda`` (m), ``v`` (n, x order: dependent joints first),
-    ``reference`` (3 k + m, layout.reference_layout), ``tau`` (n, N m), ``force_gain`` (n m,
-    row-major), ``delta_v`` (n, x order). The reduced model M~, h~ at (q2, q2dot) is computed
-    once per context (a cache entry) at the closed pose Q(0, q2), found by Newton's method from
-    the last pose it found (reset by `reset_guess` at each trial's start).
+    - ``state`` (2 n): the measured q (rad), qdot (rad/s).
+    - ``acceleration`` (k): the estimate of q2'' (rad/s^2).
+    - ``lambda`` (m): the measured force.
+    - ``v`` (n, optional): the compensating signal (rad/s^2, x order: dependent joints first);
+      zero when unconnected.
+    - ``reference`` (3 k + m): q2^d, q2dot^d, q2ddot^d, lambda^d (layout.reference_layout).
+    - ``tau`` (n, N m): with ``implicit_force_loop`` (the default) tau_ff = tau0 + G lambda^d,
+      for a plant that applies tau_ff - G lambda with the force of the same instant (connect
+      ``force_gain`` to the plant's input of that name); otherwise the whole law
+      tau0 + G (lambda^d - lambda) on the measured ``lambda`` (e.g. from a force sensor).
+    - ``force_gain`` (n m): G, row-major.
+    - ``delta_v`` (n, x order): the control error of eq. (7), from the estimated acceleration
+      and the measured force.
+
+    ``params`` is the controller's model (the nominal one: Table I "Estimated" for the paper);
+    the true parameters never reach it. The reduced model M~, h~ at (q2, q2dot) is computed once
+    per context (a cache entry) at the closed pose Q(0, q2): the paper's analytic inverse
+    kinematics, or Newton's method from the last pose found (reset by `reset_guess` at each
+    trial's start) for a team; G depends on that model only.
     """
 
-    def __init__(self, team: PlanarTeam, gains, params=None, implicit_force_loop: bool = True):
+    def __init__(self, team: Team, gains, params=None, implicit_force_loop: bool = True):
         super().__init__()
         self._team = team
         sizes = team.sizes
@@ -159,10 +186,9 @@ class CooperativeController(LeafSystem):
         self._params = np.asarray(team.nominal_parameters if params is None else params, float)
         self._kp, self._kv, self._kf = (np.asarray(g, float) for g in (gains.kp, gains.kv,
                                                                         gains.kf))
+        self._gains = (self._kp, self._kv, self._kf)
         self._independent = np.array(team.independent, np.int64)
         self._dependent = np.array(team.dependent, np.int64)
-        self._q2 = np.array(team.q2_state)
-        self._q2dot = np.array(team.q2dot_state)
         self._reference_layout = reference_layout(sizes)
         self.reset_guess()
         self._state = self.DeclareVectorInputPort("state", sizes.state)
@@ -174,59 +200,46 @@ class CooperativeController(LeafSystem):
 
         def ticket(port):
             return self.input_port_ticket(port.get_index())
-        self._model = self.DeclareCacheEntry(
-            "reduced_model",
-            ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_model),
-            prerequisites_of_calc={ticket(self._state)})
-        reference = ticket(self._reference)
-        tau_needs = {self._model.ticket(), ticket(self._v), reference}
-        if not implicit_force_loop:
-            tau_needs.add(ticket(self._lambda))
+        self._control = self.DeclareCacheEntry(
+            "control",
+            ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_control),
+            prerequisites_of_calc={ticket(self._state), ticket(self._reference), ticket(self._v)})
+        control = self._control.ticket()
+        tau_needs = {control} | (set() if implicit_force_loop else {ticket(self._lambda)})
         self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=tau_needs)
         self.DeclareVectorOutputPort("force_gain", sizes.force_gain, self._calc_force_gain,
-                                     prerequisites_of_calc={self._model.ticket()})
+                                     prerequisites_of_calc={control})
         self.DeclareVectorOutputPort(
             "delta_v", n, self._calc_delta_v,
-            prerequisites_of_calc={self._model.ticket(), ticket(self._accel),
-                                   ticket(self._lambda), reference})
+            prerequisites_of_calc={control, ticket(self._accel), ticket(self._lambda)})
 
     def reset_guess(self, q=None) -> None:
         """Newton's next first guess: q, or the team's start pose."""
         self._guess = np.array(self._team.start if q is None else q, float)
 
-    def _calc_model(self, context, value) -> None:
-        x = self._state.Eval(context)
-        q2, q2dot = x[self._q2], x[self._q2dot]
-        q = self._team.solve_closure(q2, self._guess)
-        self._guess = q
-        Mr, hr, D, J1 = self._team.manifold_model(q, q2dot, self._params)
-        G = closed_chain.force_gain(D, J1, self._dependent, self._independent, self._kf)
-        value.set_value(ReducedModel(q2, q2dot, Mr, hr, D, J1, G))
-
-    def _split_reference(self, context):
-        r = self._reference.Eval(context)
-        layout = self._reference_layout
-        return r[layout.q2], r[layout.q2dot], r[layout.q2ddot], r[layout.lambda_]
-
-    def _calc_tau(self, context, output: BasicVector) -> None:
-        q2, q2dot, Mr, hr, D, J1, G = self._model.Eval(context)
+    def _calc_control(self, context, value) -> None:
         port = self._v
         v = port.Eval(context) if port.HasValue(context) else self._zero_v
-        q2_d, q2dot_d, q2ddot_d, lambda_d = self._split_reference(context)
-        tau = closed_chain.torque(Mr, hr, D, J1, self._dependent, self._independent, self._kp,
-                                  self._kv, self._kf, q2, q2dot, q2_d, q2dot_d, q2ddot_d,
-                                  lambda_d, np.asarray(v, float))
-        if not self._implicit:
-            tau = tau - G @ self._lambda.Eval(context)
-        output.SetFromVector(tau)
+        x = self._state.Eval(context)
+        q, tau, G, Mr, J1 = self._team.controller_model(
+            x, self._reference.Eval(context), v, self._guess, self._params, self._gains)
+        if q is not None:
+            self._guess = q
+        value.set_value(Control(tau, G, Mr, J1, x))
+
+    def _calc_tau(self, context, output: BasicVector) -> None:
+        control = self._control.Eval(context)
+        if self._implicit:
+            output.SetFromVector(control.tau)
+        else:
+            output.SetFromVector(control.tau - control.G @ self._lambda.Eval(context))
 
     def _calc_force_gain(self, context, output: BasicVector) -> None:
-        output.SetFromVector(self._model.Eval(context).G.reshape(-1))
+        output.SetFromVector(self._control.Eval(context).G.reshape(-1))
 
     def _calc_delta_v(self, context, output: BasicVector) -> None:
-        q2, q2dot, Mr, hr, D, J1, G = self._model.Eval(context)
-        q2_d, q2dot_d, q2ddot_d, lambda_d = self._split_reference(context)
-        output.SetFromVector(closed_chain.control_error(
-            Mr, J1, self._team.sizes.constraints, self._kp, self._kv, self._kf, q2, q2dot,
-            self._accel.Eval(context), q2_d, q2dot_d, q2ddot_d, self._lambda.Eval(context),
-            lambda_d))
+        control = self._control.Eval(context)
+        output.SetFromVector(closed_chain.controller_error(
+            control.M_reduced, control.J1, self._independent, self._kp, self._kv, self._kf,
+            control.x, self._reference.Eval(context), self._accel.Eval(context),
+            self._lambda.Eval(context)))

@@ -13,11 +13,11 @@ from pydrake.systems.framework import EventStatus
 
 from . import scenarios
 from .config import Config
-from .diagram import build_diagram, make_simulator
+from .diagram import build_diagram, make_simulator, plant_parameters
 from .layout import reference_layout
 from .metrics import trial_metrics
 from .results import ResultsDirectory
-from .team import PaperTeam, Team
+from .team import Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
 LOGGERS = {"state": "state_log", "lambda_": "lambda_log", "reference": "reference_log",
@@ -153,13 +153,8 @@ class TrialRunner:
                                       np.multiply(k, sc.friction_coulomb))
         if sc.payload_trial:
             mass = sc.payload_mass if trial >= sc.payload_trial else 0.0
-            if isinstance(self.team, PaperTeam):
-                params = self.config.plant_parameters.build()
-                params = scenarios.with_payload(params, mass) if mass else params
-            else:
-                params = self.team.parameters(payload=mass)
             self.plant.set_parameters(self.plant.GetMyMutableContextFromRoot(self.context),
-                                      params)
+                                      plant_parameters(self.config, payload=mass))
         for name in ("state_noise", "lambda_noise"):
             if self.diagram.HasSubsystemNamed(name):
                 source = self.diagram.GetSubsystemByName(name)

@@ -31,8 +31,8 @@ loops; --widths is not used.
 from __future__ import annotations
 
 import argparse
+import copy
 import cProfile
-import dataclasses
 import io
 import os
 import pathlib
@@ -46,14 +46,12 @@ import time
 from unittest import mock
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from mm_drake import control_law, kinematics, plant
+from mm_drake import closed_chain
 from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
-from mm_drake.control_law import Gains
-from mm_drake.dynamics import parameter_constants
 from mm_drake.results import ResultsDirectory
 from mm_drake.trials import TrialRunner, run_experiment
 
@@ -164,11 +162,21 @@ def trial_times(runner: TrialRunner, trials: int):
     return np.array(walls), time.process_time() - cpu, evaluations, residual
 
 
-def _controller_constants(config):
-    """(parameter constants, gain constants) of the controller's model, from the config."""
-    g = config.gains
-    return (parameter_constants(config.controller_parameters.build()),
-            control_law.gain_constants(Gains(kp=tuple(g.kp), kv=tuple(g.kv), kf=tuple(g.kf))))
+def _controller_model(runner: TrialRunner):
+    """What the controller's math needs at the context's state: (q2, q2dot, q closed, the
+    reduced model (M~, h~, D, J1), G)."""
+    controller = runner.diagram.GetSubsystemByName("controller")
+    model = controller.GetOutputPort("force_gain")  # evaluates the cached model
+    model.Eval(controller.GetMyContextFromRoot(runner.context))
+    team = runner.team
+    x = runner.diagram.GetOutputPort("state").Eval(runner.context)
+    q2, q2dot = x[list(team.q2_state)], x[list(team.q2dot_state)]
+    q = team.solve_closure(q2, runner.initial_pose)
+    params = controller._params
+    Mr, hr, D, J1 = team.manifold_model(q, q2dot, params)
+    G = closed_chain.force_gain(D, J1, controller._dependent, controller._independent,
+                                controller._kf)
+    return controller, q2, q2dot, q, (Mr, hr, D, J1), G
 
 
 def framework_floor(config, trials: int) -> float:
@@ -176,20 +184,24 @@ def framework_floor(config, trials: int) -> float:
     at the start of trial 1), the monitor and loggers kept: what Drake's dispatch of the Python
     systems, the integrator and the logging cost on their own."""
     runner = TrialRunner(config)
-    k, gains = _controller_constants(config)
-    q2 = runner.initial_pose[3:5].tolist()
-    model = control_law.reduced_terms(q2, [0.0, 0.0], k)
-    gain = control_law.force_gain_terms(model, gains)
-    five, zero_rates = (0.0,) * 5, [0.0] * 13
-    patches = [mock.patch.object(plant, "closed_chain_solution", lambda *a: zero_rates),
-               mock.patch.object(kinematics, "constraint_values", lambda q: (0.0, 0.0, 0.0)),
-               mock.patch.object(control_law, "reduced_terms", lambda *a: model),
-               mock.patch.object(control_law, "force_gain_terms", lambda *a: gain),
-               mock.patch.object(control_law, "torque_terms", lambda *a: five),
-               mock.patch.object(control_law, "control_error_terms", lambda *a: five)]
+    runner.plant.SetPose(runner.plant.GetMyMutableContextFromRoot(runner.context),
+                         runner.initial_pose)
+    team = runner.team
+    n, m = team.sizes.joints, team.sizes.constraints
+    _, _, _, q, model, G = _controller_model(runner)
+    zeros_n, solution, residual = np.zeros(n), np.zeros(n + m), np.zeros(m)
+    kind = type(team)
+    patches = [mock.patch.object(kind, "plant_solution", lambda *a: solution),
+               mock.patch.object(kind, "residual", lambda *a: residual),
+               mock.patch.object(kind, "solve_closure", lambda *a: q),
+               mock.patch.object(kind, "manifold_model", lambda *a: model),
+               mock.patch.object(closed_chain, "force_gain", lambda *a: G),
+               mock.patch.object(closed_chain, "torque", lambda *a: zeros_n),
+               mock.patch.object(closed_chain, "control_error", lambda *a: zeros_n)]
     if isinstance(runner.compensator, NeuralCompensator):
-        n = runner.weights().size
-        forward, rates = (np.zeros(5), np.zeros(6)), np.zeros(n)
+        count = runner.weights().size
+        forward = (np.zeros(n), np.zeros(team.sizes.network_inputs))
+        rates = np.zeros(count)
         patches += [mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
                     mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates)]
     for patch in patches:
@@ -223,9 +235,7 @@ def integrator_floor(runner: TrialRunner, steps: int = 4000) -> float:
             builder.AddSystem(_EmptySystem(n))
     simulator = Simulator(builder.Build())
     s = runner.config.simulation
-    ApplySimulatorConfig(SimulatorConfig(
-        integration_scheme=s.integration_scheme, max_step_size=s.step,
-        use_error_control=False, publish_every_time_step=False), simulator)
+    ApplySimulatorConfig(s.simulator, simulator)
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(steps * s.step)
@@ -233,32 +243,38 @@ def integrator_floor(runner: TrialRunner, steps: int = 4000) -> float:
 
 
 def math_cost(runner: TrialRunner, repetitions: int) -> float:
-    """µs of the pure math behind one derivative evaluation (KKT solve, control law, network
-    input, forward pass and rate), called directly at the context's values."""
-    ctx, config = runner.context, runner.config
-    x = runner.diagram.GetOutputPort("state").Eval(ctx).tolist()
-    q2, q2dot = x[3:5], x[8:10]
+    """µs of the pure math behind one derivative evaluation (the closed pose and reduced model,
+    G, eq. (6), the KKT solve, eq. (7), the network input, forward pass and rate), called
+    directly at the context's values."""
+    ctx, config, team = runner.context, runner.config, runner.team
+    controller, q2, q2dot, q, _, _ = _controller_model(runner)
+    x = runner.diagram.GetOutputPort("state").Eval(ctx)
+    n = team.sizes.joints
+    qx, qdotx = x[:n].copy(), x[n:].copy()
     reference = runner.diagram.GetSubsystemByName("reference")
-    r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(ctx)).tolist()
-    k, gains = _controller_constants(config)
-    plant_constants = parameter_constants(runner.plant.parameters(
-        runner.plant.GetMyContextFromRoot(runner.context)))
+    r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(ctx))
+    layout = controller._reference_layout
+    q2_d, q2dot_d, q2ddot_d, lambda_d = (r[layout.q2], r[layout.q2dot], r[layout.q2ddot],
+                                         r[layout.lambda_])
+    plant_params = runner.plant.parameters(runner.plant.GetMyContextFromRoot(ctx))
+    c = controller
+    zeros_n, lam = np.zeros(n), np.zeros(team.sizes.constraints)
     compensator = runner.compensator
     network = isinstance(compensator, NeuralCompensator)
     if network:
         comp_ctx = compensator.GetMyContextFromRoot(ctx)
         weights = runner.weights()
-        delta_v = np.ones(5)
+        delta_v = np.ones(n)
 
     def work(_):
-        model = control_law.reduced_terms(q2, q2dot, k)
-        gain = control_law.force_gain_terms(model, gains)
-        tau = control_law.torque_terms(model, gains, q2, q2dot, r[0:2], r[2:4], r[4:6],
-                                       (0.0,) * 5, r[6:9])
-        plant.closed_chain_solution(x[:5], x[5:], tau, gain, plant_constants,
-                                    config.simulation.baumgarte)
-        control_law.control_error_terms(model, gains, q2, q2dot, (0.0, 0.0), r[0:2], r[2:4],
-                                        r[4:6], (0.0,) * 3, r[6:9])
+        closed = team.solve_closure(q2, q)
+        Mr, hr, D, J1 = team.manifold_model(closed, q2dot, c._params)
+        G = closed_chain.force_gain(D, J1, c._dependent, c._independent, c._kf)
+        tau = closed_chain.torque(Mr, hr, D, J1, c._dependent, c._independent, c._kp, c._kv,
+                                  c._kf, q2, q2dot, q2_d, q2dot_d, q2ddot_d, lambda_d, zeros_n)
+        team.plant_solution(qx, qdotx, tau, G, plant_params, config.simulation.baumgarte)
+        closed_chain.control_error(Mr, J1, team.sizes.constraints, c._kp, c._kv, c._kf, q2,
+                                   q2dot, q2dot, q2_d, q2dot_d, q2ddot_d, lam, lambda_d)
         if network:
             _, trace = compensator.forward_pass(weights, compensator.inputs(comp_ctx))
             compensator.weight_rates(weights, trace, delta_v)
@@ -269,8 +285,8 @@ def accuracy(config, trials: int) -> tuple[float, float]:
     """(worst relative difference of mu over the first `trials` trials, peak constraint
     residual) of `config` against the same config at a ten times smaller step (the check of
     tests/test_accuracy.py, for any integrator)."""
-    reference = dataclasses.replace(config, simulation=dataclasses.replace(
-        config.simulation, step=config.simulation.step / 10))
+    reference = copy.deepcopy(config)
+    reference.simulation.simulator.max_step_size = config.simulation.step / 10
     runs = []
     for c in (config, reference):
         runner = TrialRunner(c)

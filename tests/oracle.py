@@ -1,5 +1,5 @@
 """Readable matrix forms of the package's equations, the references the tests compare the
-package's scalar code with: the constrained dynamics as one KKT solve, the Christoffel C and
+package's compiled code with: the constrained dynamics as one KKT solve, the Christoffel C and
 Mdot, the controller's reduced model, eqs. (6) and (7), and the model error eta. Written the way
 the equations read (numpy matrices, np.linalg.solve); nothing in the package calls them."""
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 
 from mm_drake import kinematics
 from mm_drake.dynamics import bias_term, mass_matrix
-from mm_drake.control_law import Gains
+from mm_drake.closed_chain import Gains
 from mm_drake.parameters import ModelParameters
 
 

@@ -4,7 +4,6 @@ import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
 import oracle
-from mm_drake import control_law
 from mm_drake.config import load_config
 from mm_drake.diagram import build_diagram
 from mm_drake.estimator import kalman_gain

@@ -1,23 +1,30 @@
-"""Every optimised function of the simulation's inner loop equals its straightforward definition
-(the numpy / matrix code, and for the network torch autograd) at random inputs; and the Drake
-systems built on them give the outputs of those definitions."""
+"""Every compiled function of the simulation's inner loop equals its straightforward definition
+(the numpy matrix forms of tests/oracle.py, and for the network torch autograd) at random
+inputs; and the Drake systems built on them give the outputs of those definitions."""
 import math
 
 import numpy as np
 import pytest
 
 import oracle
-from mm_drake import constrained, control_law, dynamics, kinematics, network
+from mm_drake import appendix_g, closed_chain, dynamics, kinematics, network
+from mm_drake.closed_chain import Gains
 from mm_drake.compensator import NeuralCompensator
-from mm_drake.controller import HybridController
 from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
-from mm_drake.plant import TwoArmPlant
-from mm_drake.reference import ReferenceGenerator, third_order_exponential
+from mm_drake.reference import make_reference
+from mm_drake.team import PAPER_TEAM
+from mm_drake.team_systems import CooperativeController, CooperativePlant
+from mm_drake.trajectory import third_order_exponential
 
 from conftest import FINAL_Q2, INITIAL_Q2
 
 PARAMETER_SETS = [TABLE_I_TRUE, TABLE_I_ESTIMATED]
-GAINS = control_law.Gains(kp=(50.0, 40.0), kv=(10.0, 20.0), kf=(10.0, 5.0, 2.0))
+GAINS = Gains(kp=(50.0, 40.0), kv=(10.0, 20.0), kf=(10.0, 5.0, 2.0))
+GAIN_ARRAYS = tuple(np.asarray(g, float) for g in (GAINS.kp, GAINS.kv, GAINS.kf))
+
+
+def constants(params) -> np.ndarray:
+    return np.array(dynamics.parameter_constants(params))
 
 
 def close(fast, reference, rtol=1e-12):
@@ -51,7 +58,7 @@ def test_bias_entries_are_the_christoffel_matrix_times_qdot(rng, params):
     k = dynamics.parameter_constants(params)
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
-        close(dynamics.bias_entries(q.tolist(), qdot.tolist(), k),
+        close(dynamics.bias_entries(q, qdot, k),
               oracle.coriolis_matrix(q, qdot, params) @ qdot)
 
 
@@ -60,7 +67,7 @@ def test_constraint_terms(rng):
     differences in test_kinematics.py), and phi against the tips, computed apart."""
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
-        jx, jy, phi, jdq = kinematics.constraint_terms(q.tolist(), qdot.tolist())
+        jx, jy, phi, jdq = kinematics.constraint_terms(q, qdot)
         close(np.array([jx, jy, (1, 1, 1, -1, -1)]), kinematics.constraint_jacobian(q),
               rtol=1e-14)
         close(list(jdq) + [0.0], kinematics.constraint_bias(q, qdot))
@@ -76,40 +83,44 @@ def test_omega_angles_close_the_chain(rng):
         kinematics.omega_angles(0.0, 0.0)
 
 
-def test_small_solves(rng):
-    for _ in range(100):
-        a, r = rng.normal(size=(3, 3)), rng.normal(size=3)
-        close(constrained.solve_3x3(a.tolist(), r.tolist()), np.linalg.solve(a, r), rtol=1e-9)
-    for params in PARAMETER_SETS:
-        k = dynamics.parameter_constants(params)
-        for _ in range(50):
-            q = rng.uniform(-4, 4, 5)
-            m = dynamics.mass_entries(q.tolist(), k)
-            M = dynamics.mass_matrix(q, params)
-            if np.linalg.cond(M) > 1e6:  # the estimated set is singular at some q
-                continue
-            inv = np.linalg.inv(M)
-            close(constrained.inverse_mass(m),
-                  [inv[0, 0], inv[0, 1], inv[0, 2], inv[1, 1], inv[1, 2], inv[2, 2],
-                   inv[3, 3], inv[3, 4], inv[4, 4]], rtol=1e-9)
+def test_solve_equals_lapack(rng):
+    for n in (3, 5, 8, 15):
+        for _ in range(20):
+            A, b, B = rng.normal(size=(n, n)), rng.normal(size=n), rng.normal(size=(n, 3))
+            close(closed_chain.solve(A, b), np.linalg.solve(A, b), rtol=1e-9)
+            close(closed_chain.solve(A, B), np.linalg.solve(A, B), rtol=1e-9)
+    assert np.isnan(closed_chain.solve(np.zeros((2, 2)), np.ones(2))).all()
+
+
+@pytest.mark.parametrize("params", PARAMETER_SETS)
+def test_appendix_g_terms_are_the_array_functions(rng, params):
+    c = constants(params)
+    for _ in range(50):
+        q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
+        M, h, phi, J, jdq = appendix_g.terms(q, qdot, c)
+        close(M, dynamics.mass_matrix(q, params), rtol=1e-15)
+        close(h, dynamics.bias_term(q, qdot, params), rtol=1e-15)
+        close(phi, kinematics.constraint(q), rtol=1e-15)
+        close(J, kinematics.constraint_jacobian(q), rtol=1e-15)
+        close(jdq, kinematics.constraint_bias(q, qdot), rtol=1e-15)
 
 
 @pytest.mark.parametrize("with_gain", [False, True])
 @pytest.mark.parametrize("stabilization", [0.0, 20.0])
-def test_closed_chain_solution(rng, initial_pose, with_gain, stabilization):
-    """The Schur-complement solve equals the 8x8 KKT solve, on and off the manifold."""
-    k = dynamics.parameter_constants(TABLE_I_TRUE)
+def test_kkt_solution(rng, initial_pose, with_gain, stabilization):
+    """The plant's solve (closed_chain.kkt_solution on Appendix G's terms) equals the KKT solve
+    written out, on and off the manifold."""
+    c = constants(TABLE_I_TRUE)
     for _ in range(50):
         q = initial_pose + rng.normal(scale=0.05, size=5)
         qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
-        G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else None
-        qddot, lam = oracle.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G,
-                                                      stabilization)
-        applied = tau if G is None else tau - G @ lam
-        fast = constrained.closed_chain_solution(
-            q.tolist(), qdot.tolist(), tau.tolist(), None if G is None else G.ravel().tolist(),
-            k, stabilization)
-        close(fast, np.concatenate([qddot, lam, applied]), rtol=1e-10)
+        G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else np.zeros((5, 3))
+        qddot, lam = oracle.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE,
+                                                 G if with_gain else None, stabilization)
+        fast = appendix_g.plant_solution(q, qdot, tau, G, c, stabilization)
+        close(fast, np.concatenate([qddot, lam]), rtol=1e-10)
+        out = appendix_g.plant_outputs(np.r_[q, qdot], tau, G, c, stabilization)
+        close(out, np.concatenate([qddot, lam, tau - G @ lam, qdot, qddot]), rtol=1e-10)
 
 
 # ---------------------------------------------------------------- control law
@@ -121,28 +132,43 @@ def random_controller_inputs(rng, q2):
                 lambda_=rng.normal(scale=3, size=3), lambda_d=rng.normal(scale=3, size=3))
 
 
-def test_control_law_terms(rng):
-    k = dynamics.parameter_constants(TABLE_I_ESTIMATED)
-    g = control_law.gain_constants(GAINS)
+def reference_input(s):
+    """The controller's ``reference`` input (9) from the named desired signals of `s`."""
+    return np.r_[s["q2_d"], s["q2dot_d"], s["q2ddot_d"], s["lambda_d"]]
+
+
+def oracle_control(s):
+    """(tau_ff, G, Delta_v) of eqs. (6) and (7) in matrix form."""
+    model = oracle.reduced_model(s["q2"], s["q2dot"], TABLE_I_ESTIMATED)
+    a = oracle.commanded_acceleration(model, GAINS, s["q2"], s["q2dot"], s["q2_d"],
+                                      s["q2dot_d"], s["q2ddot_d"], s["v"])
+    tau, G = oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
+    delta_v = oracle.control_error(model, GAINS, s["q2"], s["q2dot"], s["q2ddot"], s["q2_d"],
+                                   s["q2dot_d"], s["q2ddot_d"], s["lambda_"], s["lambda_d"])
+    return model, tau, G, delta_v
+
+
+def test_control_law(rng):
+    """The compiled reduced model, eq. (6) and eq. (7) (closed_chain on Appendix G's terms)
+    against their matrix forms."""
+    c = constants(TABLE_I_ESTIMATED)
     for q2 in reachable_q2(rng, 50):
         s = random_controller_inputs(rng, q2)
-        model = oracle.reduced_model(s["q2"], s["q2dot"], TABLE_I_ESTIMATED)
-        a = oracle.commanded_acceleration(model, GAINS, s["q2"], s["q2dot"], s["q2_d"],
-                                               s["q2dot_d"], s["q2ddot_d"], s["v"])
-        tau, G = oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
-        delta_v = oracle.control_error(
-            model, GAINS, s["q2"], s["q2dot"], s["q2ddot"], s["q2_d"], s["q2dot_d"],
-            s["q2ddot_d"], s["lambda_"], s["lambda_d"])
-        f = {key: value.tolist() for key, value in s.items()}
-        terms = control_law.reduced_terms(f["q2"], f["q2dot"], k)
-        close(np.reshape(terms[0], (3, 3)), model.J1, rtol=1e-14)
-        close(np.reshape(terms[1], (3, 2)), model.dOmega)
-        close(control_law.torque_terms(terms, g, f["q2"], f["q2dot"], f["q2_d"], f["q2dot_d"],
-                                       f["q2ddot_d"], f["v"], f["lambda_d"]), tau)
-        close(control_law.force_gain_terms(terms, g), G.ravel())
-        close(control_law.control_error_terms(terms, g, f["q2"], f["q2dot"], f["q2ddot"],
-                                              f["q2_d"], f["q2dot_d"], f["q2ddot_d"],
-                                              f["lambda_"], f["lambda_d"]), delta_v, rtol=1e-10)
+        model, tau, G, delta_v = oracle_control(s)
+        x = np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]]
+        status, tau_fast, G_fast, Mr, J1 = appendix_g.controller_model(
+            x, reference_input(s), s["v"], c, *GAIN_ARRAYS, 1e-6)
+        assert status == kinematics.OMEGA_OK
+        close(Mr, model.M_reduced)
+        close(J1, model.J1, rtol=1e-14)
+        close(tau_fast, tau)
+        close(G_fast, G)
+        close(closed_chain.controller_error(Mr, J1, appendix_g.INDEPENDENT, *GAIN_ARRAYS, x,
+                                            reference_input(s), s["q2ddot"], s["lambda_"]),
+              delta_v, rtol=1e-10)
+    bad = np.zeros(10)  # q2 = 0: out of robot 1's reach
+    assert appendix_g.controller_model(bad, np.zeros(9), np.zeros(5), c, *GAIN_ARRAYS,
+                                       1e-6)[0] == kinematics.OMEGA_OUT_OF_REACH
 
 
 # ---------------------------------------------------------------- network
@@ -165,8 +191,8 @@ def torch_reference(spec, theta, z, delta_v, learning_rate):
 
 @pytest.mark.parametrize("spec", SPECS, ids=lambda s: f"{s.sizes}-b{int(s.biases)}")
 def test_network_evaluator_equals_torch_autograd(rng, spec):
-    """The simulation's network (Drake's C++ MLP, hidden scales folded into the weights) against
-    the torch definition: v and eq. (16)'s rate by autograd."""
+    """The simulation's network (compiled forward pass and backpropagation) against the torch
+    definition: v and eq. (16)'s rate by autograd."""
     evaluator = network.NetworkEvaluator(spec)
     for _ in range(5):
         theta = rng.normal(scale=0.4, size=spec.size)
@@ -184,13 +210,8 @@ def fix_inputs(system, context, values):
         system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
 
 
-def reference_input(s):
-    """The controller's ``reference`` input (9) from the named desired signals of `s`."""
-    return np.r_[s["q2_d"], s["q2dot_d"], s["q2ddot_d"], s["lambda_d"]]
-
-
 def test_reference_outputs(rng):
-    reference = ReferenceGenerator(INITIAL_Q2, FINAL_Q2, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)
+    reference = make_reference(INITIAL_Q2, FINAL_Q2, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)
     context = reference.CreateDefaultContext()
     for t in np.r_[0.0, rng.uniform(0, 3, 30)]:
         context.SetTime(t)
@@ -201,7 +222,7 @@ def test_reference_outputs(rng):
 
 
 def test_plant_outputs(rng, initial_pose):
-    plant = TwoArmPlant(TABLE_I_TRUE)
+    plant = CooperativePlant(PAPER_TEAM, constants(TABLE_I_TRUE))
     context = plant.CreateDefaultContext()
     for with_gain in (False, True):
         q = initial_pose + rng.normal(scale=0.01, size=5)
@@ -222,7 +243,8 @@ def test_plant_outputs(rng, initial_pose):
 
 @pytest.mark.parametrize("implicit", [True, False])
 def test_controller_outputs(rng, implicit):
-    controller = HybridController(TABLE_I_ESTIMATED, GAINS, implicit_force_loop=implicit)
+    controller = CooperativeController(PAPER_TEAM, GAINS, constants(TABLE_I_ESTIMATED),
+                                       implicit_force_loop=implicit)
     context = controller.CreateDefaultContext()
     for q2 in reachable_q2(rng, 5):
         s = random_controller_inputs(rng, q2)
@@ -232,32 +254,23 @@ def test_controller_outputs(rng, implicit):
         fix_inputs(controller, context, {
             "state": state, "acceleration": s["q2ddot"], "lambda": s["lambda_"], "v": s["v"],
             "reference": reference_input(s)})
-        model = oracle.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
-        a = oracle.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
-                                               s["q2dot_d"], s["q2ddot_d"], s["v"])
-        tau, G = oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
+        _, tau, G, delta_v = oracle_control(s)
         if not implicit:
             tau = tau - G @ s["lambda_"]
         close(controller.GetOutputPort("tau").Eval(context), tau)
         close(controller.GetOutputPort("force_gain").Eval(context), G.ravel())
-        close(controller.GetOutputPort("delta_v").Eval(context), oracle.control_error(
-            model, GAINS, q2, s["q2dot"], s["q2ddot"], s["q2_d"], s["q2dot_d"], s["q2ddot_d"],
-            s["lambda_"], s["lambda_d"]), rtol=1e-10)
+        close(controller.GetOutputPort("delta_v").Eval(context), delta_v, rtol=1e-10)
 
 
 def test_controller_without_v_input(rng):
-    controller = HybridController(TABLE_I_ESTIMATED, GAINS)
+    controller = CooperativeController(PAPER_TEAM, GAINS, constants(TABLE_I_ESTIMATED))
     context = controller.CreateDefaultContext()
     q2 = reachable_q2(rng, 1)[0]
-    s = random_controller_inputs(rng, q2)
+    s = random_controller_inputs(rng, q2) | {"v": np.zeros(5)}
     fix_inputs(controller, context, {
         "state": np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]],
         "acceleration": s["q2ddot"], "lambda": s["lambda_"], "reference": reference_input(s)})
-    model = oracle.reduced_model(q2, s["q2dot"], TABLE_I_ESTIMATED)
-    a = oracle.commanded_acceleration(model, GAINS, q2, s["q2dot"], s["q2_d"],
-                                           s["q2dot_d"], s["q2ddot_d"], np.zeros(5))
-    close(controller.GetOutputPort("tau").Eval(context),
-          oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])[0])
+    close(controller.GetOutputPort("tau").Eval(context), oracle_control(s)[1])
 
 
 @pytest.mark.parametrize("spec", SPECS[:3], ids=lambda s: f"{s.sizes}-b{int(s.biases)}")

@@ -9,7 +9,8 @@ import oracle
 from mm_drake import dynamics, kinematics
 from oracle import constrained_dynamics
 from mm_drake.parameters import TABLE_I_TRUE
-from mm_drake.plant import TwoArmPlant
+from mm_drake.team import PAPER_TEAM
+from mm_drake.team_systems import CooperativePlant
 
 
 class PowerIntegrator(LeafSystem):
@@ -28,7 +29,7 @@ class PowerIntegrator(LeafSystem):
 
 def build(accuracy=None):
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", TwoArmPlant(TABLE_I_TRUE))
+    plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, np.array(dynamics.parameter_constants(TABLE_I_TRUE))))
     torques = builder.AddNamedSystem("torques", Sine(
         amplitudes=[6.0, -4.0, 2.0, 5.0, -3.0], frequencies=[3.0, 5.0, 7.0, 4.0, 6.0],
         phases=[0.0, 0.5, 1.0, 1.5, 2.0]))
@@ -107,7 +108,7 @@ def test_force_law_input_solves_the_closed_loop(rng, initial_pose):
     tau0, lam_d = rng.normal(scale=3, size=5), np.array([5.0, -1.0, 0.5])
     qdot = rng.normal(size=5)
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", TwoArmPlant(TABLE_I_TRUE))
+    plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, np.array(dynamics.parameter_constants(TABLE_I_TRUE))))
     tau_ff = builder.AddSystem(ConstantVectorSource(tau0 + G @ lam_d))
     gain = builder.AddSystem(ConstantVectorSource(G.reshape(-1)))
     builder.Connect(tau_ff.get_output_port(), plant.GetInputPort("tau"))
