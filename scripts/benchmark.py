@@ -2,6 +2,7 @@
 trial, and N trials with their real-time factor, for the `working` config and wider networks.
 
     .venv/bin/python scripts/benchmark.py                 # N = 20 trials, widths 20 50 100
+    .venv/bin/python scripts/benchmark.py --widths 20 --config working --config three-arms
     .venv/bin/python scripts/benchmark.py --trials 5 --widths 20 --set simulation.step=0.0025
     .venv/bin/python scripts/benchmark.py --profile       # + where one trial's time goes
     .venv/bin/python scripts/benchmark.py --floor         # + what the framework alone costs
@@ -297,13 +298,13 @@ def accuracy(config, trials: int) -> tuple[float, float]:
 
 
 def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bool,
-              accuracy_trials: int) -> None:
-    config = load_config("working", overrides)
+              accuracy_trials: int, name: str = "working") -> None:
+    config = load_config(name, overrides)
     build_start = time.perf_counter()
     runner = TrialRunner(config)
     built = time.perf_counter() - build_start
     s = config.simulation
-    print(f"--- working {' '.join(overrides)}".rstrip())
+    print(f"--- {name} {' '.join(overrides)}".rstrip())
     print(f"    network {config.network.hidden_sizes}, {s.integration_scheme} at "
           f"{1e3 * s.step:g} ms, trial {s.trial_duration:g} s; build {built:.2f} s")
     # warm-up trial, and the context at its end for the per-evaluation costs
@@ -503,6 +504,9 @@ def end_to_end(overrides, trials: int) -> None:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", action="append", default=None, metavar="NAME",
+                        help="config(s) to time, repeatable (default: working); e.g. "
+                             "--config working --config three-arms")
     parser.add_argument("--trials", type=int, default=20, help="N trials timed (default 20)")
     parser.add_argument("--widths", type=int, nargs="*", default=[20, 50, 100],
                         help="hidden widths to time (network.hidden_sizes=[w, w])")
@@ -524,10 +528,11 @@ def main(argv=None) -> None:
     if args.end_to_end:
         end_to_end(args.overrides, args.end_to_end)
         return
-    for width in args.widths:
-        overrides = list(args.overrides) + [f"network.hidden_sizes=[{width}, {width}]"]
-        benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor,
-                  args.accuracy)
+    for name in args.config or ["working"]:
+        for width in args.widths:
+            overrides = list(args.overrides) + [f"network.hidden_sizes=[{width}, {width}]"]
+            benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor,
+                      args.accuracy, name)
 
 
 if __name__ == "__main__":
