@@ -45,8 +45,9 @@ class _StopAfterTrial:
 
 
 def _progress(row, total):
-    print(f"trial {row['trial']:4d}/{total}  mu {row['mu']:.4f}  position {row['position_error']:.5f}"
-          f"  force {row['force_error']:.4f}  dTheta {row['max_weight_change']:.2e}"
+    print(f"trial {row['trial']:4d}/{total}  mu {row['mu']:.4f}"
+          f"  position {row['position_error']:.5f}  force {row['force_error']:.4f}"
+          f"  dTheta {row['max_weight_change']:.2e}"
           f"  ({row['wall_time']:.2f} s)", flush=True)
 
 
@@ -136,6 +137,7 @@ def _diagram(args) -> int:
 
 def _sensitivity(args) -> int:
     import numpy as np
+
     from .config import load_config
     from .sensitivity import control_error_sensitivity
     D, _, _ = control_error_sensitivity(load_config(args.config), args.eps)

@@ -550,6 +550,7 @@ def _check_sensor_stability(c: Config) -> None:
 
 def _check_pose(name: str, q2_deg, team) -> None:
     import numpy as np
+
     from .kinematics import PoseError
     try:
         team.check_pose(np.radians(q2_deg))
@@ -560,6 +561,7 @@ def _check_pose(name: str, q2_deg, team) -> None:
 def _check_path_reachable(t: TrajectoryConfig, team) -> None:
     """Every pose on the desired path must be in reach and away from singular poses."""
     import numpy as np
+
     from .kinematics import PoseError
     from .trajectory import third_order_exponential
     start, end = np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg)

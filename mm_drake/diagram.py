@@ -7,23 +7,28 @@ import numpy as np
 from pydrake.common import RandomDistribution
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (Adder, LinearSystem, LogVectorOutput, MatrixGain,
-                                        RandomSource)
+from pydrake.systems.primitives import (
+    Adder,
+    LinearSystem,
+    LogVectorOutput,
+    MatrixGain,
+    RandomSource,
+)
 
 from . import network
 from .adaptive import AdaptiveCompensator
+from .closed_chain import Gains
 from .compensator import NeuralCompensator
 from .config import Config
-from .closed_chain import Gains
 from .dynamics import parameter_constants
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .layout import reference_layout
 from .reference import make_reference as make_reference_system
-from .trajectory import third_order_exponential
 from .scenarios import JointFriction, with_payload
 from .team import PaperTeam
 from .team_systems import CooperativeController, CooperativePlant
+from .trajectory import third_order_exponential
 
 # The loggers every diagram has: name -> (subsystem, output port).
 LOGS = {
@@ -238,6 +243,8 @@ def build_diagram(config: Config):
     for log_name, (system, port) in logs.items():
         source = builder.GetSubsystemByName(system).GetOutputPort(port)
         LogVectorOutput(source, builder, config.simulation.publish_period).set_name(log_name)
+    plant_system.set_connections(force_gain=implicit)
+    controller_system.set_connections(v=compensator is not None)
     diagram = builder.Build()
     diagram.set_name("mm_drake")
     return diagram

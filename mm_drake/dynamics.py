@@ -19,7 +19,8 @@ def mass_matrix(q, params: ModelParameters) -> np.ndarray:
     """M(q), (5, 5), symmetric; positive definite for a physical parameter set. M1[1,1] =
     c1 + c4 + c6 + 2 c5 cos q12 + 2 c2 cos q13 + 2 c3 cos(q12 + q13) (erratum: the printed one
     loses 2 c2 cos q13); the entries are those of `mass_entries`."""
-    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(np.asarray(q, float), parameter_constants(params))
+    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(np.asarray(q, float),
+                                                               parameter_constants(params))
     return np.array([[m11, m12, m13, 0.0, 0.0],
                      [m12, m22, m23, 0.0, 0.0],
                      [m13, m23, m33, 0.0, 0.0],

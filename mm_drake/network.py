@@ -70,7 +70,7 @@ def initial_weights(spec: NetworkSpec, init: str, init_scale, seed: int) -> np.n
     import torch
     generator = torch.Generator().manual_seed(int(seed))
     theta = np.zeros(spec.size)
-    for (w, b), (o, i), s in zip(spec.slices, spec.layer_shapes, init_scale):
+    for (w, _), (o, i), s in zip(spec.slices, spec.layer_shapes, init_scale):
         bound = s * (np.sqrt(6.0 / (i + o)) if init == "glorot" else 1.0)
         draw = torch.rand(o * i, generator=generator, dtype=torch.float64)
         theta[w] = ((2 * draw - 1) * bound).numpy()
@@ -123,20 +123,20 @@ def normalized_inputs(x, acceleration, q2, q2dot, centre, scale):
 
 @numba.njit(cache=True)
 def network_forward(theta, z, sizes, unit_scale, biases):
-    """(v, trace) of v = g(Z, Theta): per layer h_(l+1) = c_l tanh(W_l h_l + b_l), with W_l
+    """(v, trace) of v = g(Z, Theta): per layer h_(layer+1) = c_l tanh(W_l h_l + b_l), with W_l
     row-major then b_l (when biases) in Theta, layer after layer; unit_scale holds c of every
     unit of every layer (the hidden scale repeated, then the output scales). trace: the input
     and every layer's tanh, concatenated (what network_rate needs)."""
     layers = sizes.shape[0] - 1
     total = z.shape[0]
-    for l in range(layers):
-        total += sizes[l + 1]
+    for layer in range(layers):
+        total += sizes[layer + 1]
     trace = np.empty(total)
     trace[:z.shape[0]] = z
     h = z.copy()
     offset, start, unit = 0, z.shape[0], 0
-    for l in range(layers):
-        rows, columns = sizes[l + 1], sizes[l]
+    for layer in range(layers):
+        rows, columns = sizes[layer + 1], sizes[layer]
         out = np.empty(rows)
         for r in range(rows):
             acc = 0.0
@@ -166,32 +166,34 @@ def network_rate(theta, trace, delta_v, learning_rate, sizes, unit_scale, biases
     starts = np.empty(layers + 1, np.int64)
     units = np.empty(layers, np.int64)
     offset, start, unit = 0, 0, 0
-    for l in range(layers):
-        offsets[l], starts[l], units[l] = offset, start, unit
-        offset += sizes[l + 1] * sizes[l] + (sizes[l + 1] if biases else 0)
-        start += sizes[l]
-        unit += sizes[l + 1]
+    for layer in range(layers):
+        offsets[layer], starts[layer], units[layer] = offset, start, unit
+        offset += sizes[layer + 1] * sizes[layer] + (sizes[layer + 1] if biases else 0)
+        start += sizes[layer]
+        unit += sizes[layer + 1]
     starts[layers] = start
     grad = learning_rate * delta_v
-    for l in range(layers - 1, -1, -1):
-        rows, columns = sizes[l + 1], sizes[l]
-        t0 = starts[l + 1]      # this layer's tanh in the trace
-        h0 = starts[l]          # its input: z, or the previous layer's c * tanh
+    for layer in range(layers - 1, -1, -1):
+        rows, columns = sizes[layer + 1], sizes[layer]
+        t0 = starts[layer + 1]      # this layer's tanh in the trace
+        h0 = starts[layer]          # its input: z, or the previous layer's c * tanh
         delta = np.empty(rows)
         for r in range(rows):
             t = trace[t0 + r]
-            delta[r] = grad[r] * unit_scale[units[l] + r] * (1.0 - t * t)
+            delta[r] = grad[r] * unit_scale[units[layer] + r] * (1.0 - t * t)
         for r in range(rows):
-            base = offsets[l] + r * columns
+            base = offsets[layer] + r * columns
             for c in range(columns):
-                h = trace[h0 + c] if l == 0 else unit_scale[units[l - 1] + c] * trace[h0 + c]
+                h = trace[h0 + c]
+                if layer:
+                    h *= unit_scale[units[layer - 1] + c]
                 rate[base + c] = delta[r] * h
             if biases:
-                rate[offsets[l] + rows * columns + r] = delta[r]
-        if l:
+                rate[offsets[layer] + rows * columns + r] = delta[r]
+        if layer:
             back = np.zeros(columns)
             for r in range(rows):
-                base = offsets[l] + r * columns
+                base = offsets[layer] + r * columns
                 for c in range(columns):
                     back[c] += theta[base + c] * delta[r]
             grad = back

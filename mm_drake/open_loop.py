@@ -7,9 +7,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, Sine
 
 from . import kinematics
-from .parameters import TABLE_I_TRUE, ModelParameters
 from .diagram import make_simulator
 from .dynamics import parameter_constants
+from .parameters import TABLE_I_TRUE, ModelParameters
 from .team import PAPER_TEAM
 from .team_systems import CooperativePlant
 

@@ -53,7 +53,7 @@ class ModelParameters:
                 raise TypeError(f"{name}: must be a {kind.__name__}, got {getattr(self, name)!r}")
 
     @classmethod
-    def from_lists(cls, three_link, two_link) -> "ModelParameters":
+    def from_lists(cls, three_link, two_link) -> ModelParameters:
         """From the sequences (c1..c6) and (c4, c5, c6); lengths are checked."""
         three_link, two_link = list(three_link), list(two_link)
         if len(three_link) != 6:

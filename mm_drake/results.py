@@ -21,7 +21,6 @@ import numpy as np
 from .config import Config, ConfigError, config_from_yaml
 
 
-
 def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
     """The columns of trials.csv for k independent joints and m constraints: the errors in total
     and per component (position_error_q21.., force_error_lambda1..)."""

@@ -4,8 +4,8 @@ A sweep file lists variants (a named config or YAML file plus overrides: a contr
 scenario), optionally crossed with a grid of overrides and with random draws. Each task builds
 its own diagram from its config, in its own worker process, and writes a results directory of
 its own (so a sweep resumes task by task). The tables: OUT/sweep.csv (every trial of every
-task) and OUT/summary.csv (one row per task); `mm-drake sweep` then draws the comparison figures into OUT/figures/ and
-`mm-drake table comparison OUT` prints the summary as markdown.
+task) and OUT/summary.csv (one row per task); `mm-drake sweep` then draws the comparison
+figures into OUT/figures/ and `mm-drake table comparison OUT` prints the summary as markdown.
 
     trials: 250                # for every task (a variant may override)
     variants:

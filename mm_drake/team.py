@@ -16,9 +16,9 @@ import numpy as np
 
 from . import appendix_g, closed_chain, kinematics, planar
 from .description import TeamDescription, load_description
+from .dynamics import parameter_constants
 from .kinematics import PoseError
 from .layout import PAPER, Sizes
-from .dynamics import parameter_constants
 from .parameters import BASE_POSITIONS, TABLE_I_ESTIMATED, TABLE_I_TRUE
 
 NEWTON_TOLERANCE = 1e-13   # m, rad: largest |phi| at which Omega's Newton iteration stops

@@ -8,8 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import (BasicVector, LeafSystem, NumericParameterIndex,
-                                       ValueProducer)
+from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex, ValueProducer
 
 from . import closed_chain
 from .layout import reference_layout, solution_layout
@@ -76,6 +75,7 @@ class CooperativePlant(LeafSystem):
         self._layout = solution_layout(sizes)
         self._stabilization = float(stabilization)
         self._no_gain = np.zeros((n, m))
+        self._gain_connected = False
         self._tau = self.DeclareVectorInputPort("tau", n)
         self._force_gain = self.DeclareVectorInputPort("force_gain", sizes.force_gain)
         params = team.true_parameters if params is None else params
@@ -116,13 +116,17 @@ class CooperativePlant(LeafSystem):
         context.SetContinuousState(np.concatenate([q, qdot]))
 
     def _solve(self, context, value) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
+        x = context.get_continuous_state_vector().get_value()
         port = self._force_gain
-        G = (port.Eval(context).reshape(self._no_gain.shape) if port.HasValue(context)
-             else self._no_gain)
+        G = (port.Eval(context).reshape(self._no_gain.shape) if self._gain_connected
+             or port.HasValue(context) else self._no_gain)
         value.set_value(self._team.plant_outputs(
             x, self._tau.Eval(context), G, context.get_numeric_parameter(self._params).get_value(),
             self._stabilization))
+
+    def set_connections(self, force_gain: bool) -> None:
+        """Says whether the diagram connects ``force_gain`` (saves a check per evaluation)."""
+        self._gain_connected = force_gain
 
     def _output(self, part: slice):
         def calc(context, output: BasicVector) -> None:
@@ -197,6 +201,7 @@ class CooperativeController(LeafSystem):
         self._v = self.DeclareVectorInputPort("v", n)
         self._reference = self.DeclareVectorInputPort("reference", sizes.reference)
         self._zero_v = np.zeros(n)
+        self._v_connected = False
 
         def ticket(port):
             return self.input_port_ticket(port.get_index())
@@ -217,9 +222,13 @@ class CooperativeController(LeafSystem):
         """Newton's next first guess: q, or the team's start pose."""
         self._guess = np.array(self._team.start if q is None else q, float)
 
+    def set_connections(self, v: bool) -> None:
+        """Says whether the diagram connects ``v`` (saves a check per evaluation)."""
+        self._v_connected = v
+
     def _calc_control(self, context, value) -> None:
         port = self._v
-        v = port.Eval(context) if port.HasValue(context) else self._zero_v
+        v = port.Eval(context) if self._v_connected or port.HasValue(context) else self._zero_v
         x = self._state.Eval(context)
         q, tau, G, Mr, J1 = self._team.controller_model(
             x, self._reference.Eval(context), v, self._guess, self._params, self._gains)

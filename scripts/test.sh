@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Sets up ./.venv (scripts/setup.sh) and runs the test suite; extra arguments go to pytest
-# (e.g. -m "not slow" for the fast subset).
+# Sets up ./.venv (scripts/setup.sh), lints with ruff and runs the test suite; extra arguments go
+# to pytest (e.g. -m "not slow" for the fast subset).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+.venv/bin/ruff check --quiet .   # lint (pyproject.toml's [tool.ruff]); a finding fails the run
 exec .venv/bin/python -m pytest "$@"

@@ -10,10 +10,9 @@ import math
 import numpy as np
 
 from mm_drake import kinematics
-from mm_drake.dynamics import bias_term, mass_matrix
 from mm_drake.closed_chain import Gains
+from mm_drake.dynamics import bias_term, mass_matrix
 from mm_drake.parameters import ModelParameters
-
 
 # ---------------------------------------------------------------- dynamics (eq. 17)
 

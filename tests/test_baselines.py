@@ -4,7 +4,7 @@ import pytest
 
 from mm_drake.config import ConfigError, load_config
 from mm_drake.ilc import ilc_update
-from mm_drake.trials import TrialRunner, run_experiment
+from mm_drake.trials import run_experiment
 
 
 def test_ilc_reduces_the_error_of_a_repeated_trial():

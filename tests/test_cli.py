@@ -1,7 +1,6 @@
 """The mm-drake command end to end: results on disk, resume, overrides, bad input, divergence."""
 import csv
 import re
-import os
 import signal
 import subprocess
 import sys
@@ -23,7 +22,8 @@ def run(*args):
 
 def rows_without_wall_time(path):
     with open(path, newline="") as handle:
-        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)]
+        return [{k: v for k, v in row.items() if k != "wall_time"}
+                for row in csv.DictReader(handle)]
 
 
 def test_run_writes_results_as_trials_finish(tmp_path):

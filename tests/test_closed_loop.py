@@ -3,13 +3,13 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
-import oracle
 from mm_drake.config import load_config
 from mm_drake.diagram import build_diagram
 from mm_drake.estimator import kalman_gain
 from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
 from mm_drake.trials import TrialDiverged, TrialRunner
 
+import oracle
 
 RK3 = "simulation.integration_scheme=runge_kutta3"
 

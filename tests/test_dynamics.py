@@ -2,12 +2,18 @@ import math
 
 import numpy as np
 import pytest
-from arm_sets import DISTINCT_ARMS, lumped_parameters
+
+from mm_drake import dynamics
+from mm_drake.parameters import (
+    TABLE_I_ESTIMATED,
+    TABLE_I_TRUE,
+    ModelParameters,
+    ThreeLinkParameters,
+    TwoLinkParameters,
+)
 
 import oracle
-from mm_drake import dynamics
-from mm_drake.parameters import (TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters,
-                                 ThreeLinkParameters, TwoLinkParameters)
+from arm_sets import DISTINCT_ARMS, lumped_parameters
 
 # Table I "True" (c2 = c3: blind to a swap of the two) and a physical set whose nine lumped
 # constants all differ (tests/arm_sets.py).

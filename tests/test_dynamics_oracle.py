@@ -16,15 +16,20 @@ import math
 
 import numpy as np
 import pytest
-from arm_sets import DISTINCT_ARMS, PAPER_ARMS, lumped_parameters
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import (FixedOffsetFrame, RevoluteJoint, RotationalInertia,
-                                    SpatialInertia)
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    RevoluteJoint,
+    RotationalInertia,
+    SpatialInertia,
+)
 
-from oracle import coriolis_matrix, mass_matrix_rate
 from mm_drake import dynamics
 from mm_drake.parameters import TABLE_I_TRUE
+
+from arm_sets import DISTINCT_ARMS, PAPER_ARMS, lumped_parameters
+from oracle import coriolis_matrix, mass_matrix_rate
 
 _ARMS = ("three_link", "two_link")
 # (max |M_drake - M|, max |h_drake - h|) allowed per set: about 10x what was measured over the

@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-import oracle
 from mm_drake import appendix_g, closed_chain, dynamics, kinematics, network
 from mm_drake.closed_chain import Gains
 from mm_drake.compensator import NeuralCompensator
@@ -16,6 +15,7 @@ from mm_drake.team import PAPER_TEAM
 from mm_drake.team_systems import CooperativeController, CooperativePlant
 from mm_drake.trajectory import third_order_exponential
 
+import oracle
 from conftest import FINAL_Q2, INITIAL_Q2
 
 PARAMETER_SETS = [TABLE_I_TRUE, TABLE_I_ESTIMATED]

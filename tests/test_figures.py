@@ -6,8 +6,8 @@ from PIL import Image
 from mm_drake import cli
 from mm_drake.config import load_config
 from mm_drake.figures import _weight_index, make_figures, network_spec, remove_stale_animations
-from mm_drake.results import Results
 from mm_drake.network import make_spec
+from mm_drake.results import Results
 from mm_drake.trials import run_experiment
 
 STATIC = ["fig05_desired_tip_path", "fig06_desired_lambda1", "fig11_control_error",

@@ -22,12 +22,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import oracle
 from mm_drake import dynamics, kinematics
 from mm_drake.config import load_config
 from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
 from mm_drake.trajectory import third_order_exponential
 from mm_drake.trials import TrialRunner
+
+import oracle
 
 MOTION = slice(3, 5)  # q21, q22 in q and in x
 

@@ -2,15 +2,18 @@
 import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
-from pydrake.systems.framework import BasicVector, DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
-import oracle
 from mm_drake import dynamics, kinematics
-from oracle import constrained_dynamics
 from mm_drake.parameters import TABLE_I_TRUE
 from mm_drake.team import PAPER_TEAM
 from mm_drake.team_systems import CooperativePlant
+
+import oracle
+from oracle import constrained_dynamics
+
+TRUE = np.array(dynamics.parameter_constants(TABLE_I_TRUE))
 
 
 class PowerIntegrator(LeafSystem):
@@ -29,7 +32,7 @@ class PowerIntegrator(LeafSystem):
 
 def build(accuracy=None):
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, np.array(dynamics.parameter_constants(TABLE_I_TRUE))))
+    plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, TRUE))
     torques = builder.AddNamedSystem("torques", Sine(
         amplitudes=[6.0, -4.0, 2.0, 5.0, -3.0], frequencies=[3.0, 5.0, 7.0, 4.0, 6.0],
         phases=[0.0, 0.5, 1.0, 1.5, 2.0]))
@@ -108,7 +111,7 @@ def test_force_law_input_solves_the_closed_loop(rng, initial_pose):
     tau0, lam_d = rng.normal(scale=3, size=5), np.array([5.0, -1.0, 0.5])
     qdot = rng.normal(size=5)
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, np.array(dynamics.parameter_constants(TABLE_I_TRUE))))
+    plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, TRUE))
     tau_ff = builder.AddSystem(ConstantVectorSource(tau0 + G @ lam_d))
     gain = builder.AddSystem(ConstantVectorSource(G.reshape(-1)))
     builder.Connect(tau_ff.get_output_port(), plant.GetInputPort("tau"))

@@ -2,15 +2,19 @@
 MultibodyPlant (with gravity and a held object), the paper's pair as a description against
 Appendix G's closed form, and the three-arm team's plant alone (constraint kept, energy
 balanced)."""
-import pathlib
 
 import numpy as np
 import pytest
 import yaml
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import (FixedOffsetFrame, JacobianWrtVariable, RevoluteJoint,
-                                    RotationalInertia, SpatialInertia)
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    JacobianWrtVariable,
+    RevoluteJoint,
+    RotationalInertia,
+    SpatialInertia,
+)
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
