@@ -17,7 +17,6 @@ The simulator's settings are Drake's own `SimulatorConfig` (`simulation.simulato
 # No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
 import copy
 import dataclasses as dc
-import math
 import pathlib
 import typing
 
@@ -25,6 +24,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
+from .checks import ConfigError, check_number, range_text, read_yaml  # noqa: F401 (re-exported)
 from .parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters
 
 CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
@@ -33,10 +33,6 @@ CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
 # force-sensor pole -(1 + Kf)/tf must lie inside at the fixed step.
 REAL_STABILITY_LIMIT = {"runge_kutta2": 2.0, "runge_kutta3": 2.51, "runge_kutta5": 3.3,
                         "explicit_euler": 2.0, "semi_explicit_euler": 2.0}
-
-class ConfigError(ValueError):
-    """A config that cannot be used; the message names the field, the value and what is allowed."""
-
 
 def setting(default, *, unit: str = "", doc: str = "", low=None, high=None,
             low_open: bool = False, high_open: bool = False, size=None, choices=None):
@@ -283,14 +279,6 @@ def named_configs() -> list[str]:
     return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
 
 
-def read_yaml(text: str, what: str):
-    """The data of a YAML text; ConfigError naming `what` when it is not valid YAML."""
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
-
-
 def config_path(name_or_path: str) -> pathlib.Path:
     """The file of a named config or a path to a YAML file."""
     path = pathlib.Path(name_or_path)
@@ -429,29 +417,6 @@ def _check_scalar(kind, value, name, shown, what) -> None:
 
 
 # ---------------------------------------------------------------- validation
-
-def range_text(low, high, low_open=False, high_open=False) -> str:
-    def number(x):
-        return str(x) if isinstance(x, int) else f"{x:g}"
-    if low is not None and high is not None:
-        return (f"in {'(' if low_open else '['}{number(low)}, {number(high)}"
-                f"{')' if high_open else ']'}")
-    if low is not None:
-        return f"{'>' if low_open else '>='} {number(low)}"
-    if high is not None:
-        return f"{'<' if high_open else '<='} {number(high)}"
-    return ""
-
-
-def check_number(name, value, low=None, high=None, low_open=False, high_open=False) -> None:
-    text = range_text(low, high, low_open, high_open)
-    if not (isinstance(value, (int, float)) and math.isfinite(value)):
-        raise ConfigError(f"{name}: must be a finite number {text}, got {value!r}")
-    if low is not None and (value < low or (low_open and value == low)):
-        raise ConfigError(f"{name}: must be {text}, got {value!r}")
-    if high is not None and (value > high or (high_open and value == high)):
-        raise ConfigError(f"{name}: must be {text}, got {value!r}")
-
 
 def _check_fields(section, prefix: str, sizes: dict) -> None:
     """Each field against its `setting(...)` declaration; sections recursively."""

@@ -40,7 +40,7 @@ import typing
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from .config import ConfigError, check_number, read_yaml
+from .checks import ConfigError, check_number, read_yaml
 
 TEAM_DIR = pathlib.Path(__file__).parent / "teams"
 

@@ -1,0 +1,41 @@
+"""The one-line errors of bad input and the checks they come from: a name, the value and what is
+allowed (config fields, team descriptions, sweep files)."""
+
+import math
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A config that cannot be used; the message names the field, the value and what is allowed."""
+
+
+def read_yaml(text: str, what: str):
+    """The data of a YAML text; ConfigError naming `what` when it is not valid YAML."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
+
+
+def range_text(low, high, low_open=False, high_open=False) -> str:
+    def number(x):
+        return str(x) if isinstance(x, int) else f"{x:g}"
+    if low is not None and high is not None:
+        return (f"in {'(' if low_open else '['}{number(low)}, {number(high)}"
+                f"{')' if high_open else ']'}")
+    if low is not None:
+        return f"{'>' if low_open else '>='} {number(low)}"
+    if high is not None:
+        return f"{'<' if high_open else '<='} {number(high)}"
+    return ""
+
+
+def check_number(name, value, low=None, high=None, low_open=False, high_open=False) -> None:
+    text = range_text(low, high, low_open, high_open)
+    if not (isinstance(value, (int, float)) and math.isfinite(value)):
+        raise ConfigError(f"{name}: must be a finite number {text}, got {value!r}")
+    if low is not None and (value < low or (low_open and value == low)):
+        raise ConfigError(f"{name}: must be {text}, got {value!r}")
+    if high is not None and (value > high or (high_open and value == high)):
+        raise ConfigError(f"{name}: must be {text}, got {value!r}")
