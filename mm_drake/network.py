@@ -66,15 +66,30 @@ def make_spec(hidden_sizes, hidden_scale: float, output_scale, biases: bool,
 def initial_weights(spec: NetworkSpec, init: str, init_scale, seed: int) -> np.ndarray:
     """Theta at the first trial: per layer U(-s, s) ("uniform", s = init_scale of the layer) or
     s times the Glorot-uniform bound sqrt(6 / (fan_in + fan_out)) ("glorot"). Biases start at
-    zero. Drawn with torch's generator from `seed`, so it is the torch network's init."""
-    import torch
-    generator = torch.Generator().manual_seed(int(seed))
+    zero. The draws are torch's (torch.rand(..., generator=torch.Generator().manual_seed(seed),
+    dtype=torch.float64), layer after layer; the tests compare), made without importing torch
+    (TorchUniform)."""
+    generator = TorchUniform(seed)
     theta = np.zeros(spec.size)
     for (w, _), (o, i), s in zip(spec.slices, spec.layer_shapes, init_scale):
         bound = s * (np.sqrt(6.0 / (i + o)) if init == "glorot" else 1.0)
-        draw = torch.rand(o * i, generator=generator, dtype=torch.float64)
-        theta[w] = ((2 * draw - 1) * bound).numpy()
+        theta[w] = (2 * generator.rand(o * i) - 1) * bound
     return theta
+
+
+class TorchUniform:
+    """torch.rand's float64 draws of a CPU generator seeded with manual_seed(seed), without
+    torch (whose import costs over a second of start-up): torch's mt19937 is the reference
+    Mersenne twister with its 32-bit seeding (numpy's RandomState), and each double is the low
+    53 bits of two consecutive 32-bit outputs (the first high) times 2^-53."""
+
+    def __init__(self, seed: int):
+        self._state = np.random.RandomState(int(seed))
+
+    def rand(self, count: int) -> np.ndarray:
+        raw = self._state.randint(0, 2**32, size=2 * count, dtype=np.uint32).astype(np.uint64)
+        bits = ((raw[0::2] << np.uint64(32)) | raw[1::2]) & np.uint64((1 << 53) - 1)
+        return bits.astype(np.float64) * 2.0**-53
 
 
 class TorchNetwork:

@@ -289,3 +289,16 @@ def test_compensator_outputs(rng, spec):
     close(compensator.EvalTimeDerivatives(context).CopyToVector(), rate, rtol=1e-12)
     assert math.isclose(float(np.abs(compensator.GetOutputPort("weights").Eval(context)
                                      - theta).max()), 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 12345, 2**32 - 1])
+def test_initial_weights_are_torchs_draws(seed):
+    """network.initial_weights draws without torch exactly what torch.rand draws."""
+    import torch
+    spec = network.make_spec([20, 7], 1.0, [15.0] * 5, True)
+    theta = network.initial_weights(spec, "glorot", [1.0, 0.5, 0.2], seed)
+    generator = torch.Generator().manual_seed(seed)
+    for (w, b), (o, i), s in zip(spec.slices, spec.layer_shapes, [1.0, 0.5, 0.2]):
+        draw = torch.rand(o * i, generator=generator, dtype=torch.float64).numpy()
+        np.testing.assert_array_equal(theta[w], (2 * draw - 1) * (s * np.sqrt(6.0 / (i + o))))
+        np.testing.assert_array_equal(theta[b], 0.0)
