@@ -44,6 +44,11 @@ from .results import ResultsDirectory, ResultsError, load_results
 MUCH_LESS = 0.1
 LESS = 1.0
 
+# What each kind of compensator learns (the CSV's weight_norm, max_weight_change): (name, entry).
+LEARNED = {"network": ("Theta", "a weight"), "adaptive": ("(V, W)", "a weight"),
+           "ilc": ("the ILC table", "an entry"), "custom": ("the learned state", "an entry"),
+           "none": (None, None)}
+
 
 def _mu_falls(mu) -> np.ndarray:
     mu = np.asarray(mu, dtype=float)
@@ -121,6 +126,7 @@ def evaluate(results_dir) -> dict:
         "peak_position_error_deg": _peak(r["peak_position_error_deg"] for r in rows),
         "peak_force_error": _peak(r["peak_force_error"] for r in rows),
         "network": network,
+        "learned": LEARNED[config.compensator_kind()],
         "max_weight_norm": _peak(r["weight_norm"] for r in rows),
         "largest_weight_change": _peak(r["max_weight_change"] for r in rows),
         "weight_change_over_bound": over_bound,
@@ -185,8 +191,10 @@ def verdicts(m: dict) -> list[tuple[str, str, str]]:
                  f"peak constraint residual {m['peak_residual']:.2g} of at most "
                  f"{m['residual_bound']:g}; peak joint error "
                  f"{m['peak_position_error_deg']:.3g} deg")
-    corollary_3 = (f"largest 2-norm of Theta {m['max_weight_norm']:.3g}, largest change of a "
-                   f"weight in a trial {m['largest_weight_change']:.3g}")
+    learned, entry = m.get("learned", LEARNED["network"])
+    corollary_3 = (f"largest 2-norm of {learned} {m['max_weight_norm']:.3g}, largest change of "
+                   f"{entry} in a trial {m['largest_weight_change']:.3g}" if learned else
+                   "no compensator: nothing learned")
     if m["weight_change_over_bound"] is not None:
         corollary_3 += f", {m['weight_change_over_bound']:.2g} of Appendix D's bound"
     proposition_1 = (f"ratio trials 5/6 {fmt(m['ratio_5_6'])}, 10/11 {fmt(m['ratio_10_11'])}; "

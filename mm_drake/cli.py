@@ -1,5 +1,5 @@
 """The `mm-drake` command: run the repeated-trial experiment, draw its figures, measure the
-paper's claims, run sweeps, print the README's tables and diagrams.
+paper's claims, run sweeps, print the README's tables and diagrams, list and resolve configs.
 
 Exit codes: 0 done; 2 bad input (config, option, results directory); 3 a trial diverged;
 130 interrupted (Ctrl-C or SIGTERM: a run stops once the current trial is on disk, at once on a
@@ -9,12 +9,26 @@ from __future__ import annotations
 
 import argparse
 import pathlib
+import re
 import signal
 import sys
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
 EXIT_INTERRUPTED = 130
+
+EXIT_CODES = f"""exit codes:
+  0    done
+  {EXIT_BAD_INPUT}    bad input (a config, an option, a sweep file, a results directory): one line
+       naming the field, the value and what is allowed; nothing is simulated
+  {EXIT_DIVERGED}    a trial diverged (NaN, the constraint residual over its bound, a signal out of
+       bounds, a singular pose): the finished trials, the diverged trial's log up to the stop
+       (logs/diverged_trial_NNNN.npz), claims.md and the figures are kept
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C or SIGTERM): the run stops once the current trial is on disk
+       (at once on a second signal); continue with --resume"""
+
+# What each kind of compensator learns, as the progress lines name its change in a trial.
+CHANGE_WORDS = {"network": "dTheta", "adaptive": "d(V,W)", "ilc": "dtable", "custom": "dstate"}
 
 
 class _Interrupted(BaseException):
@@ -44,22 +58,77 @@ class _StopAfterTrial:
             raise _Interrupted()
 
 
-def _progress(row, total):
+def _progress(row, total, kind: str = "network"):
+    change = (f"  {CHANGE_WORDS[kind]} {row['max_weight_change']:.2e}"
+              if kind in CHANGE_WORDS else "")
     print(f"trial {row['trial']:4d}/{total}  mu {row['mu']:.4f}  position {row['position_error']:.5f}"
-          f"  force {row['force_error']:.4f}  dTheta {row['max_weight_change']:.2e}"
-          f"  ({row['wall_time']:.2f} s)", flush=True)
+          f"  force {row['force_error']:.4f}{change}  ({row['wall_time']:.2f} s)", flush=True)
+
+
+# What --seed sets: every random part of a run.
+SEEDS = ("network.seed", "baseline.adaptive_seed", "scenario.noise_seed")
+
+
+def _overrides(args) -> list[str]:
+    """The run's overrides: the named scenario's, then --set, then --trials and --seed."""
+    overrides = list(args.set)
+    if getattr(args, "trials", None) is not None:
+        overrides.append(f"trials={args.trials}")
+    if getattr(args, "seed", None) is not None:
+        overrides += [f"{key}={args.seed}" for key in SEEDS]
+    if getattr(args, "scenario", None):
+        from .config import load_config
+        from .named_scenarios import scenario_overrides
+        sizes = load_config(args.config, overrides).team().sizes
+        overrides = scenario_overrides(args.scenario, sizes) + overrides
+    return overrides
+
+
+def _load(args):
+    from .config import load_config
+    return load_config(args.config, _overrides(args))
+
+
+def _what(args, config) -> str:
+    """The first line's account of the config: where it starts, the scenario, the overrides."""
+    from .config import config_origin
+    text = f"config {config_origin(args.config)}"
+    if getattr(args, "scenario", None):
+        text += f", scenario {args.scenario}"
+    if args.set:
+        text += f", {len(args.set)} --set"
+    if getattr(args, "seed", None) is not None:
+        text += f", seed {args.seed} ({', '.join(SEEDS)})"
+    return f"{text}; compensator: {_compensator_words(config)}"
+
+
+def _compensator_words(config) -> str:
+    kind = config.compensator_kind()
+    if kind == "custom":
+        return f"custom ({config.baseline.factory})"
+    return {"network": "the network", "ilc": "ILC", "adaptive": "Lewis's adaptive network",
+            "none": "none (v = 0)"}[kind]
+
+
+def _set_quiet_logging() -> None:
+    from pydrake.common import configure_logging  # noqa: F401  (sets up drake's logger)
+    import logging
+    logging.getLogger("drake").setLevel(logging.WARNING)
 
 
 def _run(args) -> int:
-    from .config import load_config
-    from .trials import run_experiment
-    overrides = list(args.set)
-    if args.trials is not None:
-        overrides.append(f"trials={args.trials}")
-    if args.seed is not None:
-        overrides.append(f"network.seed={args.seed}")
-    config = load_config(args.config, overrides)
-    print(f"mm-drake: {args.config}, {config.trials} trials -> {args.out}", flush=True)
+    from .trials import TrialDiverged, TrialRunner, run_experiment
+    config = _load(args)
+    say = (lambda *a, **k: None) if args.quiet else print
+    if args.check:
+        runner = TrialRunner(config)
+        print(f"mm-drake: check: {_what(args, config)}, {config.trials} trials; valid, the "
+              f"diagram builds ({runner.diagram.num_subsystems()} subsystems); nothing run, "
+              f"nothing written to {args.out}")
+        return 0
+    if args.quiet:
+        _set_quiet_logging()
+    say(f"mm-drake: {_what(args, config)}; {config.trials} trials -> {args.out}", flush=True)
     stop = _StopAfterTrial()
     live = None
     if args.meshcat:  # a Meshcat server for the run; each finished trial is replayed there
@@ -67,46 +136,68 @@ def _run(args) -> int:
         live = LiveView()
         print(f"mm-drake: live view (Meshcat) at {live.url}", flush=True)
 
+    kind = config.compensator_kind()
+
     def progress(row, total):  # called once each trial is on disk
         if not args.quiet:
-            _progress(row, total)
+            _progress(row, total, kind)
         stop.check()
     handled = (signal.SIGINT, signal.SIGTERM)
     previous = [signal.signal(number, stop) for number in handled]
+    diverged = None
     try:
         rows = run_experiment(config, args.out, resume=args.resume, progress=progress,
                               on_log=live.offer if live else None)
         if live:
             live.finish()
+    except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
+        diverged, rows = error, []
     finally:
         for number, handler in zip(handled, previous):
             signal.signal(number, handler)
     if rows:
-        print(f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
-              f"{sum(r['wall_time'] for r in rows):.1f} s of trials")
-    from .claims import report
-    text = report(args.out)
-    (args.out / "claims.md").write_text(text + "\n")
-    print(text)
+        say(f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
+            f"{sum(r['wall_time'] for r in rows):.1f} s of trials")
+    from .results import read_trials_csv
+    if read_trials_csv(args.out / "trials.csv"):
+        from .claims import report
+        text = report(args.out)
+        (args.out / "claims.md").write_text(text + "\n")
+        say(text)
     if not args.no_figures:
-        from .figures import make_figures
-        for path in make_figures(args.out, animate=not args.no_animation):
-            print(f"wrote {path}")
+        _draw(args.out, args.animation, say)
+    if diverged is not None:
+        raise diverged
     if live:
         live.wait()
     return 0
 
 
+def _draw(directory, animate: bool, say=print) -> None:
+    from .figures import make_figures
+    paths = make_figures(directory, animate=animate)
+    folders = sorted({str(path.parent) for path in paths})
+    say(f"mm-drake: wrote {len(paths)} figure files into {', '.join(folders) or directory}"
+        + ("" if animate else " (animations: --animation)"))
+
+
 def _figures(args) -> int:
     from .figures import make_figures
-    for path in make_figures(args.dir, animate=not args.no_animation):
+    for path in make_figures(args.dir, animate=args.animation):
         print(f"wrote {path}")
     return 0
 
 
 def _sweep(args) -> int:
-    from .sweep import run_sweep
+    from .sweep import load_sweep, run_sweep
     from .sweep_figures import sweep_figures
+    if args.check:
+        tasks, spec = load_sweep(args.file)
+        for task in tasks:
+            print(f"  {task.name}: {task.config} {' '.join(task.overrides)}")
+        print(f"mm-drake: check: {args.file}: {len(tasks)} tasks, every config valid; nothing "
+              f"run, nothing written to {args.out}")
+        return 0
     results, summary = run_sweep(args.file, args.out, workers=args.workers,
                                  scheduler=args.scheduler)
     print(f"wrote {args.out / 'summary.csv'} and {args.out / 'sweep.csv'}")
@@ -118,6 +209,43 @@ def _sweep(args) -> int:
 def _table(args) -> int:
     from .tables import TABLES
     print(TABLES[args.kind](args.dirs))
+    return 0
+
+
+def _configs(args) -> int:
+    from .config import CONFIG_DIR, named_configs
+    from .named_scenarios import SCENARIOS
+    width = max(len(name) for name in named_configs()) + 2
+    for name in named_configs():
+        lines = (CONFIG_DIR / f"{name}.yaml").read_text().splitlines()
+        comment = re.split(r"\.\s+(?=[A-Z])", " ".join(
+            line.lstrip("# ").strip() for line in _leading_comment(lines)))[0].rstrip(".")
+        default = " [mm-drake run's default]" if name == "working" else ""
+        print(f"{name:{width}s}{comment}{default}")
+    print("a YAML file of your own: `base: NAME` starts it from one of these; without `base:` "
+          "it starts from paper (the defaults)")
+    print("scenarios (--scenario NAME): " + ", ".join(SCENARIOS))
+    return 0
+
+
+def _leading_comment(lines):
+    for line in lines:
+        if not line.startswith("#"):
+            return
+        yield line
+
+
+def _config(args) -> int:
+    from .config import config_origin
+    config = _load(args)
+    print(f"# mm-drake config: {_what(args, config)}\n# resolved, every field; loadable "
+          "with --config FILE\n" + config.to_yaml(), end="")
+    return 0
+
+
+def _docs(args) -> int:
+    from .docs import reference
+    print(reference(), end="")
     return 0
 
 
@@ -153,44 +281,89 @@ def _claims(args) -> int:
     return 0
 
 
-def parser() -> argparse.ArgumentParser:
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (and exit code 2)."""
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("mm_drake")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _config_options(command, default: str, seed: bool = True) -> None:
     from .config import named_configs
-    p = argparse.ArgumentParser(prog="mm-drake", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run the repeated-trial experiment")
-    run.add_argument("--config", default="working",
-                     help=f"a named config ({', '.join(named_configs())}) or a YAML file "
-                          "(default: working)")
-    run.add_argument("--trials", type=int, help="number of trials (overrides the config)")
-    run.add_argument("--seed", type=int, help="network seed (overrides network.seed)")
+    from .named_scenarios import SCENARIOS
+    command.add_argument("--config", default=default,
+                         help=f"a named config ({', '.join(named_configs())}; `mm-drake "
+                              f"configs` lists them) or a YAML file, which may start from one "
+                              f"with `base: NAME` (without: from paper) (default: {default})")
+    command.add_argument("--scenario", choices=list(SCENARIOS), metavar="NAME",
+                         help=f"a named robustness scenario ({', '.join(SCENARIOS)}), applied "
+                              "before --set")
+    command.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                         help="override a config field (repeatable), e.g. "
+                              "network.learning_rate=1e-4")
+    command.add_argument("--trials", type=int, help="number of trials (overrides the config)")
+    if seed:
+        command.add_argument("--seed", type=int,
+                             help=f"seed of every random part: sets {', '.join(SEEDS)}")
+
+
+def parser() -> argparse.ArgumentParser:
+    first = __doc__.split("\n\n")[0].replace("\n", " ")
+    p = _Parser(prog="mm-drake", description=first, epilog=EXIT_CODES,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"mm-drake {_version()}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = sub.add_parser("run", help="run the repeated-trial experiment", epilog=EXIT_CODES,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    _config_options(run, "working")
     run.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
-    run.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
-                     help="override a config field (repeatable), e.g. network.learning_rate=1e-4")
     run.add_argument("--resume", action="store_true",
                      help="continue the run in --out from its last finished trial")
+    run.add_argument("--check", action="store_true",
+                     help="load and validate the config and build the diagram, then stop: "
+                          "nothing is simulated or written")
     run.add_argument("--no-figures", action="store_true", help="skip the figures at the end")
-    run.add_argument("--no-animation", action="store_true",
-                     help="skip the animations (GIFs and Meshcat recordings)")
+    animation = run.add_mutually_exclusive_group()
+    animation.add_argument("--animation", action="store_true",
+                           help="also the animations: GIFs of the first and last logged trial "
+                                "and a Meshcat recording of every logged trial (~3 s)")
+    animation.add_argument("--no-animation", action="store_true",
+                           help="no animations (the default)")
     run.add_argument("--meshcat", action="store_true",
                      help="a live view: a Meshcat server on localhost, its address printed, "
                           "where each finished trial is replayed")
-    run.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    run.add_argument("--quiet", action="store_true",
+                     help="print nothing but errors")
     run.set_defaults(func=_run)
     fig = sub.add_parser("figures", help="draw the paper's figures from a results directory")
     fig.add_argument("dir", type=pathlib.Path)
-    fig.add_argument("--no-animation", action="store_true",
-                     help="skip the animations (GIFs and Meshcat recordings)")
+    animation = fig.add_mutually_exclusive_group()
+    animation.add_argument("--animation", action="store_true",
+                           help="also the animations (GIFs and Meshcat recordings)")
+    animation.add_argument("--no-animation", action="store_true",
+                           help="no animations (the default)")
     fig.set_defaults(func=_figures)
     claims = sub.add_parser("claims", help="measure the paper's claims on a results directory")
     claims.add_argument("dir", type=pathlib.Path)
     claims.set_defaults(func=_claims)
     sweep = sub.add_parser("sweep", help="run a sweep file's configs in parallel on Dask")
-    sweep.add_argument("file", type=pathlib.Path, help="the sweep YAML (see mm_drake.sweep)")
+    sweep.add_argument("file", type=pathlib.Path,
+                       help="the sweep YAML (mm_drake/REFERENCE.md, the sweep file)")
     sweep.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
     sweep.add_argument("--workers", type=int, help="local worker processes (default: the "
                        "file's `workers`, else 2)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
                        "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
+    sweep.add_argument("--check", action="store_true",
+                       help="load the sweep file and validate every task's config, then stop")
     sweep.set_defaults(func=_sweep)
     table = sub.add_parser("table", help="print a README table (markdown) from results "
                            "directories")
@@ -212,7 +385,28 @@ def parser() -> argparse.ArgumentParser:
     sensitivity.add_argument("--eps", type=float, default=0.05,
                              help="size of the constant v probe")
     sensitivity.set_defaults(func=_sensitivity)
+    configs = sub.add_parser("configs", help="list the named configs, one line each")
+    configs.set_defaults(func=_configs)
+    config = sub.add_parser("config", help="print a config resolved (its bases, the scenario, "
+                            "--set), as YAML, without running")
+    config.add_argument("config", metavar="NAME_OR_YAML", help="a named config or a YAML file")
+    _config_options_without_config(config)
+    config.set_defaults(func=_config)
+    docs = sub.add_parser("docs", help="print the reference (every config field, the sweep file, "
+                          "the results directory, your own compensator) as markdown: "
+                          "mm_drake/REFERENCE.md")
+    docs.set_defaults(func=_docs)
     return p
+
+
+def _config_options_without_config(command) -> None:
+    from .named_scenarios import SCENARIOS
+    command.add_argument("--scenario", choices=list(SCENARIOS), metavar="NAME",
+                         help=f"a named scenario ({', '.join(SCENARIOS)}), applied before --set")
+    command.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                         help="override a config field (repeatable)")
+    command.add_argument("--trials", type=int, help="number of trials")
+    command.add_argument("--seed", type=int, help=f"sets {', '.join(SEEDS)}")
 
 
 def main(argv=None) -> int:
@@ -227,7 +421,8 @@ def main(argv=None) -> int:
         print(f"mm-drake: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except TrialDiverged as error:
-        print(f"mm-drake: {error}; the finished trials are in {getattr(args, 'out', '')}",
+        kept = f"; its log up to the stop: {error.log_path}" if error.log_path else ""
+        print(f"mm-drake: {error}; the finished trials are in {getattr(args, 'out', '')}{kept}",
               file=sys.stderr)
         return EXIT_DIVERGED
     except (KeyboardInterrupt, _Interrupted):

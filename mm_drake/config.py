@@ -2,8 +2,11 @@
 named configs shipped in mm_drake/configs/, `key.path=value` overrides.
 
 A config is built in layers, each loaded by `yaml_load_typed` onto the one before (its
-`defaults`): the dataclass defaults (the paper's literal settings), the file, then every
-`--set key.path=value`. Each layer's keys and value types are checked first, so that a mistake
+`defaults`): the dataclass defaults (`Config()`, which are the paper's literal settings, the
+named config `paper`), the file's base and its bases in turn (`base: NAME_OR_PATH`, a named
+config or a YAML file relative to the file naming it), the file, then every `--set
+key.path=value`. A file without `base:` starts from the defaults, i.e. from `paper`: the CLI,
+`load_config` and `Config()` agree. Each layer's keys and value types are checked first, so that a mistake
 is one line naming the field, the value and what is allowed. `yaml_load_typed` assigns fields
 after constructing the defaults (a `__post_init__` sees only the defaults), so every config is
 validated after loading (`Config.validate`): the ranges and sizes are declared next to each field
@@ -46,7 +49,7 @@ def setting(default, *, unit: str = "", doc: str = "", low=None, high=None,
     independent; or layers, the network's), strings among `choices`."""
     metadata = dict(unit=unit, doc=doc, low=low, high=high, low_open=low_open,
                     high_open=high_open, size=size, choices=choices)
-    if isinstance(default, list):
+    if isinstance(default, (list, dict)):
         return dc.field(default_factory=lambda: copy.deepcopy(default), metadata=metadata)
     return dc.field(default=default, metadata=metadata)
 
@@ -147,10 +150,19 @@ class NetworkConfig:
 @dc.dataclass
 class BaselineConfig:
     """Another compensator in the network's place (needs network.enabled: false)."""
-    kind: str = setting("none", choices=("none", "ilc", "adaptive"),
+    kind: str = setting("none", choices=("none", "ilc", "adaptive", "custom"),
                         doc="none: the network section decides; ilc: iterative learning "
                             "control (mm_drake.ilc); adaptive: Lewis's adaptive network "
-                            "(mm_drake.adaptive)")
+                            "(mm_drake.adaptive); custom: your own system, made by "
+                            "baseline.factory (mm_drake.custom)")
+    factory: str = setting("", doc="with kind custom: 'package.module:callable' or "
+                                   "'path/to/file.py:callable' (relative to the config file "
+                                   "naming it), called with the config, returning the Drake "
+                                   "system in the compensator's place (mm_drake.custom)")
+    parameters: dict[str, float] = setting({}, doc="with kind custom: named numbers for the "
+                                                   "factory (config.baseline.parameters), e.g. "
+                                                   "{gain: 5.0}; settable with --set "
+                                                   "baseline.parameters.gain=10")
     ilc_gain: float = setting(0.5, low=0, high=2, high_open=True, doc="gamma of the ILC update")
     ilc_window: int = setting(5, unit="samples", low=1, high=401,
                               doc="length of the ILC's centred moving average")
@@ -265,6 +277,10 @@ class Config:
         _check_consistency(self, team)
         return self
 
+    def compensator_kind(self) -> str:
+        """What sits in the compensator's place: network, ilc, adaptive, custom or none."""
+        return "network" if self.network.enabled else self.baseline.kind
+
     def team(self):
         """The cooperative system (mm_drake.team.load_team(system))."""
         if not isinstance(self.system, str) or not self.system:
@@ -291,10 +307,15 @@ def read_yaml(text: str, what: str):
         raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
 
 
-def config_path(name_or_path: str) -> pathlib.Path:
-    """The file of a named config or a path to a YAML file."""
+def config_path(name_or_path: str, relative_to: pathlib.Path | None = None) -> pathlib.Path:
+    """The file of a named config or a path to a YAML file (a relative path is taken relative
+    to `relative_to`, the folder of the file naming it as its base, when given)."""
     path = pathlib.Path(name_or_path)
-    if path.suffix in (".yaml", ".yml") or path.is_file():
+    if relative_to is not None and not path.is_absolute():
+        near = relative_to / path
+        if path.suffix in (".yaml", ".yml") or near.is_file():
+            return near
+    elif path.suffix in (".yaml", ".yml") or path.is_file():
         return path
     path = CONFIG_DIR / f"{name_or_path}.yaml"
     if not path.exists():
@@ -303,24 +324,87 @@ def config_path(name_or_path: str) -> pathlib.Path:
     return path
 
 
+# How many `base:` links a config may follow (a longer chain is surely a cycle of names).
+MAX_BASES = 16
+
+
+def config_layers(name_or_path: str) -> list[tuple[pathlib.Path, dict]]:
+    """The files a config is built from, the deepest base first, each as (path, its fields
+    without `base`). Raises ConfigError (unreadable, not YAML, a base cycle)."""
+    layers, seen = [], []
+    name, relative_to = name_or_path, None
+    while True:
+        path = config_path(name, relative_to)
+        where = str(path)
+        if path.resolve() in seen:
+            chain = " -> ".join([*(str(p) for p in seen), where])
+            raise ConfigError(f"config: base: the bases form a cycle: {chain}")
+        seen.append(path.resolve())
+        try:
+            text = path.read_text()
+        except OSError as error:
+            raise ConfigError(f"config: cannot read {where!r}: {error.strerror}") from None
+        data = read_yaml(text, f"config: {where!r}")
+        if data is None:
+            data = {}
+        if not isinstance(data, dict):
+            raise ConfigError(f"config: {where!r} must hold a mapping of fields, got "
+                              f"{type(data).__name__}")
+        base = data.pop("base", None)
+        layers.append((path, data))
+        if base is None:
+            return layers[::-1]
+        if not isinstance(base, str) or not base.strip():
+            raise ConfigError(f"{where}: base: must name a config ({', '.join(named_configs())}) "
+                              f"or a YAML file, got {base!r}")
+        if len(layers) > MAX_BASES:
+            raise ConfigError(f"config: base: more than {MAX_BASES} bases from {name_or_path!r}")
+        name, relative_to = base.strip(), path.parent
+
+
+def config_origin(name_or_path: str) -> str:
+    """Where a config starts, for the first line of a run: e.g. 'mine.yaml <- working <-
+    defaults (= paper, the paper's literal settings)'."""
+    names = []
+    for path, _ in reversed(config_layers(name_or_path)):
+        names.append(path.stem if path.parent == CONFIG_DIR else str(path))
+    if names[-1] != "paper":
+        names.append("defaults (= paper, the paper's literal settings)")
+    return " <- ".join(names)
+
+
 def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = ()) -> Config:
     """A named config (see `named_configs()`) or a YAML file, then `key.path=value` overrides,
-    each a layer on the one before, validated. Raises ConfigError."""
-    path = config_path(name_or_path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise ConfigError(f"config: cannot read {str(path)!r}: {error.strerror}") from None
-    data = read_yaml(text, f"config: {str(path)!r}")
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"config: {str(path)!r} must hold a mapping of fields, got "
-                          f"{type(data).__name__}")
-    config = apply_layer(Config(), data)
+    each a layer on the one before, validated. A file may name the config it builds on with
+    `base: NAME_OR_PATH` (a named config, or a YAML file relative to it); without one it starts
+    from the defaults, `Config()`, which are `paper`. Raises ConfigError."""
+    layers = config_layers(name_or_path)
+    config = Config()
+    for index, (path, data) in enumerate(layers):
+        what = "" if index == len(layers) - 1 else f"base {str(path)!r}: "
+        config = apply_layer(config, _with_factory_near(data, path.parent), what)
     for item in overrides:
-        config = apply_layer(config, override_layer(item))
+        layer = override_layer(item)
+        if "base" in layer:
+            raise ConfigError(f"--set {item}: base is named in a config file (base: "
+                              "NAME_OR_PATH) or by --config; --set changes fields")
+        config = apply_layer(config, _with_factory_near(layer, pathlib.Path.cwd()))
     return config.validate()
+
+
+def _with_factory_near(data: dict, folder: pathlib.Path) -> dict:
+    """`baseline.factory: file.py:callable` with a relative file made absolute, relative to
+    `folder` (the config file's, or the working directory for --set), so that the resolved
+    config finds it from anywhere (a sweep's workers, a results directory)."""
+    baseline = data.get("baseline") if isinstance(data, dict) else None
+    factory = baseline.get("factory") if isinstance(baseline, dict) else None
+    if not isinstance(factory, str):
+        return data
+    file, sep, attribute = factory.rpartition(":")
+    if sep and file.endswith(".py") and not pathlib.Path(file).is_absolute():
+        data = copy.deepcopy(data)
+        data["baseline"]["factory"] = f"{(folder / file).resolve()}:{attribute}"
+    return data
 
 
 def config_from_yaml(text: str, what: str = "config") -> Config:
@@ -385,6 +469,8 @@ def _check_shape(schema, data, path: str, what: str) -> None:
             allowed = list(hints)
             if schema is SimulationConfig:
                 allowed += list(SIMULATION_ALIASES)
+            if schema is Config and not path:
+                allowed = ["base", *allowed]
             raise ConfigError(f"{what}{name}: unknown field; allowed: {', '.join(allowed)}")
         kind = hints[key]
         if dc.is_dataclass(kind) or kind is SimulatorConfig:
@@ -396,6 +482,15 @@ def _check_shape(schema, data, path: str, what: str) -> None:
                                   f"{value!r}")
             for element in value:
                 _check_scalar(item, element, name, value, what)
+        elif typing.get_origin(kind) is dict:
+            item = typing.get_args(kind)[1]
+            if not isinstance(value, dict):
+                raise ConfigError(f"{what}{name}: must be a mapping of names to "
+                                  f"{item.__name__}, got {value!r}")
+            for key_, element in value.items():
+                if not isinstance(key_, str):
+                    raise ConfigError(f"{what}{name}: names must be strings, got {key_!r}")
+                _check_scalar(item, element, f"{name}.{key_}", element, what)
         else:
             _check_scalar(kind, value, name, value, what)
 
@@ -460,6 +555,10 @@ def _check_fields(section, prefix: str, sizes: dict) -> None:
         if dc.is_dataclass(value):
             _check_fields(value, name + ".", sizes)
             continue
+        if isinstance(value, dict):
+            for key, entry in value.items():
+                check_number(f"{name}.{key}", entry)
+            continue
         if meta.get("choices") and value not in meta["choices"]:
             raise ConfigError(f"{name}: must be one of {', '.join(meta['choices'])}, got "
                               f"{value!r}")
@@ -509,6 +608,16 @@ def _check_consistency(c: Config, team) -> None:
     if b.kind != "none" and c.estimator.kind == "exact":
         raise ConfigError("estimator.kind: 'exact' with a compensator closes an algebraic loop; "
                           "use kalman")
+    if b.kind == "custom":
+        from .custom import check_factory
+        check_factory(b.factory)
+    else:
+        if b.factory:
+            raise ConfigError(f"baseline.factory: only used with baseline.kind: custom (kind is "
+                              f"{b.kind!r}), got {b.factory!r}")
+        if b.parameters:
+            raise ConfigError(f"baseline.parameters: only used with baseline.kind: custom (kind "
+                              f"is {b.kind!r}), got {b.parameters!r}")
     sc = c.scenario
     if sc.noise_lambda > 0 and c.force_sensor.time_constant == 0:
         raise ConfigError("scenario.noise_lambda: force noise enters through the force sensor; "

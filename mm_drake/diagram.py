@@ -13,7 +13,7 @@ from pydrake.systems.primitives import (Adder, LinearSystem, LogVectorOutput, Ma
 from . import network
 from .adaptive import AdaptiveCompensator
 from .compensator import NeuralCompensator
-from .config import Config
+from .config import Config, ConfigError
 from .control_law import Gains
 from .controller import HybridController
 from .estimator import make_acceleration_estimator
@@ -76,8 +76,13 @@ def _add_noise(builder, signal, std, name: str, period: float):
     return total.get_output_port()
 
 
-def make_compensator(config: Config):
-    """The system in the compensator's place: the paper's network, a baseline, or None."""
+def make_compensator(config: Config, compensator=None):
+    """The system in the compensator's place: `compensator` when given (a system or a callable
+    of the config: mm_drake.custom), else the paper's network, a baseline, your own
+    (`baseline.kind: custom`), or None."""
+    if compensator is not None or config.baseline.kind == "custom":
+        from .custom import make_custom
+        return make_custom(config, compensator)
     normalization = (input_normalization(config) if config.network.normalize_inputs
                      else (None, None))
     team = config.team()
@@ -126,12 +131,17 @@ def make_plant_and_controller(config: Config):
     return plant, controller
 
 
-def build_diagram(config: Config):
+def build_diagram(config: Config, compensator=None):
     """The closed loop: subsystems ``plant``, ``reference``, ``estimator``, ``controller``,
-    ``compensator`` (the network when ``network.enabled``, else a ``baseline``, if any),
+    ``compensator`` (the network when ``network.enabled``, else a ``baseline``, if any; or
+    `compensator`, a system or a callable of the config, in its place: mm_drake.custom),
     ``force_sensor`` (when its time constant > 0), the loggers of LOGS (and v_log, weights_log),
     and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
-    ``weights``)."""
+    ``weights``). The compensator's inputs ``state``, ``acceleration``, ``delta_v`` and
+    ``reference`` are connected where it declares them."""
+    if compensator is not None:
+        from .custom import with_compensator
+        config = with_compensator(config, compensator)
     config.validate()
     team = config.team()
     sizes = team.sizes
@@ -184,20 +194,26 @@ def build_diagram(config: Config):
         builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
 
     logs = dict(LOGS)
-    compensator = make_compensator(config)
+    compensator = make_compensator(config, compensator)
     if compensator is not None:
         builder.AddNamedSystem("compensator", compensator)
-        builder.Connect(measured_state, compensator.GetInputPort("state"))
-        if config.network.acceleration_input == "estimated":
-            network_acceleration = acceleration
-        else:  # q2ddot^d, selected from the reference
-            select = np.zeros((sizes.independent, sizes.reference))
-            select[:, reference_layout(sizes).q2ddot] = np.eye(sizes.independent)
-            desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
-            builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
-            network_acceleration = desired.get_output_port()
-        builder.Connect(network_acceleration, compensator.GetInputPort("acceleration"))
-        builder.Connect(controller.GetOutputPort("delta_v"), compensator.GetInputPort("delta_v"))
+        if compensator.HasInputPort("acceleration"):
+            if config.network.acceleration_input == "estimated":
+                network_acceleration = acceleration
+            else:  # q2ddot^d, selected from the reference
+                select = np.zeros((sizes.independent, sizes.reference))
+                select[:, reference_layout(sizes).q2ddot] = np.eye(sizes.independent)
+                desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
+                builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
+                network_acceleration = desired.get_output_port()
+        sources = {"state": measured_state,
+                   "acceleration": network_acceleration if compensator.HasInputPort(
+                       "acceleration") else None,
+                   "delta_v": controller.GetOutputPort("delta_v"),
+                   "reference": reference.GetOutputPort("reference")}
+        for name, source in sources.items():  # by name, where the compensator declares it
+            if compensator.HasInputPort(name):
+                builder.Connect(source, compensator.GetInputPort(name))
         builder.Connect(compensator.GetOutputPort("v"), controller.GetInputPort("v"))
         builder.ExportOutput(compensator.GetOutputPort("v"), "v")
         logs["v_log"] = ("compensator", "v")
@@ -211,7 +227,15 @@ def build_diagram(config: Config):
     for log_name, (system, port) in logs.items():
         source = builder.GetSubsystemByName(system).GetOutputPort(port)
         LogVectorOutput(source, builder, config.simulation.publish_period).set_name(log_name)
-    diagram = builder.Build()
+    try:
+        diagram = builder.Build()
+    except RuntimeError as error:
+        if "algebraic loop" not in str(error) or compensator is None:
+            raise
+        raise ConfigError("compensator: its output v depends directly on delta_v, which depends "
+                          "on v (an algebraic loop); declare v's prerequisites_of_calc without "
+                          "delta_v, or compute v from the compensator's state "
+                          "(mm_drake.custom)") from None
     diagram.set_name("mm_drake")
     return diagram
 

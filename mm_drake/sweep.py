@@ -7,19 +7,29 @@ its own (so a sweep resumes task by task). The tables: OUT/sweep.csv (every tria
 task) and OUT/summary.csv (one row per task); `mm-drake sweep` then draws the comparison figures into OUT/figures/ and
 `mm-drake table comparison OUT` prints the summary as markdown.
 
-    trials: 250                # for every task (a variant may override)
-    variants:
+    trials: 250                # for every task (a variant may override: set: ["trials=10"])
+    workers: 2                 # optional: local worker processes (--workers overrides)
+    variants:                  # keys: config (required), name, set
       - {name: network, config: working}
       - {name: ilc, config: ilc, set: ["baseline.ilc_gain=0.5"]}
+      - {name: mine, config: mine.yaml, set: "network.learning_rate=1e-3"}  # one override
     scenarios:                 # optional, crossed with every variant: NAME@SCENARIO
-      - {name: ideal}
-      - {name: noise, set: ["scenario.noise_q=0.0005"]}
+      - ideal                  # a named scenario (mm_drake.named_scenarios)
+      - wear
+      - {name: noisy, set: ["scenario.noise_q=0.0005"]}      # keys: name, scenario, set
+      - {name: worn-fast, scenario: wear, set: ["scenario.friction_growth=0.05"]}
     grid:                      # optional, crossed with every variant
       network.seed: [0, 1]
     random:                    # optional: n draws, crossed with every variant
       n: 4
       seed: 0
       ranges: {network.learning_rate: {low: 1.0e-5, high: 1.0e-3, log: true}}
+
+A YAML file named by a variant is relative to the sweep file. `set` is a list of overrides or
+one override as a string. Unknown keys are refused. A task's overrides are the variant's, then
+the scenario's, then the swept values. OUT/summary.csv has each task's `status` (done,
+diverged at trial P, t = T s, failed: ...) and `reason` (why it diverged or failed; empty when
+done).
 """
 from __future__ import annotations
 
@@ -34,6 +44,7 @@ import numpy as np
 
 from .config import ConfigError, load_config, read_yaml
 from .metrics import mu_rises, trials_to_half
+from .named_scenarios import scenario_names, scenario_overrides
 
 
 @dc.dataclass(frozen=True)
@@ -73,25 +84,44 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     points = _grid(spec.get("grid") or {}) or [()]
     scenarios = spec.get("scenarios") or [{"name": ""}]
     for index, scenario in enumerate(scenarios):
+        if isinstance(scenario, str):  # a named scenario
+            scenarios[index] = scenario = {"name": scenario, "scenario": scenario}
         if not isinstance(scenario, dict) or "name" not in scenario:
-            raise ConfigError(f"sweep.scenarios[{index}]: needs `name` (and `set`), got "
+            raise ConfigError(f"sweep.scenarios[{index}]: needs `name` (and `set`, `scenario`), "
+                              f"or the name of a scenario ({', '.join(scenario_names())}), got "
                               f"{scenario!r}")
+        _known_keys(scenario, SCENARIO_KEYS, f"sweep.scenarios[{index}]")
+        scenario["set"] = _overrides(scenario.get("set"), f"sweep.scenarios[{index}].set")
+        if "scenario" in scenario and scenario["scenario"] not in scenario_names():
+            raise ConfigError(f"sweep.scenarios[{index}].scenario: unknown name "
+                              f"{scenario['scenario']!r}; named scenarios are "
+                              f"{', '.join(scenario_names())}")
     draws = _draws(spec.get("random")) or [()]
     tasks = []
     for index, variant in enumerate(variants):
         if not isinstance(variant, dict) or "config" not in variant:
             raise ConfigError(f"sweep.variants[{index}]: needs at least `config` (and `name`, "
                               f"`set`), got {variant!r}")
+        _known_keys(variant, VARIANT_KEYS, f"sweep.variants[{index}]")
         name = str(variant.get("name", variant["config"]))
         config = str(variant["config"])
         if config.endswith((".yaml", ".yml")) and not pathlib.Path(config).is_absolute():
             config = str(base_dir / config)
-        overrides = list(variant.get("set") or [])
+        overrides = _overrides(variant.get("set"), f"sweep.variants[{index}].set")
         if "trials" in spec:
             overrides.insert(0, f"trials={int(spec['trials'])}")
+        sizes = None
         for scenario, point, draw in itertools.product(scenarios, points, draws):
             swept = tuple(point) + tuple(draw)
-            task_overrides = tuple(overrides + list(scenario.get("set") or [])
+            named = []
+            if "scenario" in scenario:  # sized from the variant's system
+                if sizes is None:
+                    try:
+                        sizes = load_config(config, overrides).team().sizes
+                    except ConfigError as error:
+                        raise ConfigError(f"sweep variant {name}: {error}") from None
+                named = scenario_overrides(scenario["scenario"], sizes)
+            task_overrides = tuple(overrides + named + scenario["set"]
                                    + [f"{k}={yaml_scalar(v)}" for k, v in swept])
             head = f"{name}@{scenario['name']}" if scenario["name"] else name
             label = "__".join([head] + [f"{k.split('.')[-1]}={yaml_scalar(v)}"
@@ -108,6 +138,30 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     return tasks, spec
 
 
+VARIANT_KEYS = ("name", "config", "set")
+SCENARIO_KEYS = ("name", "scenario", "set")
+RANDOM_KEYS = ("n", "seed", "ranges")
+RANGE_KEYS = ("low", "high", "log")
+
+
+def _known_keys(entry: dict, allowed, where: str) -> None:
+    unknown = [key for key in entry if key not in allowed]
+    if unknown:
+        raise ConfigError(f"{where}: unknown key {unknown[0]!r}; allowed: {', '.join(allowed)}")
+
+
+def _overrides(value, where: str) -> list[str]:
+    """`set:` as a list of key.path=value strings; one string is one override."""
+    if value is None:
+        return []
+    if isinstance(value, str):
+        return [value]
+    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
+        raise ConfigError(f"{where}: must be a list of key.path=value strings (or one such "
+                          f"string), got {value!r}")
+    return list(value)
+
+
 def _grid(grid: dict):
     if not isinstance(grid, dict):
         raise ConfigError(f"sweep.grid: must map keys to lists of values, got {grid!r}")
@@ -121,6 +175,12 @@ def _grid(grid: dict):
 def _draws(random):
     if not random:
         return []
+    if isinstance(random, dict):
+        _known_keys(random, RANDOM_KEYS, "sweep.random")
+        if isinstance(random.get("ranges"), dict):
+            for key, r in random["ranges"].items():
+                if isinstance(r, dict):
+                    _known_keys(r, RANGE_KEYS, f"sweep.random.ranges.{key}")
     n, seed, ranges = int(random.get("n", 1)), int(random.get("seed", 0)), random.get("ranges")
     if not isinstance(ranges, dict) or not ranges:
         raise ConfigError("sweep.random.ranges: must map keys to {low, high, log}")
@@ -153,13 +213,14 @@ def run_task(task: Task, out_dir: str) -> dict:
     config = load_config(task.config, task.overrides)
     directory = pathlib.Path(out_dir) / "tasks" / task.name
     started = time.perf_counter()
-    status = "done"
+    status, reason = "done", ""
     try:
         run_experiment(config, directory, resume=True)
     except TrialDiverged as error:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
+        reason = error.reason
     return {"task": task, "rows": read_trials_csv(directory / "trials.csv"), "status": status,
-            "wall_time": time.perf_counter() - started}
+            "reason": reason, "wall_time": time.perf_counter() - started}
 
 
 def lost_task(task: Task, out_dir, error) -> dict:
@@ -170,13 +231,15 @@ def lost_task(task: Task, out_dir, error) -> dict:
     deaths = error.allowed_failures + 1
     return {"task": task, "rows": rows, "wall_time": math.nan,
             "status": f"failed: {deaths} worker{'s' if deaths > 1 else ''} died while running "
-                      f"it (allowed-failures {error.allowed_failures})"}
+                      f"it (allowed-failures {error.allowed_failures})",
+            "reason": "KilledWorker: every worker that ran it died (run the sweep again to "
+                      "resume it)"}
 
 
 def summarise(result: dict) -> dict:
     task, rows = result["task"], result["rows"]
     row = {"task": task.name, "variant": task.variant, "scenario": task.scenario,
-           "status": result["status"],
+           "status": result["status"], "reason": result.get("reason", ""),
            "trials": len(rows), "wall_time": round(result["wall_time"], 3)}
     row.update({key: value for key, value in task.swept})
     for metric in ("mu", "position_error", "force_error"):

@@ -1,6 +1,8 @@
 """Repeated trials on one Simulator: the plant, estimator and reference time are reset at each
 trial, the network weights carry over (section 5.2). `run_experiment` writes each trial to a
-results directory (mm_drake.results) as it finishes."""
+results directory (mm_drake.results) as it finishes; a trial that diverges leaves its log up to
+the stop in logs/diverged_trial_NNNN.npz. Both take `compensator=` (a system or a callable of
+the config) to put your own in the compensator's place (mm_drake.custom)."""
 
 from __future__ import annotations
 
@@ -13,10 +15,11 @@ from pydrake.systems.framework import EventStatus
 
 from . import scenarios
 from .config import Config
+from .custom import learned_state, set_learned_state, with_compensator
 from .diagram import build_diagram, make_simulator
 from .layout import reference_layout
 from .metrics import trial_metrics
-from .results import ResultsDirectory
+from .results import ResultsDirectory, atomic_save
 from .team import PaperTeam, Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
@@ -33,6 +36,7 @@ class TrialDiverged(RuntimeError):
     def __init__(self, trial: int, time: float, reason: str):
         super().__init__(f"trial {trial} diverged at t = {time:.4f} s: {reason}")
         self.trial, self.time, self.reason = trial, time, reason
+        self.log_path = None  # where run_experiment kept the trial's log up to the stop
 
 
 @dc.dataclass
@@ -79,12 +83,16 @@ class TrialLog:
 
 
 class TrialRunner:
-    """One diagram, one Simulator, trials run one after the other."""
+    """One diagram, one Simulator, trials run one after the other. `compensator` (a system or
+    a callable of the config) takes the compensator's place (mm_drake.custom); `self.config`
+    then says baseline.kind: custom."""
 
-    def __init__(self, config: Config, initial_weights: np.ndarray | None = None):
+    def __init__(self, config: Config, initial_weights: np.ndarray | None = None,
+                 compensator=None):
+        config = with_compensator(config, compensator)
         self.config = config.validate()
         self.team = config.team()
-        self.diagram = build_diagram(config)
+        self.diagram = build_diagram(config, compensator)
         self.simulator = make_simulator(self.diagram, config.simulation.simulator)
         self.context = self.simulator.get_mutable_context()
         self.plant = self.diagram.GetSubsystemByName("plant")
@@ -108,22 +116,20 @@ class TrialRunner:
         self._signal_bound = config.simulation.signal_bound
         self.simulator.set_monitor(self._monitor)
 
-    # ---- what the compensator has learned: the network's weights, the ILC table
+    # ---- what the compensator has learned: the network's weights, the ILC table, a custom
+    # compensator's state (mm_drake.custom.learned_state)
     def _compensator_context(self):
         return self.compensator.GetMyMutableContextFromRoot(self.context)
 
     def weights(self) -> np.ndarray | None:
+        """What the compensator has learned (1-D, empty for one without state); None without a
+        compensator."""
         if self.compensator is None:
             return None
-        if hasattr(self.compensator, "learned_state"):
-            return self.compensator.learned_state(self._compensator_context())
-        return self._compensator_context().get_continuous_state_vector().CopyToVector()
+        return learned_state(self.compensator, self._compensator_context())
 
     def set_weights(self, theta) -> None:
-        if hasattr(self.compensator, "set_learned_state"):
-            self.compensator.set_learned_state(self._compensator_context(), theta)
-        else:
-            self._compensator_context().SetContinuousState(theta)
+        set_learned_state(self.compensator, self._compensator_context(), theta)
 
     # ---- one trial
     def _reset(self) -> None:
@@ -214,25 +220,37 @@ class TrialRunner:
 
 
 def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=None,
-                   keep_last: bool = True, on_log=None) -> list[dict]:
+                   keep_last: bool = True, on_log=None, compensator=None) -> list[dict]:
     """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
     the trials run now. Each finished trial is on disk before the next starts; then
-    on_log(trial, log) (a TrialLog, kept or not) and progress(row, total) are called."""
+    on_log(trial, log) (a TrialLog, kept or not) and progress(row, total) are called.
+    `compensator` (a system or a callable of the config) takes the compensator's place
+    (mm_drake.custom). The diagram is built before anything is written, so a config or a
+    compensator that cannot be built leaves out_dir as it was. A trial that diverges raises
+    TrialDiverged after its log up to the stop is in logs/diverged_trial_NNNN.npz."""
+    config = with_compensator(config, compensator)
+    runner = TrialRunner(config, compensator=compensator)
     results = ResultsDirectory(out_dir) if out_dir is not None else None
     done = results.start(config, resume) if results else 0
-    runner = TrialRunner(config, initial_weights=results.initial_weights(done) if done else None)
+    if done and (theta := results.initial_weights(done)) is not None:
+        runner.set_weights(theta)
     keep = set(config.keep_logs) | ({config.trials} if keep_last else set())
     rows = []
     for trial in range(done + 1, config.trials + 1):
         start_weights = runner.weights()
         started = time.perf_counter()
-        log = runner.run_trial(trial)
+        try:
+            log = runner.run_trial(trial)
+        except TrialDiverged as error:
+            if results:
+                error.log_path = _keep_diverged_log(results, runner, error)
+            raise
         wall = time.perf_counter() - started
         theta = runner.weights()
         row = {"trial": trial, **log.metrics(),
                "weight_norm": float(np.linalg.norm(theta)) if theta is not None else 0.0,
                "max_weight_change": (float(np.abs(theta - start_weights).max())
-                                     if theta is not None else 0.0),
+                                     if theta is not None and theta.size else 0.0),
                "wall_time": wall}
         if results:
             results.record(row, theta, log.arrays() if trial in keep else None)
@@ -242,3 +260,21 @@ def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=
         if progress:
             progress(row, config.trials)
     return rows
+
+
+def diverged_log_path(results: ResultsDirectory, trial: int):
+    """logs/diverged_trial_NNNN.npz: a diverged trial's log up to the stop (not a kept log:
+    mm_drake.results reads only logs/trial_NNNN.npz, the finished trials)."""
+    return results.root / "logs" / f"diverged_trial_{trial:04d}.npz"
+
+
+def _keep_diverged_log(results: ResultsDirectory, runner: TrialRunner, error: TrialDiverged):
+    """Writes the diverging trial's log up to the stop (with stop_time and reason); returns
+    its path, None when nothing was logged."""
+    log = runner.collect()
+    if log.times.size == 0:
+        return None
+    arrays = {**log.arrays(), "stop_time": np.array(error.time), "reason": np.array(error.reason)}
+    path = diverged_log_path(results, error.trial)
+    atomic_save(path, lambda f: np.savez_compressed(f, **arrays))
+    return path
