@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import pathlib
-import re
 import signal
 import sys
 
@@ -123,7 +122,7 @@ def _run(args) -> int:
     if args.check:
         runner = TrialRunner(config)
         print(f"mm-drake: check: {_what(args, config)}, {config.trials} trials; valid, the "
-              f"diagram builds ({runner.diagram.num_subsystems()} subsystems); nothing run, "
+              f"diagram builds ({len(runner.diagram.GetSystems())} subsystems); nothing run, "
               f"nothing written to {args.out}")
         return 0
     if args.quiet:
@@ -213,26 +212,18 @@ def _table(args) -> int:
 
 
 def _configs(args) -> int:
-    from .config import CONFIG_DIR, named_configs
+    from .config import named_configs
+    from .docs import config_summary
     from .named_scenarios import SCENARIOS
     width = max(len(name) for name in named_configs()) + 2
     for name in named_configs():
-        lines = (CONFIG_DIR / f"{name}.yaml").read_text().splitlines()
-        comment = re.split(r"\.\s+(?=[A-Z])", " ".join(
-            line.lstrip("# ").strip() for line in _leading_comment(lines)))[0].rstrip(".")
+        comment = config_summary(name)
         default = " [mm-drake run's default]" if name == "working" else ""
         print(f"{name:{width}s}{comment}{default}")
     print("a YAML file of your own: `base: NAME` starts it from one of these; without `base:` "
           "it starts from paper (the defaults)")
     print("scenarios (--scenario NAME): " + ", ".join(SCENARIOS))
     return 0
-
-
-def _leading_comment(lines):
-    for line in lines:
-        if not line.startswith("#"):
-            return
-        yield line
 
 
 def _config(args) -> int:
@@ -410,7 +401,11 @@ def _config_options_without_config(command) -> None:
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
+    """The command; returns its exit code (EXIT_CODES), --help and --version included."""
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as stop:  # --help, --version, an option's error (one line, code 2)
+        return stop.code if isinstance(stop.code, int) else 0
     from .config import ConfigError
     from .results import ResultsError
     from .trials import TrialDiverged

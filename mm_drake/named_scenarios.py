@@ -15,8 +15,9 @@ def _same(value: float, count: int) -> str:
     return "[" + ", ".join([repr(value)] * count) + "]"
 
 
-def _alternating(value: float, count: int) -> str:
-    return "[" + ", ".join(repr(value if i % 2 == 0 else -value) for i in range(count)) + "]"
+def _first_two(value: float, count: int) -> str:
+    """(value, -value) on the first two entries, 0 on the others."""
+    return "[" + ", ".join(repr((value, -value)[i] if i < 2 else 0.0) for i in range(count)) + "]"
 
 
 # name -> (what it is, overrides as a function of the system's sizes)
@@ -32,9 +33,9 @@ SCENARIOS = {
                         "scenario.friction_growth=0.02"]),
     "payload": ("1 kg at the common tip from trial 125",
                 lambda s: ["scenario.payload_mass=1.0", "scenario.payload_trial=125"]),
-    "start-pose": ("the arms start 2 deg off the reference in each independent joint (+2, -2, "
-                   "...)",
-                   lambda s: [f"scenario.initial_offset_deg={_alternating(2.0, s.independent)}"]),
+    "start-pose": ("the arms start 2 deg off the reference in the first two independent joints "
+                   "(+2 and -2 deg: the paper's q21 and q22; 0 in any others)",
+                   lambda s: [f"scenario.initial_offset_deg={_first_two(2.0, s.independent)}"]),
 }
 
 
