@@ -188,10 +188,11 @@ def _figures(args) -> int:
 
 
 def _sweep(args) -> int:
-    from .sweep import load_sweep, run_sweep
+    from .sweep import check_custom_compensators, load_sweep, run_sweep
     from .sweep_figures import sweep_figures
     if args.check:
         tasks, spec = load_sweep(args.file)
+        check_custom_compensators(tasks)
         for task in tasks:
             print(f"  {task.name}: {task.config} {' '.join(task.overrides)}")
         print(f"mm-drake: check: {args.file}: {len(tasks)} tasks, every config valid; nothing "
@@ -227,7 +228,6 @@ def _configs(args) -> int:
 
 
 def _config(args) -> int:
-    from .config import config_origin
     config = _load(args)
     print(f"# mm-drake config: {_what(args, config)}\n# resolved, every field; loadable "
           "with --config FILE\n" + config.to_yaml(), end="")

@@ -247,7 +247,7 @@ def results_directory() -> str:
         f"pair, 3 k + m in general: mm_drake.layout.reference_layout): "
         + ", ".join(f"{i}: {e}" for i, e in enumerate(entries)) + ".",
         "",
-        f"**Network input** Z (3 k): " + ", ".join(f"{i}: {e}" for i, e in enumerate(z_names))
+        "**Network input** Z (3 k): " + ", ".join(f"{i}: {e}" for i, e in enumerate(z_names))
         + " (normalised with `network.normalize_inputs`).",
         "",
         "**OUT of a sweep**: `tasks/NAME/` (a results directory per task), `sweep.csv` (every "

@@ -202,6 +202,20 @@ def _draws(random):
     return out
 
 
+def check_custom_compensators(tasks) -> None:
+    """Builds the diagram of every task with `baseline.kind: custom`: the config's check sees
+    that its factory exists, only building sees its ports (mm_drake.custom's contract); a bad
+    one is refused here, before any task runs. Raises ConfigError naming the task."""
+    from .diagram import build_diagram
+    for task in tasks:
+        config = load_config(task.config, task.overrides)
+        if config.baseline.kind == "custom":
+            try:
+                build_diagram(config)
+            except ConfigError as error:
+                raise ConfigError(f"sweep task {task.name}: {error}") from None
+
+
 def run_task(task: Task, out_dir: str) -> dict:
     """Runs one task into out_dir/tasks/NAME (resuming what is there); returns its rows.
 
@@ -258,6 +272,7 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
     whose workers all died is in the tables as failed, with the trials it finished."""
     from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
     tasks, spec = load_sweep(path)
+    check_custom_compensators(tasks)
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     workers = int(workers or spec.get("workers") or 2)

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The main job: sets up ./.venv (scripts/setup.sh), then runs the paper's experiment (250 trials)
-# with the `working` config and with the paper's literal `paper` config, each with its figures,
-# and prints the claims table. Interrupted runs continue where they stopped when run again.
+# with the `working` config (its figures, the GIFs of trials 1 and 250 and the Meshcat recordings
+# of the kept trials: --animation) and with the paper's literal `paper` config (its figures), and
+# prints the claims table. Interrupted runs continue where they stopped when run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 OUT=${OUT:-results}
-.venv/bin/mm-drake run --config working --trials 250 --out "$OUT/working" --resume
+.venv/bin/mm-drake run --config working --trials 250 --out "$OUT/working" --resume --animation
 .venv/bin/mm-drake run --config paper --trials 250 --out "$OUT/paper" --resume --no-animation
 .venv/bin/mm-drake table claims "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
 bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper"

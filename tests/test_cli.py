@@ -1,7 +1,6 @@
 """The mm-drake command end to end: results on disk, resume, overrides, bad input, divergence."""
 import csv
 import re
-import os
 import signal
 import subprocess
 import sys

@@ -136,6 +136,12 @@ def test_quiet_is_quiet_and_animations_only_when_asked(tmp_path, capsys):
     assert cli.main(["figures", str(out), "--animation"]) == 0
     assert len(list(figures.glob("arms_trial_*.gif"))) == 2
     assert len(list(figures.glob("trial_*.html"))) == 2
+    animated = tmp_path / "a"
+    assert cli.main(["run", "--trials", "1", "--out", str(animated), "--quiet", "--animation",
+                     "--set", "simulation.trial_duration=0.2"]) == 0
+    assert [p.name for p in sorted((animated / "figures").glob("*.gif"))] == [
+        "arms_trial_0001.gif"]
+    assert (animated / "figures" / "trial_0001.html").exists()
 
 
 def test_a_divergence_keeps_the_log_to_the_stop(tmp_path, capsys):

@@ -208,3 +208,17 @@ def test_a_sweep_runs_custom_compensators_with_and_without_state(tmp_path):
     assert rows["diverges"]["status"].startswith("diverged at trial 1")
     assert rows["diverges"]["reason"].startswith("constraint residual")
     assert (tmp_path / "out" / "tasks" / "diverges" / "logs" / "diverged_trial_0001.npz").exists()
+
+
+def test_a_sweep_refuses_a_bad_compensator_before_running(tmp_path, capsys):
+    spec = tmp_path / "sweep.yaml"
+    spec.write_text("trials: 1\nvariants:\n  - {name: ok, config: no-compensator}\n"
+                    "  - {name: bad, config: no-compensator, set: ['baseline.kind=custom', "
+                    f"'baseline.factory={LAWS}:wrong_size']}}\n")
+    for extra in ([], ["--check"]):
+        code = cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), *extra])
+        assert code == cli.EXIT_BAD_INPUT
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and err.startswith("mm-drake: error: sweep task bad: "
+                                                            "compensator"), err
+        assert not (tmp_path / "o").exists()
