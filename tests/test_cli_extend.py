@@ -123,7 +123,7 @@ def test_each_kind_has_its_words(tmp_path, capsys):
     assert "Theta" not in out and "no compensator: nothing learned" in out
 
 
-def test_quiet_is_quiet_and_animations_only_when_asked(tmp_path, capsys):
+def test_quiet_is_quiet_and_no_animations_unless_asked(tmp_path, capsys):
     out = tmp_path / "q"
     assert cli.main(["run", "--trials", "2", "--out", str(out), "--quiet", "--set",
                      SHORT]) == 0
@@ -133,15 +133,16 @@ def test_quiet_is_quiet_and_animations_only_when_asked(tmp_path, capsys):
     assert (figures / "fig11_control_error.png").exists()
     assert not list(figures.glob("*.gif")) and not list(figures.glob("*.html"))
     assert (out / "claims.md").exists()
-    assert cli.main(["figures", str(out), "--animation"]) == 0
-    assert len(list(figures.glob("arms_trial_*.gif"))) == 2
-    assert len(list(figures.glob("trial_*.html"))) == 2
-    animated = tmp_path / "a"
-    assert cli.main(["run", "--trials", "1", "--out", str(animated), "--quiet", "--animation",
-                     "--set", "simulation.trial_duration=0.2"]) == 0
-    assert [p.name for p in sorted((animated / "figures").glob("*.gif"))] == [
-        "arms_trial_0001.gif"]
-    assert (animated / "figures" / "trial_0001.html").exists()
+
+
+def test_animations_when_asked(tmp_path):
+    out = tmp_path / "a"
+    assert cli.main(["run", "--trials", "2", "--out", str(out), "--quiet", "--animation",
+                     "--set", "simulation.trial_duration=0.2", "--set", "keep_logs=[1]"]) == 0
+    assert [p.name for p in sorted((out / "figures").glob("*.gif"))] == [
+        "arms_trial_0001.gif", "arms_trial_0002.gif"]
+    assert [p.name for p in sorted((out / "figures").glob("*.html"))] == [
+        "trial_0001.html", "trial_0002.html"]
 
 
 def test_a_divergence_keeps_the_log_to_the_stop(tmp_path, capsys):
