@@ -91,7 +91,7 @@ def _load(args):
 def _what(args, config) -> str:
     """The first line's account of the config: where it starts, the scenario, the overrides."""
     from .config import config_origin
-    text = f"config {config_origin(args.config)}"
+    text = config_origin(args.config)
     if getattr(args, "scenario", None):
         text += f", scenario {args.scenario}"
     if args.set:
@@ -121,13 +121,14 @@ def _run(args) -> int:
     say = (lambda *a, **k: None) if args.quiet else print
     if args.check:
         runner = TrialRunner(config)
-        print(f"mm-drake: check: {_what(args, config)}, {config.trials} trials; valid, the "
+        print(f"mm-drake: check: config {_what(args, config)}, {config.trials} trials; valid, the "
               f"diagram builds ({len(runner.diagram.GetSystems())} subsystems); nothing run, "
               f"nothing written to {args.out}")
         return 0
     if args.quiet:
         _set_quiet_logging()
-    say(f"mm-drake: {_what(args, config)}; {config.trials} trials -> {args.out}", flush=True)
+    say(f"mm-drake: config {_what(args, config)}; {config.trials} trials -> {args.out}",
+        flush=True)
     stop = _StopAfterTrial()
     live = None
     if args.meshcat:  # a Meshcat server for the run; each finished trial is replayed there
@@ -229,7 +230,7 @@ def _configs(args) -> int:
 
 def _config(args) -> int:
     config = _load(args)
-    print(f"# mm-drake config: {_what(args, config)}\n# resolved, every field; loadable "
+    print(f"# mm-drake config {_what(args, config)}\n# resolved, every field; loadable "
           "with --config FILE\n" + config.to_yaml(), end="")
     return 0
 

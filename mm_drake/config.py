@@ -407,6 +407,16 @@ def _with_factory_near(data: dict, folder: pathlib.Path) -> dict:
     return data
 
 
+def as_config(config) -> Config:
+    """A Config as given, or the named config / YAML file a string (or path) names."""
+    if isinstance(config, Config):
+        return config
+    if isinstance(config, (str, pathlib.PurePath)):
+        return load_config(str(config))
+    raise ConfigError(f"config: must be a Config (mm_drake.config.load_config) or the name of "
+                      f"one, got {type(config).__name__}")
+
+
 def config_from_yaml(text: str, what: str = "config") -> Config:
     """A config from a whole YAML text (e.g. a results directory's config.yaml), validated."""
     data = read_yaml(text, what)

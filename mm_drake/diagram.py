@@ -13,7 +13,7 @@ from pydrake.systems.primitives import (Adder, LinearSystem, LogVectorOutput, Ma
 from . import network
 from .adaptive import AdaptiveCompensator
 from .compensator import NeuralCompensator
-from .config import Config, ConfigError
+from .config import Config, ConfigError, as_config
 from .control_law import Gains
 from .controller import HybridController
 from .estimator import make_acceleration_estimator
@@ -138,7 +138,9 @@ def build_diagram(config: Config, compensator=None):
     ``force_sensor`` (when its time constant > 0), the loggers of LOGS (and v_log, weights_log),
     and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
     ``weights``). The compensator's inputs ``state``, ``acceleration``, ``delta_v`` and
-    ``reference`` are connected where it declares them."""
+    ``reference`` are connected where it declares them. `config` may be the name of a config
+    or a YAML file (mm_drake.config.load_config)."""
+    config = as_config(config)
     if compensator is not None:
         from .custom import with_compensator
         config = with_compensator(config, compensator)

@@ -19,7 +19,8 @@ def control_error_sensitivity(config: Config, eps: float = 0.05, t_skip: float =
     compensator, if any, is switched off)."""
     import dataclasses as dc
     config = dc.replace(config, network=dc.replace(config.network, enabled=False),
-                        baseline=dc.replace(config.baseline, kind="none"))
+                        baseline=dc.replace(config.baseline, kind="none", factory="",
+                                            parameters={}))
     runner = TrialRunner(config)
     controller = runner.diagram.GetSubsystemByName("controller")
 

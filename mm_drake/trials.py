@@ -14,7 +14,7 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.framework import EventStatus
 
 from . import scenarios
-from .config import Config
+from .config import Config, as_config
 from .custom import learned_state, set_learned_state, with_compensator
 from .diagram import build_diagram, make_simulator
 from .layout import reference_layout
@@ -89,7 +89,7 @@ class TrialRunner:
 
     def __init__(self, config: Config, initial_weights: np.ndarray | None = None,
                  compensator=None):
-        config = with_compensator(config, compensator)
+        config = with_compensator(as_config(config), compensator)
         self.config = config.validate()
         self.team = config.team()
         self.diagram = build_diagram(config, compensator)
@@ -228,7 +228,7 @@ def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=
     (mm_drake.custom). The diagram is built before anything is written, so a config or a
     compensator that cannot be built leaves out_dir as it was. A trial that diverges raises
     TrialDiverged after its log up to the stop is in logs/diverged_trial_NNNN.npz."""
-    config = with_compensator(config, compensator)
+    config = with_compensator(as_config(config), compensator)
     runner = TrialRunner(config, compensator=compensator)
     results = ResultsDirectory(out_dir) if out_dir is not None else None
     done = results.start(config, resume) if results else 0

@@ -47,7 +47,7 @@ def test_config_prints_the_resolved_yaml(capsys, tmp_path):
     assert cli.main(["config", "working", "--set", "network.learning_rate=1e-3",
                      "--scenario", "wear", "--seed", "4", "--trials", "9"]) == 0
     text = capsys.readouterr().out
-    assert text.startswith("# mm-drake config: config working <- defaults")
+    assert text.startswith("# mm-drake config working <- defaults")
     printed = config_from_yaml(text)
     expected = load_config("working", scenario_overrides("wear") + [
         "network.learning_rate=1e-3", "trials=9", "network.seed=4",

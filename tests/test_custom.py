@@ -222,3 +222,10 @@ def test_a_sweep_refuses_a_bad_compensator_before_running(tmp_path, capsys):
         assert len(err.splitlines()) == 1 and err.startswith("mm-drake: error: sweep task bad: "
                                                             "compensator"), err
         assert not (tmp_path / "o").exists()
+
+
+def test_a_config_by_name_from_python():
+    assert build_diagram("working").HasSubsystemNamed("compensator")
+    assert TrialRunner("no-compensator").compensator is None
+    with pytest.raises(ConfigError, match="must be a Config"):
+        build_diagram(42)
