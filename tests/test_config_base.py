@@ -85,6 +85,19 @@ def test_an_error_in_a_base_names_the_base(tmp_path):
         load_config(str(tmp_path / "d.yaml"))
 
 
+def test_a_named_config_may_name_a_base(tmp_path, monkeypatch):
+    import mm_drake.config as config_module
+    (tmp_path / "parent.yaml").write_text("base: child-of-nothing.yaml\ntrials: 7\n")
+    (tmp_path / "child-of-nothing.yaml").write_text("gains: {kp: [60.0, 60.0]}\n")
+    (tmp_path / "child.yaml").write_text("# a named config on another\nbase: parent\n"
+                                         "network: {learning_rate: 1.0e-4}\n")
+    monkeypatch.setattr(config_module, "CONFIG_DIR", tmp_path)
+    config = load_config("child")
+    assert (config.trials, config.gains.kp, config.network.learning_rate) == (7, [60.0, 60.0],
+                                                                               1e-4)
+    assert config_origin("child").startswith("child <- parent <- child-of-nothing <- defaults")
+
+
 def test_base_is_not_a_set_override():
     with pytest.raises(ConfigError, match="base is named in a config file"):
         load_config("working", ["base=paper"])
