@@ -333,7 +333,7 @@ def parser() -> argparse.ArgumentParser:
                      help="a live view: a Meshcat server on localhost, its address printed, "
                           "where each finished trial is replayed")
     run.add_argument("--quiet", action="store_true",
-                     help="print nothing but errors")
+                     help="print nothing but errors (and --meshcat's address)")
     run.set_defaults(func=_run)
     fig = sub.add_parser("figures", help="draw the paper's figures from a results directory")
     fig.add_argument("dir", type=pathlib.Path)
