@@ -9,11 +9,12 @@ import pytest
 PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 
 LAYERS = {
-    0: {"checks", "layout", "parameters", "trajectory", "metrics"},
+    0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits"},
     1: {"kinematics", "dynamics", "planar", "closed_chain", "appendix_g", "network",
         "description", "team", "learning_law"},
-    2: {"config", "scenario_library"},
+    2: {"config", "named_scenarios"},
     3: {"team_systems", "compensator", "estimator", "reference", "scenarios", "ilc", "adaptive",
+        "custom",
         "spatial"},
     4: {"diagram", "open_loop"},
     5: {"results", "trials", "sweep", "sensitivity", "numpy_loop"},

@@ -1,0 +1,18 @@
+"""What the `mm-drake` command promises: its exit codes and the fields `--seed` sets."""
+
+EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
+EXIT_INTERRUPTED = 130
+
+EXIT_CODES = f"""exit codes:
+  0    done
+  {EXIT_BAD_INPUT}    bad input (a config, an option, a sweep file, a results directory): one line
+       naming the field, the value and what is allowed; nothing is simulated
+  {EXIT_DIVERGED}    a trial diverged (NaN, the constraint residual over its bound, a signal out of
+       bounds, a singular pose): the finished trials, the diverged trial's log up to the stop
+       (logs/diverged_trial_NNNN.npz), claims.md and the figures are kept
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C or SIGTERM): the run stops once the current trial is
+       on disk (at once on a second signal); continue with --resume"""
+
+# What --seed sets: every random part of a run.
+SEEDS = ("network.seed", "baseline.adaptive_seed", "scenario.noise_seed")
