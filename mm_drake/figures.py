@@ -71,7 +71,7 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
                        + [np.array(team.bases)])
     low, high = points.min(axis=0), points.max(axis=0)
     ax.set_xlim(low[0] - 0.6, high[0] + 0.3)
-    ax.set_ylim(min(low[1], 0.0) - 0.15, high[1] + 0.6)
+    ax.set_ylim(min(low[1], 0.0) - 0.15, high[1] + 0.12 * (len(team.arm_labels) + 4))  # legend
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title("(a) the arms at the initial (solid) and final (dashed) pose", fontsize=9)
