@@ -240,7 +240,8 @@ def test_the_comparison_sweep_by_name_is_the_same_tasks():
 
 def test_a_named_scenario_in_a_sweep_may_be_renamed_and_extended(tmp_path):
     path = _sweep(tmp_path, "variants: [{name: n, config: no-compensator}]\nscenarios:\n"
-                            "  - {name: worn, scenario: wear, set: 'scenario.friction_growth=0.05'}\n")
+                            "  - {name: worn, scenario: wear,"
+                            " set: 'scenario.friction_growth=0.05'}\n")
     (task,), _ = load_sweep(path)
     assert task.name == "n@worn"
     assert task.overrides == (*OLD_SCENARIOS["wear"], "scenario.friction_growth=0.05")

@@ -27,7 +27,8 @@ def run(*args):
 
 def rows_without_wall_time(path):
     with open(path, newline="") as handle:
-        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)]
+        return [{k: v for k, v in row.items() if k != "wall_time"}
+                for row in csv.DictReader(handle)]
 
 
 def custom(factory, *more):
