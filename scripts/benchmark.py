@@ -51,6 +51,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from mm_drake import closed_chain
+from mm_drake import compensator as compensator_module
 from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
 from mm_drake.results import ResultsDirectory
@@ -189,21 +190,21 @@ def framework_floor(config, trials: int) -> float:
                          runner.initial_pose)
     team = runner.team
     n, m = team.sizes.joints, team.sizes.constraints
-    _, _, _, q, model, G = _controller_model(runner)
-    zeros_n, solution, residual = np.zeros(n), np.zeros(n + m), np.zeros(m)
+    _, _, _, q, (Mr, _, _, J1), G = _controller_model(runner)
+    zeros_n, residual = np.zeros(n), np.zeros(m)
+    solution = np.zeros(4 * n + m)
+    control = (q, zeros_n, G, Mr, J1)
     kind = type(team)
-    patches = [mock.patch.object(kind, "plant_solution", lambda *a: solution),
+    patches = [mock.patch.object(kind, "plant_outputs", lambda *a: solution),
                mock.patch.object(kind, "residual", lambda *a: residual),
-               mock.patch.object(kind, "solve_closure", lambda *a: q),
-               mock.patch.object(kind, "manifold_model", lambda *a: model),
-               mock.patch.object(closed_chain, "force_gain", lambda *a: G),
-               mock.patch.object(closed_chain, "torque", lambda *a: zeros_n),
-               mock.patch.object(closed_chain, "control_error", lambda *a: zeros_n)]
+               mock.patch.object(kind, "controller_model", lambda *a: control),
+               mock.patch.object(closed_chain, "controller_error", lambda *a: zeros_n)]
     if isinstance(runner.compensator, NeuralCompensator):
         count = runner.weights().size
-        forward = (np.zeros(n), np.zeros(team.sizes.network_inputs))
-        rates = np.zeros(count)
-        patches += [mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
+        z = np.zeros(team.sizes.network_inputs)
+        forward, rates = (np.zeros(n), z), np.zeros(count)
+        patches += [mock.patch.object(compensator_module, "normalized_inputs", lambda *a: z),
+                    mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
                     mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates)]
     for patch in patches:
         patch.start()
@@ -254,9 +255,6 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
     qx, qdotx = x[:n].copy(), x[n:].copy()
     reference = runner.diagram.GetSubsystemByName("reference")
     r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(ctx))
-    layout = controller._reference_layout
-    q2_d, q2dot_d, q2ddot_d, lambda_d = (r[layout.q2], r[layout.q2dot], r[layout.q2ddot],
-                                         r[layout.lambda_])
     plant_params = runner.plant.parameters(runner.plant.GetMyContextFromRoot(ctx))
     c = controller
     zeros_n, lam = np.zeros(n), np.zeros(team.sizes.constraints)
@@ -267,15 +265,15 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
         weights = runner.weights()
         delta_v = np.ones(n)
 
+    gains = (c._kp, c._kv, c._kf)
+    accel = np.zeros(team.sizes.independent)
+    xx = np.concatenate([qx, qdotx])
+
     def work(_):
-        closed = team.solve_closure(q2, q)
-        Mr, hr, D, J1 = team.manifold_model(closed, q2dot, c._params)
-        G = closed_chain.force_gain(D, J1, c._dependent, c._independent, c._kf)
-        tau = closed_chain.torque(Mr, hr, D, J1, c._dependent, c._independent, c._kp, c._kv,
-                                  c._kf, q2, q2dot, q2_d, q2dot_d, q2ddot_d, lambda_d, zeros_n)
-        team.plant_solution(qx, qdotx, tau, G, plant_params, config.simulation.baumgarte)
-        closed_chain.control_error(Mr, J1, team.sizes.constraints, c._kp, c._kv, c._kf, q2,
-                                   q2dot, q2dot, q2_d, q2dot_d, q2ddot_d, lam, lambda_d)
+        _, tau, G, Mr, J1 = team.controller_model(xx, r, zeros_n, q, c._params, gains)
+        team.plant_outputs(xx, tau, G, plant_params, config.simulation.baumgarte)
+        closed_chain.controller_error(Mr, J1, c._independent, c._kp, c._kv, c._kf, xx, r, accel,
+                                      lam)
         if network:
             _, trace = compensator.forward_pass(weights, compensator.inputs(comp_ctx))
             compensator.weight_rates(weights, trace, delta_v)
