@@ -1,9 +1,9 @@
 """Iterative learning control: a feedforward v(t) corrected between trials (a baseline).
 
 P-type ILC on the control error: v_{p+1}(t) = Q[v_p(t) + gamma Delta_v_p(t)], with Q a centred
-moving average over `window` samples (zero phase, so it removes noise without shifting the
-correction in time). Since Delta_v = eta - v, for a repeated task (eta the same every trial)
-this contracts v towards eta at the rate |1 - gamma| when d(Delta_v)/dv ~ -I; gamma in (0, 1]
+moving average over `window` samples (zero phase for odd and even windows, so it removes noise
+without shifting the correction in time). Since Delta_v = eta - v, for a repeated task (eta the
+same every trial) this contracts v towards eta at the rate |1 - gamma| when d(Delta_v)/dv ~ -I; gamma in (0, 1]
 is the safe range. Delta_v = e'' + Kv e' + Kp e + Delta_f already holds the derivative terms of a
 PD-type law on the position error. The table lives in a numeric parameter of the context and
 changes only between trials (`end_trial`).
@@ -17,13 +17,20 @@ from .layout import PAPER
 
 
 def ilc_update(table, delta_v, gain: float, window: int):
-    """Q[v + gain Delta_v], per output row, samples along the last axis."""
+    """Q[v + gain Delta_v], per output row, samples along the last axis. Q is the centred moving
+    average of `window` samples: an odd window averages the sample and (window - 1) / 2 on each
+    side; an even one, whose plain average would sit half a sample off, takes window + 1 taps
+    with half weights at both ends (the symmetric average over a span of `window` samples).
+    Both are symmetric, so zero phase; the ends are padded with the edge values."""
     raw = np.asarray(table) + gain * np.asarray(delta_v)
     if window <= 1:
         return raw
-    kernel = np.ones(window) / window
-    pad = window // 2
-    padded = np.pad(raw, ((0, 0), (pad, window - 1 - pad)), mode="edge")
+    half = window // 2
+    kernel = np.ones(2 * half + 1)
+    if window % 2 == 0:
+        kernel[0] = kernel[-1] = 0.5
+    kernel /= window  # the taps sum to window either way
+    padded = np.pad(raw, ((0, 0), (half, half)), mode="edge")
     return np.array([np.convolve(row, kernel, mode="valid") for row in padded])
 
 
