@@ -37,7 +37,7 @@ import pathlib
 import numpy as np
 
 from .metrics import NOISE, mu_rises
-from .results import ResultsDirectory, ResultsError, load_results
+from .results import ResultsDirectory, ResultsError, load_log, load_results
 
 # Proposition 1: "<<" read as at least one order of magnitude smaller (a convention: the paper
 # gives no number); below LESS the difference is at least smaller than the change itself.
@@ -59,18 +59,19 @@ def largest_relative_rise(mu) -> float:
     return max([0.0, *rises])
 
 
-def weight_change_ratio(results: ResultsDirectory, p: int) -> float | None:
+def weight_change_ratio(results: ResultsDirectory, p: int, required=()) -> float | None:
     """Proposition 1: max over time and weights of |dTheta(p+1, xi) - dTheta(p, xi)|, over
-    max |dTheta(p, xi)|, with dTheta(p, xi) = Theta(p, xi) - Theta(p, 0); None without logs."""
+    max |dTheta(p, xi)|, with dTheta(p, xi) = Theta(p, xi) - Theta(p, 0); None without logs.
+    ResultsError when a log is damaged or lacks one of the arrays `required`."""
     paths = [results.log_path(p), results.log_path(p + 1)]
     if not all(path.exists() for path in paths):
         return None
     changes = []
     for path in paths:
-        with np.load(path) as log:
-            if "weights" not in log:
-                return None
-            weights = log["weights"]
+        log = load_log(path, required)
+        if "weights" not in log:
+            return None
+        weights = log["weights"]
         changes.append(weights - weights[:, :1])
     n = min(c.shape[1] for c in changes)
     scale = np.abs(changes[0][:, :n]).max()
@@ -110,6 +111,7 @@ def evaluate(results_dir) -> dict:
     mu = np.array([r["mu"] for r in rows])
     first, last = rows[0], rows[-1]
     network = config.network.enabled
+    logged = ("weights",) if network else ()  # the network's logs hold its weights
     # Corollary 3: the largest weight change of each trial over its trial's bound, at worst
     over_bound = (_peak(_over(r["max_weight_change"], weight_change_bound(config, r["mu"]))
                         for r in rows) if network else None)
@@ -124,8 +126,8 @@ def evaluate(results_dir) -> dict:
         "max_weight_norm": _peak(r["weight_norm"] for r in rows),
         "largest_weight_change": _peak(r["max_weight_change"] for r in rows),
         "weight_change_over_bound": over_bound,
-        "ratio_5_6": weight_change_ratio(results, 5),
-        "ratio_10_11": weight_change_ratio(results, 10),
+        "ratio_5_6": weight_change_ratio(results, 5, logged),
+        "ratio_10_11": weight_change_ratio(results, 10, logged),
         "mu_rises_above_noise": int(mu_rises(mu).sum()),
         "mu_falls_above_noise": int(_mu_falls(mu).sum()),
         "largest_mu_rise": largest_relative_rise(mu),

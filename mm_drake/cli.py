@@ -8,6 +8,7 @@ second signal). Finished trials are always on disk.
 from __future__ import annotations
 
 import argparse
+import math
 import pathlib
 import signal
 import sys
@@ -15,6 +16,25 @@ import sys
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
 EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line, exit 2 (the usage is in --help)."""
+
+    def error(self, message):
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _positive(kind):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+        if not (math.isfinite(value) and value > 0):
+            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+        return value
+    return parse
 
 
 class _Interrupted(BaseException):
@@ -50,9 +70,21 @@ def _progress(row, total):
           f"  ({row['wall_time']:.2f} s)", flush=True)
 
 
+def _check_out(path: pathlib.Path) -> None:
+    """--out must be a directory or a path where one can be made: not a file, not under one."""
+    from .results import ResultsError
+    for where in (path, *path.parents):
+        if where.exists():
+            if not where.is_dir():
+                raise ResultsError(f"--out: {where} is a file, not a directory"
+                                   + ("" if where == path else f" (in {path})"))
+            return
+
+
 def _run(args) -> int:
     from .config import load_config
     from .trials import run_experiment
+    _check_out(args.out)
     overrides = list(args.set)
     if args.trials is not None:
         overrides.append(f"trials={args.trials}")
@@ -107,6 +139,7 @@ def _figures(args) -> int:
 def _sweep(args) -> int:
     from .sweep import run_sweep
     from .sweep_figures import sweep_figures
+    _check_out(args.out)
     results, summary = run_sweep(args.file, args.out, workers=args.workers,
                                  scheduler=args.scheduler)
     print(f"wrote {args.out / 'summary.csv'} and {args.out / 'sweep.csv'}")
@@ -126,6 +159,7 @@ def _diagram(args) -> int:
     from .diagram import build_diagram
     from .graphviz import write_graphviz
     from .open_loop import build_open_loop_diagram
+    _check_out(args.out)
     config = load_config(args.config)
     written = write_graphviz(build_diagram(config), args.out / "closed_loop", max_depth=1)
     written += write_graphviz(build_open_loop_diagram(), args.out / "plant")
@@ -155,7 +189,7 @@ def _claims(args) -> int:
 
 def parser() -> argparse.ArgumentParser:
     from .config import named_configs
-    p = argparse.ArgumentParser(prog="mm-drake", description=__doc__.splitlines()[0])
+    p = _Parser(prog="mm-drake", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run the repeated-trial experiment")
     run.add_argument("--config", default="working",
@@ -187,7 +221,7 @@ def parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="run a sweep file's configs in parallel on Dask")
     sweep.add_argument("file", type=pathlib.Path, help="the sweep YAML (see mm_drake.sweep)")
     sweep.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
-    sweep.add_argument("--workers", type=int, help="local worker processes (default: the "
+    sweep.add_argument("--workers", type=_positive(int), help="local worker processes (default: the "
                        "file's `workers`, else 2)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
                        "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
@@ -209,7 +243,7 @@ def parser() -> argparse.ArgumentParser:
     sensitivity = sub.add_parser("sensitivity", help="measure D = d(Delta_v)/dv of the closed "
                                  "loop with constant v probes (README, the ambition)")
     sensitivity.add_argument("--config", default="no-compensator")
-    sensitivity.add_argument("--eps", type=float, default=0.05,
+    sensitivity.add_argument("--eps", type=_positive(float), default=0.05,
                              help="size of the constant v probe")
     sensitivity.set_defaults(func=_sensitivity)
     return p

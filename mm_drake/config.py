@@ -311,6 +311,8 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
         text = path.read_text()
     except OSError as error:
         raise ConfigError(f"config: cannot read {str(path)!r}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"config: {str(path)!r} is not UTF-8 text") from None
     data = read_yaml(text, f"config: {str(path)!r}")
     if data is None:
         data = {}

@@ -27,7 +27,9 @@ rigidly, the independent joints, gravity, and the nominal model the controller b
       object: {mass: 0.8, com: [0.0, 0.0], inertia: 0.08}
 
 Loaded with Drake's yaml_load_typed, then checked: every error is one line naming the field,
-the value and what is allowed (DescriptionError, a ConfigError).
+the value and what is allowed (DescriptionError, a ConfigError). The keys in REQUIRED must be
+given; the others default as above (gravity, base_angle_deg, the object's mass, com and
+inertia, a grasp's angle_deg, nominal, B and Gamma).
 """
 
 # No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
@@ -143,6 +145,19 @@ class TeamDescription:
         return tuple(j for j in range(len(self.joint_names)) if j not in independent)
 
 
+# The keys a description must give; the others take the defaults above (no gravity, a base angle
+# of 0, a massless object, a grasp at 0 deg, a nominal model equal to the true one, B and Gamma
+# zero). A link's length, a mass or a pose is never guessed.
+REQUIRED = {TeamDescription: ("arms", "object", "independent"),
+            ArmDescription: ("name", "base", "start_deg", "links"),
+            LinkDescription: ("length", "mass", "com", "inertia"),
+            ObjectDescription: ("grasps",),
+            GraspDescription: ("arm", "position"),
+            InertialDescription: ("mass", "com", "inertia"),
+            NominalObject: ("mass", "com", "inertia"),
+            CoefficientDescription: ("A",)}
+
+
 def team_names() -> list[str]:
     return sorted(p.stem for p in TEAM_DIR.glob("*.yaml"))
 
@@ -161,7 +176,12 @@ def description_path(name_or_path: str) -> pathlib.Path:
 
 @functools.lru_cache(maxsize=32)
 def _load(path: str, mtime: float) -> TeamDescription:
-    text = pathlib.Path(path).read_text()
+    try:
+        text = pathlib.Path(path).read_text()
+    except OSError as error:
+        raise DescriptionError(f"system: cannot read {path!r}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise DescriptionError(f"system: {path!r} is not UTF-8 text") from None
     data = read_yaml(text, f"system: {path!r}")
     if not isinstance(data, dict):
         raise DescriptionError(f"system: {path!r} must hold a mapping, got "
@@ -201,6 +221,10 @@ def _check_shape(schema, data, path: str) -> None:
         if key not in hints:
             raise DescriptionError(f"{name}: unknown field; allowed: {', '.join(hints)}")
         _check_value(hints[key], value, name)
+    for key in REQUIRED.get(schema, ()):
+        if key not in data:
+            raise DescriptionError(f"{path}{key}: missing; required here: "
+                                   f"{', '.join(REQUIRED[schema])}")
 
 
 def _check_value(kind, value, name) -> None:

@@ -33,7 +33,7 @@ from .plotting import (COMMON_COLOR, DESIRED, FIRST, LAST, SQRT_S, arm_color, de
                        draw_arms, draw_ground, new_figure, save_figure)
 
 FORCE_COLORS = ("tab:red", "tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray")
-from .results import Results
+from .results import Results, ResultsError
 
 # ---------------------------------------------------------------- the figures
 
@@ -138,8 +138,9 @@ def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> 
     if index is None or any(log is None or "weights" not in log for log in logs):
         return []
     if any(log["weights"].shape[0] != spec.size for log in logs):
-        raise ValueError(f"{results.root}: the logged weights have {logs[0]['weights'].shape[0]}"
-                         f" rows, the config's network {spec.size}")
+        raise ResultsError(f"{results.root}: the logged weights have "
+                           f"{[log['weights'].shape[0] for log in logs]} rows, the config's "
+                           f"network {spec.size}")
     p, q = pair
     (tp, wp), (tq, wq) = [(log["times"], log["weights"][index]) for log in logs]
     n = min(len(tp), len(tq))
@@ -330,6 +331,8 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     """Writes every figure the results directory allows into results_dir/figures/; returns the
     paths written (PNG and SVG of each figure, then the GIFs)."""
     results = Results(results_dir)
+    for trial in results.logged_trials:  # a damaged log stops before anything is drawn
+        results.log(trial)
     paths = []
     paths += fig05_desired_tip_path(results)
     paths += fig06_desired_lambda1(results)

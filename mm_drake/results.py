@@ -1,25 +1,29 @@
 """The results directory of a run: written as each trial finishes, read back, resumed.
 
   trials.csv              one row per finished trial (csv_columns), appended and synced per trial
-  config.yaml             the fully resolved config (loadable with mm_drake.config.load_config)
+  config.yaml             the fully resolved config, every field (read back: read_saved_config)
   weights/trial_NNNN.npy  what the compensator learned (Theta, the ILC table), end of every trial
   logs/trial_NNNN.npz     full logs of the kept trials (config.keep_logs and the last)
 
 A trial's weights and log reach the disk (synced and renamed) before its CSV row, so a row
-means the trial is complete.
+means the trial is complete; config.yaml is written the same way. What reads the directory
+back raises ResultsError, one line naming the file (and line) and the damage, on anything not
+as written here; the one damage repaired is a last CSV line cut short (repair_trials_csv).
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import os
 import pathlib
 import re
+import zipfile
+import zlib
 
 import numpy as np
 
-from .config import Config, ConfigError, config_from_yaml
-
+from .config import Config, ConfigError, _field_types, config_from_yaml, read_yaml
 
 
 def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
@@ -40,12 +44,134 @@ class ResultsError(RuntimeError):
 
 
 def read_trials_csv(path) -> list[dict]:
+    """The finished trials of a trials.csv, as ResultsDirectory.record writes them. A last line
+    without its line break (a write that a power loss or a full disk cut short) is not a
+    finished trial and is left out (a resume cuts it off the file: repair_trials_csv); any
+    other damage raises ResultsError naming the line."""
     path = pathlib.Path(path)
     if not path.exists():
         return []
-    with path.open(newline="") as handle:
-        return [{k: (int(v) if k == "trial" else float(v)) for k, v in row.items()}
-                for row in csv.DictReader(handle)]
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise ResultsError(f"{path}: cannot read it: {error.strerror}") from None
+    data = data[:data.rfind(b"\n") + 1]  # whole lines only
+    text = io.StringIO(data.decode(errors="replace"), newline="")
+    header = next(csv.reader(text), None)
+    if header is None:
+        return []
+    columns = _columns_of(header)
+    text.seek(0)
+    rows = []
+    _check_lines(path, text, columns, rows)
+    return rows
+
+
+def _columns_of(header) -> tuple:
+    """The csv_columns a header names (the sizes counted from it), or the paper's."""
+    independent = sum(1 for name in header if re.fullmatch(r"position_error_q2\d+", name))
+    constraints = sum(1 for name in header if re.fullmatch(r"force_error_lambda\d+", name))
+    return csv_columns(independent, constraints) if independent and constraints else CSV_COLUMNS
+
+
+def _check_lines(path, handle, columns, rows=None) -> None:
+    """Every line of an open trials.csv as the CSV writer writes it (the header `columns`, then
+    trial 1, 2, ... and numbers), else ResultsError naming the first damaged line; the rows are
+    appended to `rows` (dicts) when given."""
+    lines = csv.reader(handle)
+    damaged = None
+    try:
+        for values in lines:
+            if not _whole_line(lines.line_num, values, columns):
+                damaged = (lines.line_num, values)
+                break
+            if rows is not None and lines.line_num > 1:
+                rows.append({k: (int(v) if k == "trial" else float(v))
+                             for k, v in zip(columns, values)})
+    except csv.Error as error:  # e.g. a line over the field size limit
+        damaged = (lines.line_num + 1, [str(error)])
+    if damaged is None:
+        return
+    number, values = damaged
+    want = ("the header " + ",".join(columns) if number == 1 else
+            f"trial {number - 1} and {len(columns) - 1} more numbers")
+    raise ResultsError(f"{path} line {number} is damaged: want {want}, got "
+                       f"{','.join(values)[:60]!r}")
+
+
+# The arrays of every logs/trial_NNNN.npz (TrialLog.arrays; v and weights where there is a
+# compensator), samples along the last axis.
+LOG_ARRAYS = ("times", "state", "tips", "lambda", "lambda_desired", "q2_desired", "delta_v",
+              "residual")
+
+
+def load_log(path, required=LOG_ARRAYS) -> dict:
+    """The arrays of a logs/trial_NNNN.npz; ResultsError when it is not an archive of numeric
+    arrays sampled at its `times`, or lacks one of `required`."""
+    path = pathlib.Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if not isinstance(data, np.lib.npyio.NpzFile):
+                raise ValueError("an .npy array, not an .npz archive")
+            arrays = {name: data[name] for name in data.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
+        raise ResultsError(f"{path} is damaged: not a log written by mm-drake run "
+                           f"({' '.join(str(error).split())[:80]})") from None
+    missing = [name for name in ("times", *required) if name not in arrays]
+    if missing:
+        raise ResultsError(f"{path} is damaged: it lacks the arrays {', '.join(missing)}")
+    samples = arrays["times"].shape
+    for name, array in arrays.items():
+        if (array.dtype.kind not in "fiu" or array.ndim < 1 or array.shape[-1:] != samples
+                or (name == "times" and array.ndim != 1)):
+            raise ResultsError(f"{path} is damaged: {name} has shape {array.shape} and dtype "
+                               f"{array.dtype}, want {samples[0] if samples else 0} samples "
+                               "of numbers along the last axis")
+    return arrays
+
+
+def read_saved_config(path) -> Config:
+    """The config.yaml of a results directory (the whole config as Config.to_yaml wrote it),
+    validated; ResultsError naming what is wrong: missing, unreadable, not YAML, a field missing
+    (a write cut short), a value that no longer passes the checks."""
+    path = pathlib.Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ResultsError(f"{path}: missing; not a results directory written by mm-drake "
+                           "run") from None
+    except OSError as error:
+        raise ResultsError(f"{path}: cannot read it: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise ResultsError(f"{path} is damaged: not UTF-8 text") from None
+    try:
+        data = read_yaml(text, "the file")
+    except ConfigError as error:
+        raise ResultsError(f"{path} is damaged: {error}") from None
+    if not isinstance(data, dict):
+        raise ResultsError(f"{path} is damaged: it holds {type(data).__name__}, not the "
+                           "config's mapping of fields")
+    missing = _missing_field(Config, data, "")
+    if missing:
+        raise ResultsError(f"{path} is damaged: it lacks the field {missing} (every field is "
+                           "written; cut short?)")
+    try:
+        return config_from_yaml(text, str(path))
+    except ConfigError as error:
+        raise ResultsError(f"{path}: {error}") from None
+
+
+def _missing_field(schema, data, prefix: str) -> str | None:
+    """The first field of `schema` (recursively) that the mapping `data` lacks."""
+    for name, kind in _field_types(schema).items():
+        if name not in data:
+            return prefix + name
+        if isinstance(data[name], dict) and (hasattr(kind, "__dataclass_fields__")
+                                             or hasattr(kind, "__fields__")):
+            missing = _missing_field(kind, data[name], f"{prefix}{name}.")
+            if missing:
+                return missing
+    return None
 
 
 class ResultsDirectory:
@@ -66,32 +192,58 @@ class ResultsDirectory:
         text = config.to_yaml()
         sizes = config.team().sizes
         self.columns = csv_columns(sizes.independent, sizes.constraints)
+        if self.root.exists() and not self.root.is_dir():
+            raise ResultsError(f"--out: {self.root} is a file, not a directory")
         if resume and self.csv.exists():
-            if self.config_path.exists() and not _same_run(self.config_path.read_text(), config):
+            try:
+                saved = read_saved_config(self.config_path)
+            except ResultsError as error:
+                raise ResultsError(f"--resume: {error}; cannot tell whether {self.csv.name} "
+                                   "is this config's: use a new --out directory") from None
+            if not _same_run(saved, config):
                 raise ResultsError(f"--resume: {self.config_path} holds another config; resume "
                                    "with the same config (only `trials` may differ), or use a "
                                    "new --out directory")
-            self.config_path.write_text(text)
-            repair_trials_csv(self.csv, self.columns)
+            try:
+                repair_trials_csv(self.csv, self.columns)
+            except ResultsError as error:
+                raise ResultsError(f"--resume: {error}; resume into a new --out") from None
+            atomic_save(self.config_path, lambda f: f.write(text.encode()))
             rows = read_trials_csv(self.csv)
             done = rows[-1]["trial"] if rows else 0
             learns = config.network.enabled or config.baseline.kind != "none"
             if done and learns and not self.weights_path(done).exists():
                 raise ResultsError(f"--resume: {self.weights_path(done)} is missing")
+            self.initial_weights(done)  # whole, else ResultsError
             return done
         if self.csv.exists() and read_trials_csv(self.csv):
             raise ResultsError(f"{self.csv} already holds trials: pass --resume to continue "
                                "that run, or choose another --out directory")
-        self.root.mkdir(parents=True, exist_ok=True)
-        self.config_path.write_text(text)
-        with self.csv.open("w", newline="") as handle:
-            csv.writer(handle).writerow(self.columns)
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            atomic_save(self.config_path, lambda f: f.write(text.encode()))
+            with self.csv.open("w", newline="") as handle:
+                csv.writer(handle).writerow(self.columns)
+        except OSError as error:
+            raise ResultsError(f"--out: cannot write {error.filename or self.root}: "
+                               f"{error.strerror}") from None
         return 0
 
     def initial_weights(self, done: int) -> np.ndarray | None:
-        """What the compensator had learned after trial `done`, None when nothing was saved."""
+        """What the compensator had learned after trial `done` (a 1-D array of finite numbers),
+        None when nothing was saved (no compensator); ResultsError when it is damaged."""
         path = self.weights_path(done)
-        return np.load(path) if done and path.exists() else None
+        if not done or not path.exists():
+            return None
+        try:
+            theta = np.load(path, allow_pickle=False)
+        except (OSError, ValueError, EOFError) as error:
+            raise ResultsError(f"--resume: {path} is damaged: not a NumPy array "
+                               f"({' '.join(str(error).split())[:80]})") from None
+        if theta.ndim != 1 or theta.dtype.kind != "f" or not np.isfinite(theta).all():
+            raise ResultsError(f"--resume: {path} is damaged: want a 1-D array of finite "
+                               f"numbers, got shape {theta.shape}, dtype {theta.dtype}")
+        return theta
 
     def record(self, row: dict, theta, arrays: dict | None) -> None:
         """Writes the trial's weights and log (`arrays`, saved as logs/trial_NNNN.npz) first,
@@ -115,7 +267,10 @@ def repair_trials_csv(path, columns=CSV_COLUMNS) -> bool:
     that is not the next trial's number and all numbers) raises ResultsError naming the line.
     Returns whether it cut anything."""
     path = pathlib.Path(path)
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise ResultsError(f"{path}: cannot read it: {error.strerror}") from None
     cut = not data.endswith(b"\n")
     if cut:
         keep = data.rfind(b"\n") + 1
@@ -126,19 +281,8 @@ def repair_trials_csv(path, columns=CSV_COLUMNS) -> bool:
             handle.flush()
             os.fsync(handle.fileno())
     with path.open(newline="", errors="replace") as handle:
-        lines = csv.reader(handle)
-        try:
-            damaged = next(((lines.line_num, values) for values in lines
-                            if not _whole_line(lines.line_num, values, columns)), None)
-        except csv.Error as error:  # e.g. a line over the field size limit
-            damaged = (lines.line_num + 1, [str(error)])
-    if damaged is None:
-        return cut
-    number, values = damaged
-    want = ("the header " + ",".join(columns) if number == 1 else
-            f"trial {number - 1} and {len(columns) - 1} more numbers")
-    raise ResultsError(f"--resume: {path} line {number} is damaged: want {want}, got "
-                       f"{','.join(values)[:60]!r}; resume into a new --out")
+        _check_lines(path, handle, columns)
+    return cut
 
 
 def _whole_line(number: int, values: list, columns) -> bool:
@@ -152,12 +296,8 @@ def _whole_line(number: int, values: list, columns) -> bool:
     return len(numbers) == len(columns) and values[0] == str(number - 1)
 
 
-def _same_run(saved_yaml: str, config: Config) -> bool:
+def _same_run(saved: Config, config: Config) -> bool:
     """Whether a saved config is this one, but for the number of trials (a run may be extended)."""
-    try:
-        saved = config_from_yaml(saved_yaml)
-    except ConfigError:
-        return False
     saved.trials = config.trials
     return saved == config
 
@@ -184,10 +324,15 @@ def atomic_save(path: pathlib.Path, write) -> None:
 
 
 def load_results(out_dir):
-    """(config, rows) of a results directory."""
-    from .config import load_config
+    """(config, rows) of a results directory; ResultsError when it is not one or is damaged."""
     results = ResultsDirectory(out_dir)
-    return load_config(str(results.config_path)), read_trials_csv(results.csv)
+    _check_root(results.root)
+    return read_saved_config(results.config_path), read_trials_csv(results.csv)
+
+
+def _check_root(root: pathlib.Path) -> None:
+    if root.exists() and not root.is_dir():
+        raise ResultsError(f"{root}: a file, not a results directory")
 
 
 class Results:
@@ -195,13 +340,7 @@ class Results:
 
     def __init__(self, root):
         self.root = pathlib.Path(root)
-        directory = ResultsDirectory(self.root)
-        if not directory.config_path.exists():
-            raise FileNotFoundError(f"{directory.config_path}: no config.yaml, not a results "
-                                    "directory written by mm_drake.trials.run_experiment")
-        from .config import load_config
-        self.config: Config = load_config(str(directory.config_path))
-        self.rows = read_trials_csv(directory.csv)
+        self.config, self.rows = load_results(self.root)
         self.log_paths = {}
         for path in sorted((self.root / "logs").glob("trial_*.npz")):
             match = re.fullmatch(r"trial_(\d+)\.npz", path.name)
@@ -229,8 +368,8 @@ class Results:
             path = self.log_paths.get(trial)
             if path is None:
                 return None
-            with np.load(path) as data:
-                self._logs[trial] = {name: data[name] for name in data.files}
+            network = ("weights",) if self.config.network.enabled else ()  # its weights
+            self._logs[trial] = load_log(path, LOG_ARRAYS + network)
         return self._logs[trial]
 
     def row(self, trial: int) -> dict | None:

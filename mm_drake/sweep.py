@@ -63,25 +63,35 @@ def load_sweep(path) -> tuple[list[Task], dict]:
         text = path.read_text()
     except OSError as error:
         raise ConfigError(f"sweep: cannot read {str(path)!r}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"sweep: {str(path)!r} is not UTF-8 text") from None
     spec = read_yaml(text, f"sweep: {str(path)!r}") or {}
     allowed = {"trials", "variants", "scenarios", "grid", "random", "workers"}
     if not isinstance(spec, dict) or not set(spec) <= allowed:
         raise ConfigError(f"sweep: {str(path)!r} must be a mapping with keys among "
                           f"{', '.join(sorted(allowed))}")
+    for key, low in (("trials", 1), ("workers", 1)):
+        if spec.get(key) is not None:
+            _whole_number(spec[key], f"sweep.{key}", low)
     variants = spec.get("variants") or [{"name": "working", "config": "working"}]
     base_dir = path.parent
     points = _grid(spec.get("grid") or {}) or [()]
     scenarios = spec.get("scenarios") or [{"name": ""}]
+    for key, value in (("variants", variants), ("scenarios", scenarios)):
+        if not isinstance(value, list):
+            raise ConfigError(f"sweep.{key}: must be a list of mappings, got {value!r}")
     for index, scenario in enumerate(scenarios):
         if not isinstance(scenario, dict) or "name" not in scenario:
             raise ConfigError(f"sweep.scenarios[{index}]: needs `name` (and `set`), got "
                               f"{scenario!r}")
+        _check_entry(scenario, f"sweep.scenarios[{index}]", ("name",))
     draws = _draws(spec.get("random")) or [()]
     tasks = []
     for index, variant in enumerate(variants):
         if not isinstance(variant, dict) or "config" not in variant:
             raise ConfigError(f"sweep.variants[{index}]: needs at least `config` (and `name`, "
                               f"`set`), got {variant!r}")
+        _check_entry(variant, f"sweep.variants[{index}]", ("name", "config"))
         name = str(variant.get("name", variant["config"]))
         config = str(variant["config"])
         if config.endswith((".yaml", ".yml")) and not pathlib.Path(config).is_absolute():
@@ -108,6 +118,37 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     return tasks, spec
 
 
+def _whole_number(value, name: str, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ConfigError(f"{name}: must be an integer >= {low}, got {value!r}")
+    return value
+
+
+def _real(value, name: str) -> float:
+    """A finite number (YAML 1.1 reads 1e-5 as text: taken as the number it is)."""
+    number = None
+    if isinstance(value, (int, float, str)) and not isinstance(value, bool):
+        try:
+            number = float(value)
+        except ValueError:
+            pass
+    if number is None or not math.isfinite(number):
+        raise ConfigError(f"{name}: must be a finite number, got {value!r}")
+    return number
+
+
+def _check_entry(entry: dict, name: str, texts) -> None:
+    """A variant's or a scenario's values: `texts` strings, `set` a list of key.path=value."""
+    for key in texts:
+        if key in entry and not isinstance(entry[key], str):
+            raise ConfigError(f"{name}.{key}: must be a string, got {entry[key]!r}")
+    overrides = entry.get("set")
+    if overrides is not None and not isinstance(overrides, str) and (
+            not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides)):
+        raise ConfigError(f"{name}.set: must be a list of key.path=value strings, got "
+                          f"{overrides!r}")
+
+
 def _grid(grid: dict):
     if not isinstance(grid, dict):
         raise ConfigError(f"sweep.grid: must map keys to lists of values, got {grid!r}")
@@ -121,9 +162,20 @@ def _grid(grid: dict):
 def _draws(random):
     if not random:
         return []
-    n, seed, ranges = int(random.get("n", 1)), int(random.get("seed", 0)), random.get("ranges")
+    if not isinstance(random, dict):
+        raise ConfigError(f"sweep.random: must be a mapping (n, seed, ranges), got {random!r}")
+    n = _whole_number(random.get("n", 1), "sweep.random.n", 1)
+    seed = _whole_number(random.get("seed", 0), "sweep.random.seed", 0)
+    ranges = random.get("ranges")
     if not isinstance(ranges, dict) or not ranges:
         raise ConfigError("sweep.random.ranges: must map keys to {low, high, log}")
+    for key, r in ranges.items():
+        name = f"sweep.random.ranges.{key}"
+        if not isinstance(r, dict) or not {"low", "high"} <= set(r) <= {"low", "high", "log"}:
+            raise ConfigError(f"{name}: must be a mapping with low, high (and log), got {r!r}")
+        _real(r["low"], f"{name}.low"), _real(r["high"], f"{name}.high")
+        if not isinstance(r.get("log", False), bool):
+            raise ConfigError(f"{name}.log: must be true or false, got {r['log']!r}")
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):

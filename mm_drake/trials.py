@@ -16,7 +16,7 @@ from .config import Config
 from .diagram import build_diagram, make_simulator
 from .layout import reference_layout
 from .metrics import trial_metrics
-from .results import ResultsDirectory
+from .results import ResultsDirectory, ResultsError
 from .team import PaperTeam, Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
@@ -95,6 +95,9 @@ class TrialRunner:
                          for field, name in LOGGERS.items()
                          if self.diagram.HasSubsystemNamed(name)}
         if initial_weights is not None:
+            if np.shape(initial_weights) != np.shape(self.weights()):  # e.g. another version's
+                raise ResultsError(f"--resume: the saved weights hold {np.size(initial_weights)}"
+                                   f" values, this config's compensator {np.size(self.weights())}")
             self.set_weights(initial_weights)
         t, sc = config.trajectory, config.scenario
         self.initial_pose = self.team.closed_chain_pose(
