@@ -4,7 +4,6 @@ import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
 import oracle
-from mm_drake import control_law
 from mm_drake.config import load_config
 from mm_drake.diagram import build_diagram
 from mm_drake.estimator import kalman_gain
@@ -25,19 +24,20 @@ def test_exact_model_has_zero_error_with_the_true_acceleration():
     """Eqs. (14)-(15): with exact parameters and v = 0, Delta_v = 0 and so do the errors."""
     # RK3: the theory's zero is then limited by the integrator at 1e-5 deg (RK2: 4e-4 deg)
     _, log, m = one_trial("exact-model", "estimator.kind=exact", RK3)
+    # measured: Delta_v 6.2e-5, 9.7e-6 deg, 4.6e-6 N, residual 1.5e-8
     assert np.abs(log.delta_v).max() < 1e-4
     assert m["peak_position_error_deg"] < 1e-5
-    assert m["peak_force_error"] < 1e-4
-    assert m["peak_residual"] < 1e-5
+    assert m["peak_force_error"] < 5e-5
+    assert m["peak_residual"] < 2e-7
 
 
 def test_exact_model_with_the_kalman_estimate():
     """The motion and force are exact; Delta_v is limited only by the estimator's lag."""
     _, _, exact = one_trial("exact-model", RK3)
     _, _, nominal = one_trial("no-compensator")
-    assert exact["peak_position_error_deg"] < 1e-4
-    assert exact["peak_force_error"] < 1e-4
-    assert exact["mu"] < 0.05 * nominal["mu"]
+    assert exact["peak_position_error_deg"] < 1e-4  # measured 9.7e-6
+    assert exact["peak_force_error"] < 5e-5  # measured 4.6e-6
+    assert exact["mu"] < 0.05 * nominal["mu"]  # measured 0.030
 
 
 def test_nominal_model_error_matches_the_notes():
@@ -47,12 +47,12 @@ def test_nominal_model_error_matches_the_notes():
     assert m["force_error"] == pytest.approx(0.98, rel=0.02)
     peak = np.degrees(np.abs(log.q2_desired - log.state[3:5]).max(axis=1))
     np.testing.assert_allclose(peak, [1.7, 2.8], atol=0.06)
-    assert m["peak_residual"] < 1e-5
+    assert m["peak_residual"] < 1e-7  # measured 9.0e-9
     # the Kalman estimate changes mu only a little: the motion is the same, only Delta_v's
     # acceleration term differs
     _, _, kalman = one_trial("no-compensator")
     assert kalman["position_error"] == pytest.approx(m["position_error"], rel=1e-9)
-    assert kalman["mu"] == pytest.approx(m["mu"], rel=0.02)
+    assert kalman["mu"] == pytest.approx(m["mu"], rel=0.01)  # measured 8.2e-4
 
 
 def test_delta_v_equals_eta_minus_v_from_the_true_model():
@@ -95,7 +95,7 @@ def test_force_sensor_model_changes_only_the_force():
     force term has no E2 component) and the force error changes by under 1.5 %."""
     _, _, exact = one_trial("no-compensator")
     _, _, sensed = one_trial("no-compensator", "force_sensor.time_constant=0.03")
-    assert sensed["position_error"] == pytest.approx(exact["position_error"], rel=1e-6)
+    assert sensed["position_error"] == pytest.approx(exact["position_error"], rel=1e-8)  # 1.1e-9
     assert sensed["force_error"] == pytest.approx(exact["force_error"], rel=0.015)
     assert sensed["force_error"] != exact["force_error"]
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
-from pydrake.systems.framework import BasicVector, DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
 import oracle
@@ -66,8 +66,8 @@ def test_constraint_residual_and_energy_under_sinusoidal_torques(initial_pose):
     simulator.AdvanceTo(2.0)
     x = plant_context.get_continuous_state_vector().CopyToVector()
     assert np.abs(x[5:]).max() > 0.3, "the torques must really move the chain"
-    assert worst[0] < 1e-5
     print(f"worst constraint residual over 2 s (RK3, 5 ms): {worst[0]:.3g}")
+    assert worst[0] < 1.5e-6  # measured 1.5e-7 (the monitor's 1e-5 only stops a runaway)
 
 
 def test_work_energy_balance(initial_pose):
@@ -82,7 +82,7 @@ def test_work_energy_balance(initial_pose):
     done = work.GetMyContextFromRoot(context).get_continuous_state_vector().GetAtIndex(0)
     assert energy > 1.0
     print(f"KE {energy:.9f} J, work {done:.9f} J, difference {energy - done:.3g} J")
-    assert abs(energy - done) < 1e-6 * energy
+    assert abs(energy - done) < 1e-9  # J; measured 7.8e-11 (KE 2.83 J)
 
 
 def test_instantaneous_power_balance(rng, initial_pose):
@@ -95,7 +95,7 @@ def test_instantaneous_power_balance(rng, initial_pose):
         Mdot = oracle.mass_matrix_rate(q, qdot, TABLE_I_TRUE)
         dke = qdot @ M @ qddot + 0.5 * qdot @ Mdot @ qdot
         expected = qdot @ tau - (kinematics.constraint_jacobian(q) @ qdot) @ lam
-        assert dke == pytest.approx(expected, rel=1e-10, abs=1e-10)
+        assert dke == pytest.approx(expected, rel=0, abs=5e-12)  # measured 4.5e-13 at most
 
 
 
@@ -124,8 +124,8 @@ def test_force_law_input_solves_the_closed_loop(rng, initial_pose):
     for _ in range(200):
         _, guess = constrained_dynamics(initial_pose, qdot, tau0 + G @ (lam_d - guess),
                                         TABLE_I_TRUE)
-    np.testing.assert_allclose(lam, guess, atol=1e-9)
-    np.testing.assert_allclose(applied, tau0 + G @ (lam_d - lam), atol=1e-12)
+    np.testing.assert_allclose(lam, guess, rtol=0, atol=3e-13)  # measured 2.8e-14
+    np.testing.assert_allclose(applied, tau0 + G @ (lam_d - lam), rtol=0, atol=1e-13)  # 0
     # and the plant without the force-law input sees tau_ff as it is
     _, open_lam = constrained_dynamics(initial_pose, qdot, tau0 + G @ lam_d, TABLE_I_TRUE)
     assert np.abs(open_lam - lam).max() > 1e-3
