@@ -221,8 +221,8 @@ def parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="run a sweep file's configs in parallel on Dask")
     sweep.add_argument("file", type=pathlib.Path, help="the sweep YAML (see mm_drake.sweep)")
     sweep.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
-    sweep.add_argument("--workers", type=_positive(int), help="local worker processes (default: the "
-                       "file's `workers`, else 2)")
+    sweep.add_argument("--workers", type=_positive(int), help="local worker processes (default: "
+                       "the file's `workers`, else 2)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
                        "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
     sweep.set_defaults(func=_sweep)

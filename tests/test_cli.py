@@ -1,11 +1,7 @@
 """The mm-drake command end to end: results on disk, resume, overrides, bad input, divergence."""
 import csv
 import re
-import os
 import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -13,8 +9,11 @@ import pytest
 from mm_drake import cli
 from mm_drake.config import CONFIG_DIR, Config, load_config
 from mm_drake.metrics import mu_rises
+from mm_drake.plant import TwoArmPlant
 from mm_drake.results import CSV_COLUMNS, ResultsDirectory, read_trials_csv
-from mm_drake.trials import TrialDiverged, TrialRunner
+from mm_drake.trials import TrialRunner
+
+SHORT = "simulation.trial_duration=0.5"
 
 
 def run(*args):
@@ -23,7 +22,8 @@ def run(*args):
 
 def rows_without_wall_time(path):
     with open(path, newline="") as handle:
-        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)]
+        return [{k: v for k, v in row.items() if k != "wall_time"}
+                for row in csv.DictReader(handle)]
 
 
 def test_run_writes_results_as_trials_finish(tmp_path):
@@ -45,38 +45,64 @@ def test_run_writes_results_as_trials_finish(tmp_path):
     assert np.linalg.norm(final) == pytest.approx(rows[-1]["weight_norm"])
 
 
-def test_runs_are_deterministic(tmp_path):
-    for name in ("a", "b"):
-        assert run("--config", "working", "--trials", "2", "--seed", "7",
+def test_the_seed_decides_the_run(tmp_path):
+    """The same --seed twice: the same rows and weights, bit for bit; another seed: other
+    initial weights, so other rows (an ignored --seed would give the same)."""
+    for name, seed in (("a", 7), ("b", 7), ("c", 8)):
+        assert run("--config", "working", "--trials", "2", "--seed", str(seed), "--set", SHORT,
                    "--out", str(tmp_path / name)) == 0
-    assert rows_without_wall_time(tmp_path / "a" / "trials.csv") == rows_without_wall_time(
-        tmp_path / "b" / "trials.csv")
+        assert load_config(str(tmp_path / name / "config.yaml")).network.seed == seed
+    a, b, c = (rows_without_wall_time(tmp_path / name / "trials.csv") for name in "abc")
+    assert a == b
+    assert all(row_a[key] != row_c[key] for row_a, row_c in zip(a, c)
+               for key in ("mu", "position_error", "force_error", "weight_norm"))
+    for trial in (1, 2):
+        weights = [np.load(tmp_path / name / "weights" / f"trial_{trial:04d}.npy")
+                   for name in "abc"]
+        np.testing.assert_array_equal(weights[0], weights[1])
+        assert np.abs(weights[0] - weights[2]).max() > 1e-3
 
 
-def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path):
+@pytest.mark.parametrize("signals, kept", [(1, [1, 2, 3]), (2, [1, 2])])
+def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path, monkeypatch,
+                                                                     capsys, signals, kept):
+    """SIGTERM sent to this process from inside trial 3's simulation (the monitor, at t = 0.2
+    s): one signal lets trial 3 finish and stops the run after it, a second stops it at once
+    (trial 3 lost). Either way the resumed run equals an uninterrupted one in every column but
+    wall_time, and in every weight and log."""
     full, cut = tmp_path / "full", tmp_path / "cut"
-    args = ["--config", "working", "--trials", "16"]
+    args = ["--config", "working", "--trials", "6", "--set", SHORT,
+            "--set", "keep_logs=[2, 3, 4]"]
     assert run(*args, "--out", str(full)) == 0
-    process = subprocess.Popen(
-        [sys.executable, "-m", "mm_drake.cli", "run", *args, "--out", str(cut), "--no-figures",
-         "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        csv_path = cut / "trials.csv"
-        if csv_path.exists() and len(csv_path.read_text().splitlines()) >= 3:  # 2 trials done
-            break
-        time.sleep(0.02)
-    process.send_signal(signal.SIGTERM)
-    _, err = process.communicate(timeout=60)
-    assert process.returncode == cli.EXIT_INTERRUPTED, err
-    assert "--resume" in err
-    done = len(read_trials_csv(cut / "trials.csv"))
-    assert 2 <= done < 16, "the interrupt must land mid-run"
+    real = TrialRunner._monitor
+    sent = []
+
+    def monitor(self, root_context):
+        if self._trial == 3 and root_context.get_time() >= 0.2 and len(sent) < signals:
+            sent.append(root_context.get_time())
+            signal.raise_signal(signal.SIGTERM)
+        return real(self, root_context)
+    monkeypatch.setattr(TrialRunner, "_monitor", monitor)
+    assert run(*args, "--out", str(cut)) == cli.EXIT_INTERRUPTED
+    assert len(sent) == signals
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--resume" in err, err
+    assert [r["trial"] for r in read_trials_csv(cut / "trials.csv")] == kept
+    assert sorted(p.name for p in (cut / "weights").iterdir()) == [
+        f"trial_{t:04d}.npy" for t in kept]
+    monkeypatch.undo()
     assert run(*args, "--out", str(cut), "--resume") == 0
     assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(
         full / "trials.csv")
-    np.testing.assert_array_equal(np.load(cut / "weights" / "trial_0016.npy"),
-                                  np.load(full / "weights" / "trial_0016.npy"))
+    for trial in range(1, 7):
+        np.testing.assert_array_equal(np.load(cut / "weights" / f"trial_{trial:04d}.npy"),
+                                      np.load(full / "weights" / f"trial_{trial:04d}.npy"))
+    for trial in (2, 3, 4, 6):
+        with np.load(cut / "logs" / f"trial_{trial:04d}.npz") as a, \
+                np.load(full / "logs" / f"trial_{trial:04d}.npz") as b:
+            assert a.files == b.files
+            for name in a.files:
+                np.testing.assert_array_equal(a[name], b[name])
 
 
 def test_resume_extends_a_finished_run_but_refuses_another_config(tmp_path, capsys):
@@ -156,19 +182,72 @@ def test_divergence_stops_with_its_own_code(tmp_path, capsys):
     assert (out / "trials.csv").read_text().splitlines() == [",".join(CSV_COLUMNS)]
 
 
-def test_a_crash_keeps_every_finished_trial(tmp_path, monkeypatch, capsys):
-    real = TrialRunner.run_trial
+def test_an_error_inside_a_trial_is_a_divergence_and_keeps_every_finished_trial(
+        tmp_path, monkeypatch, capsys):
+    """An exception raised inside the simulation (the plant's derivatives, called by Drake's
+    integrator) at trial 3, t > 0.1 s: exit 3 naming the trial, the time and the error; trials 1
+    and 2 stay on disk with their weights."""
+    real = TwoArmPlant.DoCalcTimeDerivatives
+    trial = [0]
+    monkeypatch.setattr(TrialRunner, "run_trial", _counting(TrialRunner.run_trial, trial))
 
-    def crash_at_3(self, trial):
-        if trial == 3:
-            raise TrialDiverged(trial, 0.42, "singular pose")
-        return real(self, trial)
-    monkeypatch.setattr(TrialRunner, "run_trial", crash_at_3)
+    def derivatives(self, context, output):
+        if trial[0] == 3 and context.get_time() > 0.1:
+            raise ZeroDivisionError("float division by zero")
+        real(self, context, output)
+    monkeypatch.setattr(TwoArmPlant, "DoCalcTimeDerivatives", derivatives)
     out = tmp_path / "crash"
-    assert run("--config", "working", "--trials", "5", "--out", str(out)) == cli.EXIT_DIVERGED
-    assert "trial 3 diverged at t = 0.4200 s" in capsys.readouterr().err
+    assert run("--config", "working", "--trials", "5", "--set", SHORT,
+               "--out", str(out)) == cli.EXIT_DIVERGED
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert re.search(r"trial 3 diverged at t = 0\.1\d* s: float division by zero", err), err
     assert [r["trial"] for r in read_trials_csv(out / "trials.csv")] == [1, 2]
-    assert (out / "weights" / "trial_0002.npy").exists()
+    assert sorted(p.name for p in (out / "weights").iterdir()) == ["trial_0001.npy",
+                                                                   "trial_0002.npy"]
+
+
+def _counting(run_trial, counter):
+    def counted(self, trial):
+        counter[0] = trial
+        return run_trial(self, trial)
+    return counted
+
+
+def test_the_monitor_stops_a_trial_with_nan(tmp_path, monkeypatch, capsys):
+    """A NaN in the plant's state at the start of trial 2 (set in its context after the
+    reset): the monitor's NaN branch stops it, exit 3, trial 1 kept."""
+    real = TrialRunner._reset
+
+    def reset(self):
+        real(self)
+        if self._trial == 2:
+            state = self.plant.GetMyMutableContextFromRoot(
+                self.context).get_mutable_continuous_state_vector()
+            state.SetAtIndex(6, float("nan"))  # a joint rate
+    monkeypatch.setattr(TrialRunner, "_reset", reset)
+    out = tmp_path / "nan"
+    assert run("--config", "working", "--trials", "3", "--set", SHORT,
+               "--out", str(out)) == cli.EXIT_DIVERGED
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert re.search(r"trial 2 diverged at t = [\d.]+ s: a signal is NaN or infinite", err), err
+    assert [r["trial"] for r in read_trials_csv(out / "trials.csv")] == [1]
+
+
+def test_the_monitor_stops_a_signal_over_its_bound(tmp_path, capsys):
+    """simulation.signal_bound 2.2: the largest |state| or |lambda| is 2.09 at t = 0 and grows
+    past 2.2 within trial 1 (lambda1 rises to 5 N), so the monitor's signal branch stops it
+    there, not at the start; the residual stays far below its bound."""
+    out = tmp_path / "bound"
+    assert run("--config", "working", "--trials", "2", "--set", SHORT,
+               "--set", "simulation.signal_bound=2.2", "--out", str(out)) == cli.EXIT_DIVERGED
+    err = capsys.readouterr().err.strip()
+    match = re.search(r"trial 1 diverged at t = ([\d.]+) s: a signal exceeds the bound 2.2;",
+                      err)
+    assert match and len(err.splitlines()) == 1, err
+    assert 0.01 < float(match.group(1)) < 0.5
+    assert read_trials_csv(out / "trials.csv") == []
 
 
 def test_a_directory_named_like_a_config_does_not_hide_it(tmp_path, monkeypatch):
