@@ -31,9 +31,9 @@ from .metrics import NOISE, mu_rises
 from .network import make_spec
 from .plotting import (COMMON_COLOR, DESIRED, FIRST, LAST, SQRT_S, arm_color, desired_task,
                        draw_arms, draw_ground, new_figure, save_figure)
+from .results import Results, ResultsError
 
 FORCE_COLORS = ("tab:red", "tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray")
-from .results import Results, ResultsError
 
 # ---------------------------------------------------------------- the figures
 

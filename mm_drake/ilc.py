@@ -3,10 +3,10 @@
 P-type ILC on the control error: v_{p+1}(t) = Q[v_p(t) + gamma Delta_v_p(t)], with Q a centred
 moving average over `window` samples (zero phase for odd and even windows, so it removes noise
 without shifting the correction in time). Since Delta_v = eta - v, for a repeated task (eta the
-same every trial) this contracts v towards eta at the rate |1 - gamma| when d(Delta_v)/dv ~ -I; gamma in (0, 1]
-is the safe range. Delta_v = e'' + Kv e' + Kp e + Delta_f already holds the derivative terms of a
-PD-type law on the position error. The table lives in a numeric parameter of the context and
-changes only between trials (`end_trial`).
+same every trial) this contracts v towards eta at the rate |1 - gamma| when d(Delta_v)/dv ~ -I;
+gamma in (0, 1] is the safe range. Delta_v = e'' + Kv e' + Kp e + Delta_f already holds the
+derivative terms of a PD-type law on the position error. The table lives in a numeric parameter
+of the context and changes only between trials (`end_trial`).
 """
 from __future__ import annotations
 

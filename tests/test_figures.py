@@ -1,13 +1,19 @@
-"""The figures and the animation drawn from small results directories (short trials)."""
+"""The figures and the animation drawn from small results directories (short trials): the
+files, and what is plotted (a spy on matplotlib's Axes.plot) against trials.csv and the logs
+read back independently."""
+import csv
+
+import matplotlib.axes
 import numpy as np
 import pytest
 from PIL import Image
 
-from mm_drake import cli
+from mm_drake import cli, figures
 from mm_drake.config import load_config
 from mm_drake.figures import _weight_index, make_figures, network_spec, remove_stale_animations
-from mm_drake.results import Results
+from mm_drake.metrics import NOISE
 from mm_drake.network import make_spec
+from mm_drake.results import Results
 from mm_drake.trials import run_experiment
 
 STATIC = ["fig05_desired_tip_path", "fig06_desired_lambda1", "fig11_control_error",
@@ -121,3 +127,113 @@ def test_no_compensator_through_the_cli(tmp_path, capsys):
     assert sorted(p.stem for p in figures.glob("*.png")) == sorted(STATIC)
     printed = capsys.readouterr().out.splitlines()
     assert len(printed) == 2 * len(STATIC) and all(line.startswith("wrote ") for line in printed)
+
+
+# ---------------------------------------------------------------- what is plotted
+
+@pytest.fixture
+def plotted(monkeypatch):
+    """Every Axes.plot call, (axes, x, y, kwargs), with the figures drawn but not saved."""
+    calls = []
+    real = matplotlib.axes.Axes.plot
+
+    def spy(self, *args, **kwargs):
+        data = [np.asarray(a, dtype=float) for a in args if not isinstance(a, str)]
+        calls.append((self, *(data + [None, None])[:2], kwargs))
+        return real(self, *args, **kwargs)
+    monkeypatch.setattr(matplotlib.axes.Axes, "plot", spy)
+    monkeypatch.setattr(figures, "save_figure", lambda fig, *args: [])
+    return calls
+
+
+def csv_columns(path) -> dict:
+    """trials.csv by the csv module alone: column -> array."""
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return {key: np.array([float(row[key]) for row in rows]) for key in rows[0]}
+
+
+def _with_mu(source, target, mu) -> None:
+    """A copy of a results directory's config and trials.csv with the mu column replaced."""
+    target.mkdir()
+    (target / "config.yaml").write_bytes((source / "config.yaml").read_bytes())
+    with open(source / "trials.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    with open(target / "trials.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, list(rows[0]))
+        writer.writeheader()
+        writer.writerows({**row, "mu": repr(float(value))} for row, value in zip(rows, mu))
+
+
+@pytest.mark.parametrize("mu", [None, "rising"])
+def test_fig11_plots_mu_of_trials_csv_and_marks_its_rises(learning_run, plotted, tmp_path, mu):
+    """The run's own mu (falling at every step: no marks), and the same directory with mu
+    rising at 5 of its 11 steps (one above NOISE each; one more below NOISE, not marked)."""
+    out, _ = learning_run
+    if mu:
+        values = csv_columns(out / "trials.csv")["mu"].copy()
+        for step in (2, 3, 6, 9, 11):
+            values[step] = values[step - 1] * 1.01
+        values[7] = values[6] * (1 + 0.1 * NOISE)  # a rise within the noise
+        _with_mu(out, tmp_path / "rising", values)
+        out = tmp_path / "rising"
+    data = csv_columns(out / "trials.csv")
+    figures.fig11_control_error(Results(out))
+    (_, x, y, _), *markers = plotted
+    np.testing.assert_array_equal(x, data["trial"])
+    np.testing.assert_array_equal(y, data["mu"])
+    mu = data["mu"]
+    rises = [i for i in range(1, len(mu)) if mu[i] - mu[i - 1] > NOISE * mu[i - 1]]
+    if not rises:
+        assert markers == []
+        return
+    assert rises == [2, 3, 6, 9, 11]
+    (_, x, y, _), = markers
+    np.testing.assert_array_equal(x, data["trial"][rises])
+    np.testing.assert_array_equal(y, mu[rises])
+
+
+def test_summary_errors_plots_every_error_column(learning_run, plotted):
+    out, _ = learning_run
+    data = csv_columns(out / "trials.csv")
+    figures.summary_errors(Results(out))
+    want = [  # (panel, column, divided by)
+        (0, "position_error", 1.0), (0, "position_error_q21", 1.0),
+        (0, "position_error_q22", 1.0), (1, "force_error", 1.0),
+        (1, "force_error_lambda1", 1.0), (1, "force_error_lambda2", 1.0),
+        (1, "force_error_lambda3", 1.0), (2, "mu", data["mu"][0]),
+        (2, "position_error", data["position_error"][0]),
+        (2, "force_error", data["force_error"][0])]
+    assert len(plotted) == len(want)
+    panels = list(dict.fromkeys(ax for ax, *_ in plotted))
+    assert len(panels) == 3
+    for (ax, x, y, _), (panel, column, scale) in zip(plotted, want):
+        assert ax is panels[panel], column
+        np.testing.assert_array_equal(x, data["trial"])
+        np.testing.assert_array_equal(y, data[column] / scale, err_msg=column)
+
+
+@pytest.mark.parametrize("component", [0, 1, 2])
+def test_lambda_figures_plot_the_logged_forces(learning_run, plotted, component):
+    out, _ = learning_run
+    logs = {trial: np.load(out / "logs" / f"trial_{trial:04d}.npz") for trial in (1, 12)}
+    figures.fig_lambda(Results(out), component)
+    (_, x, y, _), *trials = plotted
+    np.testing.assert_array_equal(x, logs[1]["times"])
+    np.testing.assert_array_equal(y, logs[1]["lambda_desired"][component])
+    assert len(trials) == 2
+    for (_, x, y, _), trial in zip(trials, (1, 12)):
+        np.testing.assert_array_equal(x, logs[trial]["times"])
+        np.testing.assert_array_equal(y, logs[trial]["lambda"][component])
+
+
+def test_tip_path_figure_plots_the_logged_tips(learning_run, plotted):
+    out, _ = learning_run
+    logs = {trial: np.load(out / "logs" / f"trial_{trial:04d}.npz") for trial in (1, 12)}
+    figures.fig12_tip_path(Results(out))
+    paths = [(x, y) for _, x, y, kwargs in plotted if kwargs.get("label", "").startswith(
+        "trial ") and x is not None and x.size > 1 and not np.array_equal(x, logs[1]["times"])]
+    assert len(paths) == 2
+    for (x, y), trial in zip(paths, (1, 12)):
+        np.testing.assert_array_equal(x, logs[trial]["tips"][0])
+        np.testing.assert_array_equal(y, logs[trial]["tips"][1])

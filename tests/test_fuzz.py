@@ -603,7 +603,8 @@ DAMAGES = [
      dict(all=["config.yaml is damaged"])),
     ("config.yaml: cut at a line end", _save(
         "config.yaml", lambda p: p.write_text("".join(p.read_text().splitlines(True)[:-8]))),
-     dict(all=["config.yaml is damaged", "lacks the field simulation.simulator.target_realtime_rate"])),
+     dict(all=["config.yaml is damaged",
+               "lacks the field simulation.simulator.target_realtime_rate"])),
     ("config.yaml: empty", _save("config.yaml", lambda p: p.write_text("")),
      dict(all=["config.yaml is damaged"])),
     ("config.yaml: NUL bytes", _save("config.yaml", lambda p: p.write_bytes(b"\x00" * 4096)),
