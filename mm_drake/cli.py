@@ -8,6 +8,7 @@ second signal). Finished trials are always on disk.
 from __future__ import annotations
 
 import argparse
+import math
 import pathlib
 import signal
 import sys
@@ -103,8 +104,33 @@ def _set_quiet_logging() -> None:
     logging.getLogger("drake").setLevel(logging.WARNING)
 
 
+def _positive(kind):
+    """An argparse type: a number > 0."""
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+        if not (math.isfinite(value) and value > 0):
+            raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+        return value
+    return parse
+
+
+def _check_out(path: pathlib.Path) -> None:
+    """--out must be a directory or a path where one can be made: not a file, not under one."""
+    from .results import ResultsError
+    for where in (path, *path.parents):
+        if where.exists():
+            if not where.is_dir():
+                raise ResultsError(f"--out: {where} is a file, not a directory"
+                                   + ("" if where == path else f" (in {path})"))
+            return
+
+
 def _run(args) -> int:
     from .trials import TrialDiverged, TrialRunner, run_experiment
+    _check_out(args.out)
     config = _load(args)
     say = (lambda *a, **k: None) if args.quiet else print
     if args.check:
@@ -179,6 +205,7 @@ def _figures(args) -> int:
 def _sweep(args) -> int:
     from .sweep import check_custom_compensators, load_sweep, run_sweep
     from .sweep_figures import sweep_figures
+    _check_out(args.out)
     if args.check:
         tasks, spec = load_sweep(args.file)
         check_custom_compensators(tasks)
@@ -234,6 +261,7 @@ def _diagram(args) -> int:
     from .diagram import build_diagram
     from .graphviz import write_graphviz
     from .open_loop import build_open_loop_diagram
+    _check_out(args.out)
     config = load_config(args.config)
     written = write_graphviz(build_diagram(config), args.out / "closed_loop", max_depth=1)
     written += write_graphviz(build_open_loop_diagram(), args.out / "plant")
@@ -339,8 +367,8 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument("file", type=pathlib.Path,
                        help="the sweep YAML (mm_drake/REFERENCE.md, the sweep file)")
     sweep.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
-    sweep.add_argument("--workers", type=int, help="local worker processes (default: the "
-                       "file's `workers`, else 2)")
+    sweep.add_argument("--workers", type=_positive(int), help="local worker processes "
+                       "(default: the file's `workers`, else 2)")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler to use "
                        "instead of a local cluster, e.g. tcp://10.0.0.5:8786")
     sweep.add_argument("--check", action="store_true",
@@ -363,7 +391,7 @@ def parser() -> argparse.ArgumentParser:
     sensitivity = sub.add_parser("sensitivity", help="measure D = d(Delta_v)/dv of the closed "
                                  "loop with constant v probes (README, the ambition)")
     sensitivity.add_argument("--config", default="no-compensator")
-    sensitivity.add_argument("--eps", type=float, default=0.05,
+    sensitivity.add_argument("--eps", type=_positive(float), default=0.05,
                              help="size of the constant v probe")
     sensitivity.set_defaults(func=_sensitivity)
     configs = sub.add_parser("configs", help="list the named configs, one line each")

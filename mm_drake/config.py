@@ -334,6 +334,8 @@ def config_layers(name_or_path: str) -> list[tuple[pathlib.Path, dict]]:
             text = path.read_text()
         except OSError as error:
             raise ConfigError(f"config: cannot read {where!r}: {error.strerror}") from None
+        except UnicodeDecodeError:
+            raise ConfigError(f"config: {where!r} is not UTF-8 text") from None
         data = read_yaml(text, f"config: {where!r}")
         if data is None:
             data = {}
@@ -462,7 +464,7 @@ def _check_shape(schema, data, path: str, what: str) -> None:
     if not isinstance(data, dict):
         raise ConfigError(f"{what}{path.rstrip('.') or 'config'}: must be a mapping, got "
                           f"{data!r}")
-    hints = _field_types(schema)
+    hints = field_types(schema)
     for key, value in data.items():
         name = f"{path}{key}"
         if key not in hints:
@@ -495,7 +497,7 @@ def _check_shape(schema, data, path: str, what: str) -> None:
             _check_scalar(kind, value, name, value, what)
 
 
-def _field_types(schema) -> dict:
+def field_types(schema) -> dict:
     """name -> type of a dataclass or of a Drake struct bound with DefAttributesUsingSerialize
     (SimulatorConfig)."""
     if dc.is_dataclass(schema):
