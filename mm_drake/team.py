@@ -428,9 +428,13 @@ _TEAMS: dict = {}  # id of a (cached) description -> (description, its PlanarTea
 
 
 def load_team(name_or_path: str) -> Team:
-    """"paper" (the closed form) or a description's PlanarTeam (one per description)."""
+    """"paper" (the closed form), a spatial description's SpatialTeam (mm_drake.spatial) or a
+    planar description's PlanarTeam (one per description)."""
     if name_or_path == "paper":
         return PAPER_TEAM
+    from . import spatial, spatial_description  # 3D arms from model files
+    if spatial_description.is_spatial(name_or_path):
+        return spatial.load_spatial_team(name_or_path)
     description = load_description(name_or_path)
     key = id(description)
     if key not in _TEAMS:
