@@ -40,6 +40,8 @@ from .results import Results
 def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     d = desired_task(results.config)
     team = results.config.team()
+    if getattr(team, "spatial", False):  # arms in 3D: their Meshcat recordings draw them
+        return []
     fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.15, 1.0))
     ax = axes[0, 0]
     q_start, q_end = team.poses_along([d["q2"][:, 0], d["q2"][:, -1]])
@@ -225,18 +227,18 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     d = desired_task(results.config, reference_times)
     fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.0, 1.1))
     ax, ax_err = axes[0, 0], axes[0, 1]
-    ax.plot(*d["tip"], **DESIRED, label="desired", zorder=5)
-    ax.plot(*d["tip"][:, 0], "o", color="black", markersize=5)
-    ax.plot(*d["tip"][:, -1], "s", color="black", markersize=5)
+    ax.plot(*d["tip"][:2], **DESIRED, label="desired", zorder=5)  # a 3D path: from above
+    ax.plot(*d["tip"][:2, 0], "o", color="black", markersize=5)
+    ax.plot(*d["tip"][:2, -1], "s", color="black", markersize=5)
     for trial, style in zip(trials, (FIRST, LAST)):
         log = results.log(trial)
         tips = log["tips"]
         desired = desired_task(results.config, log["times"])["tip"]
-        error_mm = 1000 * np.hypot(*(tips - desired))
+        error_mm = 1000 * np.linalg.norm(tips - desired, axis=0)
         row = results.row(trial)
         extra = (f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})"
                  if row else "")
-        ax.plot(*tips, **style, label=f"trial {trial}{extra}")
+        ax.plot(*tips[:2], **style, label=f"trial {trial}{extra}")
         ax_err.plot(log["times"], error_mm, **style,
                     label=f"trial {trial}: peak {error_mm.max():.3g} mm")
     ax.set_aspect("equal", adjustable="datalim")
@@ -342,7 +344,12 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     paths += summary_errors(results)
     drawn = _first_last(results)
     remove_stale_animations(results.figures_dir, drawn)
-    if animate:
+    team = results.config.team()
+    if animate and getattr(team, "spatial", False):  # 3D: no planar GIF; 3D recordings
+        from .spatial_scene import write_recordings as write_spatial_recordings
+        paths += write_spatial_recordings(results.root, team, desired_path=lambda times:
+                                          desired_task(results.config, times)["tip"])
+    elif animate:
         from .animation import animate_trial
         for trial in drawn:
             paths.append(animate_trial(results, trial))

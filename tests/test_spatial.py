@@ -390,3 +390,58 @@ def test_spatial_pair_learns_in_30_trials():
     assert last["position_error"] < first["position_error"]
     assert last["force_error"] < first["force_error"]
     assert max(r["peak_residual"] for r in rows) < 1e-5
+
+
+# ---------------------------------------------------------------- drawing
+
+def test_the_drawing_plant_puts_the_box_where_the_calculator_does(team, rng):
+    """The drawing plant (the same models with their visual geometry, through
+    MultibodyPositionToGeometryPose and SceneGraph) draws the box at the calculator's object
+    pose, for a closed pose and an arbitrary q."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    from mm_drake.spatial_scene import SpatialScene
+    scene = SpatialScene(team, Meshcat(MeshcatParams(host="localhost", port=0)))
+    for q in (team.closed_chain_pose(MOVED_Q2), rng.uniform(-2, 2, 12)):
+        scene.publish(0.0, q)
+        sg = scene.diagram.GetSubsystemByName("scene_graph")
+        query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(scene.context))
+        inspector = query.inspector()
+        poses = [(inspector.GetName(g), query.GetPoseInWorld(g))
+                 for g in inspector.GetAllGeometryIds()]
+        box = [pose for name, pose in poses if name.endswith("box")]
+        assert len(box) == 1
+        np.testing.assert_allclose(box[0].translation(), team.object_point(q), atol=1e-12)
+        assert len(poses) == 2 * 10 + 1   # the model's 10 visuals per arm, the box
+
+
+def test_recordings_of_a_spatial_run(team, tmp_path):
+    """figures/trial_NNNN.html from logs/trial_NNNN.npz: the arms, the box, the force arrows,
+    the desired path and the animation are in the page's Meshcat commands."""
+    import base64
+    import re
+
+    from mm_drake.spatial_scene import write_recordings
+    q0, q1 = team.closed_chain_pose(START_Q2), team.closed_chain_pose(MOVED_Q2)
+    times = np.linspace(0.0, 0.2, 41)
+    state = np.vstack([np.outer(q0, 1 - times / 0.2) + np.outer(q1, times / 0.2),
+                       np.zeros((12, 41))])
+    force = np.outer([10.0, 0.0, -9.81, 0.0, 0.0, 0.0], times / 0.2)
+    (tmp_path / "logs").mkdir()
+    np.savez_compressed(tmp_path / "logs" / "trial_0003.npz", times=times, state=state,
+                        **{"lambda": force, "lambda_desired": force})
+    path_points = np.array([team.object_point(q) for q in state[:12].T]).T
+    (page,) = write_recordings(tmp_path, team, desired_path=lambda t: path_points)
+    assert page == tmp_path / "figures" / "trial_0003.html"
+    html = page.read_text()
+    commands = b"".join(base64.b64decode(data) for data in re.findall(
+        r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html))
+    for name in (b"/drake/arms/left/arm6/link6", b"/drake/arms/right/arm6/link6",
+                 b"/drake/arms/box", b"/drake/mm_drake/force",
+                 b"/drake/mm_drake/desired_force", b"/drake/mm_drake/desired_path",
+                 b"set_animation"):
+        assert name in commands, name
+    np.savez_compressed(tmp_path / "logs" / "trial_0003.npz", times=times, state=state[:5])
+    from mm_drake.results import ResultsError
+    with pytest.raises(ResultsError, match=r"trial_0003.npz: log.state: must be"):
+        write_recordings(tmp_path, team)
