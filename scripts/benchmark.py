@@ -7,6 +7,7 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --floor         # + what the framework alone costs
     .venv/bin/python scripts/benchmark.py --accuracy 20   # + mu against a 10x smaller step
     .venv/bin/python scripts/benchmark.py --end-to-end 20 # only: the whole run vs plain numpy
+    .venv/bin/python scripts/benchmark.py --spatial 5     # only: two 6-joint arms in 3D
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -340,6 +341,54 @@ def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bo
                         if line.strip()))
 
 
+# ---------------------------------------------------------------- --spatial
+
+def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
+    """The spatial-pair config (two 6-joint arms from arm6.urdf holding a box, mm_drake.spatial):
+    µs per evaluation of the team's calculations and of each system, s per trial."""
+    config = load_config("spatial-pair", overrides)
+    team = config.team()
+    runner = TrialRunner(config)
+    s = config.simulation
+    print(f"--- spatial-pair {' '.join(overrides)}".rstrip())
+    print(f"    {team.sizes.joints} joints, {team.sizes.constraints} constraints, network "
+          f"{config.network.hidden_sizes}, {s.integration_scheme} at {1e3 * s.step:g} ms, "
+          f"trial {s.trial_duration:g} s")
+    first = time.perf_counter()
+    runner.run_trial(1)
+    first = time.perf_counter() - first
+    state = runner.plant.GetMyContextFromRoot(runner.context).get_continuous_state_vector()
+    x = state.CopyToVector()
+    n = team.sizes.joints
+    q, qdot = x[:n], x[n:]
+    q2dot = qdot[list(team.independent)]
+    tau, G = np.zeros(n), np.zeros((n, team.sizes.constraints))
+    true, nominal = team.true_parameters, team.nominal_parameters
+    guess = q + 1e-4   # Newton from a pose one step away, as the controller's warm start
+    q2 = q[list(team.independent)]
+    kernels = {
+        "plant_solution (M, h, J, Jdot v, KKT)":
+            lambda: team.plant_solution(q, qdot, tau, G, true, 20.0),
+        "manifold_model (eq. 3)": lambda: team.manifold_model(q, q2dot, nominal),
+        "solve_closure (Newton, warm)": lambda: team.solve_closure(q2, guess),
+        "residual_and_jacobian": lambda: team.residual_and_jacobian(q),
+    }
+    for name, body in kernels.items():
+        print(f"    {name}: {1e6 * _best_per_call(lambda _, b=body: b(), repetitions):.1f} µs")
+    costs = {"diagram": diagram_cost(runner, repetitions)}
+    for name in SYSTEMS:
+        costs[name] = system_cost(runner, name, repetitions)
+    parts = ", ".join(f"{name} {cost:.1f}" for name, cost in costs.items()
+                      if cost is not None and name != "diagram")
+    print(f"    µs per derivative evaluation: diagram {costs['diagram']:.1f} ({parts})")
+    walls, cpu, evaluations, residual = trial_times(runner, trials)
+    print(f"    first trial {first:.3f} s; {trials} trials: {walls.sum():.2f} s wall "
+          f"({cpu:.2f} s CPU), {np.median(walls):.3f} s per trial (median; min "
+          f"{walls.min():.3f}), {evaluations[0]} derivative evaluations per trial, real-time "
+          f"factor {trials * s.trial_duration / walls.sum():.2f}; peak residual "
+          f"{residual:.2e}")
+
+
 # ---------------------------------------------------------------- --end-to-end
 
 class _Stopwatch:
@@ -504,7 +553,13 @@ def main(argv=None) -> None:
     parser.add_argument("--end-to-end", type=int, default=0, metavar="N",
                         help="instead: the whole `mm-drake run --config working --trials N`, "
                              "its phases, and the plain numpy loop for the same N trials")
+    parser.add_argument("--spatial", type=int, default=0, metavar="N",
+                        help="instead: the spatial-pair config (two 6-joint arms in 3D): the "
+                             "team's calculations and each system per evaluation, N trials")
     args = parser.parse_args(argv)
+    if args.spatial:
+        spatial_benchmark(args.overrides, args.spatial, args.repetitions)
+        return
     if args.end_to_end:
         end_to_end(args.overrides, args.end_to_end)
         return
