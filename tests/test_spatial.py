@@ -376,6 +376,22 @@ def test_the_cli_refuses_a_bad_spatial_description_in_one_line(tmp_path, capsys)
 
 # ---------------------------------------------------------------- learning
 
+def test_exact_model_spatial_pair_has_zero_position_and_force_error():
+    """Eqs. (14)-(15) in 3D: with the true model in the controller and the true acceleration
+    the errors vanish (v = 0); the nominal model's factors leave an error to learn."""
+    exact = run_experiment(load_config("spatial-pair", [
+        "controller_model=exact", "network.enabled=false", "estimator.kind=exact",
+        "trials=1"]))[0]
+    print(f"\nexact: peak errors {exact['peak_position_error_deg']:.2g} deg, "
+          f"{exact['peak_force_error']:.2g} N")
+    assert exact["peak_position_error_deg"] < 1e-4   # measured 3.7e-6 deg
+    assert exact["peak_force_error"] < 1e-4          # measured 6.6e-6 N
+    nominal = run_experiment(load_config("spatial-pair", ["network.enabled=false",
+                                                          "trials=1"]))[0]
+    assert nominal["peak_position_error_deg"] > 0.5  # measured 1.43 deg
+
+
+
 @pytest.mark.slow
 def test_spatial_pair_learns_in_30_trials():
     """The issue's target: mu_30 <= 0.7 mu_1, the position and force errors fall, the residual
