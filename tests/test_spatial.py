@@ -59,6 +59,22 @@ def test_the_orientation_error_is_sine_of_the_angle_times_the_axis(rng):
     assert np.allclose(rate, orientation_rate_matrix(R) @ w, rtol=0, atol=1e-9)
 
 
+def test_bases_and_joint_axes_as_the_model_and_description_say(team):
+    """Forward kinematics by hand from arm6.urdf (joint offsets 0.10, 0.16, 0.40, 0.32, 0.10,
+    0.08 m along z, the grasp 0.05 m above the flange roll) and the bases (+-0.75 m, the right
+    one turned by 180 deg about z): the grasp frames' origins at three poses."""
+    def grasps(q):
+        return [points[-1] for points in team.arm_points(q)]
+    q = np.zeros(12)
+    for point, x in zip(grasps(q), (-0.75, 0.75)):
+        np.testing.assert_allclose(point, [x, 0.0, 1.21], atol=1e-12)
+    q[[1, 7]] = np.pi / 2      # both shoulders lifted: the arms point along their base's x
+    for point, x in zip(grasps(q), (0.2, -0.2)):
+        np.testing.assert_allclose(point, [x, 0.0, 0.26], atol=1e-12)
+    q[0] = np.pi / 2           # the left shoulder panned: the left arm points along y
+    np.testing.assert_allclose(grasps(q)[0], [-0.75, 0.95, 0.26], atol=1e-12)
+
+
 @pytest.mark.parametrize("offset", [0.0, 0.05, 0.3], ids=["closed", "off-by-0.05", "off-by-0.3"])
 def test_grasp_terms_against_finite_differences(team, rng, offset):
     """J = dphi/dq by central differences, Jdot qdot = d^2/dt^2 phi(q + t qdot) by second
