@@ -8,7 +8,8 @@ grasp frame G on each arm's last link, and the object: a body welded to the carr
 link (grasp 0's arm, so its mass rides on that arm) with a frame T_i at each other grasp i. At
 (q, qdot), with gravity g:
 
-    M = CalcMassMatrix,  h = CalcBiasTerm - CalcGravityGeneralizedForces  (M qddot + h = tau - J^T lambda)
+    M = CalcMassMatrix,  h = CalcBiasTerm - CalcGravityGeneralizedForces
+    (M qddot + h = tau - J^T lambda)
 
 Constraints: holder i's grasp frame G_i must coincide with T_i (6 per holder, position then
 orientation),
@@ -60,7 +61,7 @@ from pydrake.multibody.tree import (
 from . import closed_chain
 from .description import DescriptionError, description_path
 from .kinematics import PoseError
-from .layout import Sizes
+from .layout import Sizes, reference_layout, solution_layout
 from .spatial_description import (
     MAX_JOINTS,
     SpatialDescription,
@@ -302,6 +303,8 @@ class SpatialTeam(Team):
                 f"dependent block of J), so {n - m} independent of the {n} joints; got "
                 f"{len(self.independent)}")
         self.sizes = Sizes(joints=n, constraints=m, independent=len(self.independent))
+        self._reference_layout = reference_layout(self.sizes)
+        self.solution_layout = solution_layout(self.sizes)
         self._independent = np.array(self.independent, np.int64)
         self._dependent = np.array(self.dependent, np.int64)
         self._order = model.q_index
@@ -442,6 +445,31 @@ class SpatialTeam(Team):
         return closed_chain.kkt_solution(M, h, J, jdq, phi, np.asarray(qdot, float),
                                          np.asarray(tau, float), np.asarray(G, float),
                                          float(stabilization))
+
+    def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
+        """The plant's cached solution at the state x (layout.solution_layout): qddot, lambda,
+        the applied torque tau - G lambda, then the state derivative (qdot, qddot)."""
+        n = self.sizes.joints
+        x, tau, G = (np.asarray(a, float) for a in (x, tau, G))
+        solution = self.plant_solution(x[:n], x[n:], tau, G, params, stabilization)
+        return np.concatenate([solution, tau - G @ solution[n:], x[n:], solution[:n]])
+
+    def controller_model(self, x, r, v, guess, params, gains):
+        """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x and the reference r
+        (layout.reference_layout), by Newton from `guess`; PoseError when the chain cannot
+        close. gains: (kp, kv, kf)."""
+        n = self.sizes.joints
+        kp, kv, kf = (np.asarray(g, float) for g in gains)
+        x, r = np.asarray(x, float), np.asarray(r, float)
+        q2, q2dot = x[self._independent], x[n + self._independent]
+        q = self.solve_closure(q2, guess)
+        Mr, hr, D, J1 = self.manifold_model(q, q2dot, params)
+        layout = self._reference_layout
+        tau = closed_chain.torque(Mr, hr, D, J1, self._dependent, self._independent, kp, kv,
+                                  kf, q2, q2dot, r[layout.q2], r[layout.q2dot],
+                                  r[layout.q2ddot], r[layout.lambda_], np.asarray(v, float))
+        G = closed_chain.force_gain(D, J1, self._dependent, self._independent, kf)
+        return q, tau, G, Mr, J1
 
     def residual_and_jacobian(self, q):
         """(phi, J) at q."""

@@ -39,19 +39,14 @@ one line naming the field, the value and what is allowed (a DescriptionError).
 # No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
 import dataclasses as dc
 import functools
+import math
 import pathlib
+import typing
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from .config import read_yaml
-from .description import (
-    DescriptionError,
-    _check_shape,
-    _number,
-    _vector,
-    description_path,
-)
+from .description import DescriptionError, description_path
 
 KIND = "spatial"
 MAX_JOINTS = 12   # per arm
@@ -154,12 +149,15 @@ def load_spatial_description(name_or_path: str) -> SpatialDescription:
 
 @functools.lru_cache(maxsize=16)
 def _load(path: str, mtime: float) -> SpatialDescription:
-    data = read_yaml(pathlib.Path(path).read_text(), f"system: {path!r}")
+    try:
+        data = yaml.safe_load(pathlib.Path(path).read_text())
+    except yaml.YAMLError as error:
+        raise DescriptionError(f"is not valid YAML: {' '.join(str(error).split())}") from None
     if not isinstance(data, dict):
         raise DescriptionError(f"must hold a mapping, got {type(data).__name__}")
-    if "directory" in data:
-        raise DescriptionError("directory: unknown field (model paths are relative to the "
-                               "description's own folder)")
+    if "directory" in data:   # set by the loader: model paths are relative to the file
+        raise DescriptionError("directory: unknown field; model paths are relative to the "
+                               "description's own folder")
     _check_shape(SpatialDescription, data, "")
     try:
         d = yaml_load_typed(schema=SpatialDescription, data=yaml.safe_dump(data))
@@ -171,6 +169,59 @@ def _load(path: str, mtime: float) -> SpatialDescription:
 
 
 # ---------------------------------------------------------------- checks
+
+def _check_shape(schema, data, path: str) -> None:
+    """Unknown keys and value types of a mapping loaded into `schema`, with the dotted path."""
+    if not isinstance(data, dict):
+        raise DescriptionError(f"{path.rstrip('.') or 'description'}: must be a mapping, got "
+                               f"{data!r}")
+    hints = typing.get_type_hints(schema)
+    for key, value in data.items():
+        name = f"{path}{key}"
+        if key not in hints:
+            raise DescriptionError(f"{name}: unknown field; allowed: "
+                                   f"{', '.join(h for h in hints if h != 'directory')}")
+        _check_value(hints[key], value, name)
+
+
+def _check_value(kind, value, name: str) -> None:
+    if dc.is_dataclass(kind):
+        _check_shape(kind, value, name + ".")
+    elif typing.get_origin(kind) is list:
+        if not isinstance(value, list):
+            raise DescriptionError(f"{name}: must be a list, got {value!r}")
+        for index, element in enumerate(value):
+            _check_value(typing.get_args(kind)[0], element, f"{name}[{index}]")
+    elif kind is float:
+        number = not isinstance(value, bool) and isinstance(value, (int, float))
+        if isinstance(value, str):   # YAML 1.1 reads 1e-5 as a string; Drake's loader does not
+            try:
+                float(value)
+                number = True
+            except ValueError:
+                number = False
+        if not number:
+            raise DescriptionError(f"{name}: must be a number, got {value!r}")
+    elif kind is str and not isinstance(value, str):
+        raise DescriptionError(f"{name}: must be a string, got {value!r}")
+
+
+def _number(name: str, value, low=None, high=None, low_open: bool = False) -> None:
+    bounds = (f"in {'(' if low_open else '['}{low:g}, {high:g}]" if high is not None
+              else f"{'>' if low_open else '>='} {low:g}")
+    if not (isinstance(value, (int, float)) and math.isfinite(value)):
+        raise DescriptionError(f"{name}: must be a finite number {bounds}, got {value!r}")
+    if value < low or (low_open and value == low) or (high is not None and value > high):
+        raise DescriptionError(f"{name}: must be {bounds}, got {value!r}")
+
+
+def _vector(name: str, values, size: int, low, high, low_open: bool = False) -> None:
+    if len(values) != size:
+        raise DescriptionError(f"{name}: must have {size} values, got {len(values)} "
+                               f"({values!r})")
+    for index, value in enumerate(values):
+        _number(f"{name}[{index}]", value, low, high, low_open)
+
 
 def _pose(field: str, pose: PoseDescription) -> None:
     _vector(f"{field}.xyz", pose.xyz, 3, -100, 100)

@@ -19,7 +19,9 @@ import pathlib
 import numpy as np
 from pydrake.geometry import (
     Box,
+    Cylinder,
     Meshcat,
+    MeshcatCone,
     MeshcatParams,
     MeshcatVisualizer,
     MeshcatVisualizerParams,
@@ -32,15 +34,15 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from .meshcat_scene import (
+    ARROW_RADIUS,
     DESIRED_FORCE_RGBA,
     FORCE_RGBA,
     FPS,
     HEAD_LENGTH,
+    HEAD_RADIUS,
     PATH_RGBA,
     PREFIX,
     GeometryError,
-    _arrow,
-    _rgba,
     logged_trials,
     recording_path,
 )
@@ -99,8 +101,19 @@ class SpatialScene:
         self.visualizer.ForcedPublish(self._visualizer_context)
 
 
+def _rgba(values) -> Rgba:
+    r, g, b, *a = values
+    return Rgba(r, g, b, a[0] if a else 1.0)
+
+
+def add_arrow(meshcat: Meshcat, path: str, rgba: Rgba) -> None:
+    """An arrow at `path`: a unit shaft and a cone (scaled by set_arrow), as meshcat_scene's."""
+    meshcat.SetObject(f"{path}/shaft", Cylinder(ARROW_RADIUS, 1.0), rgba)
+    meshcat.SetObject(f"{path}/head", MeshcatCone(HEAD_LENGTH, HEAD_RADIUS, HEAD_RADIUS), rgba)
+
+
 def set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = None) -> None:
-    """The arrow at `path` (meshcat_scene's shaft and cone) from `origin` along `vector` (m)."""
+    """The arrow at `path` (add_arrow's shaft and cone) from `origin` along `vector` (m)."""
     vector = np.asarray(vector, float)
     length = float(np.linalg.norm(vector))
     R = (RotationMatrix.MakeFromOneVector(vector / length, 2) if length > 1e-9
@@ -136,7 +149,7 @@ def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> Non
               for name, key, rgba in (("desired_force", "lambda_desired", DESIRED_FORCE_RGBA),
                                       ("force", "lambda", FORCE_RGBA)) if key in log]
     for path, _, rgba in arrows:
-        _arrow(meshcat, path, rgba)
+        add_arrow(meshcat, path, rgba)
     if desired_path is not None:
         meshcat.SetLine(f"{PREFIX}/desired_path", np.asarray(desired_path, float), 3.0,
                         _rgba(PATH_RGBA))

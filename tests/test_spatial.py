@@ -134,6 +134,37 @@ def test_omega_and_the_reduced_model(team, rng):
                        atol=1e-9)
 
 
+def test_controller_model_on_the_true_model_gives_the_desired_motion_and_force(team, rng):
+    """Eqs. (14)-(15) at one state: tau_ff and G of controller_model (eq. 6, v = 0) on the true
+    model, applied to the plant (plant_outputs: tau - G lambda, no drift term), give
+    q2'' = q2''^d + Kv (q2'^d - q2') + Kp (q2^d - q2) and lambda = lambda^d."""
+    q = team.closed_chain_pose(MOVED_Q2)
+    dep, ind = np.array(team.dependent), np.array(team.independent)
+    q2dot = rng.standard_normal(6)
+    qdot, _, _ = closed_chain.manifold_velocity(team.residual_and_jacobian(q)[1], q2dot, dep,
+                                                ind)
+    x = np.concatenate([q, qdot])
+    q2_d, q2dot_d, q2ddot_d = (MOVED_Q2 + 0.01 * rng.standard_normal(6),
+                               rng.standard_normal(6), rng.standard_normal(6))
+    lambda_d = np.array([10.0, -2.0, -9.81, 0.3, -0.2, 0.1])
+    r = np.concatenate([q2_d, q2dot_d, q2ddot_d, lambda_d])
+    gains = (np.full(6, 50.0), np.full(6, 15.0), np.full(6, 10.0))
+    q_model, tau, G, _, _ = team.controller_model(x, r, np.zeros(12), q, team.true_parameters,
+                                                  gains)
+    assert np.abs(q_model - q).max() < 1e-12
+    out = team.plant_outputs(x, tau, G, team.true_parameters, 0.0)
+    layout = team.solution_layout
+    qddot, lam = out[layout.qddot], out[layout.lambda_]
+    wanted = q2ddot_d + 15.0 * (q2dot_d - q2dot) + 50.0 * (q2_d - MOVED_Q2)
+    assert np.allclose(qddot[ind], wanted, rtol=0, atol=1e-8)
+    assert np.allclose(lam, lambda_d, rtol=0, atol=1e-8)
+    assert np.allclose(out[layout.tau_applied], tau - G @ lam, rtol=0, atol=1e-12)
+    assert np.array_equal(out[layout.derivatives], np.concatenate([qdot, qddot]))
+    nominal = team.plant_outputs(x, *team.controller_model(
+        x, r, np.zeros(12), q, team.nominal_parameters, gains)[1:3], team.true_parameters, 0.0)
+    assert np.abs(nominal[layout.lambda_] - lambda_d).max() > 0.1   # the model error
+
+
 class Power(LeafSystem):
     """Integrates tau . qdot: the work of the applied torques."""
 
