@@ -128,16 +128,27 @@ def set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = Non
     meshcat.SetProperty(f"{path}/head", "scale", [head, head, head], t)
 
 
-def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> None:
-    """Replays a trial log (the arrays of logs/trial_NNNN.npz: times, state, lambda,
-    lambda_desired) on the scene's Meshcat as its recording; desired_path (3, samples): the
-    desired path of the box's origin."""
-    meshcat, team = scene.meshcat, scene.team
+def check_log(team, log) -> tuple[np.ndarray, np.ndarray]:
+    """(times, state) of a trial log; GeometryError naming what is missing or misshapen."""
+    for name in ("times", "state"):
+        if name not in log:
+            raise GeometryError(f"log.{name}: missing; a trial log has times, state, lambda "
+                                "and lambda_desired")
     times, state = np.asarray(log["times"], float), np.asarray(log["state"], float)
     n = team.sizes.joints
     if state.ndim != 2 or state.shape[0] < n or state.shape[1] != times.shape[0]:
         raise GeometryError(f"log.state: must be ({n} positions [+ velocities], "
                             f"{times.shape[0]} samples), got shape {state.shape}")
+    return times, state
+
+
+def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> None:
+    """Replays a trial log (the arrays of logs/trial_NNNN.npz: times, state, lambda,
+    lambda_desired) on the scene's Meshcat as its recording; desired_path (3, samples): the
+    desired path of the box's origin."""
+    meshcat, team = scene.meshcat, scene.team
+    times, state = check_log(team, log)
+    n = team.sizes.joints
     period = float(np.median(np.diff(times))) if len(times) > 1 else 1.0
     stride = max(1, round(1.0 / (fps * period)))
     frames = np.arange(0, len(times), stride)
@@ -176,6 +187,9 @@ def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> Non
 
 def recording_html(team, log, desired_path=None) -> str:
     """One self-contained HTML page of a trial's recording."""
+    # checked before a Meshcat exists: an error's traceback would hold it past this call, and
+    # a Meshcat freed by the garbage collector on another thread aborts the process
+    check_log(team, log)
     meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
     record(SpatialScene(team, meshcat), log, desired_path)
     return meshcat.StaticHtml()

@@ -504,7 +504,19 @@ def test_recordings_of_a_spatial_run(team, tmp_path):
                  b"/drake/mm_drake/desired_force", b"/drake/mm_drake/desired_path",
                  b"set_animation"):
         assert name in commands, name
-    np.savez_compressed(tmp_path / "logs" / "trial_0003.npz", times=times, state=state[:5])
+
+def test_a_bad_spatial_log_is_one_clear_error_before_any_meshcat(team, tmp_path, monkeypatch):
+    """A log whose state is too short: ResultsError naming the file and the field, raised before
+    a Meshcat exists (a Meshcat kept alive by the error's traceback and freed later by the
+    garbage collector on another thread, e.g. a Dask worker's, aborts the process)."""
+    from mm_drake import spatial_scene
     from mm_drake.results import ResultsError
+
+    def no_meshcat(*args, **kwargs):
+        raise AssertionError("a Meshcat was made for a log that cannot be drawn")
+    monkeypatch.setattr(spatial_scene, "Meshcat", no_meshcat)
+    (tmp_path / "logs").mkdir()
+    np.savez_compressed(tmp_path / "logs" / "trial_0003.npz", times=np.zeros(3),
+                        state=np.zeros((5, 3)))
     with pytest.raises(ResultsError, match=r"trial_0003.npz: log.state: must be"):
-        write_recordings(tmp_path, team)
+        spatial_scene.write_recordings(tmp_path, team)
