@@ -67,7 +67,7 @@ from .spatial_description import (
     SpatialDescription,
     load_spatial_description,
 )
-from .team import NEWTON_ITERATIONS, NEWTON_TOLERANCE, SINGULAR_VALUE, Team
+from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, SINGULAR_VALUE, PathError, Team
 
 INERTIAL_SIZE = 10   # per body: mass, com (3), central inertia (6)
 GRASP_ROWS = 6       # per holding arm: position (3), orientation (3)
@@ -556,7 +556,6 @@ class SpatialTeam(Team):
         return q
 
     def check_path(self, path) -> None:
-        from .team import PathError
         guess = self.start
         for index, q2 in enumerate(path):  # Newton from the pose before, as the controller does
             try:

@@ -11,15 +11,14 @@ PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 LAYERS = {
     0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits"},
     1: {"kinematics", "dynamics", "planar", "closed_chain", "appendix_g", "network",
-        "description", "team", "learning_law"},
+        "description", "team_base", "team", "learning_law", "spatial_description", "spatial"},
     2: {"config", "named_scenarios"},
     3: {"team_systems", "compensator", "estimator", "reference", "scenarios", "ilc", "adaptive",
-        "custom",
-        "spatial"},
+        "custom"},
     4: {"diagram", "open_loop"},
     5: {"results", "trials", "sweep", "sensitivity", "numpy_loop"},
     6: {"claims", "plotting", "figures", "animation", "sweep_figures", "tables",
-        "meshcat_scene", "docs", "graphviz"},
+        "meshcat_scene", "spatial_scene", "docs", "graphviz"},
     7: {"cli"},
 }
 LAYER = {name: layer for layer, names in LAYERS.items() for name in names}
