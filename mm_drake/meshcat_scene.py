@@ -503,12 +503,26 @@ def record(scene: ArmScene, replay: Replay, fps: float = FPS, set_camera: bool =
     return view
 
 
+def offline_meshcat() -> Meshcat:
+    """A Meshcat that only builds a recording's page: on an ephemeral port (7000.. stay free for
+    live views), without its "listening for connections" line (nobody connects)."""
+    import logging
+
+    from pydrake.common import configure_logging  # noqa: F401  (sets up drake's logger)
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(max(level, logging.WARNING))
+    try:
+        return Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
+    finally:
+        logger.setLevel(level)
+
+
 def recording_html(replay: Replay, team: PlanarTeam | None = None,
                    draw_links: bool = True) -> tuple[str, View]:
     """One self-contained HTML page of the recording, and its view."""
     team = team if team is not None else paper_team()
-    # an ephemeral port: the server only builds the page and leaves 7000.. to live views
-    meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
+    meshcat = offline_meshcat()
     scene = ArmScene(team, meshcat, draw_links=draw_links)
     view = record(scene, replay)
     return meshcat.StaticHtml(), view

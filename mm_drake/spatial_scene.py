@@ -22,7 +22,6 @@ from pydrake.geometry import (
     Cylinder,
     Meshcat,
     MeshcatCone,
-    MeshcatParams,
     MeshcatVisualizer,
     MeshcatVisualizerParams,
     Rgba,
@@ -44,6 +43,7 @@ from .meshcat_scene import (
     PREFIX,
     GeometryError,
     logged_trials,
+    offline_meshcat,
     recording_path,
 )
 from .spatial import build_model
@@ -190,7 +190,7 @@ def recording_html(team, log, desired_path=None) -> str:
     # checked before a Meshcat exists: an error's traceback would hold it past this call, and
     # a Meshcat freed by the garbage collector on another thread aborts the process
     check_log(team, log)
-    meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
+    meshcat = offline_meshcat()
     record(SpatialScene(team, meshcat), log, desired_path)
     return meshcat.StaticHtml()
 
