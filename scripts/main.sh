@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The main job: sets up ./.venv (scripts/setup.sh), then runs the paper's experiment (250 trials)
 # with the `working` config (its figures, the GIFs of trials 1 and 250 and the Meshcat recordings
-# of the kept trials: --animation) and with the paper's literal `paper` config (its figures), and
-# prints the claims table. Interrupted runs continue where they stopped when run again.
+# of the kept trials: --animation) and with the paper's literal `paper` config (its figures),
+# prints the claims table, then runs the method on the other shipped teams (three planar arms
+# holding a bar, two 6-joint arms in 3D holding a box: 30 trials each) and copies the README's
+# pictures. Interrupted runs continue where they stopped when run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -10,4 +12,8 @@ OUT=${OUT:-results}
 .venv/bin/mm-drake run --config working --trials 250 --out "$OUT/working" --resume --animation
 .venv/bin/mm-drake run --config paper --trials 250 --out "$OUT/paper" --resume --no-animation
 .venv/bin/mm-drake table claims "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
-bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper"
+.venv/bin/mm-drake run --config three-arms --trials 30 --out "$OUT/three-arms" --resume --quiet
+.venv/bin/mm-drake run --config spatial-pair --trials 30 --out "$OUT/spatial-pair" --resume \
+    --quiet --animation
+.venv/bin/mm-drake table claims "$OUT/three-arms" "$OUT/spatial-pair" | tee "$OUT/teams.md"
+bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper" "$OUT/three-arms" "$OUT/spatial-pair"
