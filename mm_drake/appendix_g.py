@@ -37,8 +37,13 @@ def terms(q, qdot, c):
     for j in range(5):
         J[0, j], J[1, j] = jx[j], jy[j]
     J[2, 0], J[2, 1], J[2, 2], J[2, 3], J[2, 4] = 1.0, 1.0, 1.0, -1.0, -1.0
-    return (M, np.array([h1, h2, h3, h4, h5]), np.array([phi[0], phi[1], phi[2]]), J,
-            np.array([jdq[0], jdq[1], 0.0]))
+    return (
+        M,
+        np.array([h1, h2, h3, h4, h5]),
+        np.array([phi[0], phi[1], phi[2]]),
+        J,
+        np.array([jdq[0], jdq[1], 0.0]),
+    )
 
 
 @numba.njit(cache=True)
@@ -79,6 +84,7 @@ def controller_model(x, r, v, c, kp, kv, kf, singular_margin):
         return status, np.empty(0), empty, empty, empty
     q = np.array([q11, q12, q13, x[3], x[4]])
     Mr, hr, D, J1 = manifold_model(q, x[8:10], c)
-    tau, G = closed_chain.controller_outputs(Mr, hr, D, J1, DEPENDENT, INDEPENDENT, kp, kv, kf,
-                                             x, r, v)
+    tau, G = closed_chain.controller_outputs(
+        Mr, hr, D, J1, DEPENDENT, INDEPENDENT, kp, kv, kf, x, r, v
+    )
     return status, tau, G, Mr, J1

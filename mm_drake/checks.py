@@ -21,9 +21,11 @@ def read_yaml(text: str, what: str):
 def range_text(low, high, low_open=False, high_open=False) -> str:
     def number(x):
         return str(x) if isinstance(x, int) else f"{x:g}"
+
     if low is not None and high is not None:
-        return (f"in {'(' if low_open else '['}{number(low)}, {number(high)}"
-                f"{')' if high_open else ']'}")
+        return (
+            f"in {'(' if low_open else '['}{number(low)}, {number(high)}{')' if high_open else ']'}"
+        )
     if low is not None:
         return f"{'>' if low_open else '>='} {number(low)}"
     if high is not None:

@@ -28,6 +28,7 @@ are the named constants below, each with its source:
   "fails: mu does not move". n/a with a single trial.
 - The conjecture (position and force errors fall): both last / first ratios below 1 - NOISE.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -45,9 +46,13 @@ MUCH_LESS = 0.1
 LESS = 1.0
 
 # What each kind of compensator learns (the CSV's weight_norm, max_weight_change): (name, entry).
-LEARNED = {"network": ("Theta", "a weight"), "adaptive": ("(V, W)", "a weight"),
-           "ilc": ("the ILC table", "an entry"), "custom": ("the learned state", "an entry"),
-           "none": (None, None)}
+LEARNED = {
+    "network": ("Theta", "a weight"),
+    "adaptive": ("(V, W)", "a weight"),
+    "ilc": ("the ILC table", "an entry"),
+    "custom": ("the learned state", "an entry"),
+    "none": (None, None),
+}
 
 
 def _mu_falls(mu) -> np.ndarray:
@@ -59,8 +64,9 @@ def largest_relative_rise(mu) -> float:
     """max over steps of (mu_{p+1} - mu_p) / mu_p: the largest rise relative to the previous
     mu; 0 when mu never rises (never negative)."""
     mu = [float(x) for x in mu]
-    rises = [(b - a) / a if a > 0 else (math.inf if b > a else 0.0)
-             for a, b in itertools.pairwise(mu)]
+    rises = [
+        (b - a) / a if a > 0 else (math.inf if b > a else 0.0) for a, b in itertools.pairwise(mu)
+    ]
     return max([0.0, *rises])
 
 
@@ -87,8 +93,13 @@ def weight_change_bound(config, mu: float) -> float:
     """Corollary 3: Appendix D's bound on the change of an output-layer weight within a trial
     with control error mu (the module's docstring derives it)."""
     n = config.network
-    return (n.learning_rate * max(n.output_scale) * max(n.hidden_scale, 1.0)
-            * math.sqrt(config.simulation.trial_duration) * mu)
+    return (
+        n.learning_rate
+        * max(n.output_scale)
+        * max(n.hidden_scale, 1.0)
+        * math.sqrt(config.simulation.trial_duration)
+        * mu
+    )
 
 
 def _peak(values) -> float:
@@ -118,8 +129,11 @@ def evaluate(results_dir) -> dict:
     network = config.network.enabled
     logged = ("weights",) if network else ()  # the network's logs hold its weights
     # Corollary 3: the largest weight change of each trial over its trial's bound, at worst
-    over_bound = (_peak(_over(r["max_weight_change"], weight_change_bound(config, r["mu"]))
-                        for r in rows) if network else None)
+    over_bound = (
+        _peak(_over(r["max_weight_change"], weight_change_bound(config, r["mu"])) for r in rows)
+        if network
+        else None
+    )
     return {
         "trials": len(rows),
         "trials_asked": config.trials,
@@ -137,8 +151,7 @@ def evaluate(results_dir) -> dict:
         "mu_rises_above_noise": int(mu_rises(mu).sum()),
         "mu_falls_above_noise": int(_mu_falls(mu).sum()),
         "largest_mu_rise": largest_relative_rise(mu),
-        "mu": {p: float(mu[p - 1]) for p in (1, 2, 5, 10, 50, 100, 150, 200, 250)
-               if p <= len(mu)},
+        "mu": {p: float(mu[p - 1]) for p in (1, 2, 5, 10, 50, 100, 150, 200, 250) if p <= len(mu)},
         "mu_ratio": _ratio(float(mu[-1]), float(mu[0])),
         "position_ratio": _ratio(last["position_error"], first["position_error"]),
         "force_ratio": _ratio(last["force_error"], first["force_error"]),
@@ -147,10 +160,13 @@ def evaluate(results_dir) -> dict:
 
 
 def _theorem_1(m: dict) -> str:
-    finite = all(math.isfinite(m[k]) for k in
-                 ("peak_residual", "peak_position_error_deg", "peak_force_error"))
-    bounded = (m["trials"] >= m["trials_asked"] and finite
-               and m["peak_residual"] <= m["residual_bound"])
+    finite = all(
+        math.isfinite(m[k])
+        for k in ("peak_residual", "peak_position_error_deg", "peak_force_error")
+    )
+    bounded = (
+        m["trials"] >= m["trials_asked"] and finite and m["peak_residual"] <= m["residual_bound"]
+    )
     return "holds" if bounded else "fails"
 
 
@@ -186,31 +202,40 @@ def _conjecture(m: dict) -> str:
 
 def verdicts(m: dict) -> list[tuple[str, str, str]]:
     """(claim, what was measured, verdict) rows for a report."""
+
     def fmt(x):
         return "n/a" if x is None else f"{x:.3g}"
+
     stopped = "" if m["trials"] >= m["trials_asked"] else ", the others stopped or not run"
-    theorem_1 = (f"{m['trials']}/{m['trials_asked']} trials without a monitor stop{stopped}; "
-                 f"peak constraint residual {m['peak_residual']:.2g} of at most "
-                 f"{m['residual_bound']:g}; peak joint error "
-                 f"{m['peak_position_error_deg']:.3g} deg")
+    theorem_1 = (
+        f"{m['trials']}/{m['trials_asked']} trials without a monitor stop{stopped}; "
+        f"peak constraint residual {m['peak_residual']:.2g} of at most "
+        f"{m['residual_bound']:g}; peak joint error "
+        f"{m['peak_position_error_deg']:.3g} deg"
+    )
     learned, entry = m.get("learned", LEARNED["network"])
-    corollary_3 = (f"largest 2-norm of {learned} {m['max_weight_norm']:.3g}, largest change of "
-                   f"{entry} in a trial {m['largest_weight_change']:.3g}" if learned else
-                   "no compensator: nothing learned")
+    corollary_3 = (
+        f"largest 2-norm of {learned} {m['max_weight_norm']:.3g}, largest change of "
+        f"{entry} in a trial {m['largest_weight_change']:.3g}"
+        if learned
+        else "no compensator: nothing learned"
+    )
     if m["weight_change_over_bound"] is not None:
         corollary_3 += f", {m['weight_change_over_bound']:.2g} of Appendix D's bound"
-    proposition_1 = (f"ratio trials 5/6 {fmt(m['ratio_5_6'])}, 10/11 {fmt(m['ratio_10_11'])}; "
-                     f"holds below {MUCH_LESS:g}, partly below {LESS:g}")
-    theorem_2 = (f"{m['mu_rises_above_noise']} rises (> {NOISE:g} relative) in "
-                 f"{m['trials'] - 1} steps; largest rise {m['largest_mu_rise']:.3g} of the "
-                 f"previous mu; mu_last / mu_1 = {fmt(m['mu_ratio'])}")
-    conjecture = (f"last / first: position {fmt(m['position_ratio'])}, "
-                  f"force {fmt(m['force_ratio'])}")
+    proposition_1 = (
+        f"ratio trials 5/6 {fmt(m['ratio_5_6'])}, 10/11 {fmt(m['ratio_10_11'])}; "
+        f"holds below {MUCH_LESS:g}, partly below {LESS:g}"
+    )
+    theorem_2 = (
+        f"{m['mu_rises_above_noise']} rises (> {NOISE:g} relative) in "
+        f"{m['trials'] - 1} steps; largest rise {m['largest_mu_rise']:.3g} of the "
+        f"previous mu; mu_last / mu_1 = {fmt(m['mu_ratio'])}"
+    )
+    conjecture = f"last / first: position {fmt(m['position_ratio'])}, force {fmt(m['force_ratio'])}"
     return [
         ("Theorem 1: all signals bounded", theorem_1, _theorem_1(m)),
         ("Corollary 3: weights bounded within a trial", corollary_3, _corollary_3(m)),
-        ("Proposition 1: successive weight changes nearly equal", proposition_1,
-         _proposition_1(m)),
+        ("Proposition 1: successive weight changes nearly equal", proposition_1, _proposition_1(m)),
         ("Theorem 2: mu_p strictly decreasing", theorem_2, _theorem_2(m)),
         ("Conjecture: position and force errors fall", conjecture, _conjecture(m)),
     ]
@@ -218,8 +243,10 @@ def verdicts(m: dict) -> list[tuple[str, str, str]]:
 
 def report(results_dir) -> str:
     m = evaluate(results_dir)
-    lines = [f"{results_dir}: {m['trials']} trials, {m['wall_time']:.1f} s of trials",
-             "mu_p: " + ", ".join(f"{p}: {v:.4f}" for p, v in m["mu"].items())]
+    lines = [
+        f"{results_dir}: {m['trials']} trials, {m['wall_time']:.1f} s of trials",
+        "mu_p: " + ", ".join(f"{p}: {v:.4f}" for p, v in m["mu"].items()),
+    ]
     lines += [f"- {claim}: {verdict} ({measured})" for claim, measured, verdict in verdicts(m)]
     return "\n".join(lines)
 
@@ -237,6 +264,9 @@ def claims_table(results_dirs) -> str:
     for p in (1, 2, 5, 10, 50, 100, 250):
         cells = [f"{m['mu'][p]:.4f}" if p in m["mu"] else "" for m in measured]
         lines.append(f"| mu_{p} | " + " | ".join(cells) + " |")
-    lines.append("| wall time of the trials | " + " | ".join(
-        f"{m['wall_time']:.1f} s" for m in measured) + " |")
+    lines.append(
+        "| wall time of the trials | "
+        + " | ".join(f"{m['wall_time']:.1f} s" for m in measured)
+        + " |"
+    )
     return "\n".join(lines)

@@ -27,6 +27,7 @@ import numpy as np
 @dc.dataclass(frozen=True)
 class Gains:
     """Kp, Kv (k each, 1/s^2 and 1/s) on x2 = q2; Kf (m, dimensionless) on the force error."""
+
     kp: tuple
     kv: tuple
     kf: tuple
@@ -142,7 +143,7 @@ def force_gain(D, J1, dependent, independent, kf):
     for r in range(m):
         for c in range(m):
             G_top[r, c] = kf[r] * J1[c, r]
-    G_bottom = -(D.T @ G_top)   # T^-T = [[I, 0], [-D^T, I]]
+    G_bottom = -(D.T @ G_top)  # T^-T = [[I, 0], [-D^T, I]]
     for r in range(m):
         G[dependent[r]] = G_top[r]
     for r in range(k):
@@ -151,8 +152,24 @@ def force_gain(D, J1, dependent, independent, kf):
 
 
 @numba.njit(cache=True)
-def torque(Mr, hr, D, J1, dependent, independent, kp, kv, kf, q2, q2dot, q2_d, q2dot_d,
-           q2ddot_d, lambda_d, v):
+def torque(
+    Mr,
+    hr,
+    D,
+    J1,
+    dependent,
+    independent,
+    kp,
+    kv,
+    kf,
+    q2,
+    q2dot,
+    q2_d,
+    q2dot_d,
+    q2ddot_d,
+    lambda_d,
+    v,
+):
     """tau_ff of eq. (6) (n, q order): T^-T (M~ a + h~ + [(I + Kf) J1^T lambda^d; 0])."""
     m, k = dependent.shape[0], independent.shape[0]
     a = v.copy()
@@ -169,8 +186,9 @@ def torque(Mr, hr, D, J1, dependent, independent, kp, kv, kf, q2, q2dot, q2_d, q
 
 
 @numba.njit(cache=True)
-def control_error(Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d, lambda_,
-                  lambda_d):
+def control_error(
+    Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d, lambda_, lambda_d
+):
     """Delta_v of eq. (7) in x order, from what a controller measures."""
     n = Mr.shape[0]
     force = np.zeros(n)
@@ -184,6 +202,7 @@ def control_error(Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddo
 # One compiled call per evaluation: the blocks of the diagram read their whole input vectors
 # (the state (q, qdot), the reference (q2^d, q2dot^d, q2ddot^d, lambda^d)) and split them here.
 
+
 @numba.njit(cache=True)
 def plant_outputs(M, h, J, jdq, phi, x, tau, G, a):
     """The plant's cached solution (layout.solution_layout): qddot, lambda, the applied torque
@@ -192,10 +211,10 @@ def plant_outputs(M, h, J, jdq, phi, x, tau, G, a):
     qdot = x[n:]
     solution = kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a)
     out = np.empty(4 * n + m)
-    out[:n + m] = solution
-    out[n + m:2 * n + m] = tau - G @ solution[n:]
-    out[2 * n + m:3 * n + m] = qdot
-    out[3 * n + m:] = solution[:n]
+    out[: n + m] = solution
+    out[n + m : 2 * n + m] = tau - G @ solution[n:]
+    out[2 * n + m : 3 * n + m] = qdot
+    out[3 * n + m :] = solution[:n]
     return out
 
 
@@ -208,16 +227,34 @@ def _split(x, r, independent, m):
     for c in range(k):
         q2[c] = x[independent[c]]
         q2dot[c] = x[n + independent[c]]
-    return q2, q2dot, r[:k], r[k:2 * k], r[2 * k:3 * k], r[3 * k:3 * k + m]
+    return q2, q2dot, r[:k], r[k : 2 * k], r[2 * k : 3 * k], r[3 * k : 3 * k + m]
 
 
 @numba.njit(cache=True)
 def controller_outputs(Mr, hr, D, J1, dependent, independent, kp, kv, kf, x, r, v):
     """(tau_ff, G) of eq. (6) at the state x and the reference r."""
     q2, q2dot, q2_d, q2dot_d, q2ddot_d, lambda_d = _split(x, r, independent, dependent.shape[0])
-    return (torque(Mr, hr, D, J1, dependent, independent, kp, kv, kf, q2, q2dot, q2_d, q2dot_d,
-                   q2ddot_d, lambda_d, v),
-            force_gain(D, J1, dependent, independent, kf))
+    return (
+        torque(
+            Mr,
+            hr,
+            D,
+            J1,
+            dependent,
+            independent,
+            kp,
+            kv,
+            kf,
+            q2,
+            q2dot,
+            q2_d,
+            q2dot_d,
+            q2ddot_d,
+            lambda_d,
+            v,
+        ),
+        force_gain(D, J1, dependent, independent, kf),
+    )
 
 
 @numba.njit(cache=True)
@@ -225,5 +262,6 @@ def controller_error(Mr, J1, independent, kp, kv, kf, x, r, q2ddot, lambda_):
     """Delta_v of eq. (7) at the state x, the reference r, the estimated q2'' and the force."""
     m = J1.shape[0]
     q2, q2dot, q2_d, q2dot_d, q2ddot_d, lambda_d = _split(x, r, independent, m)
-    return control_error(Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d,
-                         lambda_, lambda_d)
+    return control_error(
+        Mr, J1, m, kp, kv, kf, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d, lambda_, lambda_d
+    )

@@ -1,6 +1,7 @@
 """On-line learning compensators: a network whose weights are continuous state of the closed
 loop. `LearningCompensator` holds what they share (ports, the normalised input Z, the cached
 forward pass); `NeuralCompensator` is the paper's network learning by eq. (16)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -42,8 +43,16 @@ class LearningCompensator(LeafSystem):
     proof, in which the weights change only from trial to trial. The ``weights`` port then
     gives the weights alone."""
 
-    def __init__(self, weights0, centre=None, half_range=None, per_trial: bool = False,
-                 sizes=PAPER, q2_state=STATE.q2, q2dot_state=STATE.q2dot):
+    def __init__(
+        self,
+        weights0,
+        centre=None,
+        half_range=None,
+        per_trial: bool = False,
+        sizes=PAPER,
+        q2_state=STATE.q2,
+        q2dot_state=STATE.q2dot,
+    ):
         super().__init__()
         inputs = sizes.network_inputs
         centre = np.zeros(inputs) if centre is None else np.asarray(centre, dtype=float)
@@ -59,42 +68,57 @@ class LearningCompensator(LeafSystem):
         self._n = len(weights0)
         self._per_trial = per_trial
         if per_trial:  # (weights, what the trial has accumulated for them)
-            state = self.DeclareContinuousState(BasicVector(np.concatenate(
-                [weights0, np.zeros(self._n)])))
+            state = self.DeclareContinuousState(
+                BasicVector(np.concatenate([weights0, np.zeros(self._n)]))
+            )
         else:
             state = self.DeclareContinuousState(BasicVector(weights0))
         self._forward = self.DeclareCacheEntry(
             "forward",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_forward),
-            prerequisites_of_calc={self.xc_ticket(),
-                                   self.input_port_ticket(self._state.get_index()),
-                                   self.input_port_ticket(self._accel.get_index())})
+            prerequisites_of_calc={
+                self.xc_ticket(),
+                self.input_port_ticket(self._state.get_index()),
+                self.input_port_ticket(self._accel.get_index()),
+            },
+        )
         self.DeclareVectorOutputPort(
-            "v", sizes.joints, lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
-            prerequisites_of_calc={self._forward.ticket()})
+            "v",
+            sizes.joints,
+            lambda c, out: out.SetFromVector(self._forward.Eval(c)[0]),
+            prerequisites_of_calc={self._forward.ticket()},
+        )
         if per_trial:
             self.DeclareVectorOutputPort(
-                "weights", self._n,
+                "weights",
+                self._n,
                 lambda c, out: out.SetFromVector(self._weights(c)),
-                prerequisites_of_calc={self.xc_ticket()})
+                prerequisites_of_calc={self.xc_ticket()},
+            )
         else:
             self.DeclareStateOutputPort("weights", state)
 
     def _weights(self, context):
-        return context.get_continuous_state_vector().get_value()[:self._n]
+        return context.get_continuous_state_vector().get_value()[: self._n]
 
     def end_trial(self, context, times, delta_v) -> None:
         """With per_trial updates, the trial's accumulated change is applied now."""
         if self._per_trial:
             state = context.get_continuous_state_vector().CopyToVector()
-            state[:self._n] += state[self._n:]
-            state[self._n:] = 0.0
+            state[: self._n] += state[self._n :]
+            state[self._n :] = 0.0
             context.SetContinuousState(state)
 
     def inputs(self, context) -> np.ndarray:
         """Z normalised, laid out as layout.NETWORK_INPUT."""
-        return normalized_inputs(self._state.Eval(context), self._accel.Eval(context), self._q2,
-                                 self._q2dot, self._centre, self._scale)
+        return normalized_inputs(
+            self._state.Eval(context),
+            self._accel.Eval(context),
+            self._q2,
+            self._q2dot,
+            self._centre,
+            self._scale,
+        )
 
     def forward_pass(self, weights, z):
         raise NotImplementedError
@@ -106,8 +130,9 @@ class LearningCompensator(LeafSystem):
         value.set_value(self.forward_pass(self._weights(context), self.inputs(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        rates = self.weight_rates(self._weights(context), self._forward.Eval(context)[1],
-                                  self._delta_v.Eval(context))
+        rates = self.weight_rates(
+            self._weights(context), self._forward.Eval(context)[1], self._delta_v.Eval(context)
+        )
         if self._per_trial:  # the weights hold still; the change accumulates
             rates = np.concatenate([np.zeros(self._n), rates])
         derivatives.get_mutable_vector().SetFromVector(rates)
@@ -129,9 +154,18 @@ class NeuralCompensator(LearningCompensator):
         - weights
     """
 
-    def __init__(self, spec: NetworkSpec, theta0, learning_rate: float,
-                 centre=None, half_range=None, per_trial: bool = False, sizes=PAPER,
-                 q2_state=STATE.q2, q2dot_state=STATE.q2dot):
+    def __init__(
+        self,
+        spec: NetworkSpec,
+        theta0,
+        learning_rate: float,
+        centre=None,
+        half_range=None,
+        per_trial: bool = False,
+        sizes=PAPER,
+        q2_state=STATE.q2,
+        q2dot_state=STATE.q2dot,
+    ):
         super().__init__(theta0, centre, half_range, per_trial, sizes, q2_state, q2dot_state)
         self._spec = spec
         self._fast = NetworkEvaluator(spec)

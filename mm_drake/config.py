@@ -36,17 +36,41 @@ CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
 
 # Where each explicit scheme is stable on the negative real axis (|h p| for a pole p): the
 # force-sensor pole -(1 + Kf)/tf must lie inside at the fixed step.
-REAL_STABILITY_LIMIT = {"runge_kutta2": 2.0, "runge_kutta3": 2.51, "runge_kutta5": 3.3,
-                        "explicit_euler": 2.0, "semi_explicit_euler": 2.0}
+REAL_STABILITY_LIMIT = {
+    "runge_kutta2": 2.0,
+    "runge_kutta3": 2.51,
+    "runge_kutta5": 3.3,
+    "explicit_euler": 2.0,
+    "semi_explicit_euler": 2.0,
+}
 
-def setting(default, *, unit: str = "", doc: str = "", low=None, high=None,
-            low_open: bool = False, high_open: bool = False, size=None, choices=None):
+
+def setting(
+    default,
+    *,
+    unit: str = "",
+    doc: str = "",
+    low=None,
+    high=None,
+    low_open: bool = False,
+    high_open: bool = False,
+    size=None,
+    choices=None,
+):
     """A config field with its unit, meaning and allowed values, checked by `Config.validate`:
     numbers (each entry of a list) in [low, high] (open ends with low_open / high_open), lists of
     `size` entries (an int, or the name of a size of the system: joints, constraints,
     independent; or layers, the network's), strings among `choices`."""
-    metadata = dict(unit=unit, doc=doc, low=low, high=high, low_open=low_open,
-                    high_open=high_open, size=size, choices=choices)
+    metadata = dict(
+        unit=unit,
+        doc=doc,
+        low=low,
+        high=high,
+        low_open=low_open,
+        high_open=high_open,
+        size=size,
+        choices=choices,
+    )
     if isinstance(default, (list, dict)):
         return dc.field(default_factory=lambda: copy.deepcopy(default), metadata=metadata)
     return dc.field(default=default, metadata=metadata)
@@ -54,13 +78,17 @@ def setting(default, *, unit: str = "", doc: str = "", low=None, high=None,
 
 # ---------------------------------------------------------------- the sections
 
+
 @dc.dataclass
 class ParameterConfig:
     """c1..c6 of the 3-link arm and c4..c6 of the 2-link arm (Table I)."""
-    three_link: list[float] = setting(TABLE_I_TRUE.as_lists()[0], unit="kg m^2", size=6,
-                                      doc="c1..c6 of robot 1 (Appendix G)")
-    two_link: list[float] = setting(TABLE_I_TRUE.as_lists()[1], unit="kg m^2", size=3,
-                                    doc="c4..c6 of robot 2 (Appendix G)")
+
+    three_link: list[float] = setting(
+        TABLE_I_TRUE.as_lists()[0], unit="kg m^2", size=6, doc="c1..c6 of robot 1 (Appendix G)"
+    )
+    two_link: list[float] = setting(
+        TABLE_I_TRUE.as_lists()[1], unit="kg m^2", size=3, doc="c4..c6 of robot 2 (Appendix G)"
+    )
 
     def build(self) -> ModelParameters:
         return ModelParameters.from_lists(self.three_link, self.two_link)
@@ -74,96 +102,161 @@ def _estimated() -> ParameterConfig:
 @dc.dataclass
 class GainConfig:
     """The gains of eq. (6)."""
-    kp: list[float] = setting([50.0, 50.0], unit="1/s^2", low=0, low_open=True,
-                              size="independent", doc="Kp on q2")
-    kv: list[float] = setting([10.0, 20.0], unit="1/s", low=0, low_open=True,
-                              size="independent", doc="Kv on q2dot")
-    kf: list[float] = setting([10.0, 10.0, 10.0], low=0, size="constraints",
-                              doc="Kf on the force error (dimensionless)")
+
+    kp: list[float] = setting(
+        [50.0, 50.0], unit="1/s^2", low=0, low_open=True, size="independent", doc="Kp on q2"
+    )
+    kv: list[float] = setting(
+        [10.0, 20.0], unit="1/s", low=0, low_open=True, size="independent", doc="Kv on q2dot"
+    )
+    kf: list[float] = setting(
+        [10.0, 10.0, 10.0], low=0, size="constraints", doc="Kf on the force error (dimensionless)"
+    )
 
 
 @dc.dataclass
 class TrajectoryConfig:
     """The desired task: third-order exponentials (section 6)."""
-    alpha: float = setting(5.0, unit="1/s", low=0, high=1e3, low_open=True,
-                           doc="rate of the exponentials")
-    q2_initial_deg: list[float] = setting([90.0, 30.0], unit="deg", low=-360, high=360,
-                                          size="independent", doc="q2 at t = 0")
-    q2_final_deg: list[float] = setting([70.0, 60.0], unit="deg", low=-360, high=360,
-                                        size="independent", doc="q2 as t -> infinity")
-    lambda_initial: list[float] = setting([0.0, 0.0, 0.0], unit="N, N, N m", low=-1e4,
-                                          high=1e4, size="constraints", doc="lambda^d at t = 0")
-    lambda_final: list[float] = setting([5.0, 0.0, 0.0], unit="N, N, N m", low=-1e4, high=1e4,
-                                        size="constraints", doc="lambda^d as t -> infinity")
+
+    alpha: float = setting(
+        5.0, unit="1/s", low=0, high=1e3, low_open=True, doc="rate of the exponentials"
+    )
+    q2_initial_deg: list[float] = setting(
+        [90.0, 30.0], unit="deg", low=-360, high=360, size="independent", doc="q2 at t = 0"
+    )
+    q2_final_deg: list[float] = setting(
+        [70.0, 60.0], unit="deg", low=-360, high=360, size="independent", doc="q2 as t -> infinity"
+    )
+    lambda_initial: list[float] = setting(
+        [0.0, 0.0, 0.0],
+        unit="N, N, N m",
+        low=-1e4,
+        high=1e4,
+        size="constraints",
+        doc="lambda^d at t = 0",
+    )
+    lambda_final: list[float] = setting(
+        [5.0, 0.0, 0.0],
+        unit="N, N, N m",
+        low=-1e4,
+        high=1e4,
+        size="constraints",
+        doc="lambda^d as t -> infinity",
+    )
 
 
 @dc.dataclass
 class EstimatorConfig:
     """The acceleration estimator (mm_drake.estimator)."""
-    kind: str = setting("kalman", choices=("kalman", "exact"),
-                        doc="kalman: Kalman-filtered velocities (the paper); exact: the plant's "
-                            "true acceleration (only without a compensator: with one it closes "
-                            "an algebraic loop)")
-    bandwidth: float = setting(100.0, unit="rad/s", low=0, high=1e4, low_open=True,
-                               doc="radius of the filter's Butterworth poles")
+
+    kind: str = setting(
+        "kalman",
+        choices=("kalman", "exact"),
+        doc="kalman: Kalman-filtered velocities (the paper); exact: the plant's "
+        "true acceleration (only without a compensator: with one it closes "
+        "an algebraic loop)",
+    )
+    bandwidth: float = setting(
+        100.0,
+        unit="rad/s",
+        low=0,
+        high=1e4,
+        low_open=True,
+        doc="radius of the filter's Butterworth poles",
+    )
 
 
 @dc.dataclass
 class ForceSensorConfig:
     """The force measurement."""
-    time_constant: float = setting(0.0, unit="s", low=0, high=10,
-                                   doc="0: the force loop is closed exactly inside the plant "
-                                       "(the paper); > 0: a first-order force sensor")
+
+    time_constant: float = setting(
+        0.0,
+        unit="s",
+        low=0,
+        high=10,
+        doc="0: the force loop is closed exactly inside the plant "
+        "(the paper); > 0: a first-order force sensor",
+    )
 
 
 @dc.dataclass
 class NetworkConfig:
     """The compensator network (section 4): 6 inputs -> hidden_sizes -> 5 outputs, g = c tanh."""
+
     enabled: bool = setting(True, doc="the network in the compensator's place")
-    hidden_sizes: list[int] = setting([20, 20], low=1, high=1024,
-                                      doc="widths of the hidden layers (1 to 4 layers)")
-    hidden_scale: float = setting(1.0, low=0, high=1e3, low_open=True,
-                                  doc="c of the hidden layers' c tanh")
-    output_scale: list[float] = setting([30.0, 25.0, 5.0, 30.0, 25.0], unit="rad/s^2", low=0,
-                                        high=1e4, low_open=True, size="joints",
-                                        doc="c of the output layer's c tanh")
+    hidden_sizes: list[int] = setting(
+        [20, 20], low=1, high=1024, doc="widths of the hidden layers (1 to 4 layers)"
+    )
+    hidden_scale: float = setting(
+        1.0, low=0, high=1e3, low_open=True, doc="c of the hidden layers' c tanh"
+    )
+    output_scale: list[float] = setting(
+        [30.0, 25.0, 5.0, 30.0, 25.0],
+        unit="rad/s^2",
+        low=0,
+        high=1e4,
+        low_open=True,
+        size="joints",
+        doc="c of the output layer's c tanh",
+    )
     biases: bool = setting(False, doc="biases in every layer (starting at 0)")
     learning_rate: float = setting(5e-5, low=0, high=1.0, doc="lambda_n of eq. (16)")
-    init: str = setting("uniform", choices=("uniform", "glorot"),
-                        doc="uniform: each layer U(-s, s); glorot: s times the Glorot-uniform "
-                            "bound of the layer")
-    init_scale: list[float] = setting([1e-5, 1e-5, 1e-5], low=0, high=1e3, size="layers",
-                                      doc="s of each layer's initial weights")
-    normalize_inputs: bool = setting(False, doc="centre and scale each input by its mid-point "
-                                                "and half-range over the desired task")
-    acceleration_input: str = setting("estimated", choices=("estimated", "desired"),
-                                      doc="the acceleration the network reads")
-    update: str = setting("continuous", choices=("continuous", "per_trial"),
-                          doc="continuous: eq. (16), the weights learn during the trial (the "
-                              "paper); per_trial: the rate accumulates during the trial and is "
-                              "applied at its end (Theorem 2's proof)")
+    init: str = setting(
+        "uniform",
+        choices=("uniform", "glorot"),
+        doc="uniform: each layer U(-s, s); glorot: s times the Glorot-uniform bound of the layer",
+    )
+    init_scale: list[float] = setting(
+        [1e-5, 1e-5, 1e-5], low=0, high=1e3, size="layers", doc="s of each layer's initial weights"
+    )
+    normalize_inputs: bool = setting(
+        False,
+        doc="centre and scale each input by its mid-point and half-range over the desired task",
+    )
+    acceleration_input: str = setting(
+        "estimated", choices=("estimated", "desired"), doc="the acceleration the network reads"
+    )
+    update: str = setting(
+        "continuous",
+        choices=("continuous", "per_trial"),
+        doc="continuous: eq. (16), the weights learn during the trial (the "
+        "paper); per_trial: the rate accumulates during the trial and is "
+        "applied at its end (Theorem 2's proof)",
+    )
     seed: int = setting(0, low=0, high=2**32 - 1, doc="seed of the initial weights")
 
 
 @dc.dataclass
 class BaselineConfig:
     """Another compensator in the network's place (needs network.enabled: false)."""
-    kind: str = setting("none", choices=("none", "ilc", "adaptive", "custom"),
-                        doc="none: the network section decides; ilc: iterative learning "
-                            "control (mm_drake.ilc); adaptive: Lewis's adaptive network "
-                            "(mm_drake.adaptive); custom: your own system, made by "
-                            "baseline.factory (mm_drake.custom)")
-    factory: str = setting("", doc="with kind custom: 'package.module:callable' or "
-                                   "'path/to/file.py:callable' (relative to the config file "
-                                   "naming it), called with the config, returning the Drake "
-                                   "system in the compensator's place (mm_drake.custom)")
-    parameters: dict[str, float] = setting({}, doc="with kind custom: named numbers for the "
-                                                   "factory (config.baseline.parameters), e.g. "
-                                                   "{gain: 5.0}; settable with --set "
-                                                   "baseline.parameters.gain=10")
+
+    kind: str = setting(
+        "none",
+        choices=("none", "ilc", "adaptive", "custom"),
+        doc="none: the network section decides; ilc: iterative learning "
+        "control (mm_drake.ilc); adaptive: Lewis's adaptive network "
+        "(mm_drake.adaptive); custom: your own system, made by "
+        "baseline.factory (mm_drake.custom)",
+    )
+    factory: str = setting(
+        "",
+        doc="with kind custom: 'package.module:callable' or "
+        "'path/to/file.py:callable' (relative to the config file "
+        "naming it), called with the config, returning the Drake "
+        "system in the compensator's place (mm_drake.custom)",
+    )
+    parameters: dict[str, float] = setting(
+        {},
+        doc="with kind custom: named numbers for the "
+        "factory (config.baseline.parameters), e.g. "
+        "{gain: 5.0}; settable with --set "
+        "baseline.parameters.gain=10",
+    )
     ilc_gain: float = setting(0.5, low=0, high=2, high_open=True, doc="gamma of the ILC update")
-    ilc_window: int = setting(5, unit="samples", low=1, high=401,
-                              doc="length of the ILC's centred moving average")
+    ilc_window: int = setting(
+        5, unit="samples", low=1, high=401, doc="length of the ILC's centred moving average"
+    )
     adaptive_hidden: int = setting(20, low=1, high=1024, doc="hidden units of Lewis's network")
     adaptive_F: float = setting(0.5, low=0, high=1e3, doc="F of Lewis's tuning law")
     adaptive_G: float = setting(0.5, low=0, high=1e3, doc="G of Lewis's tuning law")
@@ -174,56 +267,97 @@ class BaselineConfig:
 @dc.dataclass
 class ScenarioConfig:
     """Robustness scenarios (mm_drake.scenarios): all zero is the paper's ideal plant."""
-    noise_q: float = setting(0.0, unit="rad", low=0, high=1,
-                             doc="std of the measurement noise on each joint angle")
-    noise_qdot: float = setting(0.0, unit="rad/s", low=0, high=10,
-                                doc="std of the measurement noise on each joint rate")
-    noise_lambda: float = setting(0.0, unit="N (N m)", low=0, high=100,
-                                  doc="std of the force noise (needs a force sensor)")
+
+    noise_q: float = setting(
+        0.0, unit="rad", low=0, high=1, doc="std of the measurement noise on each joint angle"
+    )
+    noise_qdot: float = setting(
+        0.0, unit="rad/s", low=0, high=10, doc="std of the measurement noise on each joint rate"
+    )
+    noise_lambda: float = setting(
+        0.0, unit="N (N m)", low=0, high=100, doc="std of the force noise (needs a force sensor)"
+    )
     noise_seed: int = setting(0, low=0, high=2**31 - 1, doc="seed of the noise draws")
-    friction_viscous: list[float] = setting([0.0] * 5, unit="N m s/rad", low=0, high=100,
-                                            size="joints", doc="viscous friction per joint")
-    friction_coulomb: list[float] = setting([0.0] * 5, unit="N m", low=0, high=100,
-                                            size="joints", doc="Coulomb friction per joint")
-    friction_growth: float = setting(0.0, unit="1/trial", low=0, high=10,
-                                     doc="coefficients x (1 + growth (p - 1)) at trial p")
-    payload_mass: float = setting(0.0, unit="kg", low=0, high=100,
-                                  doc="a point mass at the common tip")
-    payload_trial: int = setting(0, low=0, high=100000,
-                                 doc="first trial with the payload (0: none)")
-    initial_offset_deg: list[float] = setting([0.0, 0.0], unit="deg", low=-20, high=20,
-                                              size="independent",
-                                              doc="the plant starts at q2^d(0) + offset")
+    friction_viscous: list[float] = setting(
+        [0.0] * 5,
+        unit="N m s/rad",
+        low=0,
+        high=100,
+        size="joints",
+        doc="viscous friction per joint",
+    )
+    friction_coulomb: list[float] = setting(
+        [0.0] * 5, unit="N m", low=0, high=100, size="joints", doc="Coulomb friction per joint"
+    )
+    friction_growth: float = setting(
+        0.0, unit="1/trial", low=0, high=10, doc="coefficients x (1 + growth (p - 1)) at trial p"
+    )
+    payload_mass: float = setting(
+        0.0, unit="kg", low=0, high=100, doc="a point mass at the common tip"
+    )
+    payload_trial: int = setting(
+        0, low=0, high=100000, doc="first trial with the payload (0: none)"
+    )
+    initial_offset_deg: list[float] = setting(
+        [0.0, 0.0],
+        unit="deg",
+        low=-20,
+        high=20,
+        size="independent",
+        doc="the plant starts at q2^d(0) + offset",
+    )
 
 
 def _default_simulator() -> SimulatorConfig:
     # RK3 at the paper's 5 ms step (tests/test_accuracy.py: within 1 % of a 0.5 ms step)
-    return SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=0.005,
-                           use_error_control=False, publish_every_time_step=False)
+    return SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.005,
+        use_error_control=False,
+        publish_every_time_step=False,
+    )
 
 
 @dc.dataclass(eq=False)
 class SimulationConfig:
     """How each trial is simulated and when it is stopped."""
-    trial_duration: float = setting(2.0, unit="s", low=0, high=1e3, low_open=True,
-                                    doc="length of a trial")
+
+    trial_duration: float = setting(
+        2.0, unit="s", low=0, high=1e3, low_open=True, doc="length of a trial"
+    )
     simulator: SimulatorConfig = dc.field(
         default_factory=_default_simulator,
-        metadata=dict(doc="Drake's SimulatorConfig (integration_scheme, max_step_size, "
-                          "use_error_control, accuracy); start_time stays 0"))
-    publish_period: float = setting(0.005, unit="s", low=0, low_open=True,
-                                    doc="period of the logs and metrics (<= trial_duration)")
-    baumgarte: float = setting(20.0, unit="1/s", low=0, high=1e3,
-                               doc="the plant's drift stabilisation rate")
-    residual_bound: float = setting(1e-5, unit="m, rad", low=0, high=1, low_open=True,
-                                    doc="the monitor stops a trial above this constraint "
-                                        "residual")
-    signal_bound: float = setting(1e6, low=0, low_open=True,
-                                  doc="... and when any state or force exceeds this magnitude")
+        metadata=dict(
+            doc="Drake's SimulatorConfig (integration_scheme, max_step_size, "
+            "use_error_control, accuracy); start_time stays 0"
+        ),
+    )
+    publish_period: float = setting(
+        0.005,
+        unit="s",
+        low=0,
+        low_open=True,
+        doc="period of the logs and metrics (<= trial_duration)",
+    )
+    baumgarte: float = setting(
+        20.0, unit="1/s", low=0, high=1e3, doc="the plant's drift stabilisation rate"
+    )
+    residual_bound: float = setting(
+        1e-5,
+        unit="m, rad",
+        low=0,
+        high=1,
+        low_open=True,
+        doc="the monitor stops a trial above this constraint residual",
+    )
+    signal_bound: float = setting(
+        1e6, low=0, low_open=True, doc="... and when any state or force exceeds this magnitude"
+    )
 
     def __eq__(self, other) -> bool:  # Drake's SimulatorConfig has no ==: compare as YAML
         return isinstance(other, SimulationConfig) and (
-            yaml_dump_typed(self) == yaml_dump_typed(other))
+            yaml_dump_typed(self) == yaml_dump_typed(other)
+        )
 
     @property
     def step(self) -> float:
@@ -241,14 +375,20 @@ SIMULATION_ALIASES = {"step": "max_step_size", "integration_scheme": "integratio
 
 @dc.dataclass
 class Config:
-    system: str = setting("paper", doc="the cooperative system: paper (the pair of section 6 in "
-                                       "Appendix G's closed form), a shipped description "
-                                       "(mm_drake/teams/: paper-generic, three-arms) or a path "
-                                       "to one")
-    controller_model: str = setting("nominal", choices=("nominal", "exact"),
-                                    doc="the controller's model: nominal (Table I 'Estimated', a "
-                                        "description's nominal) or exact (the plant's own "
-                                        "values)")
+    system: str = setting(
+        "paper",
+        doc="the cooperative system: paper (the pair of section 6 in "
+        "Appendix G's closed form), a shipped description "
+        "(mm_drake/teams/: paper-generic, three-arms) or a path "
+        "to one",
+    )
+    controller_model: str = setting(
+        "nominal",
+        choices=("nominal", "exact"),
+        doc="the controller's model: nominal (Table I 'Estimated', a "
+        "description's nominal) or exact (the plant's own "
+        "values)",
+    )
     plant_parameters: ParameterConfig = dc.field(default_factory=ParameterConfig)
     controller_parameters: ParameterConfig = dc.field(default_factory=_estimated)
     gains: GainConfig = dc.field(default_factory=GainConfig)
@@ -260,18 +400,28 @@ class Config:
     scenario: ScenarioConfig = dc.field(default_factory=ScenarioConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
     trials: int = setting(250, low=1, high=100000, doc="number of trials")
-    keep_logs: list[int] = setting([1, 5, 6, 10, 11], low=1,
-                                   doc="trials whose full logs are kept (and the last)")
+    keep_logs: list[int] = setting(
+        [1, 5, 6, 10, 11], low=1, doc="trials whose full logs are kept (and the last)"
+    )
 
     def validate(self) -> "Config":
         if not 1 <= len(self.network.hidden_sizes) <= 4:
-            raise ConfigError(f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
-                              f"{self.network.hidden_sizes!r}")
+            raise ConfigError(
+                f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
+                f"{self.network.hidden_sizes!r}"
+            )
         team = self.team()
         sizes = team.sizes
-        _check_fields(self, "", {"joints": sizes.joints, "constraints": sizes.constraints,
-                                 "independent": sizes.independent,
-                                 "layers": len(self.network.hidden_sizes) + 1})
+        _check_fields(
+            self,
+            "",
+            {
+                "joints": sizes.joints,
+                "constraints": sizes.constraints,
+                "independent": sizes.independent,
+                "layers": len(self.network.hidden_sizes) + 1,
+            },
+        )
         _check_consistency(self, team)
         return self
 
@@ -282,9 +432,9 @@ class Config:
     def team(self):
         """The cooperative system (mm_drake.team.load_team(system))."""
         if not isinstance(self.system, str) or not self.system:
-            raise ConfigError(f"system: must name a system or a description, got "
-                              f"{self.system!r}")
+            raise ConfigError(f"system: must name a system or a description, got {self.system!r}")
         from .team import load_team
+
         return load_team(self.system)
 
     def to_yaml(self) -> str:
@@ -292,6 +442,7 @@ class Config:
 
 
 # ---------------------------------------------------------------- loading
+
 
 def named_configs() -> list[str]:
     return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
@@ -309,8 +460,10 @@ def config_path(name_or_path: str, relative_to: pathlib.Path | None = None) -> p
         return path
     path = CONFIG_DIR / f"{name_or_path}.yaml"
     if not path.exists():
-        raise ConfigError(f"config: unknown name {name_or_path!r}; named configs are "
-                          f"{', '.join(named_configs())}, or give a path to a YAML file")
+        raise ConfigError(
+            f"config: unknown name {name_or_path!r}; named configs are "
+            f"{', '.join(named_configs())}, or give a path to a YAML file"
+        )
     return path
 
 
@@ -340,15 +493,18 @@ def config_layers(name_or_path: str) -> list[tuple[pathlib.Path, dict]]:
         if data is None:
             data = {}
         if not isinstance(data, dict):
-            raise ConfigError(f"config: {where!r} must hold a mapping of fields, got "
-                              f"{type(data).__name__}")
+            raise ConfigError(
+                f"config: {where!r} must hold a mapping of fields, got {type(data).__name__}"
+            )
         base = data.pop("base", None)
         layers.append((path, data))
         if base is None:
             return layers[::-1]
         if not isinstance(base, str) or not base.strip():
-            raise ConfigError(f"{where}: base: must name a config ({', '.join(named_configs())}) "
-                              f"or a YAML file, got {base!r}")
+            raise ConfigError(
+                f"{where}: base: must name a config ({', '.join(named_configs())}) "
+                f"or a YAML file, got {base!r}"
+            )
         if len(layers) > MAX_BASES:
             raise ConfigError(f"config: base: more than {MAX_BASES} bases from {name_or_path!r}")
         name, relative_to = base.strip(), path.parent
@@ -378,8 +534,10 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
     for item in overrides:
         layer = override_layer(item)
         if "base" in layer:
-            raise ConfigError(f"--set {item}: base is named in a config file (base: "
-                              "NAME_OR_PATH) or by --config; --set changes fields")
+            raise ConfigError(
+                f"--set {item}: base is named in a config file (base: "
+                "NAME_OR_PATH) or by --config; --set changes fields"
+            )
         config = apply_layer(config, _with_factory_near(layer, pathlib.Path.cwd()))
     return config.validate()
 
@@ -405,8 +563,10 @@ def as_config(config) -> Config:
         return config
     if isinstance(config, (str, pathlib.PurePath)):
         return load_config(str(config))
-    raise ConfigError(f"config: must be a Config (mm_drake.config.load_config) or the name of "
-                      f"one, got {type(config).__name__}")
+    raise ConfigError(
+        f"config: must be a Config (mm_drake.config.load_config) or the name of "
+        f"one, got {type(config).__name__}"
+    )
 
 
 def config_from_yaml(text: str, what: str = "config") -> Config:
@@ -450,11 +610,14 @@ def _resolve_aliases(data: dict, what: str) -> dict:
             value = simulation.pop(alias)
             simulator = simulation.setdefault("simulator", {})
             if not isinstance(simulator, dict):
-                raise ConfigError(f"{what}simulation.simulator: must be a mapping, got "
-                                  f"{simulator!r}")
+                raise ConfigError(
+                    f"{what}simulation.simulator: must be a mapping, got {simulator!r}"
+                )
             if field in simulator and simulator[field] != value:
-                raise ConfigError(f"{what}simulation.{alias}: {value!r} contradicts "
-                                  f"simulation.simulator.{field}: {simulator[field]!r}")
+                raise ConfigError(
+                    f"{what}simulation.{alias}: {value!r} contradicts "
+                    f"simulation.simulator.{field}: {simulator[field]!r}"
+                )
             simulator[field] = value
     return data
 
@@ -462,8 +625,7 @@ def _resolve_aliases(data: dict, what: str) -> dict:
 def _check_shape(schema, data, path: str, what: str) -> None:
     """Unknown keys and wrong types, named with the full dotted path."""
     if not isinstance(data, dict):
-        raise ConfigError(f"{what}{path.rstrip('.') or 'config'}: must be a mapping, got "
-                          f"{data!r}")
+        raise ConfigError(f"{what}{path.rstrip('.') or 'config'}: must be a mapping, got {data!r}")
     hints = field_types(schema)
     for key, value in data.items():
         name = f"{path}{key}"
@@ -480,15 +642,15 @@ def _check_shape(schema, data, path: str, what: str) -> None:
         elif typing.get_origin(kind) is list:
             item = typing.get_args(kind)[0]
             if not isinstance(value, list):
-                raise ConfigError(f"{what}{name}: must be a list of {item.__name__}, got "
-                                  f"{value!r}")
+                raise ConfigError(f"{what}{name}: must be a list of {item.__name__}, got {value!r}")
             for element in value:
                 _check_scalar(item, element, name, value, what)
         elif typing.get_origin(kind) is dict:
             item = typing.get_args(kind)[1]
             if not isinstance(value, dict):
-                raise ConfigError(f"{what}{name}: must be a mapping of names to "
-                                  f"{item.__name__}, got {value!r}")
+                raise ConfigError(
+                    f"{what}{name}: must be a mapping of names to {item.__name__}, got {value!r}"
+                )
             for key_, element in value.items():
                 if not isinstance(key_, str):
                     raise ConfigError(f"{what}{name}: names must be strings, got {key_!r}")
@@ -515,17 +677,22 @@ def _is_float_text(value) -> bool:
 
 
 def _check_scalar(kind, value, name, shown, what) -> None:
-    ok = {bool: isinstance(value, bool),
-          int: isinstance(value, int) and not isinstance(value, bool),
-          float: (isinstance(value, (int, float)) and not isinstance(value, bool))
-          or _is_float_text(value),
-          str: isinstance(value, str)}[kind]
+    ok = {
+        bool: isinstance(value, bool),
+        int: isinstance(value, int) and not isinstance(value, bool),
+        float: (isinstance(value, (int, float)) and not isinstance(value, bool))
+        or _is_float_text(value),
+        str: isinstance(value, str),
+    }[kind]
     if not ok:
-        raise ConfigError(f"{what}{name}: must be {'a list of ' if shown is not value else ''}"
-                          f"{kind.__name__}, got {shown!r}")
+        raise ConfigError(
+            f"{what}{name}: must be {'a list of ' if shown is not value else ''}"
+            f"{kind.__name__}, got {shown!r}"
+        )
 
 
 # ---------------------------------------------------------------- validation
+
 
 def _check_fields(section, prefix: str, sizes: dict) -> None:
     """Each field against its `setting(...)` declaration; sections recursively."""
@@ -539,23 +706,29 @@ def _check_fields(section, prefix: str, sizes: dict) -> None:
                 check_number(f"{name}.{key}", entry)
             continue
         if meta.get("choices") and value not in meta["choices"]:
-            raise ConfigError(f"{name}: must be one of {', '.join(meta['choices'])}, got "
-                              f"{value!r}")
+            raise ConfigError(f"{name}: must be one of {', '.join(meta['choices'])}, got {value!r}")
         bounds = {k: meta.get(k) for k in ("low", "high", "low_open", "high_open")}
         if isinstance(value, list):
             size = meta.get("size")
             size = sizes[size] if isinstance(size, str) else size
-            if size is not None and len(value) != size and value and not any(value) and (
-                    field.default_factory is not dc.MISSING and not any(field.default_factory())):
+            if (
+                size is not None
+                and len(value) != size
+                and value
+                and not any(value)
+                and (field.default_factory is not dc.MISSING and not any(field.default_factory()))
+            ):
                 value[:] = [0.0] * size  # zeros ("none", the default) take the system's size
             if size is not None and len(value) != size:
-                raise ConfigError(f"{name}: must have {size} values, got {len(value)} "
-                                  f"({value!r})")
+                raise ConfigError(f"{name}: must have {size} values, got {len(value)} ({value!r})")
             if bounds["low"] is not None or bounds["high"] is not None:
                 for index, entry in enumerate(value):
                     check_number(f"{name}[{index}]", entry, **bounds)
-        elif isinstance(value, (int, float)) and not isinstance(value, bool) and (
-                bounds["low"] is not None or bounds["high"] is not None):
+        elif (
+            isinstance(value, (int, float))
+            and not isinstance(value, bool)
+            and (bounds["low"] is not None or bounds["high"] is not None)
+        ):
             check_number(name, value, **bounds)
 
 
@@ -568,44 +741,58 @@ def _check_consistency(c: Config, team) -> None:
         except (TypeError, ValueError) as error:
             raise ConfigError(f"{section}.{error}") from None
         if team.name != "paper" and p != getattr(Config(), section):
-            raise ConfigError(f"{section}: sets the paper's Table I values, which system "
-                              f"{c.system!r} does not use (its description holds its true and "
-                              "nominal values; controller_model: exact gives the controller "
-                              "the true ones)")
+            raise ConfigError(
+                f"{section}: sets the paper's Table I values, which system "
+                f"{c.system!r} does not use (its description holds its true and "
+                "nominal values; controller_model: exact gives the controller "
+                "the true ones)"
+            )
     _check_path_reachable(c.trajectory, team)
     _check_simulator(c)
     _check_sensor_stability(c)
     n = c.network
     if n.enabled and c.estimator.kind == "exact" and n.acceleration_input == "estimated":
-        raise ConfigError("estimator.kind: 'exact' feeds the true acceleration to the network, an "
-                          "algebraic loop through v; allowed with network.enabled: false or "
-                          "network.acceleration_input: desired")
+        raise ConfigError(
+            "estimator.kind: 'exact' feeds the true acceleration to the network, an "
+            "algebraic loop through v; allowed with network.enabled: false or "
+            "network.acceleration_input: desired"
+        )
     b = c.baseline
     if b.kind != "none" and n.enabled:
-        raise ConfigError(f"baseline.kind: {b.kind!r} replaces the network; set "
-                          "network.enabled: false")
+        raise ConfigError(
+            f"baseline.kind: {b.kind!r} replaces the network; set network.enabled: false"
+        )
     if b.kind != "none" and c.estimator.kind == "exact":
-        raise ConfigError("estimator.kind: 'exact' with a compensator closes an algebraic loop; "
-                          "use kalman")
+        raise ConfigError(
+            "estimator.kind: 'exact' with a compensator closes an algebraic loop; use kalman"
+        )
     if b.kind == "custom":
         check_factory(b.factory)
     else:
         if b.factory:
-            raise ConfigError(f"baseline.factory: only used with baseline.kind: custom (kind is "
-                              f"{b.kind!r}), got {b.factory!r}")
+            raise ConfigError(
+                f"baseline.factory: only used with baseline.kind: custom (kind is "
+                f"{b.kind!r}), got {b.factory!r}"
+            )
         if b.parameters:
-            raise ConfigError(f"baseline.parameters: only used with baseline.kind: custom (kind "
-                              f"is {b.kind!r}), got {b.parameters!r}")
+            raise ConfigError(
+                f"baseline.parameters: only used with baseline.kind: custom (kind "
+                f"is {b.kind!r}), got {b.parameters!r}"
+            )
     sc = c.scenario
     if sc.noise_lambda > 0 and c.force_sensor.time_constant == 0:
-        raise ConfigError("scenario.noise_lambda: force noise enters through the force sensor; "
-                          "set force_sensor.time_constant > 0 (e.g. 0.03)")
+        raise ConfigError(
+            "scenario.noise_lambda: force noise enters through the force sensor; "
+            "set force_sensor.time_constant > 0 (e.g. 0.03)"
+        )
     start = [a + b for a, b in zip(c.trajectory.q2_initial_deg, sc.initial_offset_deg)]
     _check_pose("scenario.initial_offset_deg", start, team)
     s = c.simulation
     if s.publish_period > s.trial_duration:
-        raise ConfigError(f"simulation.publish_period: must be in (0, {s.trial_duration:g}] "
-                          f"(simulation.trial_duration), got {s.publish_period!r}")
+        raise ConfigError(
+            f"simulation.publish_period: must be in (0, {s.trial_duration:g}] "
+            f"(simulation.trial_duration), got {s.publish_period!r}"
+        )
 
 
 def _check_simulator(c: Config) -> None:
@@ -613,10 +800,17 @@ def _check_simulator(c: Config) -> None:
     name = "simulation.simulator"
     schemes = GetIntegrationSchemes()
     if s.integration_scheme not in schemes:
-        raise ConfigError(f"simulation.integration_scheme ({name}.integration_scheme): must be "
-                          f"one of {', '.join(schemes)}, got {s.integration_scheme!r}")
-    check_number("simulation.step (simulation.simulator.max_step_size)", s.max_step_size, 0,
-                 0.05, low_open=True)
+        raise ConfigError(
+            f"simulation.integration_scheme ({name}.integration_scheme): must be "
+            f"one of {', '.join(schemes)}, got {s.integration_scheme!r}"
+        )
+    check_number(
+        "simulation.step (simulation.simulator.max_step_size)",
+        s.max_step_size,
+        0,
+        0.05,
+        low_open=True,
+    )
     check_number(f"{name}.accuracy", s.accuracy, 0, 1, low_open=True)
     check_number(f"{name}.target_realtime_rate", s.target_realtime_rate, 0)
     if s.start_time != 0:
@@ -632,13 +826,15 @@ def _check_sensor_stability(c: Config) -> None:
             raise ConfigError(
                 f"force_sensor.time_constant: must be > {smallest:.4g} s for {scheme} at a "
                 f"{c.simulation.step:g} s step (the sensor's pole -(1 + Kf)/tf must lie in the "
-                f"integrator's stability region), got {tf!r}")
+                f"integrator's stability region), got {tf!r}"
+            )
 
 
 def _check_pose(name: str, q2_deg, team) -> None:
     import numpy as np
 
     from .kinematics import PoseError
+
     try:
         team.check_pose(np.radians(q2_deg))
     except PoseError as error:
@@ -651,13 +847,18 @@ def _check_path_reachable(t: TrajectoryConfig, team) -> None:
 
     from .kinematics import PoseError
     from .trajectory import third_order_exponential
+
     start, end = np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg)
-    path = [third_order_exponential(time, start, end, t.alpha)[0]
-            for time in np.linspace(0.0, 10.0 / t.alpha, 201)]
+    path = [
+        third_order_exponential(time, start, end, t.alpha)[0]
+        for time in np.linspace(0.0, 10.0 / t.alpha, 201)
+    ]
     try:
         team.check_path(path)
     except PoseError as error:
         which = "q2_initial_deg" if getattr(error, "index", None) == 0 else "q2_final_deg"
-        raise ConfigError(f"trajectory.{which}: the path from {t.q2_initial_deg} to "
-                          f"{t.q2_final_deg} deg leaves the closed chain's workspace: "
-                          f"{error}") from None
+        raise ConfigError(
+            f"trajectory.{which}: the path from {t.q2_initial_deg} to "
+            f"{t.q2_final_deg} deg leaves the closed chain's workspace: "
+            f"{error}"
+        ) from None

@@ -63,6 +63,7 @@ How it gets into the loop:
 Worked examples: mm_drake/examples/integral.py (v' = k Delta_v, with state) and
 mm_drake/examples/feedback.py (extra PD feedback, without state).
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -81,12 +82,15 @@ INPUTS = {
     "reference": lambda sizes: sizes.reference,
 }
 
+
 # baseline.factory of a compensator given from Python, which the config alone cannot rebuild.
 def factory_name(compensator) -> str:
     """`baseline.factory` recording a compensator given from Python: 'module:name' when that
     names the very callable, else FROM_PYTHON and what it was."""
-    module, name = getattr(compensator, "__module__", None), getattr(
-        compensator, "__qualname__", None)
+    module, name = (
+        getattr(compensator, "__module__", None),
+        getattr(compensator, "__qualname__", None),
+    )
     if callable(compensator) and not _is_system(compensator) and module and name:
         text = f"{module}:{name}"
         try:
@@ -110,6 +114,7 @@ def with_compensator(config: Config, compensator) -> Config:
 
 def _is_system(value) -> bool:
     from pydrake.systems.framework import System
+
     return isinstance(value, System)
 
 
@@ -120,9 +125,11 @@ def make_custom(config: Config, compensator=None):
     if compensator is None:
         text = config.baseline.factory
         if text.startswith(FROM_PYTHON):
-            raise ConfigError(f"baseline.factory: {text!r}: this compensator was given from "
-                              "Python (build_diagram(config, compensator=...)); give it again, "
-                              "or name a factory 'package.module:callable'")
+            raise ConfigError(
+                f"baseline.factory: {text!r}: this compensator was given from "
+                "Python (build_diagram(config, compensator=...)); give it again, "
+                "or name a factory 'package.module:callable'"
+            )
         compensator, what = load_factory(text), repr(text)
     else:
         what = "the compensator given"
@@ -133,8 +140,9 @@ def make_custom(config: Config, compensator=None):
         except Exception as error:
             raise ConfigError(f"baseline.factory: {what} raised {error_line(error)}") from None
         if not _is_system(system):
-            raise ConfigError(f"baseline.factory: {what} returned a {type(system).__name__}, "
-                              "not a Drake system")
+            raise ConfigError(
+                f"baseline.factory: {what} returned a {type(system).__name__}, not a Drake system"
+            )
     check_compensator(system, config.team().sizes)
     return system
 
@@ -144,35 +152,47 @@ def check_compensator(system, sizes) -> None:
     name = system.get_name() or type(system).__name__
     if not system.HasOutputPort("v"):
         outputs = [system.get_output_port(i).get_name() for i in range(system.num_output_ports())]
-        raise ConfigError(f"compensator {name}: needs an output port 'v' ({sizes.joints} "
-                          f"values), has {outputs}")
+        raise ConfigError(
+            f"compensator {name}: needs an output port 'v' ({sizes.joints} values), has {outputs}"
+        )
     _check_vector_port(system.GetOutputPort("v"), sizes.joints, name)
     for index in range(system.num_input_ports()):
         port = system.get_input_port(index)
         if port.get_name() not in INPUTS:
-            raise ConfigError(f"compensator {name}: input port {port.get_name()!r} is not one "
-                              f"the loop provides ({', '.join(INPUTS)})")
+            raise ConfigError(
+                f"compensator {name}: input port {port.get_name()!r} is not one "
+                f"the loop provides ({', '.join(INPUTS)})"
+            )
         _check_vector_port(port, INPUTS[port.get_name()](sizes), name)
 
 
 def _check_vector_port(port, size: int, name: str) -> None:
     from pydrake.systems.framework import PortDataType
+
     if port.get_data_type() != PortDataType.kVectorValued or port.size() != size:
-        shown = (f"{port.size()} values" if port.get_data_type() == PortDataType.kVectorValued
-                 else "an abstract value")
-        raise ConfigError(f"compensator {name}: port {port.get_name()!r} must be a vector of "
-                          f"{size} values for this system, has {shown}")
+        shown = (
+            f"{port.size()} values"
+            if port.get_data_type() == PortDataType.kVectorValued
+            else "an abstract value"
+        )
+        raise ConfigError(
+            f"compensator {name}: port {port.get_name()!r} must be a vector of "
+            f"{size} values for this system, has {shown}"
+        )
 
 
 # ---------------------------------------------------------------- what it has learned
+
 
 def learned_state(system, context) -> np.ndarray:
     """The system's `learned_state` hook, else its continuous state then each discrete group."""
     if hasattr(system, "learned_state"):
         return np.asarray(system.learned_state(context), dtype=float).reshape(-1)
     parts = [context.get_continuous_state_vector().CopyToVector()]
-    parts += [context.get_discrete_state(i).CopyToVector()
-              for i in range(context.num_discrete_state_groups())]
+    parts += [
+        context.get_discrete_state(i).CopyToVector()
+        for i in range(context.num_discrete_state_groups())
+    ]
     return np.concatenate(parts)
 
 
@@ -183,12 +203,13 @@ def set_learned_state(system, context, values) -> None:
         system.set_learned_state(context, values)
         return
     sizes = [context.num_continuous_states()] + [
-        context.get_discrete_state(i).size() for i in range(context.num_discrete_state_groups())]
+        context.get_discrete_state(i).size() for i in range(context.num_discrete_state_groups())
+    ]
     if len(values) != sum(sizes):
         raise ValueError(f"the compensator's state has {sum(sizes)} values, got {len(values)}")
     start = sizes[0]
     if start:
         context.SetContinuousState(values[:start])
     for group, size in enumerate(sizes[1:]):
-        context.SetDiscreteState(group, values[start:start + size])
+        context.SetDiscreteState(group, values[start : start + size])
         start += size

@@ -53,10 +53,10 @@ class DescriptionError(ConfigError):
 
 @dc.dataclass
 class LinkDescription:
-    length: float = 1.0                    # m, joint to the next joint (or the tip)
-    mass: float = 1.0                      # kg
+    length: float = 1.0  # m, joint to the next joint (or the tip)
+    mass: float = 1.0  # kg
     com: list[float] = dc.field(default_factory=lambda: [0.5, 0.0])  # m, in the link frame
-    inertia: float = 0.1                   # kg m^2 about the centre of mass
+    inertia: float = 0.1  # kg m^2 about the centre of mass
 
 
 @dc.dataclass
@@ -86,6 +86,7 @@ class ObjectDescription:
 @dc.dataclass
 class InertialDescription:
     """A link's inertial values in a nominal model (its length is the arm's)."""
+
     mass: float = 1.0
     com: list[float] = dc.field(default_factory=lambda: [0.5, 0.0])
     inertia: float = 0.1
@@ -95,6 +96,7 @@ class InertialDescription:
 class CoefficientDescription:
     """An arm's link-pair coefficients (planar.py): A symmetric, B antisymmetric (both n x n,
     kg m^2), Gamma (n x 2, kg m). Empty B or Gamma: zero."""
+
     A: list[list[float]] = dc.field(default_factory=list)
     B: list[list[float]] = dc.field(default_factory=list)
     Gamma: list[list[float]] = dc.field(default_factory=list)
@@ -116,6 +118,7 @@ class NominalObject:
 @dc.dataclass
 class NominalDescription:
     """Empty: the controller knows the true values."""
+
     arms: list[NominalArm] = dc.field(default_factory=list)
     object: typing.Optional[NominalObject] = None
 
@@ -148,14 +151,16 @@ class TeamDescription:
 # The keys a description must give; the others take the defaults above (no gravity, a base angle
 # of 0, a massless object, a grasp at 0 deg, a nominal model equal to the true one, B and Gamma
 # zero). A link's length, a mass or a pose is never guessed.
-REQUIRED = {TeamDescription: ("arms", "object", "independent"),
-            ArmDescription: ("name", "base", "start_deg", "links"),
-            LinkDescription: ("length", "mass", "com", "inertia"),
-            ObjectDescription: ("grasps",),
-            GraspDescription: ("arm", "position"),
-            InertialDescription: ("mass", "com", "inertia"),
-            NominalObject: ("mass", "com", "inertia"),
-            CoefficientDescription: ("A",)}
+REQUIRED = {
+    TeamDescription: ("arms", "object", "independent"),
+    ArmDescription: ("name", "base", "start_deg", "links"),
+    LinkDescription: ("length", "mass", "com", "inertia"),
+    ObjectDescription: ("grasps",),
+    GraspDescription: ("arm", "position"),
+    InertialDescription: ("mass", "com", "inertia"),
+    NominalObject: ("mass", "com", "inertia"),
+    CoefficientDescription: ("A",),
+}
 
 
 def team_names() -> list[str]:
@@ -168,9 +173,11 @@ def description_path(name_or_path: str) -> pathlib.Path:
         return path
     path = TEAM_DIR / f"{name_or_path}.yaml"
     if not path.exists():
-        raise DescriptionError(f"system: unknown name {name_or_path!r}; shipped systems are "
-                               f"paper, {', '.join(team_names())}, or give a path to a "
-                               "description (YAML)")
+        raise DescriptionError(
+            f"system: unknown name {name_or_path!r}; shipped systems are "
+            f"paper, {', '.join(team_names())}, or give a path to a "
+            "description (YAML)"
+        )
     return path
 
 
@@ -184,8 +191,7 @@ def _load(path: str, mtime: float) -> TeamDescription:
         raise DescriptionError(f"system: {path!r} is not UTF-8 text") from None
     data = read_yaml(text, f"system: {path!r}")
     if not isinstance(data, dict):
-        raise DescriptionError(f"system: {path!r} must hold a mapping, got "
-                               f"{type(data).__name__}")
+        raise DescriptionError(f"system: {path!r} must hold a mapping, got {type(data).__name__}")
     _check_shape(TeamDescription, data, "")
     try:
         description = yaml_load_typed(schema=TeamDescription, data=yaml.safe_dump(data))
@@ -210,11 +216,13 @@ def load_description(name_or_path: str) -> TeamDescription:
 
 # ---------------------------------------------------------------- checks
 
+
 def _check_shape(schema, data, path: str) -> None:
     """Unknown keys and value types, with the dotted path (lists of sections indexed)."""
     if not isinstance(data, dict):
-        raise DescriptionError(f"{path.rstrip('.') or 'description'}: must be a mapping, got "
-                               f"{data!r}")
+        raise DescriptionError(
+            f"{path.rstrip('.') or 'description'}: must be a mapping, got {data!r}"
+        )
     hints = typing.get_type_hints(schema)
     for key, value in data.items():
         name = f"{path}{key}"
@@ -223,8 +231,9 @@ def _check_shape(schema, data, path: str) -> None:
         _check_value(hints[key], value, name)
     for key in REQUIRED.get(schema, ()):
         if key not in data:
-            raise DescriptionError(f"{path}{key}: missing; required here: "
-                                   f"{', '.join(REQUIRED[schema])}")
+            raise DescriptionError(
+                f"{path}{key}: missing; required here: {', '.join(REQUIRED[schema])}"
+            )
 
 
 def _check_value(kind, value, name) -> None:
@@ -256,8 +265,7 @@ def _check_value(kind, value, name) -> None:
 
 def _vector(name, values, size, low=None, high=None, low_open=False):
     if len(values) != size:
-        raise DescriptionError(f"{name}: must have {size} values, got {len(values)} "
-                               f"({values!r})")
+        raise DescriptionError(f"{name}: must have {size} values, got {len(values)} ({values!r})")
     for index, value in enumerate(values):
         _number(f"{name}[{index}]", value, low, None if high is None else high, low_open)
 
@@ -273,19 +281,20 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
     """Sizes, ranges, names; the closure's structure (the dependent block square)."""
     _vector(f"{prefix}gravity", d.gravity, 2, -100, 100)
     if len(d.arms) < 2:
-        raise DescriptionError(f"{prefix}arms: a cooperative system needs at least 2 arms, got "
-                               f"{len(d.arms)}")
+        raise DescriptionError(
+            f"{prefix}arms: a cooperative system needs at least 2 arms, got {len(d.arms)}"
+        )
     names = [arm.name for arm in d.arms]
     for index, arm in enumerate(d.arms):
         field = f"{prefix}arms[{index}]"
         if not arm.name or "." in arm.name or arm.name in names[:index]:
-            raise DescriptionError(f"{field}.name: must be a unique name without '.', got "
-                                   f"{arm.name!r}")
+            raise DescriptionError(
+                f"{field}.name: must be a unique name without '.', got {arm.name!r}"
+            )
         _vector(f"{field}.base", arm.base, 2, -100, 100)
         _number(f"{field}.base_angle_deg", arm.base_angle_deg, -360, 360)
         if not 1 <= len(arm.links) <= 12:
-            raise DescriptionError(f"{field}.links: must list 1 to 12 links, got "
-                                   f"{len(arm.links)}")
+            raise DescriptionError(f"{field}.links: must list 1 to 12 links, got {len(arm.links)}")
         _vector(f"{field}.start_deg", arm.start_deg, len(arm.links), -720, 720)
         for j, link in enumerate(arm.links):
             _check_link(f"{field}.links[{j}]", link, with_length=True)
@@ -294,45 +303,52 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
     _vector(f"{prefix}object.com", o.com, 2, -100, 100)
     _number(f"{prefix}object.inertia", o.inertia, 0, 1e4)
     if len(o.grasps) != len(d.arms):
-        raise DescriptionError(f"{prefix}object.grasps: one grasp per arm ({len(d.arms)}), got "
-                               f"{len(o.grasps)}")
+        raise DescriptionError(
+            f"{prefix}object.grasps: one grasp per arm ({len(d.arms)}), got {len(o.grasps)}"
+        )
     held = [g.arm for g in o.grasps]
     for index, grasp in enumerate(o.grasps):
         field = f"{prefix}object.grasps[{index}]"
         if grasp.arm not in names or grasp.arm in held[:index]:
-            raise DescriptionError(f"{field}.arm: must name an arm ({', '.join(names)}) once, "
-                                   f"got {grasp.arm!r}")
+            raise DescriptionError(
+                f"{field}.arm: must name an arm ({', '.join(names)}) once, got {grasp.arm!r}"
+            )
         _vector(f"{field}.position", grasp.position, 2, -100, 100)
         _number(f"{field}.angle_deg", grasp.angle_deg, -360, 360)
     joints = d.joint_names
     for index, name in enumerate(d.independent):
         if name not in joints:
-            raise DescriptionError(f"{prefix}independent[{index}]: unknown joint {name!r}; "
-                                   f"joints are {', '.join(joints)}")
+            raise DescriptionError(
+                f"{prefix}independent[{index}]: unknown joint {name!r}; "
+                f"joints are {', '.join(joints)}"
+            )
     if len(set(d.independent)) != len(d.independent):
-        raise DescriptionError(f"{prefix}independent: a joint is listed twice: "
-                               f"{d.independent!r}")
+        raise DescriptionError(f"{prefix}independent: a joint is listed twice: {d.independent!r}")
     m = 3 * (len(d.arms) - 1)
     if len(joints) - len(d.independent) != m or not d.independent:
         raise DescriptionError(
             f"{prefix}independent: the {m} closure constraints need {m} dependent joints (a "
             f"square dependent block of J), so {len(joints) - m} independent of the "
-            f"{len(joints)} joints; got {len(d.independent)}")
+            f"{len(joints)} joints; got {len(d.independent)}"
+        )
     nominal = d.nominal
     if nominal.arms and len(nominal.arms) != len(d.arms):
-        raise DescriptionError(f"{prefix}nominal.arms: one entry per arm ({len(d.arms)}), got "
-                               f"{len(nominal.arms)}")
+        raise DescriptionError(
+            f"{prefix}nominal.arms: one entry per arm ({len(d.arms)}), got {len(nominal.arms)}"
+        )
     for index, (arm, model) in enumerate(zip(d.arms, nominal.arms)):
         field = f"{prefix}nominal.arms[{index}]"
         n = len(arm.links)
         c = model.coefficients
         if bool(model.links) == bool(c.A):
-            raise DescriptionError(f"{field}: give either links ({n} inertial values) or "
-                                   "coefficients (A, B, Gamma)")
+            raise DescriptionError(
+                f"{field}: give either links ({n} inertial values) or coefficients (A, B, Gamma)"
+            )
         if model.links:
             if len(model.links) != n:
-                raise DescriptionError(f"{field}.links: must have {n} entries, got "
-                                       f"{len(model.links)}")
+                raise DescriptionError(
+                    f"{field}.links: must have {n} entries, got {len(model.links)}"
+                )
             for j, link in enumerate(model.links):
                 _check_link(f"{field}.links[{j}]", link, with_length=False)
         else:
@@ -363,8 +379,12 @@ def _check_coefficients(field, c: CoefficientDescription, n: int) -> None:
     for i in range(n):
         for j in range(n):
             if not math.isclose(c.A[i][j], c.A[j][i], rel_tol=0, abs_tol=1e-12):
-                raise DescriptionError(f"{field}.A: must be symmetric, A[{i}][{j}] = "
-                                       f"{c.A[i][j]!r} but A[{j}][{i}] = {c.A[j][i]!r}")
+                raise DescriptionError(
+                    f"{field}.A: must be symmetric, A[{i}][{j}] = "
+                    f"{c.A[i][j]!r} but A[{j}][{i}] = {c.A[j][i]!r}"
+                )
             if c.B and not math.isclose(c.B[i][j], -c.B[j][i], rel_tol=0, abs_tol=1e-12):
-                raise DescriptionError(f"{field}.B: must be antisymmetric, B[{i}][{j}] = "
-                                       f"{c.B[i][j]!r} but B[{j}][{i}] = {c.B[j][i]!r}")
+                raise DescriptionError(
+                    f"{field}.B: must be antisymmetric, B[{i}][{j}] = "
+                    f"{c.B[i][j]!r} but B[{j}][{i}] = {c.B[j][i]!r}"
+                )

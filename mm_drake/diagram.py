@@ -43,15 +43,21 @@ LOGS = {
 def make_reference(config: Config):
     """The reference system of the config's task (mm_drake.reference)."""
     t = config.trajectory
-    return make_reference_system(np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg),
-                                 t.lambda_initial, t.lambda_final, t.alpha)
+    return make_reference_system(
+        np.radians(t.q2_initial_deg),
+        np.radians(t.q2_final_deg),
+        t.lambda_initial,
+        t.lambda_final,
+        t.alpha,
+    )
 
 
 def desired_motion(config: Config, time: float):
     """(q2^d, q2dot^d, q2ddot^d) at `time`, arrays."""
     t = config.trajectory
-    return third_order_exponential(time, np.radians(t.q2_initial_deg),
-                                   np.radians(t.q2_final_deg), t.alpha)
+    return third_order_exponential(
+        time, np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg), t.alpha
+    )
 
 
 def desired_force(config: Config, time: float) -> np.ndarray:
@@ -72,8 +78,13 @@ def input_normalization(config: Config):
 def make_network(config: Config):
     """(spec, initial Theta) of the compensator network: 3 k inputs, n outputs."""
     n = config.network
-    spec = network.make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases,
-                             inputs=config.team().sizes.network_inputs)
+    spec = network.make_spec(
+        n.hidden_sizes,
+        n.hidden_scale,
+        n.output_scale,
+        n.biases,
+        inputs=config.team().sizes.network_inputs,
+    )
     return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
 
 
@@ -84,8 +95,9 @@ def _add_noise(builder, signal, std, name: str, period: float):
     if not std.any():
         return signal
     n = len(std)
-    source = builder.AddNamedSystem(f"{name}_noise", RandomSource(
-        RandomDistribution.kGaussian, n, period))
+    source = builder.AddNamedSystem(
+        f"{name}_noise", RandomSource(RandomDistribution.kGaussian, n, period)
+    )
     scale = builder.AddNamedSystem(f"{name}_noise_std", MatrixGain(np.diag(std)))
     total = builder.AddNamedSystem(f"measured_{name}", Adder(2, n))
     builder.Connect(source.get_output_port(), scale.get_input_port())
@@ -100,24 +112,42 @@ def make_compensator(config: Config, compensator=None):
     (`baseline.kind: custom`), or None."""
     if compensator is not None or config.baseline.kind == "custom":
         from .custom import make_custom
+
         return make_custom(config, compensator)
-    normalization = (input_normalization(config) if config.network.normalize_inputs
-                     else (None, None))
+    normalization = input_normalization(config) if config.network.normalize_inputs else (None, None)
     team = config.team()
-    where = dict(sizes=team.sizes, q2_state=_index(team.q2_state),
-                 q2dot_state=_index(team.q2dot_state))
+    where = dict(
+        sizes=team.sizes, q2_state=_index(team.q2_state), q2dot_state=_index(team.q2dot_state)
+    )
     b = config.baseline
     if config.network.enabled:
         spec, theta0 = make_network(config)
-        return NeuralCompensator(spec, theta0, config.network.learning_rate, *normalization,
-                                 per_trial=config.network.update == "per_trial", **where)
+        return NeuralCompensator(
+            spec,
+            theta0,
+            config.network.learning_rate,
+            *normalization,
+            per_trial=config.network.update == "per_trial",
+            **where,
+        )
     if b.kind == "ilc":
-        return IterativeLearningCompensator(config.simulation.trial_duration,
-                                            config.simulation.publish_period, b.ilc_gain,
-                                            b.ilc_window, sizes=team.sizes)
+        return IterativeLearningCompensator(
+            config.simulation.trial_duration,
+            config.simulation.publish_period,
+            b.ilc_gain,
+            b.ilc_window,
+            sizes=team.sizes,
+        )
     if b.kind == "adaptive":
-        return AdaptiveCompensator(b.adaptive_hidden, b.adaptive_F, b.adaptive_G,
-                                   b.adaptive_kappa, b.adaptive_seed, *normalization, **where)
+        return AdaptiveCompensator(
+            b.adaptive_hidden,
+            b.adaptive_F,
+            b.adaptive_G,
+            b.adaptive_kappa,
+            b.adaptive_seed,
+            *normalization,
+            **where,
+        )
     return None
 
 
@@ -136,8 +166,7 @@ def plant_parameters(config: Config, payload: float = 0.0) -> np.ndarray:
     team = config.team()
     if isinstance(team, PaperTeam):
         params = config.plant_parameters.build()
-        return np.array(parameter_constants(with_payload(params, payload) if payload
-                                            else params))
+        return np.array(parameter_constants(with_payload(params, payload) if payload else params))
     return team.parameters(payload=payload)
 
 
@@ -155,11 +184,14 @@ def controller_parameters(config: Config) -> np.ndarray:
 def make_plant_and_controller(config: Config):
     """(plant, controller): the closed chain of the config's system and eq. (6) on its model."""
     team = config.team()
-    gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv),
-                  kf=tuple(config.gains.kf))
+    gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv), kf=tuple(config.gains.kf))
     plant = CooperativePlant(team, plant_parameters(config), config.simulation.baumgarte)
-    controller = CooperativeController(team, gains, controller_parameters(config),
-                                       implicit_force_loop=config.force_sensor.time_constant == 0)
+    controller = CooperativeController(
+        team,
+        gains,
+        controller_parameters(config),
+        implicit_force_loop=config.force_sensor.time_constant == 0,
+    )
     return plant, controller
 
 
@@ -175,6 +207,7 @@ def build_diagram(config: Config, compensator=None):
     config = as_config(config)
     if compensator is not None:
         from .custom import with_compensator
+
         config = with_compensator(config, compensator)
     config.validate()
     team = config.team()
@@ -188,15 +221,28 @@ def build_diagram(config: Config, compensator=None):
 
     sc = config.scenario
     period = config.simulation.step
-    measured_state = _add_noise(builder, plant.GetOutputPort("state"),
-                                [sc.noise_q] * sizes.joints + [sc.noise_qdot] * sizes.joints,
-                                "state", period)
-    measured_lambda = _add_noise(builder, plant.GetOutputPort("lambda"),
-                                 [sc.noise_lambda] * sizes.constraints, "lambda", period)
+    measured_state = _add_noise(
+        builder,
+        plant.GetOutputPort("state"),
+        [sc.noise_q] * sizes.joints + [sc.noise_qdot] * sizes.joints,
+        "state",
+        period,
+    )
+    measured_lambda = _add_noise(
+        builder,
+        plant.GetOutputPort("lambda"),
+        [sc.noise_lambda] * sizes.constraints,
+        "lambda",
+        period,
+    )
 
     if config.estimator.kind == "kalman":
-        estimator = builder.AddNamedSystem("estimator", make_acceleration_estimator(
-            config.estimator.bandwidth, _index(team.q2dot_state), sizes.state))
+        estimator = builder.AddNamedSystem(
+            "estimator",
+            make_acceleration_estimator(
+                config.estimator.bandwidth, _index(team.q2dot_state), sizes.state
+            ),
+        )
         builder.Connect(measured_state, estimator.GetInputPort("state"))
     else:  # the plant's true acceleration of q2
         select = np.eye(sizes.joints)[list(team.independent)]
@@ -206,7 +252,8 @@ def build_diagram(config: Config, compensator=None):
 
     if any(sc.friction_viscous) or any(sc.friction_coulomb):  # wear and tear, in the plant
         friction = builder.AddNamedSystem(
-            "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb))
+            "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb)
+        )
         joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))
         builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
         builder.Connect(controller.GetOutputPort("tau"), joint_torque.get_input_port(0))
@@ -222,8 +269,10 @@ def build_diagram(config: Config, compensator=None):
         builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
     else:
         tf, m = config.force_sensor.time_constant, sizes.constraints
-        sensor = builder.AddNamedSystem("force_sensor", LinearSystem(
-            A=-np.eye(m) / tf, B=np.eye(m) / tf, C=np.eye(m), D=np.zeros((m, m))))
+        sensor = builder.AddNamedSystem(
+            "force_sensor",
+            LinearSystem(A=-np.eye(m) / tf, B=np.eye(m) / tf, C=np.eye(m), D=np.zeros((m, m))),
+        )
         builder.Connect(measured_lambda, sensor.get_input_port())
         builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
 
@@ -240,11 +289,14 @@ def build_diagram(config: Config, compensator=None):
                 desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
                 builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
                 network_acceleration = desired.get_output_port()
-        sources = {"state": measured_state,
-                   "acceleration": network_acceleration if compensator.HasInputPort(
-                       "acceleration") else None,
-                   "delta_v": controller.GetOutputPort("delta_v"),
-                   "reference": reference.GetOutputPort("reference")}
+        sources = {
+            "state": measured_state,
+            "acceleration": network_acceleration
+            if compensator.HasInputPort("acceleration")
+            else None,
+            "delta_v": controller.GetOutputPort("delta_v"),
+            "reference": reference.GetOutputPort("reference"),
+        }
         for name, source in sources.items():  # by name, where the compensator declares it
             if compensator.HasInputPort(name):
                 builder.Connect(source, compensator.GetInputPort(name))
@@ -268,10 +320,12 @@ def build_diagram(config: Config, compensator=None):
     except RuntimeError as error:
         if "algebraic loop" not in str(error) or compensator is None:
             raise
-        raise ConfigError("compensator: its output v depends directly on delta_v, which depends "
-                          "on v (an algebraic loop); declare v's prerequisites_of_calc without "
-                          "delta_v, or compute v from the compensator's state "
-                          "(mm_drake.custom)") from None
+        raise ConfigError(
+            "compensator: its output v depends directly on delta_v, which depends "
+            "on v (an algebraic loop); declare v's prerequisites_of_calc without "
+            "delta_v, or compute v from the compensator's state "
+            "(mm_drake.custom)"
+        ) from None
     diagram.set_name("mm_drake")
     return diagram
 

@@ -6,6 +6,7 @@ compensator and the exit codes.
 `mm-drake docs` prints it; the committed copy is mm_drake/REFERENCE.md (regenerate:
 `mm-drake docs > mm_drake/REFERENCE.md`; tests/test_docs.py fails when it is stale).
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -22,10 +23,16 @@ REFERENCE_PATH = pathlib.Path(__file__).parent / "REFERENCE.md"
 
 # Drake's SimulatorConfig fields as the config checks them (config._check_simulator).
 SIMULATOR_FIELDS = {
-    "integration_scheme": ("", "one of " + ", ".join(GetIntegrationSchemes()),
-                           "Drake's integrator (alias: simulation.integration_scheme)"),
-    "max_step_size": ("s", "in (0, 0.05]", "the fixed step, or the largest with error control "
-                                            "(alias: simulation.step)"),
+    "integration_scheme": (
+        "",
+        "one of " + ", ".join(GetIntegrationSchemes()),
+        "Drake's integrator (alias: simulation.integration_scheme)",
+    ),
+    "max_step_size": (
+        "s",
+        "in (0, 0.05]",
+        "the fixed step, or the largest with error control (alias: simulation.step)",
+    ),
     "accuracy": ("", "in (0, 1]", "the target accuracy with use_error_control"),
     "use_error_control": ("", "", "false: fixed steps of max_step_size"),
     "start_time": ("s", "0", "every trial starts at 0"),
@@ -37,16 +44,21 @@ SIMULATOR_FIELDS = {
 NPZ_KEYS = {
     "times": ("(samples,)", "sample times within the trial, s (every simulation.publish_period)"),
     "state": ("(2 n, samples)", "the true (q, qdot) of the plant, rad and rad/s, joint order"),
-    "tips": ("(2, samples)", "the held object's reference point (x, y), m (the paper's: the "
-                             "common tip)"),
+    "tips": (
+        "(2, samples)",
+        "the held object's reference point (x, y), m (the paper's: the common tip)",
+    ),
     "lambda": ("(m, samples)", "the constraint forces, N (N m for moments)"),
     "lambda_desired": ("(m, samples)", "lambda^d"),
     "q2_desired": ("(k, samples)", "q2^d, rad"),
     "delta_v": ("(n, samples)", "the control error Delta_v of eq. (7), rad/s^2, x order"),
     "residual": ("(1, samples)", "the constraint residual |phi| (m, rad)"),
     "v": ("(n, samples)", "the compensator's output, rad/s^2, x order (with a compensator)"),
-    "weights": ("(size, samples)", "the compensator's `weights` output (the network's Theta, "
-                                   "(V, W) of the adaptive network), where it has one"),
+    "weights": (
+        "(size, samples)",
+        "the compensator's `weights` output (the network's Theta, "
+        "(V, W) of the adaptive network), where it has one",
+    ),
 }
 DIVERGED_KEYS = {
     "stop_time": ("()", "when the trial stopped, s"),
@@ -109,15 +121,18 @@ def _allowed(meta: dict) -> str:
     parts = []
     if meta.get("choices"):
         parts.append("one of " + ", ".join(meta["choices"]))
-    bounds = range_text(meta.get("low"), meta.get("high"), meta.get("low_open", False),
-                        meta.get("high_open", False))
+    bounds = range_text(
+        meta.get("low"), meta.get("high"), meta.get("low_open", False), meta.get("high_open", False)
+    )
     if bounds:
         parts.append(bounds)
     size = meta.get("size")
     if size is not None:
-        parts.append(f"{size} values" if isinstance(size, int) else
-                     f"one per {_singular(size)}"
-                     + ("" if size == "layers" else " (from the system)"))
+        parts.append(
+            f"{size} values"
+            if isinstance(size, int)
+            else f"one per {_singular(size)}" + ("" if size == "layers" else " (from the system)")
+        )
     return "; ".join(parts)
 
 
@@ -138,9 +153,11 @@ def config_fields() -> str:
             top.append((field.name, hints[field.name], value, field.metadata))
     header = ["| key | type | unit | default | allowed | meaning |", "|---|---|---|---|---|---|"]
     lines = ["### Top level", "", *header]
-    lines.append("| base | str | | (none: the defaults, = paper) | a named config or a YAML "
-                 "file (relative to this file) | in a config file only: the config it builds "
-                 "on |")
+    lines.append(
+        "| base | str | | (none: the defaults, = paper) | a named config or a YAML "
+        "file (relative to this file) | in a config file only: the config it builds "
+        "on |"
+    )
     for name, kind, value, meta in top:
         lines.append(_row(name, kind, value, meta))
     for section, schema, value in sections:
@@ -150,27 +167,36 @@ def config_fields() -> str:
         for field in dc.fields(schema):
             entry = getattr(value, field.name)
             if isinstance(entry, SimulatorConfig):
-                lines.append(f"| {section}.{field.name} | Drake SimulatorConfig | | | | "
-                             f"{_cell(field.metadata.get('doc', ''))} |")
+                lines.append(
+                    f"| {section}.{field.name} | Drake SimulatorConfig | | | | "
+                    f"{_cell(field.metadata.get('doc', ''))} |"
+                )
                 for sub in SimulatorConfig.__fields__:
                     unit, allowed, meaning = SIMULATOR_FIELDS[sub.name]
-                    lines.append(f"| {section}.{field.name}.{sub.name} | {sub.type.__name__} | "
-                                 f"{unit} | {_yaml_value(getattr(entry, sub.name))} | "
-                                 f"{_cell(allowed)} | {_cell(meaning)} |")
+                    lines.append(
+                        f"| {section}.{field.name}.{sub.name} | {sub.type.__name__} | "
+                        f"{unit} | {_yaml_value(getattr(entry, sub.name))} | "
+                        f"{_cell(allowed)} | {_cell(meaning)} |"
+                    )
                 continue
-            lines.append(_row(f"{section}.{field.name}", section_hints[field.name], entry,
-                              field.metadata))
+            lines.append(
+                _row(f"{section}.{field.name}", section_hints[field.name], entry, field.metadata)
+            )
         if schema is type(default.simulation):
-            aliases = ", ".join(f"`{section}.{a}` = `{section}.simulator.{f}`"
-                                for a, f in SIMULATION_ALIASES.items())
+            aliases = ", ".join(
+                f"`{section}.{a}` = `{section}.simulator.{f}`"
+                for a, f in SIMULATION_ALIASES.items()
+            )
             lines += ["", f"Aliases: {aliases}."]
     return "\n".join(lines)
 
 
 def _row(name, kind, value, meta) -> str:
-    return (f"| {name} | {_type_name(kind)} | {_cell(meta.get('unit', ''))} | "
-            f"{_cell(_yaml_value(value))} | {_cell(_allowed(meta))} | "
-            f"{_cell(meta.get('doc', ''))} |")
+    return (
+        f"| {name} | {_type_name(kind)} | {_cell(meta.get('unit', ''))} | "
+        f"{_cell(_yaml_value(value))} | {_cell(_allowed(meta))} | "
+        f"{_cell(meta.get('doc', ''))} |"
+    )
 
 
 def _named_configs() -> str:
@@ -179,6 +205,7 @@ def _named_configs() -> str:
 
 def _scenarios() -> str:
     from .named_scenarios import SCENARIOS, scenario_overrides
+
     lines = []
     for name, (what, _) in SCENARIOS.items():
         overrides = " ".join(f"`{o}`" for o in scenario_overrides(name)) or "(none)"
@@ -189,8 +216,10 @@ def _scenarios() -> str:
 def results_directory() -> str:
     from . import results
     from .results import CSV_COLUMNS
+
     results_doc = results.__doc__
     from .team import PAPER_TEAM
+
     team = PAPER_TEAM
     n, m, k = PAPER.joints, PAPER.constraints, PAPER.independent
     names = list(team.joint_names)
@@ -214,7 +243,10 @@ def results_directory() -> str:
     x_order = [names[j] for j in (*team.dependent, *team.independent)]
     files = "\n".join(line[2:] for line in results_doc.split("\n\n")[1].splitlines())
     lines = [
-        "```", files, "```", "",
+        "```",
+        files,
+        "```",
+        "",
         "plus `claims.md` (the claims measured: `mm-drake claims DIR`), `figures/` (PNG and SVG "
         "of the paper's figures; with `--animation` `arms_trial_NNNN.gif` of the first and last "
         "logged trial and a Meshcat recording `trial_NNNN.html` of every logged trial) and, "
@@ -226,7 +258,8 @@ def results_directory() -> str:
         f"**trials.csv**, one row per finished trial (the paper's pair: n = {n} joints, m = {m} "
         f"constraints, k = {k} independent joints; a team has one position_error_q2I per "
         f"independent joint and one force_error_lambdaJ per constraint): "
-        + ", ".join(f"`{c}`" for c in CSV_COLUMNS) + ". mu is the L2 norm over the trial of "
+        + ", ".join(f"`{c}`" for c in CSV_COLUMNS)
+        + ". mu is the L2 norm over the trial of "
         "Delta_v (rad s^-2 s^0.5); position_error of q2^d - q2 (rad s^0.5), force_error of "
         "lambda^d - lambda (N s^0.5); peak_position_error_deg the largest |q2^d - q2| (deg); "
         "weight_norm the 2-norm of what the compensator learned at the trial's end, "
@@ -235,7 +268,8 @@ def results_directory() -> str:
         "",
         "**logs/trial_NNNN.npz** (numpy `np.load`), for the trials in `keep_logs` and the last:",
         "",
-        "| key | shape | meaning |", "|---|---|---|",
+        "| key | shape | meaning |",
+        "|---|---|---|",
         *(f"| {key} | {shape} | {_cell(what)} |" for key, (shape, what) in NPZ_KEYS.items()),
         "",
         f"**State order** (`state`, the plant's and the compensator's `state` input): "
@@ -247,9 +281,11 @@ def results_directory() -> str:
         "",
         f"**Reference layout** (the `reference` port, {PAPER.reference} entries for the paper's "
         f"pair, 3 k + m in general: mm_drake.layout.reference_layout): "
-        + ", ".join(f"{i}: {e}" for i, e in enumerate(entries)) + ".",
+        + ", ".join(f"{i}: {e}" for i, e in enumerate(entries))
+        + ".",
         "",
-        "**Network input** Z (3 k): " + ", ".join(f"{i}: {e}" for i, e in enumerate(z_names))
+        "**Network input** Z (3 k): "
+        + ", ".join(f"{i}: {e}" for i, e in enumerate(z_names))
         + " (normalised with `network.normalize_inputs`).",
         "",
         "**OUT of a sweep**: `tasks/NAME/` (a results directory per task), `sweep.csv` (every "
@@ -266,6 +302,7 @@ def reference() -> str:
     """The whole reference as markdown."""
     from . import custom, sweep
     from .exits import EXIT_CODES, SEEDS
+
     sections = [
         "# mm_drake reference",
         "",
@@ -284,9 +321,10 @@ def reference() -> str:
         "a wrong type, a value out of range or a size that does not fit the system is one "
         "line naming the field, the value and what is allowed (exit code 2). `mm-drake config "
         "NAME_OR_YAML [--set ...]` prints the result. `--seed S` sets "
-        + ", ".join(f"`{key}`" for key in SEEDS) + ".",
+        + ", ".join(f"`{key}`" for key in SEEDS)
+        + ".",
         "",
-        "Sizes: lists marked \"one per joint / constraint / independent\" have n, m or k "
+        'Sizes: lists marked "one per joint / constraint / independent" have n, m or k '
         "entries for the config's `system` (the paper's pair: 5, 3, 2).",
         "",
         config_fields(),

@@ -5,6 +5,7 @@ gravity). Appendix G misprints M1[1,1] (it loses 2 c2 cos q13) and C1 (not the C
 matrix of M1); here h = C qdot with C the Christoffel matrix of M (tests/oracle.py writes C and
 Mdot out, and the tests check that Mdot - 2C is skew-symmetric and h = C qdot).
 """
+
 from __future__ import annotations
 
 import math
@@ -19,20 +20,26 @@ def mass_matrix(q, params: ModelParameters) -> np.ndarray:
     """M(q), (5, 5), symmetric; positive definite for a physical parameter set. M1[1,1] =
     c1 + c4 + c6 + 2 c5 cos q12 + 2 c2 cos q13 + 2 c3 cos(q12 + q13) (erratum: the printed one
     loses 2 c2 cos q13); the entries are those of `mass_entries`."""
-    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(np.asarray(q, float),
-                                                               parameter_constants(params))
-    return np.array([[m11, m12, m13, 0.0, 0.0],
-                     [m12, m22, m23, 0.0, 0.0],
-                     [m13, m23, m33, 0.0, 0.0],
-                     [0.0, 0.0, 0.0, n11, n12],
-                     [0.0, 0.0, 0.0, n12, n22]])
+    m11, m12, m13, m22, m23, m33, n11, n12, n22 = mass_entries(
+        np.asarray(q, float), parameter_constants(params)
+    )
+    return np.array(
+        [
+            [m11, m12, m13, 0.0, 0.0],
+            [m12, m22, m23, 0.0, 0.0],
+            [m13, m23, m33, 0.0, 0.0],
+            [0.0, 0.0, 0.0, n11, n12],
+            [0.0, 0.0, 0.0, n12, n22],
+        ]
+    )
 
 
 def bias_term(q, qdot, params: ModelParameters) -> np.ndarray:
     """h = C(q, qdot) qdot, (5,): Coriolis and centrifugal torques (no gravity, no friction),
     from `bias_entries`."""
-    return np.array(bias_entries(np.asarray(q, float), np.asarray(qdot, float),
-                                 parameter_constants(params)))
+    return np.array(
+        bias_entries(np.asarray(q, float), np.asarray(qdot, float), parameter_constants(params))
+    )
 
 
 def kinetic_energy(q, qdot, params: ModelParameters) -> float:
@@ -44,6 +51,7 @@ def kinetic_energy(q, qdot, params: ModelParameters) -> float:
 # ---------------------------------------------------------------- scalar path
 # M and h entry by entry, compiled (numba): the simulation evaluates them thousands of times per
 # trial (mm_drake.appendix_g). mass_matrix and bias_term above are these entries as arrays.
+
 
 def parameter_constants(params: ModelParameters) -> tuple:
     """(c1, ..., c6 of robot 1, c4, c5, c6 of robot 2) as a flat tuple of floats."""
@@ -81,8 +89,7 @@ def bias_entries(q, qdot, k: tuple) -> tuple:
     w12 = d1 + d2
     w = w12 + d3
     pr = p + r
-    h1 = ((-kk * d2 - p * d3 - r * (d2 + d3)) * d1 + (-kk * w12 - p * d3 - r * w) * d2
-          - pr * w * d3)
+    h1 = (-kk * d2 - p * d3 - r * (d2 + d3)) * d1 + (-kk * w12 - p * d3 - r * w) * d2 - pr * w * d3
     h2 = ((kk + r) * d1 - p * d3) * d1 - p * d3 * d2 - p * w * d3
     h3 = (pr * d1 + p * d2) * d1 + p * w12 * d2
     sb = e5 * math.sin(q[4])

@@ -17,8 +17,10 @@ FROM_PYTHON = "<python>"
 def split_factory(text: str) -> tuple[str, str]:
     where, sep, attribute = str(text).rpartition(":")
     if not sep or not where or not attribute.isidentifier():
-        raise ConfigError(f"baseline.factory: must be 'package.module:callable' or "
-                          f"'path/to/file.py:callable', got {text!r}")
+        raise ConfigError(
+            f"baseline.factory: must be 'package.module:callable' or "
+            f"'path/to/file.py:callable', got {text!r}"
+        )
     return where, attribute
 
 
@@ -29,8 +31,7 @@ def load_factory(text: str):
         path = pathlib.Path(where)
         if not path.is_file():
             raise ConfigError(f"baseline.factory: no file {where!r} (in {text!r})")
-        name = "mm_drake_custom_" + "".join(c if c.isalnum() else "_" for c in
-                                            str(path.resolve()))
+        name = "mm_drake_custom_" + "".join(c if c.isalnum() else "_" for c in str(path.resolve()))
         module = sys.modules.get(name)
         if module is None:
             spec = importlib.util.spec_from_file_location(name, path)
@@ -40,31 +41,38 @@ def load_factory(text: str):
                 spec.loader.exec_module(module)
             except Exception as error:
                 del sys.modules[name]
-                raise ConfigError(f"baseline.factory: {where!r} failed to load: "
-                                  f"{error_line(error)}") from None
+                raise ConfigError(
+                    f"baseline.factory: {where!r} failed to load: {error_line(error)}"
+                ) from None
     else:
         try:
             module = importlib.import_module(where)
         except ImportError as error:
-            raise ConfigError(f"baseline.factory: cannot import {where!r} ({error}); give an "
-                              f"importable module or 'path/to/file.py:{attribute}'") from None
+            raise ConfigError(
+                f"baseline.factory: cannot import {where!r} ({error}); give an "
+                f"importable module or 'path/to/file.py:{attribute}'"
+            ) from None
         except Exception as error:
-            raise ConfigError(f"baseline.factory: {where!r} failed to import: "
-                              f"{error_line(error)}") from None
+            raise ConfigError(
+                f"baseline.factory: {where!r} failed to import: {error_line(error)}"
+            ) from None
     factory = getattr(module, attribute, None)
     if factory is None:
         raise ConfigError(f"baseline.factory: {where!r} has no {attribute!r}")
     if not callable(factory):
-        raise ConfigError(f"baseline.factory: {text!r} is a {type(factory).__name__}, not a "
-                          "callable")
+        raise ConfigError(
+            f"baseline.factory: {text!r} is a {type(factory).__name__}, not a callable"
+        )
     return factory
 
 
 def check_factory(text: str) -> None:
     """Config.validate's check of `baseline.factory` with `baseline.kind: custom`."""
     if not text:
-        raise ConfigError("baseline.factory: baseline.kind custom needs a factory, "
-                          "'package.module:callable' or 'path/to/file.py:callable', got ''")
+        raise ConfigError(
+            "baseline.factory: baseline.kind custom needs a factory, "
+            "'package.module:callable' or 'path/to/file.py:callable', got ''"
+        )
     if not text.startswith(FROM_PYTHON):
         load_factory(text)
 

@@ -20,6 +20,7 @@ and, with animate=True, arms_trial_NNNN.gif for the first and the last logged tr
 not in keep_logs) is skipped. Only matplotlib's Agg canvas is used: pyplot's global state is never
 touched.
 """
+
 from __future__ import annotations
 
 import pathlib
@@ -48,6 +49,7 @@ FORCE_COLORS = ("tab:red", "tab:orange", "tab:cyan", "tab:olive", "tab:pink", "t
 
 # ---------------------------------------------------------------- the figures
 
+
 def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     d = desired_task(results.config)
     team = results.config.team()
@@ -59,8 +61,13 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     draw_arms(ax, q_start, team)
     draw_arms(ax, q_end, team, alpha=0.45, linestyle=(0, (4, 2)))
     draw_ground(ax, team)
-    ax.plot(*d["tip"], color="crimson", linewidth=2.2, zorder=6,
-            label="desired tip path (● start, ■ end)")
+    ax.plot(
+        *d["tip"],
+        color="crimson",
+        linewidth=2.2,
+        zorder=6,
+        label="desired tip path (● start, ■ end)",
+    )
     ax.plot(*d["tip"][:, 0], "o", color="crimson", markersize=6, zorder=7)
     ax.plot(*d["tip"][:, -1], "s", color="crimson", markersize=6, zorder=7)
     # legend proxies
@@ -69,8 +76,9 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     ax.plot([], [], color=COMMON_COLOR, linewidth=5, label=team.object_label)
     ax.plot([], [], color="0.5", linewidth=2, linestyle=(0, (4, 2)), label="final pose (dashed)")
     ax.set_aspect("equal")
-    points = np.vstack([p for q in (q_start, q_end) for p, _ in team.drawing(q)]
-                       + [np.array(team.bases)])
+    points = np.vstack(
+        [p for q in (q_start, q_end) for p, _ in team.drawing(q)] + [np.array(team.bases)]
+    )
     low, high = points.min(axis=0), points.max(axis=0)
     ax.set_xlim(low[0] - 0.6, high[0] + 0.3)
     ax.set_ylim(min(low[1], 0.0) - 0.15, high[1] + 0.12 * (len(team.arm_labels) + 4))  # legend
@@ -88,9 +96,11 @@ def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     ax.legend(fontsize=8)
     q0, qf = results.config.trajectory.q2_initial_deg, results.config.trajectory.q2_final_deg
     names = ", ".join(team.joint_names[j] for j in team.independent)
-    fig.suptitle(f"Fig. 5. Desired task trajectory: {names} from "
-                 f"({', '.join(f'{x:g}°' for x in q0)}) to ({', '.join(f'{x:g}°' for x in qf)}),"
-                 f" α = {results.config.trajectory.alpha:g} 1/s")
+    fig.suptitle(
+        f"Fig. 5. Desired task trajectory: {names} from "
+        f"({', '.join(f'{x:g}°' for x in q0)}) to ({', '.join(f'{x:g}°' for x in qf)}),"
+        f" α = {results.config.trajectory.alpha:g} 1/s"
+    )
     return save_figure(fig, results.figures_dir, "fig05_desired_tip_path")
 
 
@@ -130,8 +140,13 @@ def network_spec(config):
     n = config.network
     if not n.enabled:
         return None
-    return make_spec(n.hidden_sizes, n.hidden_scale, n.output_scale, n.biases,
-                     inputs=config.team().sizes.network_inputs)
+    return make_spec(
+        n.hidden_sizes,
+        n.hidden_scale,
+        n.output_scale,
+        n.biases,
+        inputs=config.team().sizes.network_inputs,
+    )
 
 
 WEIGHT_FIGURES = (
@@ -151,9 +166,11 @@ def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> 
     if index is None or any(log is None or "weights" not in log for log in logs):
         return []
     if any(log["weights"].shape[0] != spec.size for log in logs):
-        raise ResultsError(f"{results.root}: the logged weights have "
-                           f"{[log['weights'].shape[0] for log in logs]} rows, the config's "
-                           f"network {spec.size}")
+        raise ResultsError(
+            f"{results.root}: the logged weights have "
+            f"{[log['weights'].shape[0] for log in logs]} rows, the config's "
+            f"network {spec.size}"
+        )
     p, q = pair
     (tp, wp), (tq, wq) = [(log["times"], log["weights"][index]) for log in logs]
     n = min(len(tp), len(tq))
@@ -168,8 +185,9 @@ def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> 
         # start of trial p, stated in the title, instead of an unreadable axis offset
         reference = wp[0]
         ylabel = f"${tex} - {tex}({p},0)$"
-        title = (f"(a) ${tex}$ during trials {p} and {q}, relative to "
-                 f"${tex}({p},0)$ = {reference:.8g}")
+        title = (
+            f"(a) ${tex}$ during trials {p} and {q}, relative to ${tex}({p},0)$ = {reference:.8g}"
+        )
     else:
         reference, ylabel, title = 0.0, f"${tex}$", f"(a) ${tex}$ during trials {p} and {q}"
     ax.plot(tp, wp - reference, color="tab:red", label=f"trial {p}")
@@ -182,19 +200,28 @@ def weight_figure(results: Results, number: int, which: str, tex: str, pair) -> 
     largest_change = max(np.abs(change_p).max(), np.abs(change_q).max())
     label = f"max |Δ| = {np.abs(difference).max():.3g}"
     if largest_change > 0:
-        label += (f" = {100 * np.abs(difference).max() / largest_change:.3g} % of the largest"
-                  f"\nchange within a trial ({largest_change:.3g})")
+        label += (
+            f" = {100 * np.abs(difference).max() / largest_change:.3g} % of the largest"
+            f"\nchange within a trial ({largest_change:.3g})"
+        )
     ax.plot(tp[:n], difference, color="black", label=label)
     ax.axhline(0.0, color="0.5", linewidth=0.8)
     ax.set_xlabel(r"time within the trial $\xi$ (s)")
     ax.set_ylabel(f"$\\Delta {tex}(\\xi)$")
-    ax.set_title(f"(b) $\\Delta {tex}(\\xi) = [{tex}({q},\\xi) - {tex}({q},0)] - "
-                 f"[{tex}({p},\\xi) - {tex}({p},0)]$", fontsize=9, pad=12)
+    ax.set_title(
+        f"(b) $\\Delta {tex}(\\xi) = [{tex}({q},\\xi) - {tex}({q},0)] - "
+        f"[{tex}({p},\\xi) - {tex}({p},0)]$",
+        fontsize=9,
+        pad=12,
+    )
     ax.set_xlim(tp[0], tp[n - 1])
     ax.legend(fontsize=8, loc="best")
     ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3), useMathText=True)
-    fig.suptitle(f"Fig. {number}. Dynamics and difference between change of weight ${tex}$: "
-                 f"trials {p} and {q}", fontsize=11)
+    fig.suptitle(
+        f"Fig. {number}. Dynamics and difference between change of weight ${tex}$: "
+        f"trials {p} and {q}",
+        fontsize=11,
+    )
     name = "R55" if which == "R" else "W25"
     return save_figure(fig, results.figures_dir, f"fig{number:02d}_{name}_trials_{p:02d}_{q:02d}")
 
@@ -210,14 +237,23 @@ def fig11_control_error(results: Results) -> list[pathlib.Path]:
     ax.plot(trials, mu, color="black", **style, label=r"$\mu_p$")
     rises = np.flatnonzero(mu_rises(mu)) + 1
     if rises.size:
-        ax.plot(trials[rises], mu[rises], "v", color="tab:red", markersize=4,
-                label=f"rise over the previous trial ({rises.size}; > {NOISE:g} relative)")
+        ax.plot(
+            trials[rises],
+            mu[rises],
+            "v",
+            color="tab:red",
+            markersize=4,
+            label=f"rise over the previous trial ({rises.size}; > {NOISE:g} relative)",
+        )
     ax.set_xlabel("trial p")
     ax.set_ylabel(r"$\mu_p = \|\Delta v(p)\|_2$ (rad s$^{-3/2}$)")
     ax.set_ylim(0.0, 1.08 * mu.max())  # headroom: a flat mu would sit on the top spine
     ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
-    ax.set_title(f"μ from {mu[0]:.3g} (trial {trials[0]}) to {mu[-1]:.3g} (trial {trials[-1]}),"
-                 f" min {mu.min():.3g} (trial {trials[mu.argmin()]})", fontsize=9)
+    ax.set_title(
+        f"μ from {mu[0]:.3g} (trial {trials[0]}) to {mu[-1]:.3g} (trial {trials[-1]}),"
+        f" min {mu.min():.3g} (trial {trials[mu.argmin()]})",
+        fontsize=9,
+    )
     ax.legend(fontsize=8)
     fig.suptitle(r"Fig. 11. Control error: $\mathcal{L}_2$-norm of $\Delta v$ against trial")
     return save_figure(fig, results.figures_dir, "fig11_control_error")
@@ -248,24 +284,28 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
         desired = desired_task(results.config, log["times"])["tip"]
         error_mm = 1000 * np.linalg.norm(tips - desired, axis=0)
         row = results.row(trial)
-        extra = (f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})"
-                 if row else "")
+        extra = f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})" if row else ""
         ax.plot(*tips[:2], **style, label=f"trial {trial}{extra}")
-        ax_err.plot(log["times"], error_mm, **style,
-                    label=f"trial {trial}: peak {error_mm.max():.3g} mm")
+        ax_err.plot(
+            log["times"], error_mm, **style, label=f"trial {trial}: peak {error_mm.max():.3g} mm"
+        )
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"(a) path of the {results.config.team().object_label}'s reference point "
-                 "(○ start, □ end)", fontsize=9)
+    ax.set_title(
+        f"(a) path of the {results.config.team().object_label}'s reference point (○ start, □ end)",
+        fontsize=9,
+    )
     ax.legend(fontsize=7)
     ax_err.set_xlabel("time within the trial (s)")
     ax_err.set_ylabel("tip position error |p − p$^d$| (mm)")
     ax_err.set_title("(b) distance of the tip from its desired position", fontsize=9)
     ax_err.set_ylim(bottom=0.0)
     ax_err.legend(fontsize=8)
-    fig.suptitle("Fig. 12. Position trajectory in task coordinates: "
-                 + " and ".join(f"trial {t}" for t in trials))
+    fig.suptitle(
+        "Fig. 12. Position trajectory in task coordinates: "
+        + " and ".join(f"trial {t}" for t in trials)
+    )
     return save_figure(fig, results.figures_dir, "fig12_tip_path")
 
 
@@ -278,21 +318,31 @@ def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
     fig, axes = new_figure(6.4, 4.2)
     ax = axes[0, 0]
     first_log = results.log(trials[0])
-    ax.plot(first_log["times"], first_log["lambda_desired"][component], **DESIRED,
-            label=f"desired $\\lambda_{component + 1}^d$", zorder=5)
+    ax.plot(
+        first_log["times"],
+        first_log["lambda_desired"][component],
+        **DESIRED,
+        label=f"desired $\\lambda_{component + 1}^d$",
+        zorder=5,
+    )
     for trial, style in zip(trials, (FIRST, LAST)):
         log = results.log(trial)
         row = results.row(trial)
-        extra = (f" (‖e‖ = {row[f'force_error_lambda{component + 1}']:.3g} {unit} {SQRT_S})"
-                 if row else "")
+        extra = (
+            f" (‖e‖ = {row[f'force_error_lambda{component + 1}']:.3g} {unit} {SQRT_S})"
+            if row
+            else ""
+        )
         ax.plot(log["times"], log["lambda"][component], **style, label=f"trial {trial}{extra}")
     ax.set_xlabel("time within the trial (s)")
     ax.set_ylabel(f"$\\lambda_{component + 1}$ ({unit})")
     ax.set_xlim(first_log["times"][0], first_log["times"][-1])
     ax.legend(fontsize=8)
     note = " (regulated to zero)" if component else ""
-    fig.suptitle(f"Fig. {number}. Trajectory of $\\lambda_{component + 1}${note}: "
-                 + " and ".join(f"trial {t}" for t in trials))
+    fig.suptitle(
+        f"Fig. {number}. Trajectory of $\\lambda_{component + 1}${note}: "
+        + " and ".join(f"trial {t}" for t in trials)
+    )
     return save_figure(fig, results.figures_dir, f"fig{number:02d}_lambda{component + 1}")
 
 
@@ -307,21 +357,31 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
     team = results.config.team()
     ax.plot(trials, col("position_error"), color="black", linewidth=1.8, label="q2 (all)")
     for k, joint in enumerate(team.independent, start=1):
-        ax.plot(trials, col(f"position_error_q2{k}"), color=arm_color(k + 1),
-                label=team.joint_names[joint])
+        ax.plot(
+            trials,
+            col(f"position_error_q2{k}"),
+            color=arm_color(k + 1),
+            label=team.joint_names[joint],
+        )
     ax.set_ylabel(f"‖q2$^d$ − q2‖$_2$ (rad {SQRT_S})")
     ax.set_title("(a) position error", fontsize=9)
     ax = axes[0, 1]
     ax.plot(trials, col("force_error"), color="black", linewidth=1.8, label="λ (all)")
     for k, unit in enumerate(team.force_units(), start=1):
-        ax.plot(trials, col(f"force_error_lambda{k}"), color=FORCE_COLORS[(k - 1) % 6],
-                label=f"λ{k} ({unit} {SQRT_S})")
+        ax.plot(
+            trials,
+            col(f"force_error_lambda{k}"),
+            color=FORCE_COLORS[(k - 1) % 6],
+            label=f"λ{k} ({unit} {SQRT_S})",
+        )
     ax.set_ylabel(f"‖λ$^d$ − λ‖$_2$ (N {SQRT_S}; moments: N m {SQRT_S})")
     ax.set_title("(b) force error", fontsize=9)
     ax = axes[0, 2]
-    for name, label, color in (("mu", "μ = ‖Δv‖", "0.4"),
-                               ("position_error", "position error", "tab:green"),
-                               ("force_error", "force error", "tab:red")):
+    for name, label, color in (
+        ("mu", "μ = ‖Δv‖", "0.4"),
+        ("position_error", "position error", "tab:green"),
+        ("force_error", "force error", "tab:red"),
+    ):
         values = col(name)
         if values[0] > 0:
             ax.plot(trials, values / values[0], color=color, label=label)
@@ -333,12 +393,15 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
         ax.set_ylim(bottom=0.0)
         ax.legend(fontsize=8)
         ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
-    fig.suptitle(r"Position and force errors ($\mathcal{L}_2$ norms over each trial) "
-                 "against trial")
+    fig.suptitle(
+        r"Position and force errors ($\mathcal{L}_2$ norms over each trial) "
+        "against trial"
+    )
     return save_figure(fig, results.figures_dir, "summary_errors")
 
 
 # ---------------------------------------------------------------- all of them
+
 
 def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     """Writes every figure the results directory allows into results_dir/figures/; returns the
@@ -361,17 +424,25 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     team = results.config.team()
     if animate and getattr(team, "spatial", False):  # 3D: no planar GIF; 3D recordings
         from .spatial_scene import write_recordings as write_spatial_recordings
-        paths += write_spatial_recordings(results.root, team, desired_path=lambda times:
-                                          desired_task(results.config, times)["tip"])
+
+        paths += write_spatial_recordings(
+            results.root,
+            team,
+            desired_path=lambda times: desired_task(results.config, times)["tip"],
+        )
     elif animate:
         from .animation import animate_trial
+
         for trial in drawn:
             paths.append(animate_trial(results, trial))
         from .meshcat_scene import drawing_team, write_recordings
+
         # trial_NNNN.html of every kept trial
-        paths += write_recordings(results.root, team=drawing_team(results.config.team()),
-                                  desired_path=lambda times: desired_task(results.config,
-                                                                          times)["tip"])
+        paths += write_recordings(
+            results.root,
+            team=drawing_team(results.config.team()),
+            desired_path=lambda times: desired_task(results.config, times)["tip"],
+        )
     return paths
 
 
@@ -379,9 +450,12 @@ def remove_stale_animations(figures_dir: pathlib.Path, trials) -> list[pathlib.P
     """Deletes the arms_trial_NNNN.gif of trials other than `trials` (the first and the last
     logged trial): after --resume extends a run, the earlier last trial's GIF is no longer one
     of the figures. Returns the paths deleted."""
-    stale = [path for path in sorted(figures_dir.glob("arms_trial_*.gif"))
-             if (match := re.fullmatch(r"arms_trial_(\d+)\.gif", path.name))
-             and int(match.group(1)) not in set(trials)]
+    stale = [
+        path
+        for path in sorted(figures_dir.glob("arms_trial_*.gif"))
+        if (match := re.fullmatch(r"arms_trial_(\d+)\.gif", path.name))
+        and int(match.group(1)) not in set(trials)
+    ]
     for path in stale:
         path.unlink()
     return stale

@@ -1,4 +1,5 @@
 """Graphviz pictures of Drake diagrams: the .dot text always, SVG where `dot` exists."""
+
 from __future__ import annotations
 
 import pathlib
@@ -29,6 +30,7 @@ def graphviz_string(system, max_depth: int | None = None) -> str:
 
     def stable(match):  # system ids depend on how many systems the process made before
         return match.group(1) + ids.setdefault(match.group(2), str(len(ids)))
+
     text = re.sub(r"(\b_|clusters|cluster|\bs)(\d+)", stable, text)
     return _sort_edge_runs(text)
 

@@ -8,6 +8,7 @@ gamma in (0, 1] is the safe range. Delta_v = e'' + Kv e' + Kp e + Delta_f alread
 derivative terms of a PD-type law on the position error. The table lives in a numeric parameter
 of the context and changes only between trials (`end_trial`).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -62,9 +63,14 @@ class IterativeLearningCompensator(LeafSystem):
         self.DeclareVectorInputPort("delta_v", n)
         self._table = self.DeclareNumericParameter(BasicVector(np.zeros(n * len(self._times))))
         self.DeclareVectorOutputPort(
-            "v", n, self._calc_v,
-            prerequisites_of_calc={self.time_ticket(),
-                                   self.numeric_parameter_ticket(NumericParameterIndex(0))})
+            "v",
+            n,
+            self._calc_v,
+            prerequisites_of_calc={
+                self.time_ticket(),
+                self.numeric_parameter_ticket(NumericParameterIndex(0)),
+            },
+        )
 
     def table(self, context) -> np.ndarray:
         return context.get_numeric_parameter(0).get_value().reshape(self._n, -1)

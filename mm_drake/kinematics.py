@@ -4,6 +4,7 @@ q = (q11, q12, q13, q21, q22). Robot 1 (links 1, 1, 0.5 m) stands at (0, 0), rob
 0.5 m) at (1, 0). The tips coincide and the two last links form one common link, so the five
 joints obey three constraints phi(q) = 0: tip x, tip y and orientation.
 """
+
 from __future__ import annotations
 
 import math
@@ -78,12 +79,14 @@ def omega_angles(q21: float, q22: float, singular_margin: float = 1e-6) -> tuple
         raise PoseError(
             f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is out of reach: "
             f"robot 1's wrist is {math.hypot(wx, wy):.4f} m from its base, reach is "
-            f"[{abs(l1 - l2):.1f}, {l1 + l2:.1f}] m")
+            f"[{abs(l1 - l2):.1f}, {l1 + l2:.1f}] m"
+        )
     if status == OMEGA_SINGULAR:
         raise PoseError(
             f"q2 = ({math.degrees(q21):.3f}, {math.degrees(q22):.3f}) deg is a singular pose of "
             f"robot 1 (elbow q12 within {math.degrees(math.sqrt(2 * singular_margin)):.3f} deg "
-            "of 0 or 180 deg)")
+            "of 0 or 180 deg)"
+        )
     return q11, q12, q13
 
 
@@ -127,6 +130,7 @@ def closed_chain_pose(q2) -> np.ndarray:
 # Compiled (numba): the simulation evaluates them thousands of times per trial
 # (mm_drake.appendix_g). The array functions above are built on them.
 
+
 @numba.njit(cache=True)
 def link_vectors(q) -> tuple:
     """The links as vectors, (x1, x2, x3, y1, y2, y3) of robot 1 and (v1, v2, z1, z2) of
@@ -138,9 +142,18 @@ def link_vectors(q) -> tuple:
     a3 = a2 + q[2]
     b1 = q[3]
     b2 = b1 + q[4]
-    return (l11 * math.cos(a1), l12 * math.cos(a2), l13 * math.cos(a3),
-            l11 * math.sin(a1), l12 * math.sin(a2), l13 * math.sin(a3),
-            l21 * math.cos(b1), l22 * math.cos(b2), l21 * math.sin(b1), l22 * math.sin(b2))
+    return (
+        l11 * math.cos(a1),
+        l12 * math.cos(a2),
+        l13 * math.cos(a3),
+        l11 * math.sin(a1),
+        l12 * math.sin(a2),
+        l13 * math.sin(a3),
+        l21 * math.cos(b1),
+        l22 * math.cos(b2),
+        l21 * math.sin(b1),
+        l22 * math.sin(b2),
+    )
 
 
 @numba.njit(cache=True)
@@ -163,8 +176,10 @@ def jdot_qdot(links, qdot) -> tuple:
     u1 = qdot[3]
     u2 = u1 + qdot[4]
     w1, w2, w3, u1, u2 = w1 * w1, w2 * w2, w3 * w3, u1 * u1, u2 * u2
-    return (v1 * u1 + v2 * u2 - x1 * w1 - x2 * w2 - x3 * w3,
-            z1 * u1 + z2 * u2 - y1 * w1 - y2 * w2 - y3 * w3)
+    return (
+        v1 * u1 + v2 * u2 - x1 * w1 - x2 * w2 - x3 * w3,
+        z1 * u1 + z2 * u2 - y1 * w1 - y2 * w2 - y3 * w3,
+    )
 
 
 @numba.njit(cache=True)

@@ -79,21 +79,33 @@ def state_layout(sizes: Sizes, first_independent: int) -> StateLayout:
     """q2 = q[first_independent : first_independent + k] (contiguous)."""
     n, k = sizes.joints, sizes.independent
     start = first_independent
-    return StateLayout(q=slice(0, n), qdot=slice(n, 2 * n), q2=slice(start, start + k),
-                       q2dot=slice(n + start, n + start + k))
+    return StateLayout(
+        q=slice(0, n),
+        qdot=slice(n, 2 * n),
+        q2=slice(start, start + k),
+        q2dot=slice(n + start, n + start + k),
+    )
 
 
 def reference_layout(sizes: Sizes) -> ReferenceLayout:
     k, m = sizes.independent, sizes.constraints
-    return ReferenceLayout(q2=slice(0, k), q2dot=slice(k, 2 * k), q2ddot=slice(2 * k, 3 * k),
-                           lambda_=slice(3 * k, 3 * k + m))
+    return ReferenceLayout(
+        q2=slice(0, k),
+        q2dot=slice(k, 2 * k),
+        q2ddot=slice(2 * k, 3 * k),
+        lambda_=slice(3 * k, 3 * k + m),
+    )
 
 
 def solution_layout(sizes: Sizes) -> SolutionLayout:
     n, m = sizes.joints, sizes.constraints
-    return SolutionLayout(qddot=slice(0, n), lambda_=slice(n, n + m),
-                          tau_applied=slice(n + m, 2 * n + m),
-                          derivatives=slice(2 * n + m, 4 * n + m), size=4 * n + m)
+    return SolutionLayout(
+        qddot=slice(0, n),
+        lambda_=slice(n, n + m),
+        tau_applied=slice(n + m, 2 * n + m),
+        derivatives=slice(2 * n + m, 4 * n + m),
+        size=4 * n + m,
+    )
 
 
 def network_input_layout(sizes: Sizes) -> NetworkInputLayout:

@@ -25,6 +25,7 @@ the final pose; the viewer's Animations panel replays it.
                                   trial is replayed there once it is done (see its docstring).
   screenshot(html, png)           a headless Chromium screenshot of a page (software WebGL).
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -62,28 +63,34 @@ from .parameters import BASE_POSITIONS, LINK_LENGTHS
 
 # ---------------------------------------------------------------- colours and sizes
 # The arm colours are matplotlib's tab:blue, tab:orange, ... as in the figures and the GIFs.
-ARM_RGBA = ((0.122, 0.467, 0.706), (1.0, 0.498, 0.055), (0.173, 0.627, 0.173),
-            (0.839, 0.153, 0.157), (0.580, 0.404, 0.741), (0.549, 0.337, 0.294))
+ARM_RGBA = (
+    (0.122, 0.467, 0.706),
+    (1.0, 0.498, 0.055),
+    (0.173, 0.627, 0.173),
+    (0.839, 0.153, 0.157),
+    (0.580, 0.404, 0.741),
+    (0.549, 0.337, 0.294),
+)
 OBJECT_RGBA = (0.35, 0.35, 0.35)
 JOINT_RGBA = (0.12, 0.12, 0.12)
 MOUNT_RGBA = (0.0, 0.0, 0.0)
-FORCE_RGBA = (0.863, 0.078, 0.235)            # crimson: the force lambda
-DESIRED_FORCE_RGBA = (0.0, 0.0, 0.0, 0.35)    # the desired force lambda^d, translucent
-PATH_RGBA = (0.0, 0.0, 0.0)                   # the desired object path
+FORCE_RGBA = (0.863, 0.078, 0.235)  # crimson: the force lambda
+DESIRED_FORCE_RGBA = (0.0, 0.0, 0.0, 0.35)  # the desired force lambda^d, translucent
+PATH_RGBA = (0.0, 0.0, 0.0)  # the desired object path
 
-LINK_WIDTH = 0.06        # m, in the plane
-OBJECT_WIDTH = 0.09      # m, the held object's links
-THICKNESS = 0.04         # m, out of the plane
+LINK_WIDTH = 0.06  # m, in the plane
+OBJECT_WIDTH = 0.09  # m, the held object's links
+THICKNESS = 0.04  # m, out of the plane
 JOINT_RADIUS = 0.045
-FORCE_SCALE = 0.05       # m of arrow per N: lambda1^d's 5 N is a 0.25 m arrow
+FORCE_SCALE = 0.05  # m of arrow per N: lambda1^d's 5 N is a 0.25 m arrow
 ARROW_RADIUS = 0.015
 HEAD_LENGTH, HEAD_RADIUS = 0.06, 0.035
-ARROW_Z = 0.1            # the arrows and the path above the arms (the camera looks down z)
+ARROW_Z = 0.1  # the arrows and the path above the arms (the camera looks down z)
 PATH_Z = 0.06
-PATH_WIDTH = 0.012       # m
-MARGIN = 0.25            # m around everything drawn
-FPS = 50.0               # frames per second of the recordings (the logs have 200 samples/s)
-PREFIX = "/drake/mm_drake"   # the arrows and the path; the visualizer draws under /drake/arms
+PATH_WIDTH = 0.012  # m
+MARGIN = 0.25  # m around everything drawn
+FPS = 50.0  # frames per second of the recordings (the logs have 200 samples/s)
+PREFIX = "/drake/mm_drake"  # the arrows and the path; the visualizer draws under /drake/arms
 
 
 def _rgba(values) -> Rgba:
@@ -98,6 +105,7 @@ def _diffuse(values) -> np.ndarray:
 
 # ---------------------------------------------------------------- geometry
 
+
 class GeometryError(ValueError):
     """A team description that cannot be drawn; the message names the field."""
 
@@ -105,6 +113,7 @@ class GeometryError(ValueError):
 @dc.dataclass(frozen=True)
 class PlanarArm:
     """A planar serial arm: base (x, y) in m, base angle in rad, link lengths in m."""
+
     base: tuple[float, float]
     link_lengths: tuple[float, ...]
     base_angle: float = 0.0
@@ -112,17 +121,20 @@ class PlanarArm:
     def check(self, name: str = "arm") -> PlanarArm:
         base = tuple(self.base)
         if len(base) != 2 or not all(_finite(v) for v in base):
-            raise GeometryError(f"{name}.base: must be two finite numbers (x, y) in m, "
-                                f"got {self.base!r}")
+            raise GeometryError(
+                f"{name}.base: must be two finite numbers (x, y) in m, got {self.base!r}"
+            )
         if not _finite(self.base_angle):
-            raise GeometryError(f"{name}.base_angle: must be a finite angle in rad, "
-                                f"got {self.base_angle!r}")
+            raise GeometryError(
+                f"{name}.base_angle: must be a finite angle in rad, got {self.base_angle!r}"
+            )
         if len(self.link_lengths) == 0:
             raise GeometryError(f"{name}.link_lengths: must list at least one link, got []")
         for k, length in enumerate(self.link_lengths):
             if not (_finite(length) and length > 0):
-                raise GeometryError(f"{name}.link_lengths[{k}]: must be a positive length in "
-                                    f"m, got {length!r}")
+                raise GeometryError(
+                    f"{name}.link_lengths[{k}]: must be a positive length in m, got {length!r}"
+                )
         return self
 
     @property
@@ -141,6 +153,7 @@ class PlanarTeam:
     """Arms whose joints are concatenated in q (arm after arm); `holders`: the arms whose tips
     hold the object (the force is drawn at the first one's tip); `object_links`: the (arm, link)
     pairs, 0-based, that are the held object."""
+
     arms: tuple[PlanarArm, ...]
     holders: tuple[int, ...] = ()
     object_links: tuple[tuple[int, int], ...] = ()
@@ -157,14 +170,21 @@ class PlanarTeam:
             arm.check(f"arms[{i}]")
         for k, i in enumerate(self.holders):
             if not (isinstance(i, int) and 0 <= i < len(self.arms)):
-                raise GeometryError(f"holders[{k}]: must be an arm index 0..{len(self.arms) - 1}"
-                                    f", got {i!r}")
+                raise GeometryError(
+                    f"holders[{k}]: must be an arm index 0..{len(self.arms) - 1}, got {i!r}"
+                )
         for k, pair in enumerate(self.object_links):
-            ok = (len(pair) == 2 and isinstance(pair[0], int) and 0 <= pair[0] < len(self.arms)
-                  and isinstance(pair[1], int) and 0 <= pair[1] < self.arms[pair[0]].num_joints)
+            ok = (
+                len(pair) == 2
+                and isinstance(pair[0], int)
+                and 0 <= pair[0] < len(self.arms)
+                and isinstance(pair[1], int)
+                and 0 <= pair[1] < self.arms[pair[0]].num_joints
+            )
             if not ok:
-                raise GeometryError(f"object_links[{k}]: must be (arm, link) of an existing "
-                                    f"link, got {pair!r}")
+                raise GeometryError(
+                    f"object_links[{k}]: must be (arm, link) of an existing link, got {pair!r}"
+                )
 
     @property
     def num_positions(self) -> int:
@@ -198,10 +218,15 @@ def _finite(value) -> bool:
 def paper_team() -> PlanarTeam:
     """Section 6's pair: robot 1 (links 1, 1, 0.5 m) at (0, 0), robot 2 (1, 0.5 m) at (1, 0);
     q = (q11, q12, q13, q21, q22); both tips hold the object, which is the two last links."""
-    arms = tuple(PlanarArm(tuple(base), tuple(lengths))
-                 for base, lengths in zip(BASE_POSITIONS, LINK_LENGTHS))
-    return PlanarTeam(arms, holders=(1, 0),
-                      object_links=tuple((i, arm.num_joints - 1) for i, arm in enumerate(arms)))
+    arms = tuple(
+        PlanarArm(tuple(base), tuple(lengths))
+        for base, lengths in zip(BASE_POSITIONS, LINK_LENGTHS)
+    )
+    return PlanarTeam(
+        arms,
+        holders=(1, 0),
+        object_links=tuple((i, arm.num_joints - 1) for i, arm in enumerate(arms)),
+    )
 
 
 def drawing_team(team) -> PlanarTeam:
@@ -209,11 +234,16 @@ def drawing_team(team) -> PlanarTeam:
     object is a bar through its grasps on the carrying arm's last link; the force is drawn at
     the tip of the arm whose constraint comes first in lambda."""
     from .team import PaperTeam
+
     if isinstance(team, PaperTeam):
         return paper_team()
     d, k = team.description, team.kinematics
-    arms = tuple(PlanarArm(tuple(a.base), tuple(link.length for link in a.links),
-                           math.radians(a.base_angle_deg)) for a in d.arms)
+    arms = tuple(
+        PlanarArm(
+            tuple(a.base), tuple(link.length for link in a.links), math.radians(a.base_angle_deg)
+        )
+        for a in d.arms
+    )
     grasps = d.object.grasps
     xs = [g.position[0] for g in grasps]
     g0 = grasps[0]
@@ -225,8 +255,14 @@ def drawing_team(team) -> PlanarTeam:
     x, y = c * dx + s * dy, -s * dx + c * dy
     carrier = int(k.carrier)
     length = arms[carrier].link_lengths[-1]
-    bar = (carrier, len(arms[carrier].link_lengths) - 1, length + x, y,
-           -math.radians(g0.angle_deg), max(xs) - min(xs) + 2 * OBJECT_WIDTH)
+    bar = (
+        carrier,
+        len(arms[carrier].link_lengths) - 1,
+        length + x,
+        y,
+        -math.radians(g0.angle_deg),
+        max(xs) - min(xs) + 2 * OBJECT_WIDTH,
+    )
     return PlanarTeam(arms, holders=(int(k.holders[0]), carrier), object_bar=bar)
 
 
@@ -234,11 +270,13 @@ def paper_desired_path(q2_desired) -> np.ndarray:
     """The desired object path of the paper's pair: the common tip through the closed chain
     (q = Omega(q2^d), q2^d) at each sample of q2^d (2, n); returns (2, n) in m."""
     q2_desired = np.asarray(q2_desired, float)
-    return np.array([kinematics.tip_positions(kinematics.closed_chain_pose(q2))[0]
-                     for q2 in q2_desired.T]).T
+    return np.array(
+        [kinematics.tip_positions(kinematics.closed_chain_pose(q2))[0] for q2 in q2_desired.T]
+    ).T
 
 
 # ---------------------------------------------------------------- the drawing diagram
+
 
 class ArmScene:
     """The drawing Diagram of a team on a Meshcat (`self.diagram`, named arm_scene):
@@ -265,12 +303,17 @@ class ArmScene:
         self._add_team(plant, draw_links)
         plant.Finalize()
         to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
-        builder.Connect(to_pose.get_output_port(),
-                        scene_graph.get_source_pose_port(plant.get_source_id()))
+        builder.Connect(
+            to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
+        )
         self.visualizer = MeshcatVisualizer.AddToBuilder(
-            builder, scene_graph, meshcat,
-            MeshcatVisualizerParams(prefix="arms", role=Role.kIllustration,
-                                    delete_on_initialization_event=False))
+            builder,
+            scene_graph,
+            meshcat,
+            MeshcatVisualizerParams(
+                prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
+            ),
+        )
         builder.ExportInput(to_pose.get_input_port(), "q")
         self.diagram = builder.Build()
         self.diagram.set_name("arm_scene")
@@ -283,36 +326,55 @@ class ArmScene:
         object_links = set(team.object_links)
         for i, arm in enumerate(team.arms):
             colour = ARM_RGBA[i % len(ARM_RGBA)]
-            X_WB = RigidTransform(RotationMatrix.MakeZRotation(arm.base_angle),
-                                  [arm.base[0], arm.base[1], 0.0])
+            X_WB = RigidTransform(
+                RotationMatrix.MakeZRotation(arm.base_angle), [arm.base[0], arm.base[1], 0.0]
+            )
             world = plant.world_body()
             # a mount under the base, in the plane (fixed to the world)
             plant.RegisterVisualGeometry(
-                world, RigidTransform([arm.base[0], arm.base[1] - 0.06, -0.01]),
-                Box(0.2, 0.08, THICKNESS), f"arm{i}_mount", _diffuse(MOUNT_RGBA))
+                world,
+                RigidTransform([arm.base[0], arm.base[1] - 0.06, -0.01]),
+                Box(0.2, 0.08, THICKNESS),
+                f"arm{i}_mount",
+                _diffuse(MOUNT_RGBA),
+            )
             parent_frame, X_PJ = world.body_frame(), X_WB
             for k, length in enumerate(arm.link_lengths):
-                body = plant.AddRigidBody(f"arm{i}_link{k}", SpatialInertia.SolidBoxWithMass(
-                    1.0, length, LINK_WIDTH, THICKNESS))
-                frame = plant.AddFrame(FixedOffsetFrame(f"arm{i}_joint{k}_parent", parent_frame,
-                                                       X_PJ))
-                plant.AddJoint(RevoluteJoint(f"arm{i}_joint{k}", frame, body.body_frame(),
-                                             [0.0, 0.0, 1.0]))
+                body = plant.AddRigidBody(
+                    f"arm{i}_link{k}",
+                    SpatialInertia.SolidBoxWithMass(1.0, length, LINK_WIDTH, THICKNESS),
+                )
+                frame = plant.AddFrame(
+                    FixedOffsetFrame(f"arm{i}_joint{k}_parent", parent_frame, X_PJ)
+                )
+                plant.AddJoint(
+                    RevoluteJoint(f"arm{i}_joint{k}", frame, body.body_frame(), [0.0, 0.0, 1.0])
+                )
                 held = (i, k) in object_links
                 if draw_links:
                     plant.RegisterVisualGeometry(
-                        body, RigidTransform([length / 2, 0.0, 0.0]),
+                        body,
+                        RigidTransform([length / 2, 0.0, 0.0]),
                         Box(length, OBJECT_WIDTH if held else LINK_WIDTH, THICKNESS),
-                        f"arm{i}_link{k}", _diffuse(OBJECT_RGBA if held else colour))
+                        f"arm{i}_link{k}",
+                        _diffuse(OBJECT_RGBA if held else colour),
+                    )
                 plant.RegisterVisualGeometry(
-                    body, RigidTransform(), Cylinder(JOINT_RADIUS, 1.5 * THICKNESS),
-                    f"arm{i}_joint{k}", _diffuse(JOINT_RGBA))
+                    body,
+                    RigidTransform(),
+                    Cylinder(JOINT_RADIUS, 1.5 * THICKNESS),
+                    f"arm{i}_joint{k}",
+                    _diffuse(JOINT_RGBA),
+                )
                 if team.object_bar and team.object_bar[:2] == (i, k):
                     _, _, x, y, angle, bar = team.object_bar
                     plant.RegisterVisualGeometry(
-                        body, RigidTransform(RotationMatrix.MakeZRotation(angle), [x, y, 0.0]),
-                        Box(bar, OBJECT_WIDTH, THICKNESS), f"arm{i}_object",
-                        _diffuse(OBJECT_RGBA))
+                        body,
+                        RigidTransform(RotationMatrix.MakeZRotation(angle), [x, y, 0.0]),
+                        Box(bar, OBJECT_WIDTH, THICKNESS),
+                        f"arm{i}_object",
+                        _diffuse(OBJECT_RGBA),
+                    )
                 parent_frame, X_PJ = body.body_frame(), RigidTransform([length, 0.0, 0.0])
 
     def publish(self, t: float, q) -> None:
@@ -324,12 +386,14 @@ class ArmScene:
 
 # ---------------------------------------------------------------- a recording
 
+
 @dc.dataclass(frozen=True)
 class View:
     """The planar view's bounds (m), as passed to Meshcat.Set2dRenderMode. Meshcat keeps
     xmin, ymin and ymax and sets the right edge by the window's aspect ratio, so a window of
     height H shows the point (x, y) at the pixel ((x - xmin) s, (ymax - y) s), s = H /
     (ymax - ymin)."""
+
     xmin: float
     xmax: float
     ymin: float
@@ -359,7 +423,7 @@ def ribbon(points, width: float, z: float = PATH_Z) -> tuple[np.ndarray, np.ndar
     vertices (3, 2n) and triangles (3, 2(n-1)) of a triangle mesh: WebGL draws Meshcat's lines
     one pixel wide whatever their line_width."""
     points = np.asarray(points, float)
-    keep = np.r_[True, np.hypot(*np.diff(points, axis=1)) > 1e-9]   # no zero-length segments
+    keep = np.r_[True, np.hypot(*np.diff(points, axis=1)) > 1e-9]  # no zero-length segments
     points = points[:, keep]
     if points.shape[1] < 2:
         points = np.c_[points, points + [[1e-6], [0.0]]]
@@ -371,8 +435,9 @@ def ribbon(points, width: float, z: float = PATH_Z) -> tuple[np.ndarray, np.ndar
     vertices = np.empty((3, 2 * n))
     vertices[:2, 0::2], vertices[:2, 1::2], vertices[2] = left, right, z
     k = np.arange(n - 1)
-    faces = np.hstack([np.vstack([2 * k, 2 * k + 1, 2 * k + 2]),
-                       np.vstack([2 * k + 1, 2 * k + 3, 2 * k + 2])]).astype(np.int32)
+    faces = np.hstack(
+        [np.vstack([2 * k, 2 * k + 1, 2 * k + 2]), np.vstack([2 * k + 1, 2 * k + 3, 2 * k + 2])]
+    ).astype(np.int32)
     return np.asfortranarray(vertices), np.asfortranarray(faces)
 
 
@@ -381,8 +446,9 @@ def _arrow(meshcat: Meshcat, path: str, rgba: Rgba) -> None:
     meshcat.SetObject(f"{path}/head", MeshcatCone(HEAD_LENGTH, HEAD_RADIUS, HEAD_RADIUS), rgba)
 
 
-def _set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = None,
-               z: float = ARROW_Z) -> None:
+def _set_arrow(
+    meshcat: Meshcat, path: str, origin, vector, t: float | None = None, z: float = ARROW_Z
+) -> None:
     """The arrow at `path` from `origin` along `vector` (both in the plane, m): its group's
     z axis along the vector, a shaft (a unit cylinder scaled to length) and a cone whose point
     is at the arrow's end (shrunk with arrows shorter than the head)."""
@@ -394,8 +460,9 @@ def _set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = No
     shaft = max(length - head * HEAD_LENGTH, 1e-4)
     meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, shaft / 2]), t)
     meshcat.SetProperty(f"{path}/shaft", "scale", [1.0, 1.0, shaft], t)
-    meshcat.SetTransform(f"{path}/head", RigidTransform(
-        RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length]), t)
+    meshcat.SetTransform(
+        f"{path}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length]), t
+    )
     meshcat.SetProperty(f"{path}/head", "scale", [head, head, head], t)
 
 
@@ -403,6 +470,7 @@ def _set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = No
 class Replay:
     """What a recording draws, sampled at the logged times: q (team's q, n), the force (2, n)
     and desired force (2, n) at the grasp in N, the desired object path (2, m) in m."""
+
     times: np.ndarray
     q: np.ndarray
     force: np.ndarray | None = None
@@ -415,26 +483,36 @@ class Replay:
         lambda, lambda_desired, q2_desired) or a mm_drake.trials.TrialLog. The desired path is
         the paper's (paper_desired_path of q2_desired) when not given and the team is the
         paper's."""
-        get = (log.get if hasattr(log, "get")
-               else lambda name: getattr(log, {"lambda": "lambda_"}.get(name, name), None))
+        get = (
+            log.get
+            if hasattr(log, "get")
+            else lambda name: getattr(log, {"lambda": "lambda_"}.get(name, name), None)
+        )
         times, state = get("times"), get("state")
         for name, value in (("times", times), ("state", state)):
             if value is None:
-                raise GeometryError(f"log.{name}: missing; a trial log has times, state, "
-                                    "lambda, lambda_desired and q2_desired")
+                raise GeometryError(
+                    f"log.{name}: missing; a trial log has times, state, "
+                    "lambda, lambda_desired and q2_desired"
+                )
         times, state = np.asarray(times, float), np.asarray(state, float)
         n = team.num_positions
         if state.ndim != 2 or state.shape[0] < n or state.shape[1] != times.shape[0]:
-            raise GeometryError(f"log.state: must be ({n} positions [+ velocities], "
-                                f"{times.shape[0]} samples), got shape {state.shape}")
+            raise GeometryError(
+                f"log.state: must be ({n} positions [+ velocities], "
+                f"{times.shape[0]} samples), got shape {state.shape}"
+            )
         force, desired = (get(name) for name in ("lambda", "lambda_desired"))
         q2_desired = get("q2_desired")
         if desired_path is None and q2_desired is not None and team == paper_team():
             desired_path = paper_desired_path(q2_desired)
-        return cls(times, state[:n],
-                   None if force is None else np.asarray(force, float)[:2],
-                   None if desired is None else np.asarray(desired, float)[:2],
-                   None if desired_path is None else np.asarray(desired_path, float))
+        return cls(
+            times,
+            state[:n],
+            None if force is None else np.asarray(force, float)[:2],
+            None if desired is None else np.asarray(desired, float)[:2],
+            None if desired_path is None else np.asarray(desired_path, float),
+        )
 
     def sample_period(self) -> float:
         """The logs' sample period, s (1 s for a single sample)."""
@@ -469,12 +547,18 @@ def record(scene: ArmScene, replay: Replay, fps: float = FPS, set_camera: bool =
     before the recording plays and the last once it has played."""
     meshcat, team = scene.meshcat, scene.team
     frames = replay.frames(fps)
-    rate = 1.0 / (replay.stride(fps) * replay.sample_period())   # plays in real time
+    rate = 1.0 / (replay.stride(fps) * replay.sample_period())  # plays in real time
     arrows = []
     if team.holders:
         if replay.desired_force is not None:
-            arrows.append((f"{PREFIX}/desired_force", replay.desired_force,
-                           _rgba(DESIRED_FORCE_RGBA), ARROW_Z - 0.02))
+            arrows.append(
+                (
+                    f"{PREFIX}/desired_force",
+                    replay.desired_force,
+                    _rgba(DESIRED_FORCE_RGBA),
+                    ARROW_Z - 0.02,
+                )
+            )
         if replay.force is not None:
             arrows.append((f"{PREFIX}/force", replay.force, _rgba(FORCE_RGBA), ARROW_Z))
     for path, _, rgba, _ in arrows:
@@ -491,10 +575,10 @@ def record(scene: ArmScene, replay: Replay, fps: float = FPS, set_camera: bool =
             _set_arrow(meshcat, path, grasp, FORCE_SCALE * force[:, index], t, z)
 
     meshcat.DeleteRecording()
-    draw(frames[0], 0.0)                       # the pose before the recording plays
+    draw(frames[0], 0.0)  # the pose before the recording plays
     meshcat.StartRecording(rate, set_visualizations_while_recording=False)
     for frame, index in enumerate(frames):
-        draw(index, (frame + 0.5) / rate)      # mid-frame: the frame number floors to `frame`
+        draw(index, (frame + 0.5) / rate)  # mid-frame: the frame number floors to `frame`
     meshcat.StopRecording()
     meshcat.PublishRecording()
     view = replay.view(team)
@@ -509,6 +593,7 @@ def offline_meshcat() -> Meshcat:
     import logging
 
     from pydrake.common import configure_logging  # noqa: F401  (sets up drake's logger)
+
     logger = logging.getLogger("drake")
     level = logger.level
     logger.setLevel(max(level, logging.WARNING))
@@ -518,8 +603,9 @@ def offline_meshcat() -> Meshcat:
         logger.setLevel(level)
 
 
-def recording_html(replay: Replay, team: PlanarTeam | None = None,
-                   draw_links: bool = True) -> tuple[str, View]:
+def recording_html(
+    replay: Replay, team: PlanarTeam | None = None, draw_links: bool = True
+) -> tuple[str, View]:
     """One self-contained HTML page of the recording, and its view."""
     team = team if team is not None else paper_team()
     meshcat = offline_meshcat()
@@ -541,24 +627,29 @@ def logged_trials(results_dir) -> dict[int, pathlib.Path]:
     return found
 
 
-def write_recording(results_dir, trial: int, team: PlanarTeam | None = None,
-                    desired_path=None) -> pathlib.Path:
+def write_recording(
+    results_dir, trial: int, team: PlanarTeam | None = None, desired_path=None
+) -> pathlib.Path:
     """results_dir/figures/trial_NNNN.html from logs/trial_NNNN.npz; returns its path.
     desired_path: a function of the log's times giving the desired object path (2, samples)
     (default: the paper's pair's)."""
     log_path = pathlib.Path(results_dir) / "logs" / f"trial_{trial:04d}.npz"
     if not log_path.exists():
-        raise FileNotFoundError(f"{log_path}: no log of trial {trial} (only kept trials have "
-                                "one: keep_logs and the last)")
+        raise FileNotFoundError(
+            f"{log_path}: no log of trial {trial} (only kept trials have "
+            "one: keep_logs and the last)"
+        )
     team = team if team is not None else paper_team()
     with np.load(log_path) as data:
         log = {name: data[name] for name in data.files}
     try:
-        path_points = (desired_path(log["times"]) if desired_path is not None
-                       and "times" in log else None)
+        path_points = (
+            desired_path(log["times"]) if desired_path is not None and "times" in log else None
+        )
         replay = Replay.from_log(log, team, path_points)
     except GeometryError as error:
         from .results import ResultsError
+
         raise ResultsError(f"{log_path}: {error}") from None
     html, _ = recording_html(replay, team)
     path = recording_path(results_dir, trial)
@@ -569,8 +660,9 @@ def write_recording(results_dir, trial: int, team: PlanarTeam | None = None,
     return path
 
 
-def write_recordings(results_dir, trials=None, team: PlanarTeam | None = None,
-                     desired_path=None) -> list[pathlib.Path]:
+def write_recordings(
+    results_dir, trials=None, team: PlanarTeam | None = None, desired_path=None
+) -> list[pathlib.Path]:
     """A recording for each kept trial (default: every log in results_dir/logs); returns the
     paths written."""
     logs = logged_trials(results_dir)
@@ -579,6 +671,7 @@ def write_recordings(results_dir, trials=None, team: PlanarTeam | None = None,
 
 
 # ---------------------------------------------------------------- the live view
+
 
 class LiveView:
     """`mm-drake run --meshcat`: a Meshcat server on this machine (localhost, the first free
@@ -589,13 +682,16 @@ class LiveView:
     offered if it was skipped. Nothing is added to the simulated diagram, so the trials run as
     fast as without the view. The view lives as long as the process (`wait()`)."""
 
-    def __init__(self, team: PlanarTeam | None = None, port: int | None = None,
-                 clock=time.monotonic):
+    def __init__(
+        self, team: PlanarTeam | None = None, port: int | None = None, clock=time.monotonic
+    ):
         from .config import ConfigError
+
         self.team = team if team is not None else paper_team()
         try:
-            self.meshcat = Meshcat(MeshcatParams(host="localhost", port=port,
-                                                 show_stats_plot=False))
+            self.meshcat = Meshcat(
+                MeshcatParams(host="localhost", port=port, show_stats_plot=False)
+            )
         except RuntimeError as error:
             raise ConfigError(f"--meshcat: could not start a Meshcat server: {error}") from None
         self.scene = ArmScene(self.team, self.meshcat)
@@ -618,7 +714,7 @@ class LiveView:
 
     def show(self, trial: int, log) -> None:
         replay = Replay.from_log(log, self.team)
-        record(self.scene, replay, set_camera=not self.shown)   # a viewer's zoom is kept
+        record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
         self._pending = None
         self.shown.append(trial)
         self._free_at = self._clock() + float(replay.times[-1] - replay.times[0])
@@ -634,8 +730,10 @@ class LiveView:
         if not sys.stdin.isatty():
             return
         try:
-            input(f"mm-drake: the live view at {self.url} closes with this command; press "
-                  "Enter to end it ")
+            input(
+                f"mm-drake: the live view at {self.url} closes with this command; press "
+                "Enter to end it "
+            )
         except (EOFError, KeyboardInterrupt):
             print()
 
@@ -653,25 +751,40 @@ def find_browser() -> str | None:
     return None
 
 
-def screenshot(page, png, size=(1000, 800), budget_ms: int = 10000, browser=None,
-               timeout_s: float = 120.0) -> pathlib.Path:
+def screenshot(
+    page, png, size=(1000, 800), budget_ms: int = 10000, browser=None, timeout_s: float = 120.0
+) -> pathlib.Path:
     """A PNG of the page (a file or a URL) as headless Chromium renders it, WebGL in software
     (SwiftShader), after `budget_ms` of the page's virtual time (a recording has played)."""
     browser = browser or find_browser()
     if browser is None:
-        raise FileNotFoundError("no headless Chromium on PATH (Debian's "
-                                "chromium-headless-shell; scripts/setup.sh installs it)")
+        raise FileNotFoundError(
+            "no headless Chromium on PATH (Debian's "
+            "chromium-headless-shell; scripts/setup.sh installs it)"
+        )
     page = str(page)
     url = page if re.match(r"^[a-z]+://", page) else pathlib.Path(page).resolve().as_uri()
     png = pathlib.Path(png).resolve()
     headless = [] if pathlib.Path(browser).name == "chromium-headless-shell" else ["--headless"]
     with tempfile.TemporaryDirectory() as profile:
         subprocess.run(
-            [browser, *headless, "--no-sandbox", "--use-angle=swiftshader",
-             "--enable-unsafe-swiftshader", "--hide-scrollbars", f"--user-data-dir={profile}",
-             f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={budget_ms}",
-             f"--screenshot={png}", url],
-            check=True, capture_output=True, timeout=timeout_s)
+            [
+                browser,
+                *headless,
+                "--no-sandbox",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--hide-scrollbars",
+                f"--user-data-dir={profile}",
+                f"--window-size={size[0]},{size[1]}",
+                f"--virtual-time-budget={budget_ms}",
+                f"--screenshot={png}",
+                url,
+            ],
+            check=True,
+            capture_output=True,
+            timeout=timeout_s,
+        )
     if not png.exists():
         raise RuntimeError(f"{browser} wrote no screenshot of {url}")
     return png

@@ -19,8 +19,8 @@ import numpy as np
 
 @dc.dataclass(frozen=True)
 class NetworkSpec:
-    sizes: tuple            # (inputs, hidden..., outputs), e.g. (6, 20, 20, 5)
-    scales: tuple           # c of each layer's c tanh, one array per layer (hidden: scalar)
+    sizes: tuple  # (inputs, hidden..., outputs), e.g. (6, 20, 20, 5)
+    scales: tuple  # c of each layer's c tanh, one array per layer (hidden: scalar)
     biases: bool = False
 
     @functools.cached_property
@@ -47,19 +47,23 @@ class NetworkSpec:
 
     def unpack(self, theta):
         """[(weight (o, i), bias (o,) or None)] per layer, views into theta."""
-        return [(theta[w].reshape(shape), None if b is None else theta[b])
-                for (w, b), shape in zip(self.slices, self.layer_shapes)]
+        return [
+            (theta[w].reshape(shape), None if b is None else theta[b])
+            for (w, b), shape in zip(self.slices, self.layer_shapes)
+        ]
 
     def weight(self, theta, layer: int, row: int, column: int) -> float:
         """One weight, 1-based row and column as in the paper (R(5,5): layer 1, 5, 5)."""
         return self.unpack(theta)[layer][0][row - 1, column - 1]
 
 
-def make_spec(hidden_sizes, hidden_scale: float, output_scale, biases: bool,
-              inputs: int = 6) -> NetworkSpec:
+def make_spec(
+    hidden_sizes, hidden_scale: float, output_scale, biases: bool, inputs: int = 6
+) -> NetworkSpec:
     sizes = (inputs, *hidden_sizes, len(output_scale))
-    scales = tuple([np.float64(hidden_scale)] * len(hidden_sizes)
-                   + [np.asarray(output_scale, dtype=float)])
+    scales = tuple(
+        [np.float64(hidden_scale)] * len(hidden_sizes) + [np.asarray(output_scale, dtype=float)]
+    )
     return NetworkSpec(sizes=sizes, scales=scales, biases=biases)
 
 
@@ -97,11 +101,13 @@ class TorchNetwork:
 
     def __init__(self, spec: NetworkSpec, theta):
         import torch
+
         self.spec = spec
         self._torch = torch
         self.layers = torch.nn.ModuleList(
             torch.nn.Linear(i, o, bias=spec.biases, dtype=torch.float64)
-            for o, i in spec.layer_shapes)
+            for o, i in spec.layer_shapes
+        )
         with torch.no_grad():
             for layer, (W, b) in zip(self.layers, spec.unpack(np.asarray(theta, dtype=float))):
                 layer.weight.copy_(torch.from_numpy(W.copy()))
@@ -147,7 +153,7 @@ def network_forward(theta, z, sizes, unit_scale, biases):
     for layer in range(layers):
         total += sizes[layer + 1]
     trace = np.empty(total)
-    trace[:z.shape[0]] = z
+    trace[: z.shape[0]] = z
     h = z.copy()
     offset, start, unit = 0, z.shape[0], 0
     for layer in range(layers):
@@ -190,8 +196,8 @@ def network_rate(theta, trace, delta_v, learning_rate, sizes, unit_scale, biases
     grad = learning_rate * delta_v
     for layer in range(layers - 1, -1, -1):
         rows, columns = sizes[layer + 1], sizes[layer]
-        t0 = starts[layer + 1]      # this layer's tanh in the trace
-        h0 = starts[layer]          # its input: z, or the previous layer's c * tanh
+        t0 = starts[layer + 1]  # this layer's tanh in the trace
+        h0 = starts[layer]  # its input: z, or the previous layer's c * tanh
         delta = np.empty(rows)
         for r in range(rows):
             t = trace[t0 + r]
@@ -222,8 +228,12 @@ class NetworkEvaluator:
     def __init__(self, spec: NetworkSpec):
         self.spec = spec
         self._sizes = np.array(spec.sizes, dtype=np.int64)
-        self._unit_scale = np.concatenate([np.broadcast_to(np.asarray(c, float), (o,))
-                                           for c, (o, _) in zip(spec.scales, spec.layer_shapes)])
+        self._unit_scale = np.concatenate(
+            [
+                np.broadcast_to(np.asarray(c, float), (o,))
+                for c, (o, _) in zip(spec.scales, spec.layer_shapes)
+            ]
+        )
         self._biases = bool(spec.biases)
 
     def forward(self, theta, z):
@@ -232,5 +242,12 @@ class NetworkEvaluator:
 
     def weight_rate(self, theta, trace, delta_v, learning_rate: float) -> np.ndarray:
         """Theta_dot at Theta and the trace of `forward`, a new array."""
-        return network_rate(theta, trace, np.asarray(delta_v, float), float(learning_rate),
-                            self._sizes, self._unit_scale, self._biases)
+        return network_rate(
+            theta,
+            trace,
+            np.asarray(delta_v, float),
+            float(learning_rate),
+            self._sizes,
+            self._unit_scale,
+            self._biases,
+        )

@@ -30,6 +30,7 @@ One derivative evaluation at (t, X):
 weights carried over) and returns one row per trial with the metrics of mm_drake.trials (L2
 norms by the trapezoid rule on the samples at every step) and the wall times.
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -42,35 +43,38 @@ from .config import Config, ScenarioConfig
 from .network import initial_weights, make_spec
 from .parameters import BASE_POSITIONS, LINK_LENGTHS
 
-ARM1 = np.array(LINK_LENGTHS[0])   # robot 1's links, m
-ARM2 = np.array(LINK_LENGTHS[1])   # robot 2's links, m
+ARM1 = np.array(LINK_LENGTHS[0])  # robot 1's links, m
+ARM2 = np.array(LINK_LENGTHS[1])  # robot 2's links, m
 BASE1 = np.array(BASE_POSITIONS[0])
 BASE2 = np.array(BASE_POSITIONS[1])
-E1 = np.eye(5)[:3]   # selects x1 = qbar1 - Omega(qbar2) (3 x 5)
-E2 = np.eye(5)[3:]   # selects x2 = qbar2 (2 x 5)
+E1 = np.eye(5)[:3]  # selects x1 = qbar1 - Omega(qbar2) (3 x 5)
+E2 = np.eye(5)[3:]  # selects x2 = qbar2 (2 x 5)
 NORMALIZATION_SAMPLES = 401  # samples of the task for the input normalisation, as the diagram
 
 # the Butcher tableaux (c, a, b) of the fixed-step schemes
 TABLEAUX = {
-    "rk4": ((0.0, 0.5, 0.5, 1.0),
-            ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
-            (1 / 6, 1 / 3, 1 / 3, 1 / 6)),
+    "rk4": (
+        (0.0, 0.5, 0.5, 1.0),
+        ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
+        (1 / 6, 1 / 3, 1 / 3, 1 / 6),
+    ),
     # Kutta's third-order method, the tableau of Drake's RungeKutta3Integrator
-    "rk3": ((0.0, 0.5, 1.0),
-            ((), (0.5,), (-1.0, 2.0)),
-            (1 / 6, 2 / 3, 1 / 6)),
+    "rk3": ((0.0, 0.5, 1.0), ((), (0.5,), (-1.0, 2.0)), (1 / 6, 2 / 3, 1 / 6)),
 }
 
 
 # ---------------------------------------------------------------- the task (section 6)
 
+
 def third_order_exponential(t: float, start, end, alpha: float):
     """y = y0 + d - d (1 + a t + a^2 t^2 / 2) e^(-a t), d = yf - y0: (y, y', y'')."""
     start, d = np.asarray(start, float), np.asarray(end, float) - np.asarray(start, float)
     e = math.exp(-alpha * t)
-    return (start + d - d * (1 + alpha * t + 0.5 * (alpha * t) ** 2) * e,
-            d * 0.5 * alpha ** 3 * t ** 2 * e,
-            d * alpha ** 3 * (t - 0.5 * alpha * t ** 2) * e)
+    return (
+        start + d - d * (1 + alpha * t + 0.5 * (alpha * t) ** 2) * e,
+        d * 0.5 * alpha**3 * t**2 * e,
+        d * alpha**3 * (t - 0.5 * alpha * t**2) * e,
+    )
 
 
 @dc.dataclass(frozen=True)
@@ -90,8 +94,9 @@ class Task:
 
 def input_normalization(task: Task, duration: float):
     """(centre, half-range) of each network input (q2, q2dot, q2ddot) over the desired task."""
-    samples = np.array([np.concatenate(task.at(t)[:3])
-                        for t in np.linspace(0.0, duration, NORMALIZATION_SAMPLES)])
+    samples = np.array(
+        [np.concatenate(task.at(t)[:3]) for t in np.linspace(0.0, duration, NORMALIZATION_SAMPLES)]
+    )
     low, high = samples.min(axis=0), samples.max(axis=0)
     half = (high - low) / 2
     return (high + low) / 2, np.where(half > 1e-12, half, 1.0)
@@ -99,23 +104,29 @@ def input_normalization(task: Task, duration: float):
 
 # ---------------------------------------------------------------- dynamics (Appendix G)
 
+
 def mass_matrix(q, c3, c2) -> np.ndarray:
     """M = diag(M1, M2), Appendix G with the corrected M1[1,1]; c3 = (c1..c6) of robot 1,
     c2 = (c4, c5, c6) of robot 2."""
     c1, cc2, cc3, c4, c5, c6 = c3
     d4, d5, d6 = c2
-    cos2, cos3, cos23, cos22 = math.cos(q[1]), math.cos(q[2]), math.cos(q[1] + q[2]), \
-        math.cos(q[4])
-    M1 = np.array([
-        [c1 + c4 + c6 + 2 * c5 * cos2 + 2 * cc2 * cos3 + 2 * cc3 * cos23,
-         c1 + c4 + c5 * cos2 + 2 * cc2 * cos3 + cc3 * cos23,
-         c1 + cc2 * cos3 + cc3 * cos23],
-        [c1 + c4 + c5 * cos2 + 2 * cc2 * cos3 + cc3 * cos23,
-         c1 + c4 + 2 * cc2 * cos3,
-         c1 + cc2 * cos3],
-        [c1 + cc2 * cos3 + cc3 * cos23, c1 + cc2 * cos3, c1]])
-    M2 = np.array([[d4 + d6 + 2 * d5 * cos22, d4 + d5 * cos22],
-                   [d4 + d5 * cos22, d4]])
+    cos2, cos3, cos23, cos22 = math.cos(q[1]), math.cos(q[2]), math.cos(q[1] + q[2]), math.cos(q[4])
+    M1 = np.array(
+        [
+            [
+                c1 + c4 + c6 + 2 * c5 * cos2 + 2 * cc2 * cos3 + 2 * cc3 * cos23,
+                c1 + c4 + c5 * cos2 + 2 * cc2 * cos3 + cc3 * cos23,
+                c1 + cc2 * cos3 + cc3 * cos23,
+            ],
+            [
+                c1 + c4 + c5 * cos2 + 2 * cc2 * cos3 + cc3 * cos23,
+                c1 + c4 + 2 * cc2 * cos3,
+                c1 + cc2 * cos3,
+            ],
+            [c1 + cc2 * cos3 + cc3 * cos23, c1 + cc2 * cos3, c1],
+        ]
+    )
+    M2 = np.array([[d4 + d6 + 2 * d5 * cos22, d4 + d5 * cos22], [d4 + d5 * cos22, d4]])
     M = np.zeros((5, 5))
     M[:3, :3], M[3:, 3:] = M1, M2
     return M
@@ -125,16 +136,22 @@ def mass_matrix_gradient(q, c3, c2) -> np.ndarray:
     """dM/dq as (5, 5, 5): [:, :, k] = dM/dq_k (only q12, q13, q22 appear in M)."""
     _, cc2, cc3, _, c5, _ = c3
     d5 = c2[1]
-    sin2, sin3, sin23, sin22 = math.sin(q[1]), math.sin(q[2]), math.sin(q[1] + q[2]), \
-        math.sin(q[4])
+    sin2, sin3, sin23, sin22 = math.sin(q[1]), math.sin(q[2]), math.sin(q[1] + q[2]), math.sin(q[4])
     dM = np.zeros((5, 5, 5))
-    dM[:3, :3, 1] = [[-2 * c5 * sin2 - 2 * cc3 * sin23, -c5 * sin2 - cc3 * sin23, -cc3 * sin23],
-                     [-c5 * sin2 - cc3 * sin23, 0.0, 0.0],
-                     [-cc3 * sin23, 0.0, 0.0]]
-    dM[:3, :3, 2] = [[-2 * cc2 * sin3 - 2 * cc3 * sin23, -2 * cc2 * sin3 - cc3 * sin23,
-                      -cc2 * sin3 - cc3 * sin23],
-                     [-2 * cc2 * sin3 - cc3 * sin23, -2 * cc2 * sin3, -cc2 * sin3],
-                     [-cc2 * sin3 - cc3 * sin23, -cc2 * sin3, 0.0]]
+    dM[:3, :3, 1] = [
+        [-2 * c5 * sin2 - 2 * cc3 * sin23, -c5 * sin2 - cc3 * sin23, -cc3 * sin23],
+        [-c5 * sin2 - cc3 * sin23, 0.0, 0.0],
+        [-cc3 * sin23, 0.0, 0.0],
+    ]
+    dM[:3, :3, 2] = [
+        [
+            -2 * cc2 * sin3 - 2 * cc3 * sin23,
+            -2 * cc2 * sin3 - cc3 * sin23,
+            -cc2 * sin3 - cc3 * sin23,
+        ],
+        [-2 * cc2 * sin3 - cc3 * sin23, -2 * cc2 * sin3, -cc2 * sin3],
+        [-cc2 * sin3 - cc3 * sin23, -cc2 * sin3, 0.0],
+    ]
     dM[3:, 3:, 4] = [[-2 * d5 * sin22, -d5 * sin22], [-d5 * sin22, 0.0]]
     return dM
 
@@ -143,13 +160,13 @@ def bias(q, qdot, c3, c2) -> np.ndarray:
     """h = C(q, qdot) qdot with C from the Christoffel symbols of M (no gravity):
     h_i = sum_jk (dM_ij/dq_k - 1/2 dM_jk/dq_i) qdot_j qdot_k."""
     dM = mass_matrix_gradient(q, c3, c2)
-    return (np.einsum("ijk,j,k->i", dM, qdot, qdot)
-            - 0.5 * np.einsum("jki,j,k->i", dM, qdot, qdot))
+    return np.einsum("ijk,j,k->i", dM, qdot, qdot) - 0.5 * np.einsum("jki,j,k->i", dM, qdot, qdot)
 
 
 # ---------------------------------------------------------------- kinematics (section 6)
 # Points of the plane as complex numbers x + i y: link k of a chain is l_k e^(i theta_k) with
 # theta_k the sum of the joint angles up to k; d/dq_j of it is i times it for j <= k.
+
 
 def _links(angles, lengths) -> np.ndarray:
     """The links of a planar chain as complex vectors, (n,)."""
@@ -164,23 +181,24 @@ def _tip_jacobian(links) -> np.ndarray:
 def constraint(q) -> np.ndarray:
     """phi1..phi3: tip x and tip y of robot 1 minus those of robot 2, and the orientation
     mismatch q11 + q12 + q13 - q21 - q22 + pi (the two last links form one common link)."""
-    gap = (BASE1 @ (1, 1j) + _links(q[:3], ARM1).sum()) - (BASE2 @ (1, 1j)
-                                                            + _links(q[3:], ARM2).sum())
+    gap = (BASE1 @ (1, 1j) + _links(q[:3], ARM1).sum()) - (
+        BASE2 @ (1, 1j) + _links(q[3:], ARM2).sum()
+    )
     return np.array([gap.real, gap.imag, q[:3].sum() - q[3:].sum() + math.pi])
 
 
 def constraint_jacobian(q) -> np.ndarray:
     """J = dphi/dq (3, 5)."""
-    tip = np.concatenate([_tip_jacobian(_links(q[:3], ARM1)),
-                          -_tip_jacobian(_links(q[3:], ARM2))])
+    tip = np.concatenate([_tip_jacobian(_links(q[:3], ARM1)), -_tip_jacobian(_links(q[3:], ARM2))])
     return np.array([tip.real, tip.imag, [1.0, 1.0, 1.0, -1.0, -1.0]])
 
 
 def constraint_bias(q, qdot) -> np.ndarray:
     """Jdot qdot (3,): link k turns at the absolute rate w_k, so at zero qddot it accelerates
     by -w_k^2 times itself."""
-    gap = (-(np.cumsum(qdot[:3]) ** 2) @ _links(q[:3], ARM1)
-           + (np.cumsum(qdot[3:]) ** 2) @ _links(q[3:], ARM2))
+    gap = -(np.cumsum(qdot[:3]) ** 2) @ _links(q[:3], ARM1) + (np.cumsum(qdot[3:]) ** 2) @ _links(
+        q[3:], ARM2
+    )
     return np.array([gap.real, gap.imag, 0.0])
 
 
@@ -203,12 +221,13 @@ def omega(q2) -> np.ndarray:
 
 # ---------------------------------------------------------------- the controller (eqs. 3, 6, 7)
 
+
 @dc.dataclass(frozen=True)
 class Reduced:
-    T: np.ndarray        # dQ/dx (5, 5)
-    J: np.ndarray        # the constraint Jacobian at q~ (3, 5)
-    M: np.ndarray        # M~ = T^T M T (5, 5)
-    h: np.ndarray        # h~ = T^T (M Tdot xdot + h) (5,)
+    T: np.ndarray  # dQ/dx (5, 5)
+    J: np.ndarray  # the constraint Jacobian at q~ (3, 5)
+    M: np.ndarray  # M~ = T^T M T (5, 5)
+    h: np.ndarray  # h~ = T^T (M Tdot xdot + h) (5,)
 
 
 def reduced_model(q2, q2dot, c3, c2) -> Reduced:
@@ -218,7 +237,7 @@ def reduced_model(q2, q2dot, c3, c2) -> Reduced:
     J = constraint_jacobian(q)
     J1, J2 = J[:, :3], J[:, 3:]
     T = np.eye(5)
-    T[:3, 3:] = -np.linalg.solve(J1, J2)   # dOmega
+    T[:3, 3:] = -np.linalg.solve(J1, J2)  # dOmega
     xdot = E2.T @ q2dot
     qdot = T @ xdot
     Tdot_xdot = E1.T @ -np.linalg.solve(J1, constraint_bias(q, qdot))
@@ -231,9 +250,10 @@ def hybrid_control(model: Reduced, gains, a, lambda_d):
     split as tau = tau_ff - G lambda (the plant closes the force loop): (tau_ff, G)."""
     T, J = model.T, model.J
     Kf = np.diag(gains.kf)
-    force_rows = E1.T @ Kf @ E1 @ T.T @ J.T           # E1^T Kf E1 T^T J^T (5 x 3)
-    tau_ff = np.linalg.solve(T.T, model.M @ a + model.h + force_rows @ lambda_d
-                             + T.T @ J.T @ lambda_d)
+    force_rows = E1.T @ Kf @ E1 @ T.T @ J.T  # E1^T Kf E1 T^T J^T (5 x 3)
+    tau_ff = np.linalg.solve(
+        T.T, model.M @ a + model.h + force_rows @ lambda_d + T.T @ J.T @ lambda_d
+    )
     return tau_ff, np.linalg.solve(T.T, force_rows)
 
 
@@ -252,14 +272,18 @@ def plant_dynamics(q, qdot, tau_ff, G, c3, c2, baumgarte: float):
     M = mass_matrix(q, c3, c2)
     J = constraint_jacobian(q)
     K = np.block([[M, J.T + G], [J, np.zeros((3, 3))]])
-    rhs = np.concatenate([tau_ff - bias(q, qdot, c3, c2),
-                          -constraint_bias(q, qdot) - 2 * baumgarte * J @ qdot
-                          - baumgarte ** 2 * constraint(q)])
+    rhs = np.concatenate(
+        [
+            tau_ff - bias(q, qdot, c3, c2),
+            -constraint_bias(q, qdot) - 2 * baumgarte * J @ qdot - baumgarte**2 * constraint(q),
+        ]
+    )
     solution = np.linalg.solve(K, rhs)
     return solution[:5], solution[5:]
 
 
 # ---------------------------------------------------------------- the network (section 4)
+
 
 class Network:
     """v = g(Z, Theta): layers h_l = c_l tanh(W_l h_(l-1) + b_l); Theta packs the layers from
@@ -274,11 +298,11 @@ class Network:
     def layers(self, theta):
         out, start = [], 0
         for o, i in self.shapes:
-            W = theta[start:start + o * i].reshape(o, i)
+            W = theta[start : start + o * i].reshape(o, i)
             start += o * i
             b = np.zeros(o)
             if self.biases:
-                b = theta[start:start + o]
+                b = theta[start : start + o]
                 start += o
             out.append((W, b))
         return out
@@ -297,14 +321,16 @@ class Network:
         layers = self.layers(theta)
         grads, g = [], np.asarray(delta_v, float)
         for (W, _), (h, t), c in reversed(list(zip(layers, trace, self.scales))):
-            delta = g * c * (1 - t ** 2)
-            grads.append(np.concatenate([np.outer(delta, h).ravel()]
-                                        + ([delta] if self.biases else [])))
+            delta = g * c * (1 - t**2)
+            grads.append(
+                np.concatenate([np.outer(delta, h).ravel()] + ([delta] if self.biases else []))
+            )
             g = W.T @ delta
         return rate * np.concatenate(grads[::-1])
 
 
 # ---------------------------------------------------------------- the closed loop
+
 
 @dc.dataclass(frozen=True)
 class Gains:
@@ -320,14 +346,21 @@ class ClosedLoop:
         _check_supported(config)
         self.config = config
         t = config.trajectory
-        self.task = Task(np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg),
-                         np.asarray(t.lambda_initial, float), np.asarray(t.lambda_final, float),
-                         t.alpha)
-        self.gains = Gains(*(np.asarray(g, float) for g in
-                             (config.gains.kp, config.gains.kv, config.gains.kf)))
+        self.task = Task(
+            np.radians(t.q2_initial_deg),
+            np.radians(t.q2_final_deg),
+            np.asarray(t.lambda_initial, float),
+            np.asarray(t.lambda_final, float),
+            t.alpha,
+        )
+        self.gains = Gains(
+            *(np.asarray(g, float) for g in (config.gains.kp, config.gains.kv, config.gains.kf))
+        )
         self.true = (config.plant_parameters.three_link, config.plant_parameters.two_link)
-        self.nominal = (config.controller_parameters.three_link,
-                        config.controller_parameters.two_link)
+        self.nominal = (
+            config.controller_parameters.three_link,
+            config.controller_parameters.two_link,
+        )
         self.baumgarte = config.simulation.baumgarte
         w = config.estimator.bandwidth
         # the steady-state Kalman gain of vdot = a, adot = noise with q / r = w^4
@@ -336,19 +369,23 @@ class ClosedLoop:
         n = config.network
         self.network = None
         if n.enabled:
-            self.network = Network((6, *n.hidden_sizes, 5),
-                                   [n.hidden_scale] * len(n.hidden_sizes)
-                                   + [np.asarray(n.output_scale, float)], n.biases)
+            self.network = Network(
+                (6, *n.hidden_sizes, 5),
+                [n.hidden_scale] * len(n.hidden_sizes) + [np.asarray(n.output_scale, float)],
+                n.biases,
+            )
             if normalization is None:
-                normalization = (input_normalization(self.task, config.simulation.trial_duration)
-                                 if n.normalize_inputs else (np.zeros(6), np.ones(6)))
+                normalization = (
+                    input_normalization(self.task, config.simulation.trial_duration)
+                    if n.normalize_inputs
+                    else (np.zeros(6), np.ones(6))
+                )
             self.centre, self.half_range = (np.asarray(a, float) for a in normalization)
         self.theta_size = self.network.size if self.network else 0
 
     def initial_state(self, theta) -> np.ndarray:
         q2 = self.task.q2_start
-        return np.concatenate([omega(q2), q2, np.zeros(5), np.zeros(4),
-                               np.asarray(theta, float)])
+        return np.concatenate([omega(q2), q2, np.zeros(5), np.zeros(4), np.asarray(theta, float)])
 
     def derivative(self, t: float, X):
         """(Xdot, the signals logged at this instant: Delta_v, lambda, lambda^d, q2^d, phi)."""
@@ -367,13 +404,16 @@ class ClosedLoop:
         tau_ff, G = hybrid_control(model, self.gains, a, lambda_d)
         qddot, lambda_ = plant_dynamics(q, qdot, tau_ff, G, *self.true, self.baumgarte)
         acceleration = qddot[3:] if self.exact_acceleration else a_hat
-        delta_v = control_error(model, self.gains, e, edot, q2ddotd - acceleration,
-                                lambda_d, lambda_)
+        delta_v = control_error(
+            model, self.gains, e, edot, q2ddotd - acceleration, lambda_d, lambda_
+        )
         l1, l2 = self.kalman
         estimate_rate = np.concatenate([a_hat + l1 * (q2dot - v_hat), l2 * (q2dot - v_hat)])
-        theta_rate = (self.network.weight_rate(theta, trace, delta_v,
-                                                 self.config.network.learning_rate)
-                      if self.network else np.zeros(0))
+        theta_rate = (
+            self.network.weight_rate(theta, trace, delta_v, self.config.network.learning_rate)
+            if self.network
+            else np.zeros(0)
+        )
         Xdot = np.concatenate([qdot, qddot, estimate_rate, theta_rate])
         return Xdot, (delta_v, lambda_, lambda_d, q2d, constraint(q), q)
 
@@ -404,39 +444,47 @@ class ClosedLoop:
     def _monitor(self, trial: int, t: float, signals) -> None:
         s = self.config.simulation
         residual = np.abs(signals[4]).max()
-        if not (residual <= s.residual_bound
-                and all(np.abs(x).max() <= s.signal_bound for x in signals)):
-            raise RuntimeError(f"numpy loop: trial {trial} diverged at t = {t:.4f} s "
-                               f"(constraint residual {residual:.3g}, bound {s.residual_bound:g})")
+        if not (
+            residual <= s.residual_bound and all(np.abs(x).max() <= s.signal_bound for x in signals)
+        ):
+            raise RuntimeError(
+                f"numpy loop: trial {trial} diverged at t = {t:.4f} s "
+                f"(constraint residual {residual:.3g}, bound {s.residual_bound:g})"
+            )
 
 
 def _l2(times, samples) -> float:
     samples = np.atleast_2d(samples)
-    return math.sqrt(np.trapezoid((samples ** 2).sum(axis=0), times))
+    return math.sqrt(np.trapezoid((samples**2).sum(axis=0), times))
 
 
 def _metrics(times, delta_v, lambda_, lambda_d, q2d, residual, q) -> dict:
     position, force = q2d - q[3:], lambda_d - lambda_
-    return {"mu": _l2(times, delta_v), "position_error": _l2(times, position),
-            "force_error": _l2(times, force),
-            "peak_position_error_deg": float(np.degrees(np.abs(position).max())),
-            "peak_position_error_q21_deg": float(np.degrees(np.abs(position[0]).max())),
-            "peak_position_error_q22_deg": float(np.degrees(np.abs(position[1]).max())),
-            "peak_force_error": float(np.abs(force).max()),
-            "peak_residual": float(np.abs(residual).max())}
+    return {
+        "mu": _l2(times, delta_v),
+        "position_error": _l2(times, position),
+        "force_error": _l2(times, force),
+        "peak_position_error_deg": float(np.degrees(np.abs(position).max())),
+        "peak_position_error_q21_deg": float(np.degrees(np.abs(position[0]).max())),
+        "peak_position_error_q22_deg": float(np.degrees(np.abs(position[1]).max())),
+        "peak_force_error": float(np.abs(force).max()),
+        "peak_residual": float(np.abs(residual).max()),
+    }
 
 
 # ---------------------------------------------------------------- entry point
 
+
 @dc.dataclass
 class NumpyRun:
-    rows: list          # one dict per trial: trial, mu, position_error, force_error, ...
-    theta: np.ndarray   # the weights after the last trial (empty without a network)
-    wall_time: float    # s, all trials (the set-up included)
+    rows: list  # one dict per trial: trial, mu, position_error, force_error, ...
+    theta: np.ndarray  # the weights after the last trial (empty without a network)
+    wall_time: float  # s, all trials (the set-up included)
 
 
-def run_numpy_loop(config: Config, trials: int, theta0=None, normalization=None,
-                   scheme: str = "rk4", progress=None) -> NumpyRun:
+def run_numpy_loop(
+    config: Config, trials: int, theta0=None, normalization=None, scheme: str = "rk4", progress=None
+) -> NumpyRun:
     """`trials` trials of the closed loop of `config` in plain numpy, fixed-step `scheme`
     ("rk4"; "rk3": Drake's RungeKutta3 tableau) at config.simulation.step (the config's
     integration_scheme is Drake's and is not read). theta0: the initial weights (default: the
@@ -465,10 +513,13 @@ def run_numpy_loop(config: Config, trials: int, theta0=None, normalization=None,
     for trial in range(1, trials + 1):
         trial_started = time.perf_counter()
         metrics, end_theta, _ = loop.run_trial(trial, theta, scheme)
-        row = {"trial": trial, **metrics,
-               "weight_norm": float(np.linalg.norm(end_theta)),
-               "max_weight_change": float(np.abs(end_theta - theta).max()) if theta.size else 0.0,
-               "wall_time": time.perf_counter() - trial_started}
+        row = {
+            "trial": trial,
+            **metrics,
+            "weight_norm": float(np.linalg.norm(end_theta)),
+            "max_weight_change": float(np.abs(end_theta - theta).max()) if theta.size else 0.0,
+            "wall_time": time.perf_counter() - trial_started,
+        }
         theta = end_theta
         rows.append(row)
         if progress:
@@ -478,26 +529,40 @@ def run_numpy_loop(config: Config, trials: int, theta0=None, normalization=None,
 
 def _check_supported(config: Config) -> None:
     """One line naming the first setting the numpy loop does not model."""
+
     def refuse(field, value, allowed):
         raise ValueError(f"{field}: the numpy loop supports only {allowed}, got {value!r}")
+
     if config.baseline.kind != "none":
         refuse("baseline.kind", config.baseline.kind, "'none' (the paper's network or v = 0)")
     if config.force_sensor.time_constant != 0:
-        refuse("force_sensor.time_constant", config.force_sensor.time_constant,
-               "0 (the force loop closed in the plant)")
+        refuse(
+            "force_sensor.time_constant",
+            config.force_sensor.time_constant,
+            "0 (the force loop closed in the plant)",
+        )
     default = ScenarioConfig()
     for field in dc.fields(ScenarioConfig):
         value = getattr(config.scenario, field.name)
         if value != getattr(default, field.name):
-            refuse(f"scenario.{field.name}", value, f"{getattr(default, field.name)!r} (the "
-                   "ideal plant)")
+            refuse(
+                f"scenario.{field.name}",
+                value,
+                f"{getattr(default, field.name)!r} (the ideal plant)",
+            )
     if config.network.enabled and config.network.update != "continuous":
         refuse("network.update", config.network.update, "'continuous' (eq. 16 during the trial)")
     s = config.simulation
     if s.publish_period != s.step:
-        refuse("simulation.publish_period", s.publish_period,
-               f"the step {s.step!r} (a sample at every step)")
+        refuse(
+            "simulation.publish_period",
+            s.publish_period,
+            f"the step {s.step!r} (a sample at every step)",
+        )
     steps = s.trial_duration / s.step
     if abs(steps - round(steps)) > 1e-9 * steps:
-        refuse("simulation.trial_duration", s.trial_duration,
-               f"a whole number of steps of {s.step!r} s")
+        refuse(
+            "simulation.trial_duration",
+            s.trial_duration,
+            f"a whole number of steps of {s.step!r} s",
+        )

@@ -10,6 +10,7 @@ which the paper also calls c4, c5, c6 (Appendix G):
 Parameter sets are immutable; constructing one with a missing or non-finite value raises an
 error that names the value.
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -19,6 +20,7 @@ import math
 @dc.dataclass(frozen=True)
 class ThreeLinkParameters:
     """c1..c6 of robot 1 (kg m^2)."""
+
     c1: float
     c2: float
     c3: float
@@ -33,6 +35,7 @@ class ThreeLinkParameters:
 @dc.dataclass(frozen=True)
 class TwoLinkParameters:
     """c4..c6 of robot 2 (kg m^2), the 2-link arm's analogue of robot 1's c4..c6."""
+
     c4: float
     c5: float
     c6: float
@@ -44,6 +47,7 @@ class TwoLinkParameters:
 @dc.dataclass(frozen=True)
 class ModelParameters:
     """The parameters of both arms: a plant (true) or a controller's model (estimated)."""
+
     three_link: ThreeLinkParameters
     two_link: TwoLinkParameters
 
@@ -80,12 +84,14 @@ def _check_finite(params, prefix: str) -> None:
 
 # Table I, "True": what the simulated plant uses.
 TABLE_I_TRUE = ModelParameters.from_lists(
-    (0.313, 0.625, 0.625, 4.168, 5.00, 9.168), (0.313, 0.625, 4.168))
+    (0.313, 0.625, 0.625, 4.168, 5.00, 9.168), (0.313, 0.625, 4.168)
+)
 
 # Table I, "Estimated": the nominal model of the controller (".05" read as 0.05). Not a
 # physical set: c4 c6 - c5^2 < 0 for robot 1, so its M1 is indefinite at some q.
 TABLE_I_ESTIMATED = ModelParameters.from_lists(
-    (0.25, 0.40, 0.05, 1.95, 8.30, 11.00), (0.10, 0.40, 5.50))
+    (0.25, 0.40, 0.05, 1.95, 8.30, 11.00), (0.10, 0.40, 5.50)
+)
 
 # A physical arm set that reproduces TABLE_I_TRUE exactly (m1 is free: there is no gravity).
 # Lengths l, masses m, centre-of-mass offsets lc from each joint, inertias about the COM Izz.

@@ -50,14 +50,14 @@ import numpy as np
 class TeamKinematics(NamedTuple):
     """The geometry of a planar team as arrays (the compiled functions' input)."""
 
-    lengths: np.ndarray      # (n,) link length of each joint's link, m
-    arm: np.ndarray          # (n,) int: the arm of each joint
-    first: np.ndarray        # (N,) int: first joint of each arm
-    last: np.ndarray         # (N,) int: last joint of each arm
-    base: np.ndarray         # (N, 3): base x, y (m) and angle (rad) of each arm
-    carrier: int             # the arm of grasp 0, which carries the object
-    holders: np.ndarray      # (G - 1,) int: the arms of grasps 1 .. G-1
-    relative: np.ndarray     # (G - 1, 3): r_i = (grasp 0)^-1 (grasp i): x, y, angle
+    lengths: np.ndarray  # (n,) link length of each joint's link, m
+    arm: np.ndarray  # (n,) int: the arm of each joint
+    first: np.ndarray  # (N,) int: first joint of each arm
+    last: np.ndarray  # (N,) int: last joint of each arm
+    base: np.ndarray  # (N, 3): base x, y (m) and angle (rad) of each arm
+    carrier: int  # the arm of grasp 0, which carries the object
+    holders: np.ndarray  # (G - 1,) int: the arms of grasps 1 .. G-1
+    relative: np.ndarray  # (G - 1, 3): r_i = (grasp 0)^-1 (grasp i): x, y, angle
 
     @property
     def joints(self) -> int:
@@ -79,14 +79,15 @@ def pack_parameters(A, B, Gamma, gravity) -> np.ndarray:
 @numba.njit(cache=True)
 def unpack_parameters(params, n):
     """(A, B, Gamma, g) views of a flat parameter vector."""
-    A = params[:n * n].reshape((n, n))
-    B = params[n * n:2 * n * n].reshape((n, n))
-    Gamma = params[2 * n * n:2 * n * n + 2 * n].reshape((n, 2))
-    g = params[2 * n * n + 2 * n:2 * n * n + 2 * n + 2]
+    A = params[: n * n].reshape((n, n))
+    B = params[n * n : 2 * n * n].reshape((n, n))
+    Gamma = params[2 * n * n : 2 * n * n + 2 * n].reshape((n, 2))
+    g = params[2 * n * n + 2 * n : 2 * n * n + 2 * n + 2]
     return A, B, Gamma, g
 
 
 # ---------------------------------------------------------------- compiled kernels
+
 
 @numba.njit(cache=True)
 def absolute_angles(q, arm, first, base):
@@ -132,7 +133,7 @@ def closure_terms(q, qdot, lengths, arm, first, last, base, carrier, holders, re
         H = holders[i]
         rx, ry, ra = relative[i, 0], relative[i, 1], relative[i, 2]
         c, s = math.cos(thA), math.sin(thA)
-        ox, oy = c * rx - s * ry, s * rx + c * ry          # R(theta_A) r
+        ox, oy = c * rx - s * ry, s * rx + c * ry  # R(theta_A) r
         row = 3 * i
         phi[row] = tips[A, 0] + ox - tips[H, 0]
         phi[row + 1] = tips[A, 1] + oy - tips[H, 1]
@@ -182,7 +183,7 @@ def joint_dynamics(q, qdot, params, arm, first, last, base):
                 N[a, b] = A[ja, jb] * cd + B[ja, jb] * sd
                 ht[a] += (A[ja, jb] * sd - B[ja, jb] * cd) * omega[jb] * omega[jb]
             c, s = math.cos(theta[ja]), math.sin(theta[ja])
-            gx, gy = -Gamma[ja, 1], Gamma[ja, 0]                 # (-Gamma_y, Gamma_x)
+            gx, gy = -Gamma[ja, 1], Gamma[ja, 0]  # (-Gamma_y, Gamma_x)
             ht[a] -= g[0] * (c * gx - s * gy) + g[1] * (s * gx + c * gy)
         # M = S^T N S and h = S^T h_theta: suffix sums over the links at and beyond each joint
         for a in range(size - 2, -1, -1):
@@ -202,6 +203,7 @@ def joint_dynamics(q, qdot, params, arm, first, last, base):
 
 # ---------------------------------------------------------------- from physical values
 
+
 def arm_coefficients(lengths, masses, coms, inertias):
     """(A, B, Gamma) of one arm from its links' lengths (m), masses (kg), centres of mass
     (x, y in the link frame, m) and inertias about the centre of mass (kg m^2)."""
@@ -210,7 +212,7 @@ def arm_coefficients(lengths, masses, coms, inertias):
     coms = np.asarray(coms, float).reshape(-1, 2)
     inertias = np.asarray(inertias, float)
     n = len(lengths)
-    beyond = np.array([masses[a + 1:].sum() for a in range(n)])
+    beyond = np.array([masses[a + 1 :].sum() for a in range(n)])
     first_moment = masses[:, None] * coms
     Gamma = np.column_stack([lengths * beyond + first_moment[:, 0], first_moment[:, 1]])
     A = np.zeros((n, n))

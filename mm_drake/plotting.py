@@ -26,6 +26,7 @@ def desired_task(config: Config, times=None) -> dict:
     times, q2 (k, samples) rad, tip (2, samples) m (the object's reference point through the
     closed chain), lambda (m, samples)."""
     from .diagram import desired_force, desired_motion
+
     s = config.simulation
     if times is None:
         count = int(round(s.trial_duration / s.publish_period))
@@ -70,11 +71,21 @@ def draw_arms(ax, q, team=None, alpha=1.0, linestyle="-"):
     lines = []
     for points, arm in team.drawing(q):
         if arm is None:
-            lines.append(ax.plot(points[:, 0], points[:, 1], color=COMMON_COLOR, linewidth=5,
-                                 **kw)[0])
+            lines.append(
+                ax.plot(points[:, 0], points[:, 1], color=COMMON_COLOR, linewidth=5, **kw)[0]
+            )
         else:
-            lines.append(ax.plot(points[:, 0], points[:, 1], color=arm_color(arm), linewidth=3,
-                                 marker="o", markersize=4, **kw)[0])
+            lines.append(
+                ax.plot(
+                    points[:, 0],
+                    points[:, 1],
+                    color=arm_color(arm),
+                    linewidth=3,
+                    marker="o",
+                    markersize=4,
+                    **kw,
+                )[0]
+            )
     return lines
 
 

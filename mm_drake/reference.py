@@ -29,18 +29,28 @@ def make_reference(q2_initial, q2_final, lambda_initial, lambda_final, alpha: fl
     """
     t = Variable("t")
     f, fdot, fddot = exponential_profile(t, float(alpha), exp=exp)
-    start, step = (np.asarray(q2_initial, float),
-                   np.asarray(q2_final, float) - np.asarray(q2_initial, float))
-    lam, lam_step = (np.asarray(lambda_initial, float),
-                     np.asarray(lambda_final, float) - np.asarray(lambda_initial, float))
-    output = ([y + d - d * f for y, d in zip(start, step)] + [d * fdot for d in step]
-              + [d * fddot for d in step] + [z + e - e * f for z, e in zip(lam, lam_step)])
+    start, step = (
+        np.asarray(q2_initial, float),
+        np.asarray(q2_final, float) - np.asarray(q2_initial, float),
+    )
+    lam, lam_step = (
+        np.asarray(lambda_initial, float),
+        np.asarray(lambda_final, float) - np.asarray(lambda_initial, float),
+    )
+    output = (
+        [y + d - d * f for y, d in zip(start, step)]
+        + [d * fdot for d in step]
+        + [d * fddot for d in step]
+        + [z + e - e * f for z, e in zip(lam, lam_step)]
+    )
     builder = DiagramBuilder()
     # one idle state (derivative 0): Drake 1.51's SymbolicVectorSystem fails when a diagram asks
     # a stateless one for its time derivatives
     idle = Variable("idle")
-    source = builder.AddNamedSystem("exponentials", SymbolicVectorSystem(
-        time=t, state=[idle], dynamics=[0.0 * idle], output=output))
+    source = builder.AddNamedSystem(
+        "exponentials",
+        SymbolicVectorSystem(time=t, state=[idle], dynamics=[0.0 * idle], output=output),
+    )
     builder.ExportOutput(source.get_output_port(), "reference")
     diagram = builder.Build()
     diagram.set_name("reference")

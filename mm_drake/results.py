@@ -29,11 +29,20 @@ from .config import Config, ConfigError, config_from_yaml, field_types, read_yam
 def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
     """The columns of trials.csv for k independent joints and m constraints: the errors in total
     and per component (position_error_q21.., force_error_lambda1..)."""
-    return ("trial", "mu", "position_error", "force_error",
-            *(f"position_error_q2{i}" for i in range(1, independent + 1)),
-            *(f"force_error_lambda{i}" for i in range(1, constraints + 1)),
-            "peak_position_error_deg", "peak_force_error", "weight_norm", "max_weight_change",
-            "peak_residual", "wall_time")
+    return (
+        "trial",
+        "mu",
+        "position_error",
+        "force_error",
+        *(f"position_error_q2{i}" for i in range(1, independent + 1)),
+        *(f"force_error_lambda{i}" for i in range(1, constraints + 1)),
+        "peak_position_error_deg",
+        "peak_force_error",
+        "weight_norm",
+        "max_weight_change",
+        "peak_residual",
+        "wall_time",
+    )
 
 
 CSV_COLUMNS = csv_columns()  # the paper's pair
@@ -55,7 +64,7 @@ def read_trials_csv(path) -> list[dict]:
         data = path.read_bytes()
     except OSError as error:
         raise ResultsError(f"{path}: cannot read it: {error.strerror}") from None
-    data = data[:data.rfind(b"\n") + 1]  # whole lines only
+    data = data[: data.rfind(b"\n") + 1]  # whole lines only
     text = io.StringIO(data.decode(errors="replace"), newline="")
     header = next(csv.reader(text), None)
     if header is None:
@@ -86,23 +95,36 @@ def _check_lines(path, handle, columns, rows=None) -> None:
                 damaged = (lines.line_num, values)
                 break
             if rows is not None and lines.line_num > 1:
-                rows.append({k: (int(v) if k == "trial" else float(v))
-                             for k, v in zip(columns, values)})
+                rows.append(
+                    {k: (int(v) if k == "trial" else float(v)) for k, v in zip(columns, values)}
+                )
     except csv.Error as error:  # e.g. a line over the field size limit
         damaged = (lines.line_num + 1, [str(error)])
     if damaged is None:
         return
     number, values = damaged
-    want = ("the header " + ",".join(columns) if number == 1 else
-            f"trial {number - 1} and {len(columns) - 1} more numbers")
-    raise ResultsError(f"{path} line {number} is damaged: want {want}, got "
-                       f"{','.join(values)[:60]!r}")
+    want = (
+        "the header " + ",".join(columns)
+        if number == 1
+        else f"trial {number - 1} and {len(columns) - 1} more numbers"
+    )
+    raise ResultsError(
+        f"{path} line {number} is damaged: want {want}, got {','.join(values)[:60]!r}"
+    )
 
 
 # The arrays of every logs/trial_NNNN.npz (TrialLog.arrays; v and weights where there is a
 # compensator), samples along the last axis.
-LOG_ARRAYS = ("times", "state", "tips", "lambda", "lambda_desired", "q2_desired", "delta_v",
-              "residual")
+LOG_ARRAYS = (
+    "times",
+    "state",
+    "tips",
+    "lambda",
+    "lambda_desired",
+    "q2_desired",
+    "delta_v",
+    "residual",
+)
 
 
 def load_log(path, required=LOG_ARRAYS) -> dict:
@@ -115,18 +137,26 @@ def load_log(path, required=LOG_ARRAYS) -> dict:
                 raise ValueError("an .npy array, not an .npz archive")
             arrays = {name: data[name] for name in data.files}
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
-        raise ResultsError(f"{path} is damaged: not a log written by mm-drake run "
-                           f"({' '.join(str(error).split())[:80]})") from None
+        raise ResultsError(
+            f"{path} is damaged: not a log written by mm-drake run "
+            f"({' '.join(str(error).split())[:80]})"
+        ) from None
     missing = [name for name in ("times", *required) if name not in arrays]
     if missing:
         raise ResultsError(f"{path} is damaged: it lacks the arrays {', '.join(missing)}")
     samples = arrays["times"].shape
     for name, array in arrays.items():
-        if (array.dtype.kind not in "fiu" or array.ndim < 1 or array.shape[-1:] != samples
-                or (name == "times" and array.ndim != 1)):
-            raise ResultsError(f"{path} is damaged: {name} has shape {array.shape} and dtype "
-                               f"{array.dtype}, want {samples[0] if samples else 0} samples "
-                               "of numbers along the last axis")
+        if (
+            array.dtype.kind not in "fiu"
+            or array.ndim < 1
+            or array.shape[-1:] != samples
+            or (name == "times" and array.ndim != 1)
+        ):
+            raise ResultsError(
+                f"{path} is damaged: {name} has shape {array.shape} and dtype "
+                f"{array.dtype}, want {samples[0] if samples else 0} samples "
+                "of numbers along the last axis"
+            )
     return arrays
 
 
@@ -138,8 +168,9 @@ def read_saved_config(path) -> Config:
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise ResultsError(f"{path}: missing; not a results directory written by mm-drake "
-                           "run") from None
+        raise ResultsError(
+            f"{path}: missing; not a results directory written by mm-drake run"
+        ) from None
     except OSError as error:
         raise ResultsError(f"{path}: cannot read it: {error.strerror}") from None
     except UnicodeDecodeError:
@@ -149,12 +180,14 @@ def read_saved_config(path) -> Config:
     except ConfigError as error:
         raise ResultsError(f"{path} is damaged: {error}") from None
     if not isinstance(data, dict):
-        raise ResultsError(f"{path} is damaged: it holds {type(data).__name__}, not the "
-                           "config's mapping of fields")
+        raise ResultsError(
+            f"{path} is damaged: it holds {type(data).__name__}, not the config's mapping of fields"
+        )
     missing = _missing_field(Config, data, "")
     if missing:
-        raise ResultsError(f"{path} is damaged: it lacks the field {missing} (every field is "
-                           "written; cut short?)")
+        raise ResultsError(
+            f"{path} is damaged: it lacks the field {missing} (every field is written; cut short?)"
+        )
     try:
         return config_from_yaml(text, str(path))
     except ConfigError as error:
@@ -166,8 +199,9 @@ def _missing_field(schema, data, prefix: str) -> str | None:
     for name, kind in field_types(schema).items():
         if name not in data:
             return prefix + name
-        if isinstance(data[name], dict) and (hasattr(kind, "__dataclass_fields__")
-                                             or hasattr(kind, "__fields__")):
+        if isinstance(data[name], dict) and (
+            hasattr(kind, "__dataclass_fields__") or hasattr(kind, "__fields__")
+        ):
             missing = _missing_field(kind, data[name], f"{prefix}{name}.")
             if missing:
                 return missing
@@ -198,12 +232,16 @@ class ResultsDirectory:
             try:
                 saved = read_saved_config(self.config_path)
             except ResultsError as error:
-                raise ResultsError(f"--resume: {error}; cannot tell whether {self.csv.name} "
-                                   "is this config's: use a new --out directory") from None
+                raise ResultsError(
+                    f"--resume: {error}; cannot tell whether {self.csv.name} "
+                    "is this config's: use a new --out directory"
+                ) from None
             if not _same_run(saved, config):
-                raise ResultsError(f"--resume: {self.config_path} holds another config; resume "
-                                   "with the same config (only `trials` may differ), or use a "
-                                   "new --out directory")
+                raise ResultsError(
+                    f"--resume: {self.config_path} holds another config; resume "
+                    "with the same config (only `trials` may differ), or use a "
+                    "new --out directory"
+                )
             try:
                 repair_trials_csv(self.csv, self.columns)
             except ResultsError as error:
@@ -217,16 +255,19 @@ class ResultsDirectory:
             self.initial_weights(done)  # whole, else ResultsError
             return done
         if self.csv.exists() and read_trials_csv(self.csv):
-            raise ResultsError(f"{self.csv} already holds trials: pass --resume to continue "
-                               "that run, or choose another --out directory")
+            raise ResultsError(
+                f"{self.csv} already holds trials: pass --resume to continue "
+                "that run, or choose another --out directory"
+            )
         try:
             self.root.mkdir(parents=True, exist_ok=True)
             atomic_save(self.config_path, lambda f: f.write(text.encode()))
             with self.csv.open("w", newline="") as handle:
                 csv.writer(handle).writerow(self.columns)
         except OSError as error:
-            raise ResultsError(f"--out: cannot write {error.filename or self.root}: "
-                               f"{error.strerror}") from None
+            raise ResultsError(
+                f"--out: cannot write {error.filename or self.root}: {error.strerror}"
+            ) from None
         return 0
 
     def initial_weights(self, done: int) -> np.ndarray | None:
@@ -238,11 +279,15 @@ class ResultsDirectory:
         try:
             theta = np.load(path, allow_pickle=False)
         except (OSError, ValueError, EOFError) as error:
-            raise ResultsError(f"--resume: {path} is damaged: not a NumPy array "
-                               f"({' '.join(str(error).split())[:80]})") from None
+            raise ResultsError(
+                f"--resume: {path} is damaged: not a NumPy array "
+                f"({' '.join(str(error).split())[:80]})"
+            ) from None
         if theta.ndim != 1 or theta.dtype.kind != "f" or not np.isfinite(theta).all():
-            raise ResultsError(f"--resume: {path} is damaged: want a 1-D array of finite "
-                               f"numbers, got shape {theta.shape}, dtype {theta.dtype}")
+            raise ResultsError(
+                f"--resume: {path} is damaged: want a 1-D array of finite "
+                f"numbers, got shape {theta.shape}, dtype {theta.dtype}"
+            )
         return theta
 
     def record(self, row: dict, theta, arrays: dict | None) -> None:

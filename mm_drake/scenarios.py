@@ -8,6 +8,7 @@
 - A payload: a point mass at the common tip, shared by the two last links, from a given trial.
 - A different starting pose: the plant starts at q2(0) + offset while the reference does not.
 """
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -38,10 +39,14 @@ def with_payload(params: ModelParameters, mass: float) -> ModelParameters:
     m1, m2 = 0.5 * mass, 0.5 * mass
     a, b = params.three_link, params.two_link
     three = ThreeLinkParameters(
-        c1=a.c1 + m1 * l3 * l3, c2=a.c2 + m1 * l2 * l3, c3=a.c3 + m1 * l1 * l3,
-        c4=a.c4 + m1 * l2 * l2, c5=a.c5 + m1 * l1 * l2, c6=a.c6 + m1 * l1 * l1)
-    two = TwoLinkParameters(c4=b.c4 + m2 * k2 * k2, c5=b.c5 + m2 * k1 * k2,
-                            c6=b.c6 + m2 * k1 * k1)
+        c1=a.c1 + m1 * l3 * l3,
+        c2=a.c2 + m1 * l2 * l3,
+        c3=a.c3 + m1 * l1 * l3,
+        c4=a.c4 + m1 * l2 * l2,
+        c5=a.c5 + m1 * l1 * l2,
+        c6=a.c6 + m1 * l1 * l1,
+    )
+    two = TwoLinkParameters(c4=b.c4 + m2 * k2 * k2, c5=b.c5 + m2 * k1 * k2, c6=b.c6 + m2 * k1 * k1)
     return dc.replace(params, three_link=three, two_link=two)
 
 
@@ -66,9 +71,14 @@ class JointFriction(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", 2 * n)
         self.DeclareNumericParameter(BasicVector(np.concatenate([viscous, coulomb])))
         self.DeclareVectorOutputPort(
-            "tau_friction", n, self._calc,
-            prerequisites_of_calc={self.input_port_ticket(self._state.get_index()),
-                                   self.numeric_parameter_ticket(NumericParameterIndex(0))})
+            "tau_friction",
+            n,
+            self._calc,
+            prerequisites_of_calc={
+                self.input_port_ticket(self._state.get_index()),
+                self.numeric_parameter_ticket(NumericParameterIndex(0)),
+            },
+        )
 
     def set_coefficients(self, context, viscous, coulomb) -> None:
         context.get_mutable_numeric_parameter(0).SetFromVector(np.concatenate([viscous, coulomb]))

@@ -6,6 +6,7 @@ added, against one with v = 0; D(t) column k = (Delta_v_k(t) - Delta_v_0(t)) / e
 average over the trial after t_skip. The update is a descent direction for mu^2 in every
 direction only when the symmetric part of D is negative definite.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -18,15 +19,19 @@ def control_error_sensitivity(config: Config, eps: float = 0.05, t_skip: float =
     """(D averaged over the trial (5, 5), sample times, D(t) (5, 5, n)) of config (the
     compensator, if any, is switched off)."""
     import dataclasses as dc
-    config = dc.replace(config, network=dc.replace(config.network, enabled=False),
-                        baseline=dc.replace(config.baseline, kind="none", factory="",
-                                            parameters={}))
+
+    config = dc.replace(
+        config,
+        network=dc.replace(config.network, enabled=False),
+        baseline=dc.replace(config.baseline, kind="none", factory="", parameters={}),
+    )
     runner = TrialRunner(config)
     controller = runner.diagram.GetSubsystemByName("controller")
 
     def delta_v(v):  # the fixed v stays on the controller's input across trials
         controller.GetInputPort("v").FixValue(
-            controller.GetMyMutableContextFromRoot(runner.context), v)
+            controller.GetMyMutableContextFromRoot(runner.context), v
+        )
         log = runner.run_trial(1)
         return log.times, log.delta_v
 

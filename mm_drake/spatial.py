@@ -69,8 +69,8 @@ from .spatial_description import (
 )
 from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, SINGULAR_VALUE, PathError, Team
 
-INERTIAL_SIZE = 10   # per body: mass, com (3), central inertia (6)
-GRASP_ROWS = 6       # per holding arm: position (3), orientation (3)
+INERTIAL_SIZE = 10  # per body: mass, com (3), central inertia (6)
+GRASP_ROWS = 6  # per holding arm: position (3), orientation (3)
 OBJECT_RGBA = np.array([0.35, 0.35, 0.35, 1.0])
 _KV = JacobianWrtVariable.kV
 _ZERO = np.zeros(3)
@@ -108,10 +108,10 @@ def grasp_rows(R_WT, R_WG, p_WT, p_WG, J_T, J_G, phi, J, row):
     the spatial velocity Jacobians (rows: angular, then translational) of T and G."""
     R_GT = R_WG.T @ R_WT
     E = orientation_rate_matrix(R_GT)
-    phi[row:row + 3] = p_WT - p_WG
-    phi[row + 3:row + 6] = orientation_error(R_GT)
-    J[row:row + 3] = J_T[3:] - J_G[3:]
-    J[row + 3:row + 6] = E @ (R_WG.T @ (J_T[:3] - J_G[:3]))
+    phi[row : row + 3] = p_WT - p_WG
+    phi[row + 3 : row + 6] = orientation_error(R_GT)
+    J[row : row + 3] = J_T[3:] - J_G[3:]
+    J[row + 3 : row + 6] = E @ (R_WG.T @ (J_T[:3] - J_G[:3]))
 
 
 @numba.njit(cache=True)
@@ -126,30 +126,33 @@ def grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T, a_G, jdq, row):
     w = R_WG.T @ relative
     E_dot = orientation_rate_matrix(_skew(w) @ R_GT)
     w_dot = R_WG.T @ (a_T[:3] - a_G[:3] - np.cross(omega_G, relative))
-    jdq[row:row + 3] = a_T[3:] - a_G[3:]
-    jdq[row + 3:row + 6] = E_dot @ w + E @ w_dot
+    jdq[row : row + 3] = a_T[3:] - a_G[3:]
+    jdq[row + 3 : row + 6] = E_dot @ w + E @ w_dot
 
 
 # ---------------------------------------------------------------- the plant
 
+
 class ArmModel(NamedTuple):
     """One arm in a team's MultibodyPlant."""
+
     instance: object
-    joints: tuple        # its revolute joints, root to tip
-    last_link: object    # the last joint's child body
-    grasp: object        # the grasp frame G on the last link
-    links: tuple         # (body, link index) of every body that moves: joint k's child is link k
+    joints: tuple  # its revolute joints, root to tip
+    last_link: object  # the last joint's child body
+    grasp: object  # the grasp frame G on the last link
+    links: tuple  # (body, link index) of every body that moves: joint k's child is link k
 
 
 class TeamModel(NamedTuple):
     """A team's MultibodyPlant (finalized) and where the team's pieces are in it."""
+
     plant: MultibodyPlant
-    arms: tuple          # ArmModel per arm
+    arms: tuple  # ArmModel per arm
     object_body: object
-    targets: tuple       # T_i on the object, one per holding arm
+    targets: tuple  # T_i on the object, one per holding arm
     carrier: int
-    holders: tuple       # the arm of each of grasps 1 .. N-1
-    bodies: tuple        # the bodies of the parameter vector, in order
+    holders: tuple  # the arm of each of grasps 1 .. N-1
+    bodies: tuple  # the bodies of the parameter vector, in order
     q_index: np.ndarray  # the plant position of each team joint
 
 
@@ -160,18 +163,24 @@ def _chain(plant, instance, field: str):
     parent_of = {}
     for joint in joints:
         if joint.parent_body().index() == world:
-            raise DescriptionError(f"{field}: the model joins the world itself (joint "
-                                   f"{joint.name()!r}); remove that joint: the description's "
-                                   "base pose places its root link")
+            raise DescriptionError(
+                f"{field}: the model joins the world itself (joint "
+                f"{joint.name()!r}); remove that joint: the description's "
+                "base pose places its root link"
+            )
         if joint.type_name() not in ("revolute", "weld"):
-            raise DescriptionError(f"{field}: joint {joint.name()!r} is {joint.type_name()}; "
-                                   "allowed: revolute (or continuous) and fixed joints")
+            raise DescriptionError(
+                f"{field}: joint {joint.name()!r} is {joint.type_name()}; "
+                "allowed: revolute (or continuous) and fixed joints"
+            )
         parent_of[joint.child_body().index()] = joint
     bodies = [plant.get_body(b) for b in plant.GetBodyIndices(instance)]
     roots = [b.name() for b in bodies if b.index() not in parent_of]
     if len(roots) != 1:
-        raise DescriptionError(f"{field}: the model must be one tree of links from one root "
-                               f"link, got the roots {roots}")
+        raise DescriptionError(
+            f"{field}: the model must be one tree of links from one root "
+            f"link, got the roots {roots}"
+        )
 
     def revolute_path(body):
         path = []
@@ -185,19 +194,23 @@ def _chain(plant, instance, field: str):
     revolute = [j for j in joints if j.type_name() == "revolute"]
     chain = max((revolute_path(j.child_body()) for j in revolute), key=len, default=[])
     if not 1 <= len(revolute) <= MAX_JOINTS:
-        raise DescriptionError(f"{field}: must have 1 to {MAX_JOINTS} revolute joints, got "
-                               f"{len(revolute)}")
+        raise DescriptionError(
+            f"{field}: must have 1 to {MAX_JOINTS} revolute joints, got {len(revolute)}"
+        )
     off = [j.name() for j in revolute if j not in chain]
     if off:
-        raise DescriptionError(f"{field}: the revolute joints must form one serial chain; "
-                               f"{off} branch off the chain {[j.name() for j in chain]}")
+        raise DescriptionError(
+            f"{field}: the revolute joints must form one serial chain; "
+            f"{off} branch off the chain {[j.name() for j in chain]}"
+        )
     root = plant.get_body(next(b.index() for b in bodies if b.index() not in parent_of))
     links = [(b, len(revolute_path(b)) - 1) for b in bodies if revolute_path(b)]
     return root, tuple(chain), tuple(links)
 
 
-def build_model(d: SpatialDescription, time_step: float = 0.0, scene_graph=None,
-                weld_grasps: bool = False) -> TeamModel:
+def build_model(
+    d: SpatialDescription, time_step: float = 0.0, scene_graph=None, weld_grasps: bool = False
+) -> TeamModel:
     """The team's MultibodyPlant: calculator (time_step 0), drawing (with a SceneGraph: the
     models' visual geometry and the object as a box) or, with weld_grasps and a time step, a
     discrete plant (SAP) whose weld constraints hold the grasps (the tests' reference)."""
@@ -212,15 +225,18 @@ def build_model(d: SpatialDescription, time_step: float = 0.0, scene_graph=None,
         try:
             instances = Parser(plant, scene_graph, arm.name).AddModels(str(d.model_path(arm)))
         except RuntimeError as error:  # Drake's parser reports every problem so
-            raise DescriptionError(f"{field}: Drake's Parser could not read {arm.model!r}: "
-                                   f"{' '.join(str(error).split())}") from None
+            raise DescriptionError(
+                f"{field}: Drake's Parser could not read {arm.model!r}: "
+                f"{' '.join(str(error).split())}"
+            ) from None
         if len(instances) != 1:
             raise DescriptionError(f"{field}: must hold one model, got {len(instances)}")
         root, chain, links = _chain(plant, instances[0], field)
         plant.WeldFrames(plant.world_frame(), root.body_frame(), transform(arm.base))
         last = chain[-1].child_body()
-        grasp = plant.AddFrame(FixedOffsetFrame(f"{arm.name}_grasp", last.body_frame(),
-                                                transform(arm.grasp)))
+        grasp = plant.AddFrame(
+            FixedOffsetFrame(f"{arm.name}_grasp", last.body_frame(), transform(arm.grasp))
+        )
         arms.append(ArmModel(instances[0], chain, last, grasp, links))
     o = d.object
     names = [a.name for a in d.arms]
@@ -231,21 +247,26 @@ def build_model(d: SpatialDescription, time_step: float = 0.0, scene_graph=None,
     X_OG0 = transform(o.grasps[0])
     X_LO = transform(d.arms[carrier].grasp) @ X_OG0.inverse()
     plant.WeldFrames(arms[carrier].last_link.body_frame(), body.body_frame(), X_LO)
-    targets = tuple(plant.AddFrame(FixedOffsetFrame(f"{o.name}_grasp{i}", body.body_frame(),
-                                                    transform(g)))
-                    for i, g in enumerate(o.grasps) if i > 0)
+    targets = tuple(
+        plant.AddFrame(FixedOffsetFrame(f"{o.name}_grasp{i}", body.body_frame(), transform(g)))
+        for i, g in enumerate(o.grasps)
+        if i > 0
+    )
     if weld_grasps:
         for g, h in zip(o.grasps[1:], holders):
-            plant.AddWeldConstraint(body, transform(g), arms[h].last_link,
-                                    transform(d.arms[h].grasp))
+            plant.AddWeldConstraint(
+                body, transform(g), arms[h].last_link, transform(d.arms[h].grasp)
+            )
     if scene_graph is not None:
         plant.RegisterVisualGeometry(body, RigidTransform(), Box(*o.size), o.name, OBJECT_RGBA)
     plant.mutable_gravity_field().set_gravity_vector(np.asarray(d.gravity, float))
     plant.Finalize()
     q_index = np.array([j.position_start() for arm in arms for j in arm.joints], np.int64)
     if plant.num_positions() != len(q_index) or plant.num_velocities() != len(q_index):
-        raise DescriptionError(f"arms: the plant has {plant.num_positions()} positions, the "
-                               f"arms' revolute joints {len(q_index)}")
+        raise DescriptionError(
+            f"arms: the plant has {plant.num_positions()} positions, the "
+            f"arms' revolute joints {len(q_index)}"
+        )
     bodies = tuple(b for arm in arms for b, _ in arm.links) + (body,)
     return TeamModel(plant, tuple(arms), body, targets, carrier, holders, bodies, q_index)
 
@@ -270,10 +291,12 @@ def inertial_values(M: SpatialInertia) -> np.ndarray:
 def spatial_inertia(values) -> SpatialInertia:
     mass, com, moments, products = values[0], values[1:4], values[4:7], values[7:10]
     return SpatialInertia.MakeFromCentralInertia(
-        float(mass), np.asarray(com, float), RotationalInertia(*moments, *products))
+        float(mass), np.asarray(com, float), RotationalInertia(*moments, *products)
+    )
 
 
 # ---------------------------------------------------------------- the team
+
 
 class SpatialTeam(Team):
     """A team of arms in 3D from model files: the methods PlanarTeam offers the systems
@@ -291,8 +314,9 @@ class SpatialTeam(Team):
         self._world = model.plant.world_frame()
         joints = [len(arm.joints) for arm in model.arms]
         self._check_arms(d, joints)
-        self.joint_names = tuple(f"{a.name}.{j}" for a, count in zip(d.arms, joints)
-                                 for j in range(count))
+        self.joint_names = tuple(
+            f"{a.name}.{j}" for a, count in zip(d.arms, joints) for j in range(count)
+        )
         n = len(self.joint_names)
         m = GRASP_ROWS * len(model.holders)
         self.independent = tuple(self.joint_names.index(name) for name in d.independent)
@@ -301,7 +325,8 @@ class SpatialTeam(Team):
             raise DescriptionError(
                 f"independent: the {m} grasp constraints need {m} dependent joints (a square "
                 f"dependent block of J), so {n - m} independent of the {n} joints; got "
-                f"{len(self.independent)}")
+                f"{len(self.independent)}"
+            )
         self.sizes = Sizes(joints=n, constraints=m, independent=len(self.independent))
         self._reference_layout = reference_layout(self.sizes)
         self.solution_layout = solution_layout(self.sizes)
@@ -316,7 +341,8 @@ class SpatialTeam(Team):
         self._kinematic_context = model.plant.CreateDefaultContext()
         self._contexts: dict = {}
         self.default_parameters = np.concatenate(
-            [inertial_values(b.default_spatial_inertia()) for b in model.bodies])
+            [inertial_values(b.default_spatial_inertia()) for b in model.bodies]
+        )
         self.true_parameters = self.default_parameters.copy()
         self.nominal_parameters = self._nominal_parameters()
 
@@ -325,17 +351,22 @@ class SpatialTeam(Team):
         for index, (arm, count) in enumerate(zip(d.arms, joints)):
             field = f"arms[{index}]"
             if len(arm.start_deg) != count:
-                raise DescriptionError(f"{field}.start_deg: must have {count} values (the "
-                                       f"model's revolute joints), got {len(arm.start_deg)}")
+                raise DescriptionError(
+                    f"{field}.start_deg: must have {count} values (the "
+                    f"model's revolute joints), got {len(arm.start_deg)}"
+                )
             if arm.nominal.links and len(arm.nominal.links) != count:
-                raise DescriptionError(f"{field}.nominal.links: must have {count} entries "
-                                       f"(one per joint's child link) or none, got "
-                                       f"{len(arm.nominal.links)}")
+                raise DescriptionError(
+                    f"{field}.nominal.links: must have {count} entries "
+                    f"(one per joint's child link) or none, got "
+                    f"{len(arm.nominal.links)}"
+                )
         names = [f"{a.name}.{j}" for a, count in zip(d.arms, joints) for j in range(count)]
         for index, name in enumerate(d.independent):
             if name not in names:
-                raise DescriptionError(f"independent[{index}]: unknown joint {name!r}; joints "
-                                       f"are {', '.join(names)}")
+                raise DescriptionError(
+                    f"independent[{index}]: unknown joint {name!r}; joints are {', '.join(names)}"
+                )
 
     # ---- parameters
     def _nominal_parameters(self) -> np.ndarray:
@@ -385,7 +416,8 @@ class SpatialTeam(Team):
             self._plant.SetPositions(context, q)
         else:
             self._plant.SetPositionsAndVelocities(
-                context, np.concatenate([q, np.asarray(qdot, float)[order]]))
+                context, np.concatenate([q, np.asarray(qdot, float)[order]])
+            )
 
     def _columns(self, A):
         return np.ascontiguousarray(A if self._identity else A[..., self._order])
@@ -399,12 +431,15 @@ class SpatialTeam(Team):
         for i, (T, G) in enumerate(zip(self.model.targets, self._grasps)):
             X_WT, X_WG = T.CalcPoseInWorld(context), G.CalcPoseInWorld(context)
             R_WT, R_WG = X_WT.rotation().matrix(), X_WG.rotation().matrix()
-            J_T = self._columns(plant.CalcJacobianSpatialVelocity(context, _KV, T, _ZERO,
-                                                                  world, world))
-            J_G = self._columns(plant.CalcJacobianSpatialVelocity(context, _KV, G, _ZERO,
-                                                                  world, world))
-            grasp_rows(R_WT, R_WG, X_WT.translation(), X_WG.translation(), J_T, J_G, phi, J,
-                       GRASP_ROWS * i)
+            J_T = self._columns(
+                plant.CalcJacobianSpatialVelocity(context, _KV, T, _ZERO, world, world)
+            )
+            J_G = self._columns(
+                plant.CalcJacobianSpatialVelocity(context, _KV, G, _ZERO, world, world)
+            )
+            grasp_rows(
+                R_WT, R_WG, X_WT.translation(), X_WG.translation(), J_T, J_G, phi, J, GRASP_ROWS * i
+            )
             parts.append((R_WT, R_WG, J_T, J_G))
         return phi, J, parts
 
@@ -413,11 +448,13 @@ class SpatialTeam(Team):
         plant, world = self._plant, self._world
         jdq = np.empty(self.sizes.constraints)
         for i, (T, G, (R_WT, R_WG, J_T, J_G)) in enumerate(
-                zip(self.model.targets, self._grasps, parts)):
+            zip(self.model.targets, self._grasps, parts)
+        ):
             a_T = plant.CalcBiasSpatialAcceleration(context, _KV, T, _ZERO, world, world)
             a_G = plant.CalcBiasSpatialAcceleration(context, _KV, G, _ZERO, world, world)
-            grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T.get_coeffs(), a_G.get_coeffs(),
-                            jdq, GRASP_ROWS * i)
+            grasp_bias_rows(
+                R_WT, R_WG, J_T, J_G, qdot, a_T.get_coeffs(), a_G.get_coeffs(), jdq, GRASP_ROWS * i
+            )
         return jdq
 
     def _dynamics(self, context):
@@ -442,9 +479,17 @@ class SpatialTeam(Team):
     def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
         """(qddot, lambda) of the constrained dynamics (closed_chain.kkt_solution)."""
         M, h, phi, J, jdq = self.terms(q, qdot, params)
-        return closed_chain.kkt_solution(M, h, J, jdq, phi, np.asarray(qdot, float),
-                                         np.asarray(tau, float), np.asarray(G, float),
-                                         float(stabilization))
+        return closed_chain.kkt_solution(
+            M,
+            h,
+            J,
+            jdq,
+            phi,
+            np.asarray(qdot, float),
+            np.asarray(tau, float),
+            np.asarray(G, float),
+            float(stabilization),
+        )
 
     def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
         """The plant's cached solution at the state x (layout.solution_layout): qddot, lambda,
@@ -465,9 +510,24 @@ class SpatialTeam(Team):
         q = self.solve_closure(q2, guess)
         Mr, hr, D, J1 = self.manifold_model(q, q2dot, params)
         layout = self._reference_layout
-        tau = closed_chain.torque(Mr, hr, D, J1, self._dependent, self._independent, kp, kv,
-                                  kf, q2, q2dot, r[layout.q2], r[layout.q2dot],
-                                  r[layout.q2ddot], r[layout.lambda_], np.asarray(v, float))
+        tau = closed_chain.torque(
+            Mr,
+            hr,
+            D,
+            J1,
+            self._dependent,
+            self._independent,
+            kp,
+            kv,
+            kf,
+            q2,
+            q2dot,
+            r[layout.q2],
+            r[layout.q2dot],
+            r[layout.q2ddot],
+            r[layout.lambda_],
+            np.asarray(v, float),
+        )
         G = closed_chain.force_gain(D, J1, self._dependent, self._independent, kf)
         return q, tau, G, Mr, J1
 
@@ -486,13 +546,13 @@ class SpatialTeam(Team):
         context = self.context(params)
         self._set(context, q)
         _, J, parts = self._grasp_kinematics(context)
-        qdot, D, J1 = closed_chain.manifold_velocity(J, np.asarray(q2dot, float),
-                                                     self._dependent, self._independent)
+        qdot, D, J1 = closed_chain.manifold_velocity(
+            J, np.asarray(q2dot, float), self._dependent, self._independent
+        )
         self._set(context, q, qdot)
         M, h = self._dynamics(context)
         jdq = self._grasp_bias(context, qdot, parts)
-        Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, self._dependent,
-                                            self._independent)
+        Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, self._dependent, self._independent)
         return Mr, hr, D, J1
 
     # ---- energy (the tests' balance)
@@ -500,8 +560,7 @@ class SpatialTeam(Team):
         """(kinetic, potential) energy in J at (q, qdot)."""
         context = self.context(self.true_parameters if params is None else params)
         self._set(context, q, qdot)
-        return (self._plant.CalcKineticEnergy(context),
-                self._plant.CalcPotentialEnergy(context))
+        return (self._plant.CalcKineticEnergy(context), self._plant.CalcPotentialEnergy(context))
 
     # ---- closing the chain
     def solve_closure(self, q2, guess) -> np.ndarray:
@@ -529,9 +588,11 @@ class SpatialTeam(Team):
         if size <= NEWTON_TOLERANCE and np.isfinite(q).all():
             return q
         shown = ", ".join(f"{math.degrees(x):.3f}" for x in np.asarray(q2, float))
-        raise PoseError(f"q2 = ({shown}) deg: Newton's method did not close the chain in "
-                        f"{NEWTON_ITERATIONS} steps (largest |phi| {size:.3g}): out of reach "
-                        "or singular")
+        raise PoseError(
+            f"q2 = ({shown}) deg: Newton's method did not close the chain in "
+            f"{NEWTON_ITERATIONS} steps (largest |phi| {size:.3g}): out of reach "
+            "or singular"
+        )
 
     def closed_chain_pose(self, q2) -> np.ndarray:
         return self.solve_closure(q2, self.start)
@@ -543,16 +604,20 @@ class SpatialTeam(Team):
         outside = np.flatnonzero((q < self._lower) | (q > self._upper))
         if outside.size:
             j = outside[0]
-            raise PoseError(f"q2 = ({shown}) deg needs joint {self.joint_names[j]} at "
-                            f"{math.degrees(q[j]):.2f} deg, outside its limits "
-                            f"[{math.degrees(self._lower[j]):.1f}, "
-                            f"{math.degrees(self._upper[j]):.1f}] deg")
+            raise PoseError(
+                f"q2 = ({shown}) deg needs joint {self.joint_names[j]} at "
+                f"{math.degrees(q[j]):.2f} deg, outside its limits "
+                f"[{math.degrees(self._lower[j]):.1f}, "
+                f"{math.degrees(self._upper[j]):.1f}] deg"
+            )
         _, J = self.residual_and_jacobian(q)
         smallest = np.linalg.svd(J[:, self._dependent], compute_uv=False).min()
         if smallest < SINGULAR_VALUE:
-            raise PoseError(f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
-                            f"block J1 of the constraint Jacobian has a singular value "
-                            f"{smallest:.2g} < {SINGULAR_VALUE:g}")
+            raise PoseError(
+                f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
+                f"block J1 of the constraint Jacobian has a singular value "
+                f"{smallest:.2g} < {SINGULAR_VALUE:g}"
+            )
         return q
 
     def check_path(self, path) -> None:
@@ -588,8 +653,12 @@ class SpatialTeam(Team):
         points = []
         for arm, model in zip(self.description.arms, self.model.arms):
             frames = [j.frame_on_child() for j in model.joints] + [model.grasp]
-            points.append(np.array([transform(arm.base).translation()]
-                                   + [f.CalcPoseInWorld(context).translation() for f in frames]))
+            points.append(
+                np.array(
+                    [transform(arm.base).translation()]
+                    + [f.CalcPoseInWorld(context).translation() for f in frames]
+                )
+            )
         return points
 
     def drawing(self, q):
@@ -600,8 +669,10 @@ class SpatialTeam(Team):
 
     @property
     def arm_labels(self) -> tuple:
-        return tuple(f"{a.name} ({len(m.joints)} joints, {a.model.rsplit('/', 1)[-1]})"
-                     for a, m in zip(self.description.arms, self.model.arms))
+        return tuple(
+            f"{a.name} ({len(m.joints)} joints, {a.model.rsplit('/', 1)[-1]})"
+            for a, m in zip(self.description.arms, self.model.arms)
+        )
 
     @property
     def bases(self) -> tuple:

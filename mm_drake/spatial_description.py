@@ -49,13 +49,13 @@ from pydrake.common.yaml import yaml_load_typed
 from .description import DescriptionError, description_path
 
 KIND = "spatial"
-MAX_JOINTS = 12   # per arm
+MAX_JOINTS = 12  # per arm
 
 
 @dc.dataclass
 class PoseDescription:
-    xyz: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])       # m
-    rpy_deg: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])   # deg
+    xyz: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])  # m
+    rpy_deg: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])  # deg
 
 
 @dc.dataclass
@@ -67,6 +67,7 @@ class InertialFactors:
 @dc.dataclass
 class NominalFactors:
     """An arm's nominal model: factors on every link, or per link (`links`)."""
+
     mass_factor: float = 1.0
     inertia_factor: float = 1.0
     links: list[InertialFactors] = dc.field(default_factory=list)
@@ -155,9 +156,10 @@ def _load(path: str, mtime: float) -> SpatialDescription:
         raise DescriptionError(f"is not valid YAML: {' '.join(str(error).split())}") from None
     if not isinstance(data, dict):
         raise DescriptionError(f"must hold a mapping, got {type(data).__name__}")
-    if "directory" in data:   # set by the loader: model paths are relative to the file
-        raise DescriptionError("directory: unknown field; model paths are relative to the "
-                               "description's own folder")
+    if "directory" in data:  # set by the loader: model paths are relative to the file
+        raise DescriptionError(
+            "directory: unknown field; model paths are relative to the description's own folder"
+        )
     _check_shape(SpatialDescription, data, "")
     try:
         d = yaml_load_typed(schema=SpatialDescription, data=yaml.safe_dump(data))
@@ -170,17 +172,20 @@ def _load(path: str, mtime: float) -> SpatialDescription:
 
 # ---------------------------------------------------------------- checks
 
+
 def _check_shape(schema, data, path: str) -> None:
     """Unknown keys and value types of a mapping loaded into `schema`, with the dotted path."""
     if not isinstance(data, dict):
-        raise DescriptionError(f"{path.rstrip('.') or 'description'}: must be a mapping, got "
-                               f"{data!r}")
+        raise DescriptionError(
+            f"{path.rstrip('.') or 'description'}: must be a mapping, got {data!r}"
+        )
     hints = typing.get_type_hints(schema)
     for key, value in data.items():
         name = f"{path}{key}"
         if key not in hints:
-            raise DescriptionError(f"{name}: unknown field; allowed: "
-                                   f"{', '.join(h for h in hints if h != 'directory')}")
+            raise DescriptionError(
+                f"{name}: unknown field; allowed: {', '.join(h for h in hints if h != 'directory')}"
+            )
         _check_value(hints[key], value, name)
 
 
@@ -194,7 +199,7 @@ def _check_value(kind, value, name: str) -> None:
             _check_value(typing.get_args(kind)[0], element, f"{name}[{index}]")
     elif kind is float:
         number = not isinstance(value, bool) and isinstance(value, (int, float))
-        if isinstance(value, str):   # YAML 1.1 reads 1e-5 as a string; Drake's loader does not
+        if isinstance(value, str):  # YAML 1.1 reads 1e-5 as a string; Drake's loader does not
             try:
                 float(value)
                 number = True
@@ -207,8 +212,11 @@ def _check_value(kind, value, name: str) -> None:
 
 
 def _number(name: str, value, low=None, high=None, low_open: bool = False) -> None:
-    bounds = (f"in {'(' if low_open else '['}{low:g}, {high:g}]" if high is not None
-              else f"{'>' if low_open else '>='} {low:g}")
+    bounds = (
+        f"in {'(' if low_open else '['}{low:g}, {high:g}]"
+        if high is not None
+        else f"{'>' if low_open else '>='} {low:g}"
+    )
     if not (isinstance(value, (int, float)) and math.isfinite(value)):
         raise DescriptionError(f"{name}: must be a finite number {bounds}, got {value!r}")
     if value < low or (low_open and value == low) or (high is not None and value > high):
@@ -217,8 +225,7 @@ def _number(name: str, value, low=None, high=None, low_open: bool = False) -> No
 
 def _vector(name: str, values, size: int, low, high, low_open: bool = False) -> None:
     if len(values) != size:
-        raise DescriptionError(f"{name}: must have {size} values, got {len(values)} "
-                               f"({values!r})")
+        raise DescriptionError(f"{name}: must have {size} values, got {len(values)} ({values!r})")
     for index, value in enumerate(values):
         _number(f"{name}[{index}]", value, low, high, low_open)
 
@@ -243,20 +250,24 @@ def check_spatial_description(d: SpatialDescription) -> None:
         raise DescriptionError("name: must be a non-empty name, got ''")
     _vector("gravity", d.gravity, 3, -100, 100)
     if len(d.arms) < 2:
-        raise DescriptionError(f"arms: a cooperative system needs at least 2 arms, got "
-                               f"{len(d.arms)}")
+        raise DescriptionError(
+            f"arms: a cooperative system needs at least 2 arms, got {len(d.arms)}"
+        )
     names = [arm.name for arm in d.arms]
     for index, arm in enumerate(d.arms):
         field = f"arms[{index}]"
         if not arm.name or "." in arm.name or arm.name in names[:index]:
-            raise DescriptionError(f"{field}.name: must be a unique name without '.', got "
-                                   f"{arm.name!r}")
+            raise DescriptionError(
+                f"{field}.name: must be a unique name without '.', got {arm.name!r}"
+            )
         if pathlib.Path(arm.model).suffix.lower() not in (".urdf", ".sdf"):
-            raise DescriptionError(f"{field}.model: must be a .urdf or .sdf file, got "
-                                   f"{arm.model!r}")
+            raise DescriptionError(
+                f"{field}.model: must be a .urdf or .sdf file, got {arm.model!r}"
+            )
         if not d.model_path(arm).is_file():
-            raise DescriptionError(f"{field}.model: no such file {arm.model!r} (relative to "
-                                   f"{d.directory})")
+            raise DescriptionError(
+                f"{field}.model: no such file {arm.model!r} (relative to {d.directory})"
+            )
         _pose(f"{field}.base", arm.base)
         _pose(f"{field}.grasp", arm.grasp)
         _vector(f"{field}.start_deg", arm.start_deg, len(arm.start_deg), -720, 720)
@@ -273,14 +284,16 @@ def check_spatial_description(d: SpatialDescription) -> None:
         _vector("object.inertia", o.inertia, 6, -1e4, 1e4)
     _factors("object.nominal", o.nominal)
     if len(o.grasps) != len(d.arms):
-        raise DescriptionError(f"object.grasps: one grasp per arm ({len(d.arms)}), got "
-                               f"{len(o.grasps)}")
+        raise DescriptionError(
+            f"object.grasps: one grasp per arm ({len(d.arms)}), got {len(o.grasps)}"
+        )
     held = [g.arm for g in o.grasps]
     for index, grasp in enumerate(o.grasps):
         field = f"object.grasps[{index}]"
         if grasp.arm not in names or grasp.arm in held[:index]:
-            raise DescriptionError(f"{field}.arm: must name an arm ({', '.join(names)}) once, "
-                                   f"got {grasp.arm!r}")
+            raise DescriptionError(
+                f"{field}.arm: must name an arm ({', '.join(names)}) once, got {grasp.arm!r}"
+            )
         _vector(f"{field}.xyz", grasp.xyz, 3, -100, 100)
         _vector(f"{field}.rpy_deg", grasp.rpy_deg, 3, -360, 360)
     if len(set(d.independent)) != len(d.independent):

@@ -12,6 +12,7 @@ line, and a floor.
   write_recordings(results_dir, team)   results_dir/figures/trial_NNNN.html for every kept
                                         trial's log: one self-contained page that opens offline.
 """
+
 from __future__ import annotations
 
 import pathlib
@@ -48,9 +49,9 @@ from .meshcat_scene import (
 )
 from .spatial import build_model
 
-FORCE_SCALE = 0.02             # m of arrow per N: a 10 N squeeze is a 0.2 m arrow
+FORCE_SCALE = 0.02  # m of arrow per N: a 10 N squeeze is a 0.2 m arrow
 FLOOR_RGBA = (0.85, 0.85, 0.82, 1.0)
-CAMERA = ((1.2, -2.0, 1.1), (0.0, 0.0, 0.35))   # where the camera is and what it looks at, m
+CAMERA = ((1.2, -2.0, 1.1), (0.0, 0.0, 0.35))  # where the camera is and what it looks at, m
 
 
 class SpatialScene:
@@ -77,12 +78,17 @@ class SpatialScene:
         self.model = build_model(team.description, scene_graph=scene_graph)
         plant = self.model.plant
         to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
-        builder.Connect(to_pose.get_output_port(),
-                        scene_graph.get_source_pose_port(plant.get_source_id()))
+        builder.Connect(
+            to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
+        )
         self.visualizer = MeshcatVisualizer.AddToBuilder(
-            builder, scene_graph, meshcat,
-            MeshcatVisualizerParams(prefix="arms", role=Role.kIllustration,
-                                    delete_on_initialization_event=False))
+            builder,
+            scene_graph,
+            meshcat,
+            MeshcatVisualizerParams(
+                prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
+            ),
+        )
         builder.ExportInput(to_pose.get_input_port(), "q")
         self.diagram = builder.Build()
         self.diagram.set_name("spatial_scene")
@@ -116,15 +122,15 @@ def set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = Non
     """The arrow at `path` (add_arrow's shaft and cone) from `origin` along `vector` (m)."""
     vector = np.asarray(vector, float)
     length = float(np.linalg.norm(vector))
-    R = (RotationMatrix.MakeFromOneVector(vector / length, 2) if length > 1e-9
-         else RotationMatrix())
+    R = RotationMatrix.MakeFromOneVector(vector / length, 2) if length > 1e-9 else RotationMatrix()
     meshcat.SetTransform(path, RigidTransform(R, np.asarray(origin, float)), t)
     head = min(1.0, length / HEAD_LENGTH) if length > 0 else 1e-4
     shaft = max(length - head * HEAD_LENGTH, 1e-4)
     meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, shaft / 2]), t)
     meshcat.SetProperty(f"{path}/shaft", "scale", [1.0, 1.0, shaft], t)
-    meshcat.SetTransform(f"{path}/head", RigidTransform(
-        RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length]), t)
+    meshcat.SetTransform(
+        f"{path}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length]), t
+    )
     meshcat.SetProperty(f"{path}/head", "scale", [head, head, head], t)
 
 
@@ -132,13 +138,16 @@ def check_log(team, log) -> tuple[np.ndarray, np.ndarray]:
     """(times, state) of a trial log; GeometryError naming what is missing or misshapen."""
     for name in ("times", "state"):
         if name not in log:
-            raise GeometryError(f"log.{name}: missing; a trial log has times, state, lambda "
-                                "and lambda_desired")
+            raise GeometryError(
+                f"log.{name}: missing; a trial log has times, state, lambda and lambda_desired"
+            )
     times, state = np.asarray(log["times"], float), np.asarray(log["state"], float)
     n = team.sizes.joints
     if state.ndim != 2 or state.shape[0] < n or state.shape[1] != times.shape[0]:
-        raise GeometryError(f"log.state: must be ({n} positions [+ velocities], "
-                            f"{times.shape[0]} samples), got shape {state.shape}")
+        raise GeometryError(
+            f"log.state: must be ({n} positions [+ velocities], "
+            f"{times.shape[0]} samples), got shape {state.shape}"
+        )
     return times, state
 
 
@@ -156,14 +165,20 @@ def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> Non
         frames = np.append(frames, len(times) - 1)
     rate = 1.0 / (stride * period)
     holder = team.model.arms[team.model.holders[0]].grasp
-    arrows = [(f"{PREFIX}/{name}", np.asarray(log[key], float)[:3], _rgba(rgba))
-              for name, key, rgba in (("desired_force", "lambda_desired", DESIRED_FORCE_RGBA),
-                                      ("force", "lambda", FORCE_RGBA)) if key in log]
+    arrows = [
+        (f"{PREFIX}/{name}", np.asarray(log[key], float)[:3], _rgba(rgba))
+        for name, key, rgba in (
+            ("desired_force", "lambda_desired", DESIRED_FORCE_RGBA),
+            ("force", "lambda", FORCE_RGBA),
+        )
+        if key in log
+    ]
     for path, _, rgba in arrows:
         add_arrow(meshcat, path, rgba)
     if desired_path is not None:
-        meshcat.SetLine(f"{PREFIX}/desired_path", np.asarray(desired_path, float), 3.0,
-                        _rgba(PATH_RGBA))
+        meshcat.SetLine(
+            f"{PREFIX}/desired_path", np.asarray(desired_path, float), 3.0, _rgba(PATH_RGBA)
+        )
     context = team.model.plant.CreateDefaultContext()
     order = np.argsort(team.model.q_index)
 
@@ -204,10 +219,12 @@ def write_recordings(results_dir, team, desired_path=None, trials=None) -> list[
         with np.load(logs[trial]) as data:
             log = {name: data[name] for name in data.files}
         try:
-            html = recording_html(team, log, None if desired_path is None
-                                  else desired_path(log["times"]))
+            html = recording_html(
+                team, log, None if desired_path is None else desired_path(log["times"])
+            )
         except GeometryError as error:
             from .results import ResultsError
+
             raise ResultsError(f"{logs[trial]}: {error}") from None
         path = recording_path(results_dir, trial)
         path.parent.mkdir(parents=True, exist_ok=True)

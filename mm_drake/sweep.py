@@ -31,6 +31,7 @@ the scenario's, then the swept values. OUT/summary.csv has each task's `status` 
 diverged at trial P, t = T s, failed: ...) and `reason` (why it diverged or failed; empty when
 done).
 """
+
 from __future__ import annotations
 
 import csv
@@ -79,8 +80,9 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     spec = read_yaml(text, f"sweep: {str(path)!r}") or {}
     allowed = {"trials", "variants", "scenarios", "grid", "random", "workers"}
     if not isinstance(spec, dict) or not set(spec) <= allowed:
-        raise ConfigError(f"sweep: {str(path)!r} must be a mapping with keys among "
-                          f"{', '.join(sorted(allowed))}")
+        raise ConfigError(
+            f"sweep: {str(path)!r} must be a mapping with keys among {', '.join(sorted(allowed))}"
+        )
     for key, low in (("trials", 1), ("workers", 1)):
         if spec.get(key) is not None:
             _whole_number(spec[key], f"sweep.{key}", low)
@@ -95,22 +97,28 @@ def load_sweep(path) -> tuple[list[Task], dict]:
         if isinstance(scenario, str):  # a named scenario
             scenarios[index] = scenario = {"name": scenario, "scenario": scenario}
         if not isinstance(scenario, dict) or "name" not in scenario:
-            raise ConfigError(f"sweep.scenarios[{index}]: needs `name` (and `set`, `scenario`), "
-                              f"or the name of a scenario ({', '.join(scenario_names())}), got "
-                              f"{scenario!r}")
+            raise ConfigError(
+                f"sweep.scenarios[{index}]: needs `name` (and `set`, `scenario`), "
+                f"or the name of a scenario ({', '.join(scenario_names())}), got "
+                f"{scenario!r}"
+            )
         _known_keys(scenario, SCENARIO_KEYS, f"sweep.scenarios[{index}]")
         _check_entry(scenario, f"sweep.scenarios[{index}]", ("name", "scenario"))
         scenario["set"] = _overrides(scenario.get("set"), f"sweep.scenarios[{index}].set")
         if "scenario" in scenario and scenario["scenario"] not in scenario_names():
-            raise ConfigError(f"sweep.scenarios[{index}].scenario: unknown name "
-                              f"{scenario['scenario']!r}; named scenarios are "
-                              f"{', '.join(scenario_names())}")
+            raise ConfigError(
+                f"sweep.scenarios[{index}].scenario: unknown name "
+                f"{scenario['scenario']!r}; named scenarios are "
+                f"{', '.join(scenario_names())}"
+            )
     draws = _draws(spec.get("random")) or [()]
     tasks = []
     for index, variant in enumerate(variants):
         if not isinstance(variant, dict) or "config" not in variant:
-            raise ConfigError(f"sweep.variants[{index}]: needs at least `config` (and `name`, "
-                              f"`set`), got {variant!r}")
+            raise ConfigError(
+                f"sweep.variants[{index}]: needs at least `config` (and `name`, "
+                f"`set`), got {variant!r}"
+            )
         _known_keys(variant, VARIANT_KEYS, f"sweep.variants[{index}]")
         _check_entry(variant, f"sweep.variants[{index}]", ("name", "config"))
         name = str(variant.get("name", variant["config"]))
@@ -131,17 +139,25 @@ def load_sweep(path) -> tuple[list[Task], dict]:
                     except ConfigError as error:
                         raise ConfigError(f"sweep variant {name}: {error}") from None
                 named = scenario_overrides(scenario["scenario"], sizes)
-            task_overrides = tuple(overrides + named + scenario["set"]
-                                   + [f"{k}={yaml_scalar(v)}" for k, v in swept])
+            task_overrides = tuple(
+                overrides + named + scenario["set"] + [f"{k}={yaml_scalar(v)}" for k, v in swept]
+            )
             head = f"{name}@{scenario['name']}" if scenario["name"] else name
-            label = "__".join([head] + [f"{k.split('.')[-1]}={yaml_scalar(v)}"
-                                        for k, v in swept])
+            label = "__".join([head] + [f"{k.split('.')[-1]}={yaml_scalar(v)}" for k, v in swept])
             try:
                 load_config(config, task_overrides)
             except ConfigError as error:
                 raise ConfigError(f"sweep task {label}: {error}") from None
-            tasks.append(Task(label.replace("/", "_").replace(" ", ""), name,
-                              str(scenario["name"]), config, task_overrides, swept))
+            tasks.append(
+                Task(
+                    label.replace("/", "_").replace(" ", ""),
+                    name,
+                    str(scenario["name"]),
+                    config,
+                    task_overrides,
+                    swept,
+                )
+            )
     names = [t.name for t in tasks]
     if len(set(names)) != len(names):
         raise ConfigError("sweep: two tasks share a name; give the variants distinct names")
@@ -167,8 +183,9 @@ def _overrides(value, where: str) -> list[str]:
     if isinstance(value, str):
         return [value]
     if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
-        raise ConfigError(f"{where}: must be a list of key.path=value strings (or one such "
-                          f"string), got {value!r}")
+        raise ConfigError(
+            f"{where}: must be a list of key.path=value strings (or one such string), got {value!r}"
+        )
     return list(value)
 
 
@@ -197,10 +214,14 @@ def _check_entry(entry: dict, name: str, texts) -> None:
         if key in entry and not isinstance(entry[key], str):
             raise ConfigError(f"{name}.{key}: must be a string, got {entry[key]!r}")
     overrides = entry.get("set")
-    if overrides is not None and not isinstance(overrides, str) and (
-            not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides)):
-        raise ConfigError(f"{name}.set: must be a list of key.path=value strings, got "
-                          f"{overrides!r}")
+    if (
+        overrides is not None
+        and not isinstance(overrides, str)
+        and (not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides))
+    ):
+        raise ConfigError(
+            f"{name}.set: must be a list of key.path=value strings, got {overrides!r}"
+        )
 
 
 def _grid(grid: dict):
@@ -241,13 +262,18 @@ def _draws(random):
         draw = []
         for key, r in ranges.items():
             low, high, log = float(r["low"]), float(r["high"]), bool(r.get("log", False))
-            if not (math.isfinite(low) and math.isfinite(high) and low < high
-                    and (low > 0 or not log)):
-                raise ConfigError(f"sweep.random.ranges.{key}: needs finite low < high "
-                                  f"(> 0 with log), got {r!r}")
+            if not (
+                math.isfinite(low) and math.isfinite(high) and low < high and (low > 0 or not log)
+            ):
+                raise ConfigError(
+                    f"sweep.random.ranges.{key}: needs finite low < high (> 0 with log), got {r!r}"
+                )
             u = rng.uniform()
-            value = math.exp(math.log(low) + u * (math.log(high) - math.log(low))) if log else \
-                low + u * (high - low)
+            value = (
+                math.exp(math.log(low) + u * (math.log(high) - math.log(low)))
+                if log
+                else low + u * (high - low)
+            )
             draw.append((key, float(f"{value:.4g}")))
         out.append(tuple(draw))
     return out
@@ -258,6 +284,7 @@ def check_custom_compensators(tasks) -> None:
     that its factory exists, only building sees its ports (mm_drake.custom's contract); a bad
     one is refused here, before any task runs. Raises ConfigError naming the task."""
     from .diagram import build_diagram
+
     for task in tasks:
         config = load_config(task.config, task.overrides)
         if config.baseline.kind == "custom":
@@ -275,6 +302,7 @@ def run_task(task: Task, out_dir: str) -> dict:
     last trial on disk, so it gives the same rows as one undisturbed run."""
     from .results import read_trials_csv
     from .trials import TrialDiverged, run_experiment
+
     config = load_config(task.config, task.overrides)
     directory = pathlib.Path(out_dir) / "tasks" / task.name
     started = time.perf_counter()
@@ -284,28 +312,43 @@ def run_task(task: Task, out_dir: str) -> dict:
     except TrialDiverged as error:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
         reason = error.reason
-    return {"task": task, "rows": read_trials_csv(directory / "trials.csv"), "status": status,
-            "reason": reason, "wall_time": time.perf_counter() - started}
+    return {
+        "task": task,
+        "rows": read_trials_csv(directory / "trials.csv"),
+        "status": status,
+        "reason": reason,
+        "wall_time": time.perf_counter() - started,
+    }
 
 
 def lost_task(task: Task, out_dir, error) -> dict:
     """The result of a task that the scheduler gave up on (KilledWorker: every worker that ran
     it died): the trials it left on disk; running the sweep again resumes it."""
     from .results import read_trials_csv
+
     rows = read_trials_csv(pathlib.Path(out_dir) / "tasks" / task.name / "trials.csv")
     deaths = error.allowed_failures + 1
-    return {"task": task, "rows": rows, "wall_time": math.nan,
-            "status": f"failed: {deaths} worker{'s' if deaths > 1 else ''} died while running "
-                      f"it (allowed-failures {error.allowed_failures})",
-            "reason": "KilledWorker: every worker that ran it died (run the sweep again to "
-                      "resume it)"}
+    return {
+        "task": task,
+        "rows": rows,
+        "wall_time": math.nan,
+        "status": f"failed: {deaths} worker{'s' if deaths > 1 else ''} died while running "
+        f"it (allowed-failures {error.allowed_failures})",
+        "reason": "KilledWorker: every worker that ran it died (run the sweep again to resume it)",
+    }
 
 
 def summarise(result: dict) -> dict:
     task, rows = result["task"], result["rows"]
-    row = {"task": task.name, "variant": task.variant, "scenario": task.scenario,
-           "status": result["status"], "reason": result.get("reason", ""),
-           "trials": len(rows), "wall_time": round(result["wall_time"], 3)}
+    row = {
+        "task": task.name,
+        "variant": task.variant,
+        "scenario": task.scenario,
+        "status": result["status"],
+        "reason": result.get("reason", ""),
+        "trials": len(rows),
+        "wall_time": round(result["wall_time"], 3),
+    }
     row.update({key: value for key, value in task.swept})
     for metric in ("mu", "position_error", "force_error"):
         values = [r[metric] for r in rows]
@@ -316,12 +359,14 @@ def summarise(result: dict) -> dict:
     return row
 
 
-def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None = None,
-              progress=print) -> list[dict]:
+def run_sweep(
+    path, out_dir, workers: int | None = None, scheduler: str | None = None, progress=print
+) -> list[dict]:
     """Runs every task of the sweep file on Dask (a local cluster of `workers` processes, or
     the scheduler at `scheduler`) and writes the tables; returns (results, summary). A task
     whose workers all died is in the tables as failed, with the trials it finished."""
     from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
+
     tasks, spec = load_sweep(path)
     check_custom_compensators(tasks)
     out = pathlib.Path(out_dir)
@@ -330,13 +375,16 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
     if scheduler:
         client, cluster = Client(scheduler), None
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+        )
         client = Client(cluster)
     started = time.perf_counter()
     try:
-        futures = [client.submit(run_task, task, str(out), key=f"task-{task.name}", pure=False)
-                   for task in tasks]
+        futures = [
+            client.submit(run_task, task, str(out), key=f"task-{task.name}", pure=False)
+            for task in tasks
+        ]
         task_of = {future.key: task for future, task in zip(futures, tasks)}
         results = []
         for future in as_completed(futures):
@@ -346,9 +394,11 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
                 result = lost_task(task_of[future.key], out, error)
             results.append(result)
             if progress:
-                progress(f"sweep: {result['task'].name}: {result['status']}, "
-                         f"{len(result['rows'])} trials, {result['wall_time']:.1f} s "
-                         f"({len(results)}/{len(tasks)})")
+                progress(
+                    f"sweep: {result['task'].name}: {result['status']}, "
+                    f"{len(result['rows'])} trials, {result['wall_time']:.1f} s "
+                    f"({len(results)}/{len(tasks)})"
+                )
     finally:
         client.close()
         if cluster is not None:
@@ -359,12 +409,16 @@ def run_sweep(path, out_dir, workers: int | None = None, scheduler: str | None =
     _write_tables(out, results, summary)
     if progress:
         where = f"the scheduler at {scheduler}" if scheduler else f"{workers} workers"
-        progress(f"sweep: {len(tasks)} tasks on {where} in "
-                 f"{time.perf_counter() - started:.1f} s -> {out}")
+        progress(
+            f"sweep: {len(tasks)} tasks on {where} in "
+            f"{time.perf_counter() - started:.1f} s -> {out}"
+        )
         failed = [row["task"] for row in summary if row["status"].startswith("failed")]
         if failed:
-            progress(f"sweep: {len(failed)} failed ({', '.join(failed)}): run the same sweep "
-                     "again to resume them")
+            progress(
+                f"sweep: {len(failed)} failed ({', '.join(failed)}): run the same sweep "
+                "again to resume them"
+            )
     return results, summary
 
 
@@ -372,15 +426,33 @@ def _write_tables(out: pathlib.Path, results, summary) -> None:
     swept_keys = sorted({k for r in results for k, _ in r["task"].swept})
     with (out / "sweep.csv").open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["task", "variant", "scenario", *swept_keys, "trial", "mu",
-                         "position_error", "force_error"])
+        writer.writerow(
+            [
+                "task",
+                "variant",
+                "scenario",
+                *swept_keys,
+                "trial",
+                "mu",
+                "position_error",
+                "force_error",
+            ]
+        )
         for r in results:
             swept = dict(r["task"].swept)
             for row in r["rows"]:
-                writer.writerow([r["task"].name, r["task"].variant, r["task"].scenario,
-                                 *[swept.get(k, "") for k in swept_keys], row["trial"],
-                                 repr(row["mu"]), repr(row["position_error"]),
-                                 repr(row["force_error"])])
+                writer.writerow(
+                    [
+                        r["task"].name,
+                        r["task"].variant,
+                        r["task"].scenario,
+                        *[swept.get(k, "") for k in swept_keys],
+                        row["trial"],
+                        repr(row["mu"]),
+                        repr(row["position_error"]),
+                        repr(row["force_error"]),
+                    ]
+                )
     columns = list(dict.fromkeys(k for row in summary for k in row))
     with (out / "summary.csv").open("w", newline="") as handle:
         writer = csv.DictWriter(handle, columns)

@@ -1,13 +1,17 @@
 """Comparison figures of a sweep: errors against trial per task, final errors against each
 swept value (one line per variant and scenario)."""
+
 from __future__ import annotations
 
 import pathlib
 
 from .plotting import new_figure, save_figure
 
-METRICS = (("mu", "mu_p (L2 norm of Delta_v)"), ("position_error", "position error (rad s^0.5)"),
-           ("force_error", "force error (N s^0.5)"))
+METRICS = (
+    ("mu", "mu_p (L2 norm of Delta_v)"),
+    ("position_error", "position error (rad s^0.5)"),
+    ("force_error", "force error (N s^0.5)"),
+)
 
 
 def sweep_figures(out, results, summary) -> list[pathlib.Path]:
@@ -34,13 +38,15 @@ def sweep_figures(out, results, summary) -> list[pathlib.Path]:
         fig, axes = new_figure(15, 4.5, 1, 3)
         axes = axes[0]
         for variant, scenario in sorted({(s["variant"], s["scenario"]) for s in rows}):
-            mine = sorted((s for s in rows
-                           if (s["variant"], s["scenario"]) == (variant, scenario)),
-                          key=lambda s: s[key])
+            mine = sorted(
+                (s for s in rows if (s["variant"], s["scenario"]) == (variant, scenario)),
+                key=lambda s: s[key],
+            )
             label = f"{variant}@{scenario}" if scenario else variant
             for ax, (metric, _) in zip(axes, METRICS):
-                ax.plot([s[key] for s in mine], [s[f"{metric}_last"] for s in mine], "o-",
-                        label=label)
+                ax.plot(
+                    [s[key] for s in mine], [s[f"{metric}_last"] for s in mine], "o-", label=label
+                )
         for ax, (_, text) in zip(axes, METRICS):
             ax.set_xlabel(key)
             ax.set_ylabel(f"last trial: {text}")

@@ -31,30 +31,42 @@ def comparison_table(out_dirs) -> str:
 
     def cell(row, metric):
         half = row[f"{metric}_half_at"] or "never"
-        return (f"{float(row[f'{metric}_first']):.3g} -> {float(row[f'{metric}_last']):.3g} "
-                f"({half})")
-    lines = ["| scenario | controller | trials | mu: first -> last (halved at) | "
-             "position error | force error | status |", "|---|---|---|---|---|---|---|"]
+        return f"{float(row[f'{metric}_first']):.3g} -> {float(row[f'{metric}_last']):.3g} ({half})"
+
+    lines = [
+        "| scenario | controller | trials | mu: first -> last (halved at) | "
+        "position error | force error | status |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for row in sorted(rows, key=lambda r: (r.get("scenario", ""), 0)):
-        lines.append(f"| {row.get('scenario', '')} | {row['variant']} | {row['trials']} | "
-                     f"{cell(row, 'mu')} | {cell(row, 'position_error')} | "
-                     f"{cell(row, 'force_error')} | {row['status']} |")
+        lines.append(
+            f"| {row.get('scenario', '')} | {row['variant']} | {row['trials']} | "
+            f"{cell(row, 'mu')} | {cell(row, 'position_error')} | "
+            f"{cell(row, 'force_error')} | {row['status']} |"
+        )
     return "\n".join(lines)
 
 
 def ambition_table(out_dirs) -> str:
     """Markdown: per task, the rises of mu, and mu, position and force errors at the last trial
     as fractions of trial 1's, marking the tasks that meet AMBITION_THRESHOLD on all three."""
-    lines = ["| variant | learning rate | rises of mu | mu_last / mu_1 | position | force | "
-             f"meets all three <= {AMBITION_THRESHOLD} |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| variant | learning rate | rises of mu | mu_last / mu_1 | position | force | "
+        f"meets all three <= {AMBITION_THRESHOLD} |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in (row for out_dir in out_dirs for row in read_summary(out_dir)):
-        ratios = [float(r[f"{m}_last"]) / float(r[f"{m}_first"])
-                  for m in ("mu", "position_error", "force_error")]
+        ratios = [
+            float(r[f"{m}_last"]) / float(r[f"{m}_first"])
+            for m in ("mu", "position_error", "force_error")
+        ]
         ok = all(x <= AMBITION_THRESHOLD for x in ratios)
         status = f" (status: {r['status']})" if r["status"] != "done" else ""
-        lines.append(f"| {r['variant']} | {r.get('network.learning_rate', '')} | {r['mu_rises']} | "
-                     + " | ".join(f"{x:.3f}" for x in ratios)
-                     + f" | {'yes' if ok else 'no'}{status} |")
+        lines.append(
+            f"| {r['variant']} | {r.get('network.learning_rate', '')} | {r['mu_rises']} | "
+            + " | ".join(f"{x:.3f}" for x in ratios)
+            + f" | {'yes' if ok else 'no'}{status} |"
+        )
     return "\n".join(lines)
 
 

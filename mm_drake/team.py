@@ -32,6 +32,7 @@ from .team_base import (  # noqa: F401 (re-exported)
 
 # ---------------------------------------------------------------- the paper's pair
 
+
 class PaperTeam(Team):
     """The paper's 3-link and 2-link arms in Appendix G's closed form (kinematics, dynamics;
     mm_drake.appendix_g). Its parameters are the 9 lumped constants of Table I
@@ -63,8 +64,9 @@ class PaperTeam(Team):
         """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x; PoseError where Omega
         does not exist (the analytic inverse kinematics; `guess` is not used)."""
         kp, kv, kf = gains
-        status, tau, G, Mr, J1 = appendix_g.controller_model(x, r, v, params, kp, kv, kf,
-                                                             OMEGA_SINGULAR_MARGIN)
+        status, tau, G, Mr, J1 = appendix_g.controller_model(
+            x, r, v, params, kp, kv, kf, OMEGA_SINGULAR_MARGIN
+        )
         if status:
             kinematics.omega_angles(x[3], x[4], OMEGA_SINGULAR_MARGIN)  # raises, naming it
         return None, tau, G, Mr, J1
@@ -99,17 +101,33 @@ class PaperTeam(Team):
 
 # ---------------------------------------------------------------- planar teams
 
+
 @numba.njit(cache=True)
-def _newton(q2, guess, dependent, independent, lengths, arm, first, last, base, carrier,
-            holders, relative, tolerance, iterations):
+def _newton(
+    q2,
+    guess,
+    dependent,
+    independent,
+    lengths,
+    arm,
+    first,
+    last,
+    base,
+    carrier,
+    holders,
+    relative,
+    tolerance,
+    iterations,
+):
     """(q, iterations used or -1 when it did not converge): the dependent joints that close the
     chain at q2, by Newton's method from `guess`, each step halved until |phi| falls."""
     q = guess.copy()
     for c in range(independent.shape[0]):
         q[independent[c]] = q2[c]
     m = dependent.shape[0]
-    phi, J, _ = planar.closure_terms(q, q, lengths, arm, first, last, base, carrier, holders,
-                                     relative)
+    phi, J, _ = planar.closure_terms(
+        q, q, lengths, arm, first, last, base, carrier, holders, relative
+    )
     size = np.abs(phi).max()
     for step in range(iterations):
         if size <= tolerance:
@@ -124,8 +142,9 @@ def _newton(q2, guess, dependent, independent, lengths, arm, first, last, base, 
             trial = q.copy()
             for c in range(m):
                 trial[dependent[c]] -= scale * delta[c]
-            phi_t, J_t, _ = planar.closure_terms(trial, trial, lengths, arm, first, last, base,
-                                                 carrier, holders, relative)
+            phi_t, J_t, _ = planar.closure_terms(
+                trial, trial, lengths, arm, first, last, base, carrier, holders, relative
+            )
             size_t = np.abs(phi_t).max()
             if size_t < size or size_t <= tolerance:
                 break
@@ -135,42 +154,81 @@ def _newton(q2, guess, dependent, independent, lengths, arm, first, last, base, 
 
 
 @numba.njit(cache=True)
-def _plant_solution(q, qdot, tau, G, params, a, lengths, arm, first, last, base, carrier,
-                    holders, relative):
+def _plant_solution(
+    q, qdot, tau, G, params, a, lengths, arm, first, last, base, carrier, holders, relative
+):
     M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
-    phi, J, jdq = planar.closure_terms(q, qdot, lengths, arm, first, last, base, carrier,
-                                       holders, relative)
+    phi, J, jdq = planar.closure_terms(
+        q, qdot, lengths, arm, first, last, base, carrier, holders, relative
+    )
     return closed_chain.kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a)
 
 
 @numba.njit(cache=True)
-def _manifold_model(q, q2dot, params, dependent, independent, lengths, arm, first, last, base,
-                    carrier, holders, relative):
+def _manifold_model(
+    q,
+    q2dot,
+    params,
+    dependent,
+    independent,
+    lengths,
+    arm,
+    first,
+    last,
+    base,
+    carrier,
+    holders,
+    relative,
+):
     """(M~, h~, D, J1) of eq. (3) at a closed pose q and q2dot."""
-    _, J, _ = planar.closure_terms(q, q, lengths, arm, first, last, base, carrier, holders,
-                                   relative)
+    _, J, _ = planar.closure_terms(
+        q, q, lengths, arm, first, last, base, carrier, holders, relative
+    )
     qdot, D, J1 = closed_chain.manifold_velocity(J, q2dot, dependent, independent)
     M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
-    _, _, jdq = planar.closure_terms(q, qdot, lengths, arm, first, last, base, carrier,
-                                     holders, relative)
+    _, _, jdq = planar.closure_terms(
+        q, qdot, lengths, arm, first, last, base, carrier, holders, relative
+    )
     Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, dependent, independent)
     return Mr, hr, D, J1
 
 
 @numba.njit(cache=True)
-def _plant_outputs(x, tau, G, params, a, lengths, arm, first, last, base, carrier, holders,
-                   relative):
+def _plant_outputs(
+    x, tau, G, params, a, lengths, arm, first, last, base, carrier, holders, relative
+):
     n = lengths.shape[0]
     q, qdot = x[:n], x[n:]
     M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
-    phi, J, jdq = planar.closure_terms(q, qdot, lengths, arm, first, last, base, carrier,
-                                       holders, relative)
+    phi, J, jdq = planar.closure_terms(
+        q, qdot, lengths, arm, first, last, base, carrier, holders, relative
+    )
     return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, a)
 
 
 @numba.njit(cache=True)
-def _controller_model(x, r, v, guess, params, kp, kv, kf, dependent, independent, lengths, arm,
-                      first, last, base, carrier, holders, relative, tolerance, iterations):
+def _controller_model(
+    x,
+    r,
+    v,
+    guess,
+    params,
+    kp,
+    kv,
+    kf,
+    dependent,
+    independent,
+    lengths,
+    arm,
+    first,
+    last,
+    base,
+    carrier,
+    holders,
+    relative,
+    tolerance,
+    iterations,
+):
     """(Newton's iterations or -1, q = Q(0, q2), tau_ff, G, M~, J1) at the state x."""
     n = lengths.shape[0]
     k = independent.shape[0]
@@ -178,15 +236,43 @@ def _controller_model(x, r, v, guess, params, kp, kv, kf, dependent, independent
     for c in range(k):
         q2[c] = x[independent[c]]
         q2dot[c] = x[n + independent[c]]
-    q, used = _newton(q2, guess, dependent, independent, lengths, arm, first, last, base,
-                      carrier, holders, relative, tolerance, iterations)
+    q, used = _newton(
+        q2,
+        guess,
+        dependent,
+        independent,
+        lengths,
+        arm,
+        first,
+        last,
+        base,
+        carrier,
+        holders,
+        relative,
+        tolerance,
+        iterations,
+    )
     if used < 0:
         empty = np.empty((0, 0))
         return used, q, np.empty(0), empty, empty, empty
-    Mr, hr, D, J1 = _manifold_model(q, q2dot, params, dependent, independent, lengths, arm,
-                                    first, last, base, carrier, holders, relative)
-    tau, G = closed_chain.controller_outputs(Mr, hr, D, J1, dependent, independent, kp, kv, kf,
-                                             x, r, v)
+    Mr, hr, D, J1 = _manifold_model(
+        q,
+        q2dot,
+        params,
+        dependent,
+        independent,
+        lengths,
+        arm,
+        first,
+        last,
+        base,
+        carrier,
+        holders,
+        relative,
+    )
+    tau, G = closed_chain.controller_outputs(
+        Mr, hr, D, J1, dependent, independent, kp, kv, kf, x, r, v
+    )
     return used, q, tau, G, Mr, J1
 
 
@@ -211,16 +297,21 @@ class PlanarTeam(Team):
         g0 = _pose(grasps[0])
         relative = [_compose(_invert(g0), _pose(g)) for g in grasps[1:]]
         self.kinematics = planar.TeamKinematics(
-            lengths=np.array(lengths, float), arm=np.array(arm, np.int64),
-            first=np.array(first, np.int64), last=np.array(last, np.int64),
-            base=np.array(base, float), carrier=names.index(grasps[0].arm),
+            lengths=np.array(lengths, float),
+            arm=np.array(arm, np.int64),
+            first=np.array(first, np.int64),
+            last=np.array(last, np.int64),
+            base=np.array(base, float),
+            carrier=names.index(grasps[0].arm),
             holders=np.array([names.index(g.arm) for g in grasps[1:]], np.int64),
-            relative=np.array(relative, float).reshape(-1, 3))
+            relative=np.array(relative, float).reshape(-1, 3),
+        )
         n = len(lengths)
         self.independent = d.independent_indices
         self.dependent = d.dependent_indices
-        self.sizes = Sizes(joints=n, constraints=self.kinematics.constraints,
-                           independent=len(self.independent))
+        self.sizes = Sizes(
+            joints=n, constraints=self.kinematics.constraints, independent=len(self.independent)
+        )
         self.joint_names = tuple(d.joint_names)
         self._independent = np.array(self.independent, np.int64)
         self._dependent = np.array(self.dependent, np.int64)
@@ -242,8 +333,12 @@ class PlanarTeam(Team):
             com = np.array([lengths[-1] + x, y])
             total = masses[-1] + object_mass
             moment = masses[-1] * np.array(coms[-1]) + object_mass * com
-            joint_inertia = (inertias[-1] + masses[-1] * float(np.dot(coms[-1], coms[-1]))
-                             + object_inertia + object_mass * float(com @ com))
+            joint_inertia = (
+                inertias[-1]
+                + masses[-1] * float(np.dot(coms[-1], coms[-1]))
+                + object_inertia
+                + object_mass * float(com @ com)
+            )
             masses[-1], coms[-1] = total, list(moment / total) if total else [0.0, 0.0]
             inertias[-1] = joint_inertia - total * float(np.dot(coms[-1], coms[-1]))
         return planar.arm_coefficients(lengths, masses, coms, inertias)
@@ -254,10 +349,15 @@ class PlanarTeam(Team):
         o = self.description.object
         mass = o.mass + payload
         com = (np.array(o.com) * o.mass / mass).tolist() if mass else [0.0, 0.0]
-        inertia = (o.inertia + o.mass * float(np.dot(o.com, o.com))
-                   - mass * float(np.dot(com, com))) if mass else 0.0
-        blocks = [self._arm_coefficients(i, arm.links, mass, com, inertia)
-                  for i, arm in enumerate(self.description.arms)]
+        inertia = (
+            (o.inertia + o.mass * float(np.dot(o.com, o.com)) - mass * float(np.dot(com, com)))
+            if mass
+            else 0.0
+        )
+        blocks = [
+            self._arm_coefficients(i, arm.links, mass, com, inertia)
+            for i, arm in enumerate(self.description.arms)
+        ]
         return self._pack(blocks)
 
     def _nominal_parameters(self) -> np.ndarray:
@@ -268,13 +368,18 @@ class PlanarTeam(Team):
         blocks = []
         for index, (arm, model) in enumerate(zip(self.description.arms, nominal.arms)):
             if model.links:
-                blocks.append(self._arm_coefficients(index, model.links, o.mass, list(o.com),
-                                                     o.inertia))
+                blocks.append(
+                    self._arm_coefficients(index, model.links, o.mass, list(o.com), o.inertia)
+                )
             else:
                 c, size = model.coefficients, len(arm.links)
-                blocks.append((np.array(c.A, float),
-                               np.array(c.B, float) if c.B else np.zeros((size, size)),
-                               np.array(c.Gamma, float) if c.Gamma else np.zeros((size, 2))))
+                blocks.append(
+                    (
+                        np.array(c.A, float),
+                        np.array(c.B, float) if c.B else np.zeros((size, size)),
+                        np.array(c.Gamma, float) if c.Gamma else np.zeros((size, 2)),
+                    )
+                )
         return self._pack(blocks)
 
     def _pack(self, blocks) -> np.ndarray:
@@ -289,14 +394,41 @@ class PlanarTeam(Team):
     def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
         """(qddot, lambda) of the constrained dynamics (closed_chain.kkt_solution)."""
         k = self.kinematics
-        return _plant_solution(q, qdot, tau, G, params, stabilization, k.lengths, k.arm,
-                               k.first, k.last, k.base, k.carrier, k.holders, k.relative)
+        return _plant_solution(
+            q,
+            qdot,
+            tau,
+            G,
+            params,
+            stabilization,
+            k.lengths,
+            k.arm,
+            k.first,
+            k.last,
+            k.base,
+            k.carrier,
+            k.holders,
+            k.relative,
+        )
 
     def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
         """The plant's cached solution at the state x (closed_chain.plant_outputs)."""
         k = self.kinematics
-        return _plant_outputs(x, tau, G, params, stabilization, k.lengths, k.arm, k.first,
-                              k.last, k.base, k.carrier, k.holders, k.relative)
+        return _plant_outputs(
+            x,
+            tau,
+            G,
+            params,
+            stabilization,
+            k.lengths,
+            k.arm,
+            k.first,
+            k.last,
+            k.base,
+            k.carrier,
+            k.holders,
+            k.relative,
+        )
 
     def controller_model(self, x, r, v, guess, params, gains):
         """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x, by Newton from
@@ -304,9 +436,27 @@ class PlanarTeam(Team):
         k = self.kinematics
         kp, kv, kf = gains
         used, q, tau, G, Mr, J1 = _controller_model(
-            x, r, v, guess, params, kp, kv, kf, self._dependent, self._independent, k.lengths,
-            k.arm, k.first, k.last, k.base, k.carrier, k.holders, k.relative, NEWTON_TOLERANCE,
-            NEWTON_ITERATIONS)
+            x,
+            r,
+            v,
+            guess,
+            params,
+            kp,
+            kv,
+            kf,
+            self._dependent,
+            self._independent,
+            k.lengths,
+            k.arm,
+            k.first,
+            k.last,
+            k.base,
+            k.carrier,
+            k.holders,
+            k.relative,
+            NEWTON_TOLERANCE,
+            NEWTON_ITERATIONS,
+        )
         if used < 0:
             self.solve_closure(x[list(self.independent)], guess)  # raises, naming the pose
         return q, tau, G, Mr, J1
@@ -315,27 +465,44 @@ class PlanarTeam(Team):
         """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
         k = self.kinematics
         M, h = planar.joint_dynamics(q, qdot, params, k.arm, k.first, k.last, k.base)
-        phi, J, jdq = planar.closure_terms(q, qdot, k.lengths, k.arm, k.first, k.last, k.base,
-                                           k.carrier, k.holders, k.relative)
+        phi, J, jdq = planar.closure_terms(
+            q, qdot, k.lengths, k.arm, k.first, k.last, k.base, k.carrier, k.holders, k.relative
+        )
         return M, h, phi, J, jdq
 
     def residual(self, q) -> np.ndarray:
         k = self.kinematics
-        return planar.closure_terms(q, q, k.lengths, k.arm, k.first, k.last, k.base,
-                                    k.carrier, k.holders, k.relative)[0]
+        return planar.closure_terms(
+            q, q, k.lengths, k.arm, k.first, k.last, k.base, k.carrier, k.holders, k.relative
+        )[0]
 
     def solve_closure(self, q2, guess) -> np.ndarray:
         """Q(0, q2) by Newton from `guess` (n); PoseError when it does not converge."""
         k = self.kinematics
         q2 = np.asarray(q2, float)
-        q, used = _newton(q2, np.asarray(guess, float), self._dependent, self._independent,
-                          k.lengths, k.arm, k.first, k.last, k.base, k.carrier, k.holders,
-                          k.relative, NEWTON_TOLERANCE, NEWTON_ITERATIONS)
+        q, used = _newton(
+            q2,
+            np.asarray(guess, float),
+            self._dependent,
+            self._independent,
+            k.lengths,
+            k.arm,
+            k.first,
+            k.last,
+            k.base,
+            k.carrier,
+            k.holders,
+            k.relative,
+            NEWTON_TOLERANCE,
+            NEWTON_ITERATIONS,
+        )
         if used < 0 or not np.isfinite(q).all():
             shown = ", ".join(f"{math.degrees(x):.3f}" for x in q2)
-            raise PoseError(f"q2 = ({shown}) deg: Newton's method did not close the chain in "
-                            f"{NEWTON_ITERATIONS} steps (largest |phi| "
-                            f"{np.abs(self.residual(q)).max():.3g}): out of reach or singular")
+            raise PoseError(
+                f"q2 = ({shown}) deg: Newton's method did not close the chain in "
+                f"{NEWTON_ITERATIONS} steps (largest |phi| "
+                f"{np.abs(self.residual(q)).max():.3g}): out of reach or singular"
+            )
         return q
 
     def closed_chain_pose(self, q2) -> np.ndarray:
@@ -347,9 +514,11 @@ class PlanarTeam(Team):
         smallest = np.linalg.svd(J[:, list(self.dependent)], compute_uv=False).min()
         if smallest < SINGULAR_VALUE:
             shown = ", ".join(f"{math.degrees(x):.3f}" for x in q2)
-            raise PoseError(f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
-                            f"block J1 of the constraint Jacobian has a singular value "
-                            f"{smallest:.2g} < {SINGULAR_VALUE:g}")
+            raise PoseError(
+                f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
+                f"block J1 of the constraint Jacobian has a singular value "
+                f"{smallest:.2g} < {SINGULAR_VALUE:g}"
+            )
         return q
 
     def check_path(self, path) -> None:
@@ -363,17 +532,38 @@ class PlanarTeam(Team):
     def residual_and_jacobian(self, q):
         """(phi, J) at q."""
         k = self.kinematics
-        phi, J, _ = planar.closure_terms(np.asarray(q, float), np.asarray(q, float), k.lengths,
-                                         k.arm, k.first, k.last, k.base, k.carrier, k.holders,
-                                         k.relative)
+        phi, J, _ = planar.closure_terms(
+            np.asarray(q, float),
+            np.asarray(q, float),
+            k.lengths,
+            k.arm,
+            k.first,
+            k.last,
+            k.base,
+            k.carrier,
+            k.holders,
+            k.relative,
+        )
         return phi, J
 
     def manifold_model(self, q, q2dot, params):
         """(M~, h~, D, J1) at a closed pose q (closed_chain.reduced_model)."""
         k = self.kinematics
-        return _manifold_model(q, np.asarray(q2dot, float), params, self._dependent,
-                               self._independent, k.lengths, k.arm, k.first, k.last, k.base,
-                               k.carrier, k.holders, k.relative)
+        return _manifold_model(
+            q,
+            np.asarray(q2dot, float),
+            params,
+            self._dependent,
+            self._independent,
+            k.lengths,
+            k.arm,
+            k.first,
+            k.last,
+            k.base,
+            k.carrier,
+            k.holders,
+            k.relative,
+        )
 
     # ---- drawing
     def arm_points(self, q) -> list[np.ndarray]:
@@ -383,8 +573,9 @@ class PlanarTeam(Team):
         for index in range(len(k.first)):
             part = slice(k.first[index], k.last[index] + 1)
             steps = np.c_[np.cos(theta[part]), np.sin(theta[part])] * k.lengths[part, None]
-            points.append(np.vstack([k.base[index, :2],
-                                     k.base[index, :2] + np.cumsum(steps, axis=0)]))
+            points.append(
+                np.vstack([k.base[index, :2], k.base[index, :2] + np.cumsum(steps, axis=0)])
+            )
         return points
 
     @property
@@ -447,11 +638,12 @@ _TEAMS: dict = {}  # id of a (cached) description -> (description, its PlanarTea
 
 
 def load_team(name_or_path: str) -> Team:
-    """"paper" (the closed form), a spatial description's SpatialTeam (mm_drake.spatial) or a
+    """ "paper" (the closed form), a spatial description's SpatialTeam (mm_drake.spatial) or a
     planar description's PlanarTeam (one per description)."""
     if name_or_path == "paper":
         return PAPER_TEAM
     from . import spatial, spatial_description  # 3D arms from model files
+
     if spatial_description.is_spatial(name_or_path):
         return spatial.load_spatial_team(name_or_path)
     description = load_description(name_or_path)

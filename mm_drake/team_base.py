@@ -9,7 +9,7 @@ import numpy as np
 from .kinematics import PoseError
 from .layout import Sizes
 
-NEWTON_TOLERANCE = 1e-13   # m, rad: largest |phi| at which Omega's Newton iteration stops
+NEWTON_TOLERANCE = 1e-13  # m, rad: largest |phi| at which Omega's Newton iteration stops
 NEWTON_ITERATIONS = 50
 # Configs keep the task away from singular poses: Omega's derivative -J1^-1 J2 must exist with
 # margin (the paper's pair: |cos q12| <= 1 - SINGULAR_MARGIN; a team: the smallest singular
@@ -32,8 +32,8 @@ class Team:
 
     name: str
     sizes: Sizes
-    independent: tuple   # indices of q2 in q
-    dependent: tuple     # indices of q1 in q
+    independent: tuple  # indices of q2 in q
+    dependent: tuple  # indices of q1 in q
     joint_names: tuple
 
     @property

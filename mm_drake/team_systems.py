@@ -18,6 +18,7 @@ from .team import Team
 class Control(NamedTuple):
     """The controller's cached evaluation at the state x: eq. (6) as tau_ff and G, and what
     eq. (7) needs of the reduced model (M~, J1)."""
+
     tau: np.ndarray
     G: np.ndarray
     M_reduced: np.ndarray
@@ -79,27 +80,36 @@ class CooperativePlant(LeafSystem):
         self._tau = self.DeclareVectorInputPort("tau", n)
         self._force_gain = self.DeclareVectorInputPort("force_gain", sizes.force_gain)
         params = team.true_parameters if params is None else params
-        self._params = NumericParameterIndex(self.DeclareNumericParameter(
-            BasicVector(np.asarray(params, float))))
+        self._params = NumericParameterIndex(
+            self.DeclareNumericParameter(BasicVector(np.asarray(params, float)))
+        )
         state = self.DeclareContinuousState(n, n, 0)
         self._solution = self.DeclareCacheEntry(
             "solution",
-            ValueProducer(allocate=AbstractValue.Make(np.zeros(self._layout.size)).Clone,
-                          calc=self._solve),
-            prerequisites_of_calc={self.xc_ticket(),
-                                   self.input_port_ticket(self._tau.get_index()),
-                                   self.input_port_ticket(self._force_gain.get_index()),
-                                   self.numeric_parameter_ticket(self._params)})
+            ValueProducer(
+                allocate=AbstractValue.Make(np.zeros(self._layout.size)).Clone, calc=self._solve
+            ),
+            prerequisites_of_calc={
+                self.xc_ticket(),
+                self.input_port_ticket(self._tau.get_index()),
+                self.input_port_ticket(self._force_gain.get_index()),
+                self.numeric_parameter_ticket(self._params),
+            },
+        )
         solved = {self._solution.ticket()}
         self.DeclareStateOutputPort("state", state)
-        self.DeclareVectorOutputPort("lambda", m, self._output(self._layout.lambda_),
-                                     prerequisites_of_calc=solved)
-        self.DeclareVectorOutputPort("qddot", n, self._output(self._layout.qddot),
-                                     prerequisites_of_calc=solved)
-        self.DeclareVectorOutputPort("constraint_residual", m, self._calc_residual,
-                                     prerequisites_of_calc={self.xc_ticket()})
-        self.DeclareVectorOutputPort("tau_applied", n, self._output(self._layout.tau_applied),
-                                     prerequisites_of_calc=solved)
+        self.DeclareVectorOutputPort(
+            "lambda", m, self._output(self._layout.lambda_), prerequisites_of_calc=solved
+        )
+        self.DeclareVectorOutputPort(
+            "qddot", n, self._output(self._layout.qddot), prerequisites_of_calc=solved
+        )
+        self.DeclareVectorOutputPort(
+            "constraint_residual", m, self._calc_residual, prerequisites_of_calc={self.xc_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "tau_applied", n, self._output(self._layout.tau_applied), prerequisites_of_calc=solved
+        )
 
     @property
     def team(self) -> Team:
@@ -118,11 +128,20 @@ class CooperativePlant(LeafSystem):
     def _solve(self, context, value) -> None:
         x = context.get_continuous_state_vector().get_value()
         port = self._force_gain
-        G = (port.Eval(context).reshape(self._no_gain.shape) if self._gain_connected
-             or port.HasValue(context) else self._no_gain)
-        value.set_value(self._team.plant_outputs(
-            x, self._tau.Eval(context), G, context.get_numeric_parameter(self._params).get_value(),
-            self._stabilization))
+        G = (
+            port.Eval(context).reshape(self._no_gain.shape)
+            if self._gain_connected or port.HasValue(context)
+            else self._no_gain
+        )
+        value.set_value(
+            self._team.plant_outputs(
+                x,
+                self._tau.Eval(context),
+                G,
+                context.get_numeric_parameter(self._params).get_value(),
+                self._stabilization,
+            )
+        )
 
     def set_connections(self, force_gain: bool) -> None:
         """Says whether the diagram connects ``force_gain`` (saves a check per evaluation)."""
@@ -131,16 +150,19 @@ class CooperativePlant(LeafSystem):
     def _output(self, part: slice):
         def calc(context, output: BasicVector) -> None:
             output.SetFromVector(self._solution.Eval(context)[part])
+
         return calc
 
     def _calc_residual(self, context, output: BasicVector) -> None:
         n = self._team.sizes.joints
-        output.SetFromVector(self._team.residual(
-            context.get_continuous_state_vector().CopyToVector()[:n]))
+        output.SetFromVector(
+            self._team.residual(context.get_continuous_state_vector().CopyToVector()[:n])
+        )
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         derivatives.get_mutable_vector().SetFromVector(
-            self._solution.Eval(context)[self._layout.derivatives])
+            self._solution.Eval(context)[self._layout.derivatives]
+        )
 
 
 class CooperativeController(LeafSystem):
@@ -188,8 +210,9 @@ class CooperativeController(LeafSystem):
         n, m, k = sizes.joints, sizes.constraints, sizes.independent
         self._implicit = implicit_force_loop
         self._params = np.asarray(team.nominal_parameters if params is None else params, float)
-        self._kp, self._kv, self._kf = (np.asarray(g, float) for g in (gains.kp, gains.kv,
-                                                                        gains.kf))
+        self._kp, self._kv, self._kf = (
+            np.asarray(g, float) for g in (gains.kp, gains.kv, gains.kf)
+        )
         self._gains = (self._kp, self._kv, self._kf)
         self._independent = np.array(team.independent, np.int64)
         self._dependent = np.array(team.dependent, np.int64)
@@ -205,18 +228,24 @@ class CooperativeController(LeafSystem):
 
         def ticket(port):
             return self.input_port_ticket(port.get_index())
+
         self._control = self.DeclareCacheEntry(
             "control",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_control),
-            prerequisites_of_calc={ticket(self._state), ticket(self._reference), ticket(self._v)})
+            prerequisites_of_calc={ticket(self._state), ticket(self._reference), ticket(self._v)},
+        )
         control = self._control.ticket()
         tau_needs = {control} | (set() if implicit_force_loop else {ticket(self._lambda)})
         self.DeclareVectorOutputPort("tau", n, self._calc_tau, prerequisites_of_calc=tau_needs)
-        self.DeclareVectorOutputPort("force_gain", sizes.force_gain, self._calc_force_gain,
-                                     prerequisites_of_calc={control})
         self.DeclareVectorOutputPort(
-            "delta_v", n, self._calc_delta_v,
-            prerequisites_of_calc={control, ticket(self._accel), ticket(self._lambda)})
+            "force_gain", sizes.force_gain, self._calc_force_gain, prerequisites_of_calc={control}
+        )
+        self.DeclareVectorOutputPort(
+            "delta_v",
+            n,
+            self._calc_delta_v,
+            prerequisites_of_calc={control, ticket(self._accel), ticket(self._lambda)},
+        )
 
     def reset_guess(self, q=None) -> None:
         """Newton's next first guess: q, or the team's start pose."""
@@ -231,7 +260,8 @@ class CooperativeController(LeafSystem):
         v = port.Eval(context) if self._v_connected or port.HasValue(context) else self._zero_v
         x = self._state.Eval(context)
         q, tau, G, Mr, J1 = self._team.controller_model(
-            x, self._reference.Eval(context), v, self._guess, self._params, self._gains)
+            x, self._reference.Eval(context), v, self._guess, self._params, self._gains
+        )
         if q is not None:
             self._guess = q
         value.set_value(Control(tau, G, Mr, J1, x))
@@ -248,7 +278,17 @@ class CooperativeController(LeafSystem):
 
     def _calc_delta_v(self, context, output: BasicVector) -> None:
         control = self._control.Eval(context)
-        output.SetFromVector(closed_chain.controller_error(
-            control.M_reduced, control.J1, self._independent, self._kp, self._kv, self._kf,
-            control.x, self._reference.Eval(context), self._accel.Eval(context),
-            self._lambda.Eval(context)))
+        output.SetFromVector(
+            closed_chain.controller_error(
+                control.M_reduced,
+                control.J1,
+                self._independent,
+                self._kp,
+                self._kv,
+                self._kf,
+                control.x,
+                self._reference.Eval(context),
+                self._accel.Eval(context),
+                self._lambda.Eval(context),
+            )
+        )

@@ -23,9 +23,15 @@ from .results import ResultsDirectory, ResultsError, atomic_save
 from .team import Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
-LOGGERS = {"state": "state_log", "lambda_": "lambda_log", "reference": "reference_log",
-           "delta_v": "delta_v_log", "residual": "residual_log", "v": "v_log",
-           "weights": "weights_log"}
+LOGGERS = {
+    "state": "state_log",
+    "lambda_": "lambda_log",
+    "reference": "reference_log",
+    "delta_v": "delta_v_log",
+    "residual": "residual_log",
+    "v": "v_log",
+    "weights": "weights_log",
+}
 
 
 class TrialDiverged(RuntimeError):
@@ -42,6 +48,7 @@ class TrialDiverged(RuntimeError):
 @dc.dataclass
 class TrialLog:
     """The logged signals of one trial of `team` (sample times along the last axis)."""
+
     team: Team
     times: np.ndarray
     state: np.ndarray
@@ -61,8 +68,15 @@ class TrialLog:
         return self.reference[reference_layout(self.team.sizes).lambda_]
 
     def metrics(self) -> dict:
-        return trial_metrics(self.times, self.state[list(self.team.q2_state)], self.q2_desired,
-                             self.lambda_, self.lambda_desired, self.delta_v, self.residual)
+        return trial_metrics(
+            self.times,
+            self.state[list(self.team.q2_state)],
+            self.q2_desired,
+            self.lambda_,
+            self.lambda_desired,
+            self.delta_v,
+            self.residual,
+        )
 
     def tips(self) -> np.ndarray:
         """The held object's reference point (x, y) at every sample, (2, samples): the common
@@ -72,10 +86,16 @@ class TrialLog:
 
     def arrays(self) -> dict:
         """The arrays of logs/trial_NNNN.npz (README, the results directory)."""
-        arrays = {"times": self.times, "state": self.state, "tips": self.tips(),
-                  "lambda": self.lambda_, "lambda_desired": self.lambda_desired,
-                  "q2_desired": self.q2_desired, "delta_v": self.delta_v,
-                  "residual": self.residual}
+        arrays = {
+            "times": self.times,
+            "state": self.state,
+            "tips": self.tips(),
+            "lambda": self.lambda_,
+            "lambda_desired": self.lambda_desired,
+            "q2_desired": self.q2_desired,
+            "delta_v": self.delta_v,
+            "residual": self.residual,
+        }
         for name in ("v", "weights"):
             if getattr(self, name) is not None:
                 arrays[name] = getattr(self, name)
@@ -87,8 +107,7 @@ class TrialRunner:
     a callable of the config) takes the compensator's place (mm_drake.custom); `self.config`
     then says baseline.kind: custom."""
 
-    def __init__(self, config: Config, initial_weights: np.ndarray | None = None,
-                 compensator=None):
+    def __init__(self, config: Config, initial_weights: np.ndarray | None = None, compensator=None):
         config = with_compensator(as_config(config), compensator)
         self.config = config.validate()
         self.team = config.team()
@@ -97,16 +116,22 @@ class TrialRunner:
         self.context = self.simulator.get_mutable_context()
         self.plant = self.diagram.GetSubsystemByName("plant")
         self.controller = self.diagram.GetSubsystemByName("controller")
-        self.compensator = (self.diagram.GetSubsystemByName("compensator")
-                            if self.diagram.HasSubsystemNamed("compensator") else None)
-        self._loggers = {field: self.diagram.GetSubsystemByName(name)
-                         for field, name in LOGGERS.items()
-                         if self.diagram.HasSubsystemNamed(name)}
+        self.compensator = (
+            self.diagram.GetSubsystemByName("compensator")
+            if self.diagram.HasSubsystemNamed("compensator")
+            else None
+        )
+        self._loggers = {
+            field: self.diagram.GetSubsystemByName(name)
+            for field, name in LOGGERS.items()
+            if self.diagram.HasSubsystemNamed(name)
+        }
         if initial_weights is not None:
             self.set_weights(initial_weights)
         t, sc = config.trajectory, config.scenario
         self.initial_pose = self.team.closed_chain_pose(
-            np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg)))
+            np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg))
+        )
         self._trial = 0
         self._stop = None  # (time, reason) when the monitor stopped the trial
         self._residual_port = self.diagram.GetOutputPort("constraint_residual")
@@ -131,16 +156,17 @@ class TrialRunner:
     def set_weights(self, theta) -> None:
         """Sets what the compensator has learned (e.g. resumed from a results directory)."""
         if np.shape(theta) != np.shape(self.weights()):  # e.g. another version's
-            raise ResultsError(f"--resume: the saved weights hold {np.size(theta)} values, this "
-                               f"config's compensator {np.size(self.weights())}")
+            raise ResultsError(
+                f"--resume: the saved weights hold {np.size(theta)} values, this "
+                f"config's compensator {np.size(self.weights())}"
+            )
         set_learned_state(self.compensator, self._compensator_context(), theta)
 
     # ---- one trial
     def _reset(self) -> None:
         self._apply_scenario(max(self._trial, 1))
         self.context.SetTime(0.0)
-        self.plant.SetPose(self.plant.GetMyMutableContextFromRoot(self.context),
-                           self.initial_pose)
+        self.plant.SetPose(self.plant.GetMyMutableContextFromRoot(self.context), self.initial_pose)
         if hasattr(self.controller, "reset_guess"):  # Newton's warm start, trial by trial
             self.controller.reset_guess(self.initial_pose)
         for name in ("estimator", "force_sensor"):
@@ -158,18 +184,24 @@ class TrialRunner:
         if self.diagram.HasSubsystemNamed("friction"):
             friction = self.diagram.GetSubsystemByName("friction")
             k = scenarios.friction_scale(trial, sc.friction_growth)
-            friction.set_coefficients(friction.GetMyMutableContextFromRoot(self.context),
-                                      np.multiply(k, sc.friction_viscous),
-                                      np.multiply(k, sc.friction_coulomb))
+            friction.set_coefficients(
+                friction.GetMyMutableContextFromRoot(self.context),
+                np.multiply(k, sc.friction_viscous),
+                np.multiply(k, sc.friction_coulomb),
+            )
         if sc.payload_trial:
             mass = sc.payload_mass if trial >= sc.payload_trial else 0.0
-            self.plant.set_parameters(self.plant.GetMyMutableContextFromRoot(self.context),
-                                      plant_parameters(self.config, payload=mass))
+            self.plant.set_parameters(
+                self.plant.GetMyMutableContextFromRoot(self.context),
+                plant_parameters(self.config, payload=mass),
+            )
         for name in ("state_noise", "lambda_noise"):
             if self.diagram.HasSubsystemNamed(name):
                 source = self.diagram.GetSubsystemByName(name)
-                source.SetRandomContext(source.GetMyMutableContextFromRoot(self.context),
-                                        RandomGenerator(sc.noise_seed * 100003 + trial))
+                source.SetRandomContext(
+                    source.GetMyMutableContextFromRoot(self.context),
+                    RandomGenerator(sc.noise_seed * 100003 + trial),
+                )
 
     def _monitor(self, root_context):
         """Fails the simulation (EventStatus.Failed, through the Diagram) on NaN, a constraint
@@ -177,8 +209,10 @@ class TrialRunner:
         every step: plain Python comparisons on the ports' values, which the loggers have
         already computed)."""
         residual = self._residual_port.Eval(root_context).tolist()
-        signals = (self._state_port.Eval(root_context).tolist()
-                   + self._lambda_port.Eval(root_context).tolist())
+        signals = (
+            self._state_port.Eval(root_context).tolist()
+            + self._lambda_port.Eval(root_context).tolist()
+        )
         r, s = self._residual_bound, self._signal_bound
         # NaN fails every comparison and falls through
         if all(-r <= e <= r for e in residual) and all(-s <= e <= s for e in signals):
@@ -218,8 +252,15 @@ class TrialRunner:
         return TrialLog(team=self.team, times=logs["state"].sample_times().copy(), **data)
 
 
-def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=None,
-                   keep_last: bool = True, on_log=None, compensator=None) -> list[dict]:
+def run_experiment(
+    config: Config,
+    out_dir=None,
+    resume: bool = False,
+    progress=None,
+    keep_last: bool = True,
+    on_log=None,
+    compensator=None,
+) -> list[dict]:
     """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
     the trials run now. Each finished trial is on disk before the next starts; then
     on_log(trial, log) (a TrialLog, kept or not) and progress(row, total) are called.
@@ -246,11 +287,17 @@ def run_experiment(config: Config, out_dir=None, resume: bool = False, progress=
             raise
         wall = time.perf_counter() - started
         theta = runner.weights()
-        row = {"trial": trial, **log.metrics(),
-               "weight_norm": float(np.linalg.norm(theta)) if theta is not None else 0.0,
-               "max_weight_change": (float(np.abs(theta - start_weights).max())
-                                     if theta is not None and theta.size else 0.0),
-               "wall_time": wall}
+        row = {
+            "trial": trial,
+            **log.metrics(),
+            "weight_norm": float(np.linalg.norm(theta)) if theta is not None else 0.0,
+            "max_weight_change": (
+                float(np.abs(theta - start_weights).max())
+                if theta is not None and theta.size
+                else 0.0
+            ),
+            "wall_time": wall,
+        }
         if results:
             results.record(row, theta, log.arrays() if trial in keep else None)
         rows.append(row)

@@ -30,6 +30,7 @@ timed in a fresh interpreter), and next to them the plain numpy loop (mm_drake.n
 at the same step, no Drake) for the same N trials, and the ratio. --set overrides apply to both
 loops; --widths is not used.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -91,6 +92,7 @@ def diagram_cost(runner: TrialRunner, repetitions: int) -> float:
     def nudge(k):
         context.SetTime(t0 + (k & 1) * 1e-9)
         context.SetContinuousState(states[k & 1])
+
     return _net_cost(nudge, lambda: diagram.EvalTimeDerivatives(context), repetitions)
 
 
@@ -138,6 +140,7 @@ def system_cost(runner: TrialRunner, name: str, repetitions: int) -> float | Non
             context.SetTime(t0 + (k & 1) * 1e-9)
             port.FixValue(context, values[k & 1])
     else:
+
         def nudge(k):
             context.SetTime(t0 + (k & 1) * 1e-9)
 
@@ -146,6 +149,7 @@ def system_cost(runner: TrialRunner, name: str, repetitions: int) -> float | Non
             system.EvalTimeDerivatives(context)
         for port in outputs:
             port.Eval(context)
+
     return _net_cost(nudge, work, repetitions)
 
 
@@ -177,8 +181,9 @@ def _controller_model(runner: TrialRunner):
     q = team.solve_closure(q2, runner.initial_pose)
     params = controller._params
     Mr, hr, D, J1 = team.manifold_model(q, q2dot, params)
-    G = closed_chain.force_gain(D, J1, controller._dependent, controller._independent,
-                                controller._kf)
+    G = closed_chain.force_gain(
+        D, J1, controller._dependent, controller._independent, controller._kf
+    )
     return controller, q2, q2dot, q, (Mr, hr, D, J1), G
 
 
@@ -187,8 +192,9 @@ def framework_floor(config, trials: int) -> float:
     at the start of trial 1), the monitor and loggers kept: what Drake's dispatch of the Python
     systems, the integrator and the logging cost on their own."""
     runner = TrialRunner(config)
-    runner.plant.SetPose(runner.plant.GetMyMutableContextFromRoot(runner.context),
-                         runner.initial_pose)
+    runner.plant.SetPose(
+        runner.plant.GetMyMutableContextFromRoot(runner.context), runner.initial_pose
+    )
     team = runner.team
     n, m = team.sizes.joints, team.sizes.constraints
     _, _, _, q, (Mr, _, _, J1), G = _controller_model(runner)
@@ -196,17 +202,21 @@ def framework_floor(config, trials: int) -> float:
     solution = np.zeros(4 * n + m)
     control = (q, zeros_n, G, Mr, J1)
     kind = type(team)
-    patches = [mock.patch.object(kind, "plant_outputs", lambda *a: solution),
-               mock.patch.object(kind, "residual", lambda *a: residual),
-               mock.patch.object(kind, "controller_model", lambda *a: control),
-               mock.patch.object(closed_chain, "controller_error", lambda *a: zeros_n)]
+    patches = [
+        mock.patch.object(kind, "plant_outputs", lambda *a: solution),
+        mock.patch.object(kind, "residual", lambda *a: residual),
+        mock.patch.object(kind, "controller_model", lambda *a: control),
+        mock.patch.object(closed_chain, "controller_error", lambda *a: zeros_n),
+    ]
     if isinstance(runner.compensator, NeuralCompensator):
         count = runner.weights().size
         z = np.zeros(team.sizes.network_inputs)
         forward, rates = (np.zeros(n), z), np.zeros(count)
-        patches += [mock.patch.object(compensator_module, "normalized_inputs", lambda *a: z),
-                    mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
-                    mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates)]
+        patches += [
+            mock.patch.object(compensator_module, "normalized_inputs", lambda *a: z),
+            mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
+            mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates),
+        ]
     for patch in patches:
         patch.start()
     try:
@@ -273,11 +283,13 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
     def work(_):
         _, tau, G, Mr, J1 = team.controller_model(xx, r, zeros_n, q, c._params, gains)
         team.plant_outputs(xx, tau, G, plant_params, config.simulation.baumgarte)
-        closed_chain.controller_error(Mr, J1, c._independent, c._kp, c._kv, c._kf, xx, r, accel,
-                                      lam)
+        closed_chain.controller_error(
+            Mr, J1, c._independent, c._kp, c._kv, c._kf, xx, r, accel, lam
+        )
         if network:
             _, trace = compensator.forward_pass(weights, compensator.inputs(comp_ctx))
             compensator.weight_rates(weights, trace, delta_v)
+
     return 1e6 * _best_per_call(work, repetitions)
 
 
@@ -296,16 +308,25 @@ def accuracy(config, trials: int) -> tuple[float, float]:
     return float(np.max(np.abs(mu - mu_ref) / mu_ref)), residual
 
 
-def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bool,
-              accuracy_trials: int, name: str = "working") -> None:
+def benchmark(
+    overrides,
+    trials: int,
+    repetitions: int,
+    profile: bool,
+    floor: bool,
+    accuracy_trials: int,
+    name: str = "working",
+) -> None:
     config = load_config(name, overrides)
     build_start = time.perf_counter()
     runner = TrialRunner(config)
     built = time.perf_counter() - build_start
     s = config.simulation
     print(f"--- {name} {' '.join(overrides)}".rstrip())
-    print(f"    network {config.network.hidden_sizes}, {s.integration_scheme} at "
-          f"{1e3 * s.step:g} ms, trial {s.trial_duration:g} s; build {built:.2f} s")
+    print(
+        f"    network {config.network.hidden_sizes}, {s.integration_scheme} at "
+        f"{1e3 * s.step:g} ms, trial {s.trial_duration:g} s; build {built:.2f} s"
+    )
     # warm-up trial, and the context at its end for the per-evaluation costs
     first = time.perf_counter()
     runner.run_trial(1)
@@ -313,37 +334,48 @@ def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bo
     costs = {"diagram": diagram_cost(runner, repetitions)}
     for name in SYSTEMS:
         costs[name] = system_cost(runner, name, repetitions)
-    parts = ", ".join(f"{name} {cost:.1f}" for name, cost in costs.items()
-                      if cost is not None and name != "diagram")
+    parts = ", ".join(
+        f"{name} {cost:.1f}"
+        for name, cost in costs.items()
+        if cost is not None and name != "diagram"
+    )
     print(f"    µs per derivative evaluation: diagram {costs['diagram']:.1f} ({parts})")
     walls, cpu, evaluations, residual = trial_times(runner, trials)
     total = walls.sum()
     simulated = trials * s.trial_duration
     per_trial = np.median(walls)
     derivatives = evaluations[0] * costs["diagram"] * 1e-6
-    print(f"    first trial {first:.3f} s; {trials} trials: {total:.2f} s wall ({cpu:.2f} s CPU), "
-          f"{total / trials:.4f} s per trial (min {walls.min():.4f}, median {per_trial:.4f}), "
-          f"real-time factor {simulated / total:.2f}; peak residual {residual:.2e}")
+    print(
+        f"    first trial {first:.3f} s; {trials} trials: {total:.2f} s wall ({cpu:.2f} s CPU), "
+        f"{total / trials:.4f} s per trial (min {walls.min():.4f}, median {per_trial:.4f}), "
+        f"real-time factor {simulated / total:.2f}; peak residual {residual:.2e}"
+    )
     steps = round(s.trial_duration / s.step)
-    print(f"    per trial: {evaluations[0]} derivative evaluations ~ {1e3 * derivatives:.1f} ms, "
-          f"the rest (integrator, monitor, loggers: {steps} steps) ~ "
-          f"{1e3 * (per_trial - derivatives):.1f} ms = "
-          f"{1e6 * (per_trial - derivatives) / steps:.0f} µs per step; "
-          f"250 trials ~ {250 * per_trial:.1f} s")
+    print(
+        f"    per trial: {evaluations[0]} derivative evaluations ~ {1e3 * derivatives:.1f} ms, "
+        f"the rest (integrator, monitor, loggers: {steps} steps) ~ "
+        f"{1e3 * (per_trial - derivatives):.1f} ms = "
+        f"{1e6 * (per_trial - derivatives) / steps:.0f} µs per step; "
+        f"250 trials ~ {250 * per_trial:.1f} s"
+    )
     if floor:
         math = math_cost(runner, repetitions)
         stepping = integrator_floor(runner)
         bare = framework_floor(config, min(trials, 10))
-        print(f"    floor: the math of one evaluation alone {math:.1f} µs "
-              f"(x {evaluations[0]} = {1e-3 * math * evaluations[0]:.1f} ms per trial); "
-              f"the integrator alone on these state sizes {stepping:.1f} µs per step "
-              f"({1e-3 * stepping * steps:.1f} ms per trial); the diagram with its math "
-              f"replaced by constants {1e3 * bare:.1f} ms per trial (250 trials ~ "
-              f"{250 * bare:.1f} s)")
+        print(
+            f"    floor: the math of one evaluation alone {math:.1f} µs "
+            f"(x {evaluations[0]} = {1e-3 * math * evaluations[0]:.1f} ms per trial); "
+            f"the integrator alone on these state sizes {stepping:.1f} µs per step "
+            f"({1e-3 * stepping * steps:.1f} ms per trial); the diagram with its math "
+            f"replaced by constants {1e3 * bare:.1f} ms per trial (250 trials ~ "
+            f"{250 * bare:.1f} s)"
+        )
     if accuracy_trials:
         worst, peak = accuracy(config, accuracy_trials)
-        print(f"    accuracy: mu over {accuracy_trials} trials within {worst:.2e} (relative) of "
-              f"the same run at a {1e3 * s.step / 10:g} ms step; peak residual {peak:.2e}")
+        print(
+            f"    accuracy: mu over {accuracy_trials} trials within {worst:.2e} (relative) of "
+            f"the same run at a {1e3 * s.step / 10:g} ms step; peak residual {peak:.2e}"
+        )
     if profile:
         profiler = cProfile.Profile()
         profiler.enable()
@@ -352,11 +384,15 @@ def benchmark(overrides, trials: int, repetitions: int, profile: bool, floor: bo
         stream = io.StringIO()
         pstats.Stats(profiler, stream=stream).sort_stats("tottime").print_stats(18)
         print("    profile of one trial (by own time):")
-        print("\n".join("      " + line for line in stream.getvalue().splitlines()[6:]
-                        if line.strip()))
+        print(
+            "\n".join(
+                "      " + line for line in stream.getvalue().splitlines()[6:] if line.strip()
+            )
+        )
 
 
 # ---------------------------------------------------------------- --spatial
+
 
 def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
     """The spatial-pair config (two 6-joint arms from arm6.urdf holding a box, mm_drake.spatial):
@@ -366,9 +402,11 @@ def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
     runner = TrialRunner(config)
     s = config.simulation
     print(f"--- spatial-pair {' '.join(overrides)}".rstrip())
-    print(f"    {team.sizes.joints} joints, {team.sizes.constraints} constraints, network "
-          f"{config.network.hidden_sizes}, {s.integration_scheme} at {1e3 * s.step:g} ms, "
-          f"trial {s.trial_duration:g} s")
+    print(
+        f"    {team.sizes.joints} joints, {team.sizes.constraints} constraints, network "
+        f"{config.network.hidden_sizes}, {s.integration_scheme} at {1e3 * s.step:g} ms, "
+        f"trial {s.trial_duration:g} s"
+    )
     first = time.perf_counter()
     runner.run_trial(1)
     first = time.perf_counter() - first
@@ -379,11 +417,12 @@ def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
     q2dot = qdot[list(team.independent)]
     tau, G = np.zeros(n), np.zeros((n, team.sizes.constraints))
     true, nominal = team.true_parameters, team.nominal_parameters
-    guess = q + 1e-4   # Newton from a pose one step away, as the controller's warm start
+    guess = q + 1e-4  # Newton from a pose one step away, as the controller's warm start
     q2 = q[list(team.independent)]
     kernels = {
-        "plant_solution (M, h, J, Jdot v, KKT)":
-            lambda: team.plant_solution(q, qdot, tau, G, true, 20.0),
+        "plant_solution (M, h, J, Jdot v, KKT)": lambda: team.plant_solution(
+            q, qdot, tau, G, true, 20.0
+        ),
         "manifold_model (eq. 3)": lambda: team.manifold_model(q, q2dot, nominal),
         "solve_closure (Newton, warm)": lambda: team.solve_closure(q2, guess),
         "residual_and_jacobian": lambda: team.residual_and_jacobian(q),
@@ -393,18 +432,24 @@ def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
     costs = {"diagram": diagram_cost(runner, repetitions)}
     for name in SYSTEMS:
         costs[name] = system_cost(runner, name, repetitions)
-    parts = ", ".join(f"{name} {cost:.1f}" for name, cost in costs.items()
-                      if cost is not None and name != "diagram")
+    parts = ", ".join(
+        f"{name} {cost:.1f}"
+        for name, cost in costs.items()
+        if cost is not None and name != "diagram"
+    )
     print(f"    µs per derivative evaluation: diagram {costs['diagram']:.1f} ({parts})")
     walls, cpu, evaluations, residual = trial_times(runner, trials)
-    print(f"    first trial {first:.3f} s; {trials} trials: {walls.sum():.2f} s wall "
-          f"({cpu:.2f} s CPU), {np.median(walls):.3f} s per trial (median; min "
-          f"{walls.min():.3f}), {evaluations[0]} derivative evaluations per trial, real-time "
-          f"factor {trials * s.trial_duration / walls.sum():.2f}; peak residual "
-          f"{residual:.2e}")
+    print(
+        f"    first trial {first:.3f} s; {trials} trials: {walls.sum():.2f} s wall "
+        f"({cpu:.2f} s CPU), {np.median(walls):.3f} s per trial (median; min "
+        f"{walls.min():.3f}), {evaluations[0]} derivative evaluations per trial, real-time "
+        f"factor {trials * s.trial_duration / walls.sum():.2f}; peak residual "
+        f"{residual:.2e}"
+    )
 
 
 # ---------------------------------------------------------------- --end-to-end
+
 
 class _Stopwatch:
     """Wraps methods of a class to add their wall and CPU times to a named phase while in
@@ -427,6 +472,7 @@ class _Stopwatch:
                 self.totals[phase] = self.totals.get(phase, 0.0) + time.perf_counter() - started
                 self.cpu[phase] = self.cpu.get(phase, 0.0) + time.process_time() - cpu
                 self.calls[phase] = self.calls.get(phase, 0) + 1
+
         self._patches.append(mock.patch.object(owner, method, timed))
 
     def __enter__(self):
@@ -455,34 +501,52 @@ def _timed_subprocess(command, repeat: int = 1) -> tuple[float, float, str]:
         if wall < best:
             best, best_cpu = wall, _children_cpu() - cpu
         if done.returncode:
-            raise SystemExit(f"benchmark: {' '.join(map(str, command))} exited "
-                             f"{done.returncode}: {done.stderr.strip()}")
+            raise SystemExit(
+                f"benchmark: {' '.join(map(str, command))} exited "
+                f"{done.returncode}: {done.stderr.strip()}"
+            )
         out = done.stdout
     return best, best_cpu, out
 
 
 # What the CLI's `run` imports before its first trial (mm_drake.cli, then in _run config and
 # trials), timed inside a fresh interpreter.
-_IMPORTS = ("import time; t = time.perf_counter(); import mm_drake.cli; "
-            "from mm_drake.config import load_config; from mm_drake.trials import run_experiment; "
-            "print(time.perf_counter() - t)")
+_IMPORTS = (
+    "import time; t = time.perf_counter(); import mm_drake.cli; "
+    "from mm_drake.config import load_config; from mm_drake.trials import run_experiment; "
+    "print(time.perf_counter() - t)"
+)
 
 
 def end_to_end(overrides, trials: int) -> None:
     from mm_drake.numpy_loop import run_numpy_loop
+
     python = sys.executable
     command = pathlib.Path(python).with_name("mm-drake")
     sets = [item for o in overrides for item in ("--set", o)]
-    print(f"--- end to end: mm-drake run --config working --trials {trials} "
-          f"{' '.join(sets)}".rstrip())
-    print(f"    load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
-          f"on {os.cpu_count()} cores (a shared machine: other jobs change these figures)")
+    print(
+        f"--- end to end: mm-drake run --config working --trials {trials} {' '.join(sets)}".rstrip()
+    )
+    print(
+        f"    load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())} "
+        f"on {os.cpu_count()} cores (a shared machine: other jobs change these figures)"
+    )
     with tempfile.TemporaryDirectory(prefix="mm_drake_benchmark_") as tmp:
         tmp = pathlib.Path(tmp)
         # the real command, as a user runs it
-        wall, wall_cpu, out = _timed_subprocess([command, "run", "--config", "working",
-                                                 "--trials", str(trials), "--out", tmp / "cli",
-                                                 *sets])
+        wall, wall_cpu, out = _timed_subprocess(
+            [
+                command,
+                "run",
+                "--config",
+                "working",
+                "--trials",
+                str(trials),
+                "--out",
+                tmp / "cli",
+                *sets,
+            ]
+        )
         found = re.search(r"([\d.]+) s of trials", out)
         own = f"; it reports {found.group(1)} s of trials" if found else ""
         print(f"    the command: {wall:.2f} s wall ({wall_cpu:.2f} s CPU{own})")
@@ -506,11 +570,13 @@ def end_to_end(overrides, trials: int) -> None:
         figures_imported = "matplotlib" in sys.modules
         started = time.perf_counter()
         from mm_drake.claims import report
+
         (out_dir / "claims.md").write_text(report(out_dir) + "\n")
         claims = time.perf_counter() - started
         started = time.perf_counter()
         from mm_drake import animation
         from mm_drake.figures import make_figures
+
         drawing = _Stopwatch()  # make_figures imports animate_trial when it animates
         drawing.wrap(animation, "animate_trial", "animations")
         with drawing:
@@ -528,52 +594,94 @@ def end_to_end(overrides, trials: int) -> None:
     rest = experiment - t["build"] - simulated - t["results"]
     startup = interpreter + imports + configured + t["build"]
     phases = startup + simulated + t["results"] + rest + claims + figures
-    print(f"    phases (in process): start-up {startup:.2f} s (interpreter {interpreter:.2f}, "
-          f"imports {imports:.2f}, load_config {configured:.3f}, build {t['build']:.2f}); "
-          f"trials {simulated:.2f} s ({watch.cpu['trials']:.2f} s CPU; "
-          f"{simulated / trials:.3f} s each, {len(rows)} run); "
-          f"writing results {t['results']:.3f} s ({watch.calls['results'] - 1} records); "
-          f"metrics and bookkeeping {rest:.3f} s; "
-          f"claims {claims:.2f} s; figures {figures:.2f} s ({len(written)} files, of which "
-          f"{drawing.calls.get('animations', 0)} animations {animations:.2f} s"
-          f"{'' if figures_imported else '; the import of matplotlib included'}); "
-          f"sum {phases:.2f} s")
+    print(
+        f"    phases (in process): start-up {startup:.2f} s (interpreter {interpreter:.2f}, "
+        f"imports {imports:.2f}, load_config {configured:.3f}, build {t['build']:.2f}); "
+        f"trials {simulated:.2f} s ({watch.cpu['trials']:.2f} s CPU; "
+        f"{simulated / trials:.3f} s each, {len(rows)} run); "
+        f"writing results {t['results']:.3f} s ({watch.calls['results'] - 1} records); "
+        f"metrics and bookkeeping {rest:.3f} s; "
+        f"claims {claims:.2f} s; figures {figures:.2f} s ({len(written)} files, of which "
+        f"{drawing.calls.get('animations', 0)} animations {animations:.2f} s"
+        f"{'' if figures_imported else '; the import of matplotlib included'}); "
+        f"sum {phases:.2f} s"
+    )
     per_trial = np.array([r["wall_time"] for r in numpy.rows])
-    print(f"    plain numpy loop (RK4 at {1e3 * config.simulation.step:g} ms): "
-          f"{numpy.wall_time:.2f} s for {trials} trials ({numpy_cpu:.2f} s CPU; "
-          f"{np.median(per_trial):.3f} s per trial, "
-          f"median; 250 trials ~ {250 * np.median(per_trial):.0f} s); last mu "
-          f"{numpy.rows[-1]['mu']:.4f} (diagram {rows[-1]['mu']:.4f})")
-    print(f"    ratio numpy loop / the command {numpy.wall_time / wall:.2f} wall, "
-          f"{numpy_cpu / wall_cpu:.2f} CPU; numpy loop / the diagram's trials alone "
-          f"{numpy.wall_time / simulated:.2f} wall, {numpy_cpu / watch.cpu['trials']:.2f} CPU")
+    print(
+        f"    plain numpy loop (RK4 at {1e3 * config.simulation.step:g} ms): "
+        f"{numpy.wall_time:.2f} s for {trials} trials ({numpy_cpu:.2f} s CPU; "
+        f"{np.median(per_trial):.3f} s per trial, "
+        f"median; 250 trials ~ {250 * np.median(per_trial):.0f} s); last mu "
+        f"{numpy.rows[-1]['mu']:.4f} (diagram {rows[-1]['mu']:.4f})"
+    )
+    print(
+        f"    ratio numpy loop / the command {numpy.wall_time / wall:.2f} wall, "
+        f"{numpy_cpu / wall_cpu:.2f} CPU; numpy loop / the diagram's trials alone "
+        f"{numpy.wall_time / simulated:.2f} wall, {numpy_cpu / watch.cpu['trials']:.2f} CPU"
+    )
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--config", action="append", default=None, metavar="NAME",
-                        help="config(s) to time, repeatable (default: working); e.g. "
-                             "--config working --config three-arms")
+    parser.add_argument(
+        "--config",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="config(s) to time, repeatable (default: working); e.g. "
+        "--config working --config three-arms",
+    )
     parser.add_argument("--trials", type=int, default=20, help="N trials timed (default 20)")
-    parser.add_argument("--widths", type=int, nargs="*", default=[20, 50, 100],
-                        help="hidden widths to time (network.hidden_sizes=[w, w])")
-    parser.add_argument("--repetitions", type=int, default=300,
-                        help="calls per round of each per-evaluation timing")
-    parser.add_argument("--set", dest="overrides", action="append", default=[],
-                        metavar="KEY=VALUE", help="config override, repeatable")
-    parser.add_argument("--profile", action="store_true",
-                        help="print a cProfile of one trial at each width")
-    parser.add_argument("--floor", action="store_true",
-                        help="print lower bounds: the math alone, the integrator alone, and "
-                             "the diagram with its math replaced by constants")
-    parser.add_argument("--accuracy", type=int, default=0, metavar="N",
-                        help="also compare mu over N trials with a run at a 10x smaller step")
-    parser.add_argument("--end-to-end", type=int, default=0, metavar="N",
-                        help="instead: the whole `mm-drake run --config working --trials N`, "
-                             "its phases, and the plain numpy loop for the same N trials")
-    parser.add_argument("--spatial", type=int, default=0, metavar="N",
-                        help="instead: the spatial-pair config (two 6-joint arms in 3D): the "
-                             "team's calculations and each system per evaluation, N trials")
+    parser.add_argument(
+        "--widths",
+        type=int,
+        nargs="*",
+        default=[20, 50, 100],
+        help="hidden widths to time (network.hidden_sizes=[w, w])",
+    )
+    parser.add_argument(
+        "--repetitions", type=int, default=300, help="calls per round of each per-evaluation timing"
+    )
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="config override, repeatable",
+    )
+    parser.add_argument(
+        "--profile", action="store_true", help="print a cProfile of one trial at each width"
+    )
+    parser.add_argument(
+        "--floor",
+        action="store_true",
+        help="print lower bounds: the math alone, the integrator alone, and "
+        "the diagram with its math replaced by constants",
+    )
+    parser.add_argument(
+        "--accuracy",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also compare mu over N trials with a run at a 10x smaller step",
+    )
+    parser.add_argument(
+        "--end-to-end",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: the whole `mm-drake run --config working --trials N`, "
+        "its phases, and the plain numpy loop for the same N trials",
+    )
+    parser.add_argument(
+        "--spatial",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: the spatial-pair config (two 6-joint arms in 3D): the "
+        "team's calculations and each system per evaluation, N trials",
+    )
     args = parser.parse_args(argv)
     if args.spatial:
         spatial_benchmark(args.overrides, args.spatial, args.repetitions)
@@ -584,8 +692,15 @@ def main(argv=None) -> None:
     for name in args.config or ["working"]:
         for width in args.widths:
             overrides = list(args.overrides) + [f"network.hidden_sizes=[{width}, {width}]"]
-            benchmark(overrides, args.trials, args.repetitions, args.profile, args.floor,
-                      args.accuracy, name)
+            benchmark(
+                overrides,
+                args.trials,
+                args.repetitions,
+                args.profile,
+                args.floor,
+                args.accuracy,
+                name,
+            )
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ one from a trial's log, to replay a trial in the live view, a headless browser's
 
 It prints figures and asserts nothing.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,8 +43,9 @@ def run_wall(config, out, live=None) -> float:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=0,
-                        help="also time N trials with and without the live view")
+    parser.add_argument(
+        "--trials", type=int, default=0, help="also time N trials with and without the live view"
+    )
     parser.add_argument("--repetitions", type=int, default=5)
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
@@ -54,15 +56,19 @@ def main(argv=None) -> None:
         with np.load(out / "logs" / "trial_0001.npz") as data:
             log = {name: data[name] for name in data.files}
         replay = ms.Replay.from_log(log, ms.paper_team())
-        print(f"one recording (trial of {log['times'][-1]:.2f} s, {len(log['times'])} samples, "
-              f"{len(replay.frames())} frames): {page.stat().st_size / 1e6:.2f} MB, "
-              f"{1e3 * seconds:.0f} ms to make (median of {args.repetitions})")
+        print(
+            f"one recording (trial of {log['times'][-1]:.2f} s, {len(log['times'])} samples, "
+            f"{len(replay.frames())} frames): {page.stat().st_size / 1e6:.2f} MB, "
+            f"{1e3 * seconds:.0f} ms to make (median of {args.repetitions})"
+        )
         live = ms.LiveView()
         seconds = _median_time(lambda: live.show(1, log), args.repetitions)
         print(f"live view: {1e3 * seconds:.1f} ms to replay one trial there")
         if ms.find_browser():
-            seconds = _median_time(lambda: ms.screenshot(page, pathlib.Path(tmp) / "shot.png"),
-                                   max(1, args.repetitions // 2))
+            seconds = _median_time(
+                lambda: ms.screenshot(page, pathlib.Path(tmp) / "shot.png"),
+                max(1, args.repetitions // 2),
+            )
             print(f"headless Chromium screenshot of the recording: {seconds:.2f} s")
         else:
             print("no headless Chromium: no screenshot timed")
@@ -71,8 +77,10 @@ def main(argv=None) -> None:
             plain = run_wall(config, pathlib.Path(tmp) / "plain")
             live = ms.LiveView()
             with_view = run_wall(config, pathlib.Path(tmp) / "live", live)
-            print(f"{args.trials} trials: {plain:.2f} s without the live view, {with_view:.2f} s "
-                  f"with it ({len(live.shown)} trials replayed there: {live.shown})")
+            print(
+                f"{args.trials} trials: {plain:.2f} s without the live view, {with_view:.2f} s "
+                f"with it ({len(live.shown)} trials replayed there: {live.shown})"
+            )
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ OUT=${OUT:-results}
 .venv/bin/mm-drake run --config paper --trials 250 --out "$OUT/paper" --resume --no-animation
 .venv/bin/mm-drake table claims "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
 .venv/bin/mm-drake run --config three-arms --trials 30 --out "$OUT/three-arms" --resume --quiet
-.venv/bin/mm-drake run --config spatial-pair --trials 30 --out "$OUT/spatial-pair" --resume \
-    --quiet --animation
+.venv/bin/mm-drake run --config spatial-pair --trials 30 --out "$OUT/spatial-pair" --resume --quiet --animation
 .venv/bin/mm-drake table claims "$OUT/three-arms" "$OUT/spatial-pair" | tee "$OUT/teams.md"
 bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper" "$OUT/three-arms" "$OUT/spatial-pair"

@@ -10,6 +10,7 @@ distinct masses, COM offsets and inertias: its nine lumped constants differ pair
 least 10 % (11 %: c5 against robot 2's c6; tests/test_dynamics_oracle.py checks it), so a
 swapped constant or a lost term shows.
 """
+
 from __future__ import annotations
 
 from mm_drake.parameters import BASE_POSITIONS, LINK_LENGTHS, PHYSICAL_ARMS, ModelParameters
@@ -29,13 +30,19 @@ DISTINCT_ARMS = {
 def lumped_parameters(arms: dict) -> ModelParameters:
     """c1..c6 of robot 1 and c4..c6 of robot 2 from lengths l, masses m, COM offsets lc and
     central inertias Izz (the last link's length does not enter)."""
-    (m1, m2, m3), (lc1, lc2, lc3), (I1, I2, I3) = (arms["three_link"][k]
-                                                   for k in ("m", "lc", "Izz"))
+    (m1, m2, m3), (lc1, lc2, lc3), (I1, I2, I3) = (
+        arms["three_link"][k] for k in ("m", "lc", "Izz")
+    )
     l1, l2, _ = arms["lengths"][0]
-    three = (m3 * lc3 ** 2 + I3, m3 * l2 * lc3, m3 * l1 * lc3,
-             m2 * lc2 ** 2 + m3 * l2 ** 2 + I2, m2 * l1 * lc2 + m3 * l1 * l2,
-             m1 * lc1 ** 2 + m2 * l1 ** 2 + m3 * l1 ** 2 + I1)
+    three = (
+        m3 * lc3**2 + I3,
+        m3 * l2 * lc3,
+        m3 * l1 * lc3,
+        m2 * lc2**2 + m3 * l2**2 + I2,
+        m2 * l1 * lc2 + m3 * l1 * l2,
+        m1 * lc1**2 + m2 * l1**2 + m3 * l1**2 + I1,
+    )
     (n1, n2), (kc1, kc2), (J1, J2) = (arms["two_link"][k] for k in ("m", "lc", "Izz"))
     k1, _ = arms["lengths"][1]
-    two = (n2 * kc2 ** 2 + J2, n2 * k1 * kc2, n1 * kc1 ** 2 + n2 * k1 ** 2 + J1)
+    two = (n2 * kc2**2 + J2, n2 * k1 * kc2, n1 * kc1**2 + n2 * k1**2 + J1)
     return ModelParameters.from_lists(three, two)

@@ -1,5 +1,6 @@
 """Compensators for the tests of mm_drake.custom, named by `baseline.factory` as
 'tests/custom_laws.py:NAME' (a file path) or given from Python."""
+
 import dataclasses as dc
 
 import numpy as np
@@ -31,8 +32,12 @@ class UnknownInput(LeafSystem):
     def __init__(self):
         super().__init__()
         self.DeclareVectorInputPort("torque", 5)
-        self.DeclareVectorOutputPort("v", 5, lambda c, o: o.SetFromVector(np.zeros(5)),
-                                     prerequisites_of_calc={self.nothing_ticket()})
+        self.DeclareVectorOutputPort(
+            "v",
+            5,
+            lambda c, o: o.SetFromVector(np.zeros(5)),
+            prerequisites_of_calc={self.nothing_ticket()},
+        )
 
 
 class Feedthrough(LeafSystem):
@@ -55,8 +60,9 @@ class Discrete(LeafSystem):
         self.DeclareStateOutputPort("v", state)
 
     def _update(self, context, discrete_state):
-        discrete_state.set_value(context.get_discrete_state_vector().get_value()
-                                 + 0.05 * self._delta_v.Eval(context))
+        discrete_state.set_value(
+            context.get_discrete_state_vector().get_value() + 0.05 * self._delta_v.Eval(context)
+        )
 
 
 def no_v(config):

@@ -2,6 +2,7 @@
 package's compiled code with: the constrained dynamics as one KKT solve, the Christoffel C and
 Mdot, the controller's reduced model, eqs. (6) and (7), and the model error eta. Written the way
 the equations read (numpy matrices, np.linalg.solve); nothing in the package calls them."""
+
 from __future__ import annotations
 
 import dataclasses as dc
@@ -16,6 +17,7 @@ from mm_drake.parameters import ModelParameters
 
 # ---------------------------------------------------------------- dynamics (eq. 17)
 
+
 def coriolis_matrix(q, qdot, params: ModelParameters) -> np.ndarray:
     """C(q, qdot), (5, 5): the Christoffel-symbol Coriolis/centrifugal matrix (C1 corrected)."""
     a, b = params.three_link, params.two_link
@@ -25,9 +27,13 @@ def coriolis_matrix(q, qdot, params: ModelParameters) -> np.ndarray:
     r = a.c3 * s23
     k = a.c5 * s2
     C = np.zeros((5, 5))
-    C[0] = (-k * d2 - p * d3 - r * (d2 + d3),
-            -k * (d1 + d2) - p * d3 - r * (d1 + d2 + d3),
-            -(p + r) * (d1 + d2 + d3), 0.0, 0.0)
+    C[0] = (
+        -k * d2 - p * d3 - r * (d2 + d3),
+        -k * (d1 + d2) - p * d3 - r * (d1 + d2 + d3),
+        -(p + r) * (d1 + d2 + d3),
+        0.0,
+        0.0,
+    )
     C[1, :3] = ((k + r) * d1 - p * d3, -p * d3, -p * (d1 + d2 + d3))
     C[2, :3] = ((p + r) * d1 + p * d2, p * (d1 + d2), 0.0)
     sb = b.c5 * math.sin(q[4])
@@ -49,15 +55,20 @@ def mass_matrix_rate(q, qdot, params: ModelParameters) -> np.ndarray:
     m22 = -2 * a.c2 * s3 * d3
     m23 = -a.c2 * s3 * d3
     nb = -b.c5 * math.sin(q[4]) * qdot[4]
-    return np.array([[m11, m12, m13, 0.0, 0.0],
-                     [m12, m22, m23, 0.0, 0.0],
-                     [m13, m23, 0.0, 0.0, 0.0],
-                     [0.0, 0.0, 0.0, 2 * nb, nb],
-                     [0.0, 0.0, 0.0, nb, 0.0]])
+    return np.array(
+        [
+            [m11, m12, m13, 0.0, 0.0],
+            [m12, m22, m23, 0.0, 0.0],
+            [m13, m23, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 2 * nb, nb],
+            [0.0, 0.0, 0.0, nb, 0.0],
+        ]
+    )
 
 
-def constrained_dynamics(q, qdot, tau, params: ModelParameters, force_gain=None,
-                         stabilization: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
+def constrained_dynamics(
+    q, qdot, tau, params: ModelParameters, force_gain=None, stabilization: float = 20.0
+) -> tuple[np.ndarray, np.ndarray]:
     """(qddot (5,), lambda (3,)) of the closed chain under tau_ff = tau and force law G.
 
     force_gain: G (5, 3) or None for none; stabilization: the Baumgarte rate a in 1/s
@@ -80,14 +91,15 @@ def constrained_dynamics(q, qdot, tau, params: ModelParameters, force_gain=None,
     return solution[:5], solution[5:]
 
 
-
 # ---------------------------------------------------------------- the controller (eqs. 3, 6, 7)
+
 
 @dc.dataclass(frozen=True)
 class ReducedModel:
     """The controller's model at (q2, q2dot), eq. (3): M~ = T^T M T, h~ = T^T (M Tdot xdot + h)."""
-    dOmega: np.ndarray   # (3, 2)
-    J1: np.ndarray       # (3, 3): the columns of J for qbar1
+
+    dOmega: np.ndarray  # (3, 2)
+    J1: np.ndarray  # (3, 3): the columns of J for qbar1
     M_reduced: np.ndarray  # M~ (5, 5)
     h_reduced: np.ndarray  # h~ (5,)
 
@@ -105,8 +117,12 @@ def reduced_model(q2, q2dot, params: ModelParameters) -> ReducedModel:
     M = mass_matrix(q, params)
     T = np.eye(5)
     T[:3, 3:] = dOmega
-    return ReducedModel(dOmega=dOmega, J1=J1, M_reduced=T.T @ M @ T,
-                        h_reduced=T.T @ (M @ Tdot_xdot + bias_term(q, qdot, params)))
+    return ReducedModel(
+        dOmega=dOmega,
+        J1=J1,
+        M_reduced=T.T @ M @ T,
+        h_reduced=T.T @ (M @ Tdot_xdot + bias_term(q, qdot, params)),
+    )
 
 
 def _inverse_transpose_T(model: ReducedModel, y):
@@ -116,12 +132,14 @@ def _inverse_transpose_T(model: ReducedModel, y):
     return tau
 
 
-def commanded_acceleration(model: ReducedModel, gains: Gains, q2, q2dot, q2_d, q2dot_d, q2ddot_d,
-                           v):
+def commanded_acceleration(
+    model: ReducedModel, gains: Gains, q2, q2dot, q2_d, q2dot_d, q2ddot_d, v
+):
     """a = xddot^d + E2^T Kv E2 (xdot^d - xdot) + E2^T Kp E2 (x^d - x) + v, (5,)."""
     a = np.array(v, dtype=float)
-    a[3:] += (q2ddot_d + np.asarray(gains.kv) * (q2dot_d - q2dot)
-              + np.asarray(gains.kp) * (q2_d - q2))
+    a[3:] += (
+        q2ddot_d + np.asarray(gains.kv) * (q2dot_d - q2dot) + np.asarray(gains.kp) * (q2_d - q2)
+    )
     return a
 
 
@@ -139,8 +157,9 @@ def torque_and_force_gain(model: ReducedModel, gains: Gains, a, lambda_d):
     return _inverse_transpose_T(model, y), G
 
 
-def control_error(model: ReducedModel, gains: Gains, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d,
-                  lambda_, lambda_d):
+def control_error(
+    model: ReducedModel, gains: Gains, q2, q2dot, q2ddot, q2_d, q2dot_d, q2ddot_d, lambda_, lambda_d
+):
     """Delta_v of eq. (7), from what a controller measures (q2, q2dot, an estimate of q2ddot,
     the force lambda): Delta_v = e_x'' + Kv e_x' + Kp e_x + M~^-1 (Kf_bar + T^T)(f^d - f).
     """
@@ -148,8 +167,12 @@ def control_error(model: ReducedModel, gains: Gains, q2, q2dot, q2ddot, q2_d, q2
     force = np.zeros(5)
     force[:3] = (1.0 + kf) * (model.J1.T @ (np.asarray(lambda_d) - lambda_))
     delta_v = np.linalg.solve(model.M_reduced, force)
-    delta_v[3:] += (np.asarray(q2ddot_d) - q2ddot + np.asarray(gains.kv) * (q2dot_d - q2dot)
-                    + np.asarray(gains.kp) * (q2_d - q2))
+    delta_v[3:] += (
+        np.asarray(q2ddot_d)
+        - q2ddot
+        + np.asarray(gains.kv) * (q2dot_d - q2dot)
+        + np.asarray(gains.kp) * (q2_d - q2)
+    )
     return delta_v
 
 
@@ -159,5 +182,7 @@ def model_error(q2, q2dot, q2ddot, nominal: ModelParameters, true: ModelParamete
     est = reduced_model(q2, q2dot, nominal)
     tru = reduced_model(q2, q2dot, true)
     xddot = np.concatenate([np.zeros(3), q2ddot])
-    return (np.linalg.solve(est.M_reduced, tru.M_reduced @ xddot + tru.h_reduced - est.h_reduced)
-            - xddot)
+    return (
+        np.linalg.solve(est.M_reduced, tru.M_reduced @ xddot + tru.h_reduced - est.h_reduced)
+        - xddot
+    )

@@ -8,6 +8,7 @@ trials: within 3.1e-3 of the reference. RK2 at 5 ms, 1.6x cheaper, is 2.4e-2 off
 integration error), and explicit Euler breaks the residual bound; the no-compensator loop, which
 does not learn, is checked with RK2 too.
 """
+
 import numpy as np
 import pytest
 
@@ -37,8 +38,10 @@ def check(fast: str, trials: int):
     mu_ref, _ = run(REFERENCE, trials)
     mu, residual = run(FAST[fast], trials)
     relative = np.abs(mu - mu_ref) / mu_ref
-    print(f"{fast}: mu {mu[-1]:.6f} vs reference {mu_ref[-1]:.6f} at trial {trials}; "
-          f"worst relative difference {relative.max():.2e}; peak residual {residual:.2e}")
+    print(
+        f"{fast}: mu {mu[-1]:.6f} vs reference {mu_ref[-1]:.6f} at trial {trials}; "
+        f"worst relative difference {relative.max():.2e}; peak residual {residual:.2e}"
+    )
     assert relative.max() < 0.01
     assert residual < 1e-5
     assert mu[-1] < mu[0], "the network must learn over these trials for the check to mean much"

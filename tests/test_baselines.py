@@ -1,4 +1,5 @@
 """The baselines in the compensator's place, on a few trials."""
+
 import numpy as np
 import pytest
 
@@ -29,8 +30,12 @@ def test_ilc_update_is_a_zero_phase_filtered_step():
 
 def test_exact_model_baseline_stays_at_zero_error():
     # RK3: the theory's zero is then limited by the integrator at 1e-5 deg (RK2: 4e-4 deg)
-    rows = run_experiment(load_config("exact-model", ["trials=2", "estimator.kind=exact",
-                                                      "simulation.integration_scheme=runge_kutta3"]))
+    rows = run_experiment(
+        load_config(
+            "exact-model",
+            ["trials=2", "estimator.kind=exact", "simulation.integration_scheme=runge_kutta3"],
+        )
+    )
     assert max(r["peak_position_error_deg"] for r in rows) < 1e-5
     assert max(r["peak_force_error"] for r in rows) < 1e-4
 
@@ -57,8 +62,10 @@ def test_ilc_table_survives_resume(tmp_path):
 def test_per_trial_update_holds_the_weights_within_a_trial(tmp_path):
     """network.update=per_trial: the weights are constant during a trial and change at its end
     by what eq. (16) accumulated; trial 1 (output layer 0, so v = 0) is the uncompensated loop."""
-    config = load_config("working", ["trials=2", "network.update=per_trial",
-                                     "network.learning_rate=5e-4", "keep_logs=[1]"])
+    config = load_config(
+        "working",
+        ["trials=2", "network.update=per_trial", "network.learning_rate=5e-4", "keep_logs=[1]"],
+    )
     rows = run_experiment(config, tmp_path)
     with np.load(tmp_path / "logs" / "trial_0001.npz") as log:
         weights = log["weights"]
@@ -68,6 +75,7 @@ def test_per_trial_update_holds_the_weights_within_a_trial(tmp_path):
     assert rows[0]["max_weight_change"] > 1e-4
     assert rows[1]["mu"] < rows[0]["mu"]
     saved = np.load(tmp_path / "weights" / "trial_0001.npy")
-    np.testing.assert_array_equal(saved[weights.shape[0]:], 0.0)  # nothing left accumulated
-    np.testing.assert_array_equal(saved[:weights.shape[0]], np.load(
-        tmp_path / "logs" / "trial_0002.npz")["weights"][:, 0])
+    np.testing.assert_array_equal(saved[weights.shape[0] :], 0.0)  # nothing left accumulated
+    np.testing.assert_array_equal(
+        saved[: weights.shape[0]], np.load(tmp_path / "logs" / "trial_0002.npz")["weights"][:, 0]
+    )

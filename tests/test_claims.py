@@ -1,5 +1,6 @@
 """mm_drake.claims on synthetic results directories whose answers are known by construction:
 each verdict both ways (and 'partly' / 'n/a' where they exist), thresholds from the config."""
+
 from __future__ import annotations
 
 import csv
@@ -24,8 +25,14 @@ def paper_config(**sections) -> Config:
     return config
 
 
-def write_run(root, mu, config: Config | None = None, trials_asked: int | None = None,
-              logs: dict | None = None, **columns):
+def write_run(
+    root,
+    mu,
+    config: Config | None = None,
+    trials_asked: int | None = None,
+    logs: dict | None = None,
+    **columns,
+):
     """A results directory: config.yaml (Config.to_yaml, trials = trials_asked or len(mu)),
     trials.csv with one row per entry of mu (columns: lists that replace the defaults below),
     and logs/trial_NNNN.npz with a `weights` array (n_weights, n_samples) for each entry of
@@ -35,13 +42,22 @@ def write_run(root, mu, config: Config | None = None, trials_asked: int | None =
     config = dc.replace(config or paper_config(), trials=trials_asked or n)
     (root / "config.yaml").write_text(config.to_yaml())
     p = np.arange(1, n + 1, dtype=float)
-    values = {"mu": list(mu), "position_error": list(0.04 / p), "force_error": list(1.0 / p),
-              "position_error_q21": list(0.02 / p), "position_error_q22": list(0.03 / p),
-              "force_error_lambda1": list(0.9 / p), "force_error_lambda2": list(0.3 / p),
-              "force_error_lambda3": list(0.1 / p), "peak_position_error_deg": [2.0] * n,
-              "peak_force_error": [0.5] * n, "weight_norm": [1.0] * n,
-              "max_weight_change": [1e-9] * n, "peak_residual": [1e-8] * n,
-              "wall_time": [0.1] * n}
+    values = {
+        "mu": list(mu),
+        "position_error": list(0.04 / p),
+        "force_error": list(1.0 / p),
+        "position_error_q21": list(0.02 / p),
+        "position_error_q22": list(0.03 / p),
+        "force_error_lambda1": list(0.9 / p),
+        "force_error_lambda2": list(0.3 / p),
+        "force_error_lambda3": list(0.1 / p),
+        "peak_position_error_deg": [2.0] * n,
+        "peak_force_error": [0.5] * n,
+        "weight_norm": [1.0] * n,
+        "max_weight_change": [1e-9] * n,
+        "peak_residual": [1e-8] * n,
+        "wall_time": [0.1] * n,
+    }
     for name, column in columns.items():
         assert name in values and len(column) == n, name
         values[name] = list(column)
@@ -49,8 +65,9 @@ def write_run(root, mu, config: Config | None = None, trials_asked: int | None =
         writer = csv.writer(handle)
         writer.writerow(CSV_COLUMNS)
         for index in range(n):
-            writer.writerow([index + 1 if c == "trial" else repr(float(values[c][index]))
-                             for c in CSV_COLUMNS])
+            writer.writerow(
+                [index + 1 if c == "trial" else repr(float(values[c][index])) for c in CSV_COLUMNS]
+            )
     for trial, weights in (logs or {}).items():
         path = ResultsDirectory(root).log_path(trial)
         path.parent.mkdir(exist_ok=True)
@@ -72,6 +89,7 @@ MU = [3.0, 2.5, 2.0, 1.8, 1.7, 1.6]
 
 
 # ---------------------------------------------------------------- Theorem 1
+
 
 def test_theorem_1_holds_within_the_residual_bound(tmp_path):
     assert verdict(write_run(tmp_path, MU, peak_residual=[9e-6] * 6), "Theorem 1") == "holds"
@@ -106,13 +124,15 @@ def test_theorem_1_fails_on_a_non_finite_peak(tmp_path):
 
 # ---------------------------------------------------------------- Corollary 3
 
+
 def test_weight_change_bound_is_appendix_d():
     """lambda_n * largest output scale * max(hidden scale, 1) * sqrt(T) * mu."""
     config = paper_config()  # 5e-5, output scales up to 30, hidden 1, T = 2 s
     assert claims.weight_change_bound(config, 2.0) == pytest.approx(5e-5 * 30 * math.sqrt(2) * 2)
-    config = paper_config(network={"hidden_scale": 2.0, "learning_rate": 1e-3},
-                          simulation={"trial_duration": 0.5})
-    assert claims.weight_change_bound(config, 3.0) == pytest.approx(1e-3 * 30 * 2 * 0.5 ** 0.5 * 3)
+    config = paper_config(
+        network={"hidden_scale": 2.0, "learning_rate": 1e-3}, simulation={"trial_duration": 0.5}
+    )
+    assert claims.weight_change_bound(config, 3.0) == pytest.approx(1e-3 * 30 * 2 * 0.5**0.5 * 3)
     config = paper_config(network={"hidden_scale": 0.5})
     assert claims.weight_change_bound(config, 1.0) == pytest.approx(5e-5 * 30 * math.sqrt(2))
 
@@ -125,7 +145,8 @@ def test_corollary_3_holds_within_each_trials_bound(tmp_path):
     root = write_run(tmp_path, MU_2, max_weight_change=[4.0e-3, 2.0e-3])
     assert verdict(root, "Corollary 3") == "holds"
     assert claims.evaluate(root)["weight_change_over_bound"] == pytest.approx(
-        2.0e-3 / (5e-5 * 30 * math.sqrt(2)))
+        2.0e-3 / (5e-5 * 30 * math.sqrt(2))
+    )
 
 
 def test_corollary_3_fails_over_a_trials_own_bound(tmp_path):
@@ -146,12 +167,18 @@ def test_corollary_3_fails_on_an_infinite_weight_norm(tmp_path):
 
 
 def test_corollary_3_without_a_network_is_not_applicable(tmp_path):
-    root = write_run(tmp_path, MU_2, config=paper_config(network={"enabled": False}),
-                     weight_norm=[0.0, 0.0], max_weight_change=[0.0, 0.0])
+    root = write_run(
+        tmp_path,
+        MU_2,
+        config=paper_config(network={"enabled": False}),
+        weight_norm=[0.0, 0.0],
+        max_weight_change=[0.0, 0.0],
+    )
     assert verdict(root, "Corollary 3") == "n/a"
 
 
 # ---------------------------------------------------------------- Proposition 1
+
 
 def weight_logs(pairs: dict, n_weights=7, n_samples=41, seed=3) -> dict:
     """Logs for trials p and p + 1 (p in pairs) whose within-trial weight changes differ by
@@ -186,19 +213,23 @@ def test_weight_change_ratio_without_weights_in_the_log(tmp_path):
     assert claims.weight_change_ratio(ResultsDirectory(root), 5) is None
 
 
-@pytest.mark.parametrize("pairs, expected", [
-    ({5: 0.05, 10: 0.08}, "holds"),
-    ({5: 0.05, 10: 0.3}, "partly"),    # the worse pair decides
-    ({5: 0.3, 10: 1.5}, "fails"),
-    ({5: 0.05}, "holds"),              # only one pair logged
-    ({}, "n/a"),
-])
+@pytest.mark.parametrize(
+    "pairs, expected",
+    [
+        ({5: 0.05, 10: 0.08}, "holds"),
+        ({5: 0.05, 10: 0.3}, "partly"),  # the worse pair decides
+        ({5: 0.3, 10: 1.5}, "fails"),
+        ({5: 0.05}, "holds"),  # only one pair logged
+        ({}, "n/a"),
+    ],
+)
 def test_proposition_1_verdicts(tmp_path, pairs, expected):
     root = write_run(tmp_path, MU, logs=weight_logs(pairs))
     assert verdict(root, "Proposition 1") == expected
 
 
 # ---------------------------------------------------------------- Theorem 2
+
 
 def theorem_2(tmp_path, mu):
     root = write_run(tmp_path, mu)
@@ -246,6 +277,7 @@ def test_theorem_2_with_one_trial_is_not_applicable(tmp_path):
 
 # ---------------------------------------------------------------- the conjecture
 
+
 def test_conjecture_holds_when_both_errors_fall(tmp_path):
     assert verdict(write_run(tmp_path, MU), "Conjecture") == "holds"
 
@@ -266,6 +298,7 @@ def test_conjecture_not_applicable(tmp_path):
 
 # ---------------------------------------------------------------- report and table
 
+
 def test_report_lists_every_claim(tmp_path):
     root = write_run(tmp_path, MU, logs=weight_logs({5: 0.05, 10: 0.05}))
     lines = claims.report(root).splitlines()
@@ -278,8 +311,14 @@ def test_report_lists_every_claim(tmp_path):
 
 def test_claims_table_layout(tmp_path):
     good = write_run(tmp_path / "good", MU, logs=weight_logs({5: 0.05, 10: 0.05}))
-    bad = write_run(tmp_path / "bad", [3.0, 3.3], trials_asked=4, peak_residual=[1e-3, 1e-8],
-                    max_weight_change=[1.0, 1.0], position_error=[1.0, 2.0])
+    bad = write_run(
+        tmp_path / "bad",
+        [3.0, 3.3],
+        trials_asked=4,
+        peak_residual=[1e-3, 1e-8],
+        max_weight_change=[1.0, 1.0],
+        position_error=[1.0, 2.0],
+    )
     lines = claims.claims_table([good, bad]).splitlines()
     assert lines[:2] == ["| claim | good | bad |", "|---|---|---|"]
     for line, claim in zip(lines[2:7], CLAIMS):
@@ -288,7 +327,8 @@ def test_claims_table_layout(tmp_path):
         assert cells[1].startswith("**holds**: ")
         assert cells[2].startswith("**fails**: " if claim != "Proposition 1" else "**n/a**: ")
     assert [line.split("|")[1].strip() for line in lines[7:14]] == [
-        f"mu_{p}" for p in (1, 2, 5, 10, 50, 100, 250)]
+        f"mu_{p}" for p in (1, 2, 5, 10, 50, 100, 250)
+    ]
     assert lines[7] == "| mu_1 | 3.0000 | 3.0000 |"
     assert lines[9] == "| mu_5 | 1.7000 |  |"
     assert lines[14] == "| wall time of the trials | 0.6 s | 0.2 s |"

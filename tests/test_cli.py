@@ -1,4 +1,5 @@
 """The mm-drake command end to end: results on disk, resume, overrides, bad input, divergence."""
+
 import csv
 import re
 import signal
@@ -22,14 +23,17 @@ def run(*args):
 
 def rows_without_wall_time(path):
     with open(path, newline="") as handle:
-        return [{k: v for k, v in row.items() if k != "wall_time"}
-                for row in csv.DictReader(handle)]
+        return [
+            {k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)
+        ]
 
 
 def test_run_writes_results_as_trials_finish(tmp_path):
     out = tmp_path / "run"
-    assert run("--config", "working", "--trials", "3", "--out", str(out),
-               "--set", "keep_logs=[2]") == 0
+    assert (
+        run("--config", "working", "--trials", "3", "--out", str(out), "--set", "keep_logs=[2]")
+        == 0
+    )
     header = (out / "trials.csv").read_text().splitlines()[0].split(",")
     assert header == list(CSV_COLUMNS)
     assert header[:4] == ["trial", "mu", "position_error", "force_error"]
@@ -39,7 +43,10 @@ def test_run_writes_results_as_trials_finish(tmp_path):
     saved = load_config(str(out / "config.yaml"))
     assert saved == load_config("working", ["trials=3", "keep_logs=[2]"])
     assert sorted(p.name for p in (out / "weights").iterdir()) == [
-        "trial_0001.npy", "trial_0002.npy", "trial_0003.npy"]
+        "trial_0001.npy",
+        "trial_0002.npy",
+        "trial_0003.npy",
+    ]
     assert sorted(p.name for p in (out / "logs").iterdir()) == ["trial_0002.npz", "trial_0003.npz"]
     final = np.load(out / "weights" / "trial_0003.npy")
     assert np.linalg.norm(final) == pytest.approx(rows[-1]["weight_norm"])
@@ -49,30 +56,47 @@ def test_the_seed_decides_the_run(tmp_path):
     """The same --seed twice: the same rows and weights, bit for bit; another seed: other
     initial weights, so other rows (an ignored --seed would give the same)."""
     for name, seed in (("a", 7), ("b", 7), ("c", 8)):
-        assert run("--config", "working", "--trials", "2", "--seed", str(seed), "--set", SHORT,
-                   "--out", str(tmp_path / name)) == 0
+        assert (
+            run(
+                "--config",
+                "working",
+                "--trials",
+                "2",
+                "--seed",
+                str(seed),
+                "--set",
+                SHORT,
+                "--out",
+                str(tmp_path / name),
+            )
+            == 0
+        )
         assert load_config(str(tmp_path / name / "config.yaml")).network.seed == seed
     a, b, c = (rows_without_wall_time(tmp_path / name / "trials.csv") for name in "abc")
     assert a == b
-    assert all(row_a[key] != row_c[key] for row_a, row_c in zip(a, c)
-               for key in ("mu", "position_error", "force_error", "weight_norm"))
+    assert all(
+        row_a[key] != row_c[key]
+        for row_a, row_c in zip(a, c)
+        for key in ("mu", "position_error", "force_error", "weight_norm")
+    )
     for trial in (1, 2):
-        weights = [np.load(tmp_path / name / "weights" / f"trial_{trial:04d}.npy")
-                   for name in "abc"]
+        weights = [
+            np.load(tmp_path / name / "weights" / f"trial_{trial:04d}.npy") for name in "abc"
+        ]
         np.testing.assert_array_equal(weights[0], weights[1])
         assert np.abs(weights[0] - weights[2]).max() > 1e-3
 
 
 @pytest.mark.parametrize("signals, kept", [(1, [1, 2, 3]), (2, [1, 2])])
-def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path, monkeypatch,
-                                                                     capsys, signals, kept):
+def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(
+    tmp_path, monkeypatch, capsys, signals, kept
+):
     """SIGTERM sent to this process from inside trial 3's simulation (the monitor, at t = 0.2
     s): one signal lets trial 3 finish and stops the run after it, a second stops it at once
     (trial 3 lost). Either way the resumed run equals an uninterrupted one in every column but
     wall_time, and in every weight and log."""
     full, cut = tmp_path / "full", tmp_path / "cut"
-    args = ["--config", "working", "--trials", "6", "--set", SHORT,
-            "--set", "keep_logs=[2, 3, 4]"]
+    args = ["--config", "working", "--trials", "6", "--set", SHORT, "--set", "keep_logs=[2, 3, 4]"]
     assert run(*args, "--out", str(full)) == 0
     real = TrialRunner._monitor
     sent = []
@@ -82,6 +106,7 @@ def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path, mon
             sent.append(root_context.get_time())
             signal.raise_signal(signal.SIGTERM)
         return real(self, root_context)
+
     monkeypatch.setattr(TrialRunner, "_monitor", monitor)
     assert run(*args, "--out", str(cut)) == cli.EXIT_INTERRUPTED
     assert len(sent) == signals
@@ -89,17 +114,21 @@ def test_resume_after_sigterm_is_identical_to_an_uninterrupted_run(tmp_path, mon
     assert len(err.strip().splitlines()) == 1 and "--resume" in err, err
     assert [r["trial"] for r in read_trials_csv(cut / "trials.csv")] == kept
     assert sorted(p.name for p in (cut / "weights").iterdir()) == [
-        f"trial_{t:04d}.npy" for t in kept]
+        f"trial_{t:04d}.npy" for t in kept
+    ]
     monkeypatch.undo()
     assert run(*args, "--out", str(cut), "--resume") == 0
-    assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(
-        full / "trials.csv")
+    assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(full / "trials.csv")
     for trial in range(1, 7):
-        np.testing.assert_array_equal(np.load(cut / "weights" / f"trial_{trial:04d}.npy"),
-                                      np.load(full / "weights" / f"trial_{trial:04d}.npy"))
+        np.testing.assert_array_equal(
+            np.load(cut / "weights" / f"trial_{trial:04d}.npy"),
+            np.load(full / "weights" / f"trial_{trial:04d}.npy"),
+        )
     for trial in (2, 3, 4, 6):
-        with np.load(cut / "logs" / f"trial_{trial:04d}.npz") as a, \
-                np.load(full / "logs" / f"trial_{trial:04d}.npz") as b:
+        with (
+            np.load(cut / "logs" / f"trial_{trial:04d}.npz") as a,
+            np.load(full / "logs" / f"trial_{trial:04d}.npz") as b,
+        ):
             assert a.files == b.files
             for name in a.files:
                 np.testing.assert_array_equal(a[name], b[name])
@@ -155,9 +184,13 @@ def test_bad_config_files(tmp_path, capsys):
     wrong_type.write_text("network:\n  learning_rate: fast\n")
     not_a_map = tmp_path / "list.yaml"
     not_a_map.write_text("- 1\n- 2\n")
-    cases = [("no-such-config", "unknown name"), (str(malformed), "not valid YAML"),
-             (str(wrong_type), "network.learning_rate"), (str(not_a_map), "mapping"),
-             (str(tmp_path / "missing.yaml"), "cannot read")]
+    cases = [
+        ("no-such-config", "unknown name"),
+        (str(malformed), "not valid YAML"),
+        (str(wrong_type), "network.learning_rate"),
+        (str(not_a_map), "mapping"),
+        (str(tmp_path / "missing.yaml"), "cannot read"),
+    ]
     for name, words in cases:
         assert run("--config", name, "--out", str(tmp_path / "o")) == cli.EXIT_BAD_INPUT
         err = capsys.readouterr().err.strip()
@@ -174,8 +207,16 @@ def test_override_on_a_yaml_file(tmp_path):
 
 def test_divergence_stops_with_its_own_code(tmp_path, capsys):
     out = tmp_path / "div"
-    code = run("--config", "no-compensator", "--trials", "3", "--out", str(out),
-               "--set", "simulation.residual_bound=1e-12")
+    code = run(
+        "--config",
+        "no-compensator",
+        "--trials",
+        "3",
+        "--out",
+        str(out),
+        "--set",
+        "simulation.residual_bound=1e-12",
+    )
     assert code == cli.EXIT_DIVERGED
     err = capsys.readouterr().err
     assert "trial 1 diverged at t = " in err and "constraint residual" in err
@@ -183,7 +224,8 @@ def test_divergence_stops_with_its_own_code(tmp_path, capsys):
 
 
 def test_an_error_inside_a_trial_is_a_divergence_and_keeps_every_finished_trial(
-        tmp_path, monkeypatch, capsys):
+    tmp_path, monkeypatch, capsys
+):
     """An exception raised inside the simulation (the plant's derivatives, called by Drake's
     integrator) at trial 3, t > 0.1 s: exit 3 naming the trial, the time and the error; trials 1
     and 2 stay on disk with their weights."""
@@ -195,22 +237,28 @@ def test_an_error_inside_a_trial_is_a_divergence_and_keeps_every_finished_trial(
         if trial[0] == 3 and context.get_time() > 0.1:
             raise ZeroDivisionError("float division by zero")
         real(self, context, output)
+
     monkeypatch.setattr(CooperativePlant, "DoCalcTimeDerivatives", derivatives)
     out = tmp_path / "crash"
-    assert run("--config", "working", "--trials", "5", "--set", SHORT,
-               "--out", str(out)) == cli.EXIT_DIVERGED
+    assert (
+        run("--config", "working", "--trials", "5", "--set", SHORT, "--out", str(out))
+        == cli.EXIT_DIVERGED
+    )
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1, err
     assert re.search(r"trial 3 diverged at t = 0\.1\d* s: float division by zero", err), err
     assert [r["trial"] for r in read_trials_csv(out / "trials.csv")] == [1, 2]
-    assert sorted(p.name for p in (out / "weights").iterdir()) == ["trial_0001.npy",
-                                                                   "trial_0002.npy"]
+    assert sorted(p.name for p in (out / "weights").iterdir()) == [
+        "trial_0001.npy",
+        "trial_0002.npy",
+    ]
 
 
 def _counting(run_trial, counter):
     def counted(self, trial):
         counter[0] = trial
         return run_trial(self, trial)
+
     return counted
 
 
@@ -223,12 +271,16 @@ def test_the_monitor_stops_a_trial_with_nan(tmp_path, monkeypatch, capsys):
         real(self)
         if self._trial == 2:
             state = self.plant.GetMyMutableContextFromRoot(
-                self.context).get_mutable_continuous_state_vector()
+                self.context
+            ).get_mutable_continuous_state_vector()
             state.SetAtIndex(6, float("nan"))  # a joint rate
+
     monkeypatch.setattr(TrialRunner, "_reset", reset)
     out = tmp_path / "nan"
-    assert run("--config", "working", "--trials", "3", "--set", SHORT,
-               "--out", str(out)) == cli.EXIT_DIVERGED
+    assert (
+        run("--config", "working", "--trials", "3", "--set", SHORT, "--out", str(out))
+        == cli.EXIT_DIVERGED
+    )
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1, err
     assert re.search(r"trial 2 diverged at t = [\d.]+ s: a signal is NaN or infinite", err), err
@@ -240,11 +292,23 @@ def test_the_monitor_stops_a_signal_over_its_bound(tmp_path, capsys):
     past 2.2 within trial 1 (lambda1 rises to 5 N), so the monitor's signal branch stops it
     there, not at the start; the residual stays far below its bound."""
     out = tmp_path / "bound"
-    assert run("--config", "working", "--trials", "2", "--set", SHORT,
-               "--set", "simulation.signal_bound=2.2", "--out", str(out)) == cli.EXIT_DIVERGED
+    assert (
+        run(
+            "--config",
+            "working",
+            "--trials",
+            "2",
+            "--set",
+            SHORT,
+            "--set",
+            "simulation.signal_bound=2.2",
+            "--out",
+            str(out),
+        )
+        == cli.EXIT_DIVERGED
+    )
     err = capsys.readouterr().err.strip()
-    match = re.search(r"trial 1 diverged at t = ([\d.]+) s: a signal exceeds the bound 2.2;",
-                      err)
+    match = re.search(r"trial 1 diverged at t = ([\d.]+) s: a signal exceeds the bound 2.2;", err)
     assert match and len(err.splitlines()) == 1, err
     assert 0.01 < float(match.group(1)) < 0.5
     assert read_trials_csv(out / "trials.csv") == []
@@ -266,8 +330,9 @@ def test_claims_of_a_run_without_a_finished_trial(tmp_path, capsys):
 
 
 def test_rises_of_mu_above_noise():
-    np.testing.assert_array_equal(mu_rises([7.1, 7.1 * (1 + 1e-13), 7.2, 7.0, 7.0 * (1 + 2e-9)]),
-                                  [False, True, False, True])
+    np.testing.assert_array_equal(
+        mu_rises([7.1, 7.1 * (1 + 1e-13), 7.2, 7.0, 7.0 * (1 + 2e-9)]), [False, True, False, True]
+    )
 
 
 def test_a_signal_stops_the_run_after_the_current_trial_and_a_second_at_once():

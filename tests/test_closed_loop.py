@@ -1,4 +1,5 @@
 """The closed loop of eq. (6) without learning, checked against its theory (eqs. 7, 14-15)."""
+
 import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
@@ -57,14 +58,24 @@ def test_nominal_model_error_matches_the_notes():
 
 def test_delta_v_equals_eta_minus_v_from_the_true_model():
     """Eq. (7): the measured Delta_v equals eta - v computed with the true parameters."""
-    config = load_config("working", ["estimator.kind=exact", "network.acceleration_input=desired",
-                                     "network.init_scale=[1.0, 1.0, 0.05]",
-                                     "network.output_scale=[15, 15, 15, 15, 15]",
-                                     "network.learning_rate=5e-4"])
+    config = load_config(
+        "working",
+        [
+            "estimator.kind=exact",
+            "network.acceleration_input=desired",
+            "network.init_scale=[1.0, 1.0, 0.05]",
+            "network.output_scale=[15, 15, 15, 15, 15]",
+            "network.learning_rate=5e-4",
+        ],
+    )
     diagram = build_diagram(config)
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=0.005,
-                                         use_error_control=False), simulator)
+    ApplySimulatorConfig(
+        SimulatorConfig(
+            integration_scheme="runge_kutta3", max_step_size=0.005, use_error_control=False
+        ),
+        simulator,
+    )
     context = simulator.get_mutable_context()
     plant = diagram.GetSubsystemByName("plant")
     runner_pose = TrialRunner(load_config("no-compensator")).initial_pose
@@ -116,8 +127,9 @@ def test_estimator_error_on_the_nominal_trial():
     for t in np.arange(0.005, 2.0, 0.005):
         runner.simulator.AdvanceTo(t)
         true.append(plant.GetOutputPort("qddot").Eval(plant.GetMyContextFromRoot(context))[3:])
-        est.append(estimator.GetOutputPort("acceleration").Eval(
-            estimator.GetMyContextFromRoot(context)))
+        est.append(
+            estimator.GetOutputPort("acceleration").Eval(estimator.GetMyContextFromRoot(context))
+        )
     true, est = np.array(true), np.array(est)
     relative = np.linalg.norm(est - true) / np.linalg.norm(true)
     print(f"Kalman (w = 100) relative L2 acceleration error: {relative:.3f}")

@@ -1,5 +1,6 @@
 """Configs that say where they start: `base: NAME_OR_PATH`, and the defaults (= paper) for a
 file without one, the same in load_config, Config() and the CLI."""
+
 import dataclasses as dc
 
 import pytest
@@ -18,8 +19,9 @@ def test_a_file_without_base_starts_from_the_defaults_which_are_paper(tmp_path):
     expected = Config()
     expected.network.learning_rate = 1e-3
     assert load_config(str(path)) == expected.validate()
-    assert config_origin(str(path)) == (f"{path} <- defaults (= paper, the paper's literal "
-                                        "settings)")
+    assert config_origin(str(path)) == (
+        f"{path} <- defaults (= paper, the paper's literal settings)"
+    )
 
 
 def test_base_working_and_one_override_is_working_with_it(tmp_path):
@@ -35,8 +37,21 @@ def test_base_working_and_one_override_learns(tmp_path, capsys):
     for name, text in (("nobase", ""), ("onworking", "base: working\n")):
         path = tmp_path / f"{name}.yaml"
         path.write_text(text + "network: {learning_rate: 1.0e-3}\n")
-        assert cli.main(["run", "--config", str(path), "--trials", "3", "--out",
-                         str(tmp_path / name), "--no-figures"]) == 0
+        assert (
+            cli.main(
+                [
+                    "run",
+                    "--config",
+                    str(path),
+                    "--trials",
+                    "3",
+                    "--out",
+                    str(tmp_path / name),
+                    "--no-figures",
+                ]
+            )
+            == 0
+        )
         first = capsys.readouterr().out.splitlines()[0]
         assert first.startswith(f"mm-drake: config {path} <- ")
     flat = [r["mu"] for r in read_trials_csv(tmp_path / "nobase" / "trials.csv")]
@@ -53,22 +68,28 @@ def test_bases_chain_relative_to_the_file_naming_them(tmp_path):
     assert config == load_config("working", ["gains.kp=[60, 60]", "trials=8"])
     assert config_origin(str(tmp_path / "top.yaml")) == (
         f"{tmp_path / 'top.yaml'} <- {tmp_path / 'sub' / 'middle.yaml'} <- working <- defaults "
-        "(= paper, the paper's literal settings)")
+        "(= paper, the paper's literal settings)"
+    )
 
 
-@pytest.mark.parametrize("text, words", [
-    ("base: [working]\n", "base: must name a config"),
-    ("base: nowhere\n", "unknown name 'nowhere'"),
-    ("base: missing.yaml\n", "cannot read"),
-    ("base: a.yaml\n", "the bases form a cycle"),
-    ("base: working\nnetwork: {colour: blue}\n", "network.colour: unknown field"),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("base: [working]\n", "base: must name a config"),
+        ("base: nowhere\n", "unknown name 'nowhere'"),
+        ("base: missing.yaml\n", "cannot read"),
+        ("base: a.yaml\n", "the bases form a cycle"),
+        ("base: working\nnetwork: {colour: blue}\n", "network.colour: unknown field"),
+    ],
+)
 def test_bad_bases_are_one_line(tmp_path, text, words, capsys):
     (tmp_path / "a.yaml").write_text(text)
     with pytest.raises(ConfigError, match=words):
         load_config(str(tmp_path / "a.yaml"))
-    assert cli.main(["run", "--config", str(tmp_path / "a.yaml"), "--out",
-                     str(tmp_path / "o")]) == cli.EXIT_BAD_INPUT
+    assert (
+        cli.main(["run", "--config", str(tmp_path / "a.yaml"), "--out", str(tmp_path / "o")])
+        == cli.EXIT_BAD_INPUT
+    )
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and words in err
     assert not (tmp_path / "o").exists()
@@ -87,14 +108,15 @@ def test_an_error_in_a_base_names_the_base(tmp_path):
 
 def test_a_named_config_may_name_a_base(tmp_path, monkeypatch):
     import mm_drake.config as config_module
+
     (tmp_path / "parent.yaml").write_text("base: child-of-nothing.yaml\ntrials: 7\n")
     (tmp_path / "child-of-nothing.yaml").write_text("gains: {kp: [60.0, 60.0]}\n")
-    (tmp_path / "child.yaml").write_text("# a named config on another\nbase: parent\n"
-                                         "network: {learning_rate: 1.0e-4}\n")
+    (tmp_path / "child.yaml").write_text(
+        "# a named config on another\nbase: parent\nnetwork: {learning_rate: 1.0e-4}\n"
+    )
     monkeypatch.setattr(config_module, "CONFIG_DIR", tmp_path)
     config = load_config("child")
-    assert (config.trials, config.gains.kp, config.network.learning_rate) == (7, [60.0, 60.0],
-                                                                               1e-4)
+    assert (config.trials, config.gains.kp, config.network.learning_rate) == (7, [60.0, 60.0], 1e-4)
     assert config_origin("child").startswith("child <- parent <- child-of-nothing <- defaults")
 
 
@@ -113,7 +135,10 @@ def test_named_scenarios_are_the_comparison_sweeps_and_size_to_the_system():
         assert len(config.scenario.initial_offset_deg) == sizes.independent
     wear = load_config("working", scenario_overrides("wear"))
     assert wear.scenario == dc.replace(
-        Config().scenario, friction_viscous=[0.5] * 5, friction_coulomb=[0.2] * 5,
-        friction_growth=0.02)
+        Config().scenario,
+        friction_viscous=[0.5] * 5,
+        friction_coulomb=[0.2] * 5,
+        friction_growth=0.02,
+    )
     with pytest.raises(ConfigError, match="unknown name 'rust'"):
         scenario_overrides("rust")

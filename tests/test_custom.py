@@ -1,5 +1,6 @@
 """Your own compensator in the loop (mm_drake.custom): from a config through `mm-drake run` and
 `mm-drake sweep`, from Python, with and without state; the contract's errors, one line each."""
+
 import csv
 import pathlib
 
@@ -27,13 +28,21 @@ def run(*args):
 
 def rows_without_wall_time(path):
     with open(path, newline="") as handle:
-        return [{k: v for k, v in row.items() if k != "wall_time"}
-                for row in csv.DictReader(handle)]
+        return [
+            {k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)
+        ]
 
 
 def custom(factory, *more):
-    return ["--config", "no-compensator", "--set", "baseline.kind=custom",
-            "--set", f"baseline.factory={factory}", *more]
+    return [
+        "--config",
+        "no-compensator",
+        "--set",
+        "baseline.kind=custom",
+        "--set",
+        f"baseline.factory={factory}",
+        *more,
+    ]
 
 
 def test_the_integral_law_runs_from_its_config_and_resumes(tmp_path):
@@ -54,8 +63,7 @@ def test_the_integral_law_runs_from_its_config_and_resumes(tmp_path):
     assert saved.baseline.parameters == {"gain": 10.0}
     assert run(*args, "--trials", "2", "--out", str(cut)) == 0
     assert run(*args, "--trials", "3", "--out", str(cut), "--resume") == 0
-    assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(
-        full / "trials.csv")
+    assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(full / "trials.csv")
 
 
 def test_the_integral_law_is_the_equation_it_says():
@@ -80,37 +88,60 @@ def test_a_compensator_without_state_runs_and_resumes(tmp_path):
     assert np.load(out / "weights" / "trial_0003.npy").shape == (0,)
     # it changes the loop: the extra feedback lowers the position error of v = 0
     none = tmp_path / "none"
-    assert run("--config", "no-compensator", "--set", SHORT, "--trials", "1", "--out",
-               str(none)) == 0
+    assert (
+        run("--config", "no-compensator", "--set", SHORT, "--trials", "1", "--out", str(none)) == 0
+    )
     assert rows[0]["position_error"] < read_trials_csv(none / "trials.csv")[0]["position_error"]
 
 
 def test_a_custom_compensator_is_wired_as_the_built_in_one(tmp_path):
     """The network given through baseline.factory runs exactly as network.enabled does."""
-    assert run("--config", "working", "--set", SHORT, "--trials", "2", "--out",
-               str(tmp_path / "net")) == 0
-    assert run("--config", "working", *custom(f"{LAWS}:working_network", "--set", SHORT)[2:],
-               "--set", "network.enabled=false", "--trials", "2", "--out",
-               str(tmp_path / "custom")) == 0
+    assert (
+        run("--config", "working", "--set", SHORT, "--trials", "2", "--out", str(tmp_path / "net"))
+        == 0
+    )
+    assert (
+        run(
+            "--config",
+            "working",
+            *custom(f"{LAWS}:working_network", "--set", SHORT)[2:],
+            "--set",
+            "network.enabled=false",
+            "--trials",
+            "2",
+            "--out",
+            str(tmp_path / "custom"),
+        )
+        == 0
+    )
     assert rows_without_wall_time(tmp_path / "custom" / "trials.csv") == rows_without_wall_time(
-        tmp_path / "net" / "trials.csv")
+        tmp_path / "net" / "trials.csv"
+    )
 
 
 def test_a_discrete_state_is_the_default_learned_state(tmp_path):
     out = tmp_path / "d"
-    assert run(*custom(f"{LAWS}:discrete", "--set", SHORT), "--trials", "2",
-               "--out", str(out)) == 0
+    assert run(*custom(f"{LAWS}:discrete", "--set", SHORT), "--trials", "2", "--out", str(out)) == 0
     rows = read_trials_csv(out / "trials.csv")
     saved = np.load(out / "weights" / "trial_0002.npy")
     assert saved.shape == (5,) and np.linalg.norm(saved) == pytest.approx(rows[1]["weight_norm"])
     assert rows[1]["weight_norm"] > 0
-    assert run(*custom(f"{LAWS}:discrete", "--set", SHORT), "--trials", "3",
-               "--out", str(out), "--resume") == 0
+    assert (
+        run(
+            *custom(f"{LAWS}:discrete", "--set", SHORT),
+            "--trials",
+            "3",
+            "--out",
+            str(out),
+            "--resume",
+        )
+        == 0
+    )
     full = tmp_path / "full"
-    assert run(*custom(f"{LAWS}:discrete", "--set", SHORT), "--trials", "3",
-               "--out", str(full)) == 0
-    assert rows_without_wall_time(out / "trials.csv") == rows_without_wall_time(
-        full / "trials.csv")
+    assert (
+        run(*custom(f"{LAWS}:discrete", "--set", SHORT), "--trials", "3", "--out", str(full)) == 0
+    )
+    assert rows_without_wall_time(out / "trials.csv") == rows_without_wall_time(full / "trials.csv")
 
 
 def test_from_python_a_system_or_a_factory(tmp_path):
@@ -128,23 +159,46 @@ def test_from_python_a_system_or_a_factory(tmp_path):
     saved = load_config(str(tmp_path / "factory" / "config.yaml"))
     assert saved.baseline.factory == "mm_drake.examples.integral:make_compensator"
     assert [r["mu"] for r in again] == [r["mu"] for r in rows]
-    assert run("--config", str(tmp_path / "factory" / "config.yaml"), "--trials", "2",
-               "--out", str(tmp_path / "rebuilt")) == 0
+    assert (
+        run(
+            "--config",
+            str(tmp_path / "factory" / "config.yaml"),
+            "--trials",
+            "2",
+            "--out",
+            str(tmp_path / "rebuilt"),
+        )
+        == 0
+    )
     assert [r["mu"] for r in read_trials_csv(tmp_path / "rebuilt" / "trials.csv")] == [
-        r["mu"] for r in rows]
+        r["mu"] for r in rows
+    ]
 
 
 def test_a_factory_file_relative_to_its_config(tmp_path):
     (tmp_path / "law.py").write_text(
         "from mm_drake.examples.integral import IntegralCompensator\n"
         "def make(config):\n"
-        "    return IntegralCompensator(config.team().sizes.joints, 3.0)\n")
+        "    return IntegralCompensator(config.team().sizes.joints, 3.0)\n"
+    )
     (tmp_path / "law.yaml").write_text(
-        "base: no-compensator\nbaseline: {kind: custom, factory: 'law.py:make'}\n")
+        "base: no-compensator\nbaseline: {kind: custom, factory: 'law.py:make'}\n"
+    )
     config = load_config(str(tmp_path / "law.yaml"))
     assert config.baseline.factory == f"{tmp_path / 'law.py'}:make"  # absolute once resolved
-    assert run("--config", str(tmp_path / "law.yaml"), "--set", SHORT, "--trials", "1",
-               "--out", str(tmp_path / "o")) == 0
+    assert (
+        run(
+            "--config",
+            str(tmp_path / "law.yaml"),
+            "--set",
+            SHORT,
+            "--trials",
+            "1",
+            "--out",
+            str(tmp_path / "o"),
+        )
+        == 0
+    )
 
 
 BAD_FACTORIES = [
@@ -172,18 +226,41 @@ def test_a_bad_compensator_is_one_line_and_nothing_written(factory, words, tmp_p
     assert not out.exists()
 
 
-@pytest.mark.parametrize("overrides, words", [
-    (["baseline.kind=custom"], "baseline.kind custom needs a factory"),
-    (["baseline.factory=mm_drake.examples.integral:make_compensator"],
-     "baseline.factory: only used with baseline.kind: custom"),
-    (["baseline.parameters.gain=3"], "baseline.parameters: only used with baseline.kind"),
-    (["baseline.kind=custom", "baseline.factory=mm_drake.examples.integral:make_compensator",
-      "baseline.parameters.gain=.nan"], "baseline.parameters.gain: must be a finite number"),
-    (["baseline.kind=custom", "baseline.factory=mm_drake.examples.integral:make_compensator",
-      "baseline.parameters={gain: fast}"], "baseline.parameters.gain: must be float"),
-    (["baseline.kind=custom", "baseline.factory=mm_drake.examples.integral:make_compensator",
-      "baseline.parameters.gian=3"], "unknown ['gian']"),
-])
+@pytest.mark.parametrize(
+    "overrides, words",
+    [
+        (["baseline.kind=custom"], "baseline.kind custom needs a factory"),
+        (
+            ["baseline.factory=mm_drake.examples.integral:make_compensator"],
+            "baseline.factory: only used with baseline.kind: custom",
+        ),
+        (["baseline.parameters.gain=3"], "baseline.parameters: only used with baseline.kind"),
+        (
+            [
+                "baseline.kind=custom",
+                "baseline.factory=mm_drake.examples.integral:make_compensator",
+                "baseline.parameters.gain=.nan",
+            ],
+            "baseline.parameters.gain: must be a finite number",
+        ),
+        (
+            [
+                "baseline.kind=custom",
+                "baseline.factory=mm_drake.examples.integral:make_compensator",
+                "baseline.parameters={gain: fast}",
+            ],
+            "baseline.parameters.gain: must be float",
+        ),
+        (
+            [
+                "baseline.kind=custom",
+                "baseline.factory=mm_drake.examples.integral:make_compensator",
+                "baseline.parameters.gian=3",
+            ],
+            "unknown ['gian']",
+        ),
+    ],
+)
 def test_bad_custom_settings(overrides, words, tmp_path, capsys):
     args = ["--config", "no-compensator"] + [a for o in overrides for a in ("--set", o)]
     assert run(*args, "--out", str(tmp_path / "o")) == cli.EXIT_BAD_INPUT
@@ -198,7 +275,8 @@ def test_a_sweep_runs_custom_compensators_with_and_without_state(tmp_path):
         f"  - {{name: integral, config: {EXAMPLES / 'integral.yaml'}, set: '{SHORT}'}}\n"
         f"  - {{name: feedback, config: {EXAMPLES / 'feedback.yaml'}, set: ['{SHORT}']}}\n"
         f"  - {{name: diverges, config: {EXAMPLES / 'integral.yaml'},\n"
-        f"     set: ['{SHORT}', 'simulation.residual_bound=1e-12']}}\n")
+        f"     set: ['{SHORT}', 'simulation.residual_bound=1e-12']}}\n"
+    )
     results, summary = run_sweep(spec, tmp_path / "out", workers=2, progress=None)
     by_task = {row["task"]: row for row in summary}
     assert by_task["integral"]["status"] == "done" and by_task["integral"]["trials"] == 2
@@ -213,15 +291,18 @@ def test_a_sweep_runs_custom_compensators_with_and_without_state(tmp_path):
 
 def test_a_sweep_refuses_a_bad_compensator_before_running(tmp_path, capsys):
     spec = tmp_path / "sweep.yaml"
-    spec.write_text("trials: 1\nvariants:\n  - {name: ok, config: no-compensator}\n"
-                    "  - {name: bad, config: no-compensator, set: ['baseline.kind=custom', "
-                    f"'baseline.factory={LAWS}:wrong_size']}}\n")
+    spec.write_text(
+        "trials: 1\nvariants:\n  - {name: ok, config: no-compensator}\n"
+        "  - {name: bad, config: no-compensator, set: ['baseline.kind=custom', "
+        f"'baseline.factory={LAWS}:wrong_size']}}\n"
+    )
     for extra in ([], ["--check"]):
         code = cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), *extra])
         assert code == cli.EXIT_BAD_INPUT
         err = capsys.readouterr().err.strip()
-        assert len(err.splitlines()) == 1 and err.startswith("mm-drake: error: sweep task bad: "
-                                                            "compensator"), err
+        assert len(err.splitlines()) == 1 and err.startswith(
+            "mm-drake: error: sweep task bad: compensator"
+        ), err
         assert not (tmp_path / "o").exists()
 
 

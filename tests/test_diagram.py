@@ -14,15 +14,16 @@ DIAGRAMS = pathlib.Path(__file__).parents[1] / "diagrams"
 def test_committed_closed_loop_graphviz_matches_the_code():
     committed = (DIAGRAMS / "closed_loop.dot").read_text()
     current = graphviz_string(build_diagram(load_config("working")), max_depth=1)
-    assert committed == current, ("diagrams/closed_loop.dot is stale: run "
-                                  "mm-drake diagram")
+    assert committed == current, "diagrams/closed_loop.dot is stale: run mm-drake diagram"
 
 
 @pytest.mark.parametrize("name", ["paper", "working", "no-compensator", "exact-model"])
 def test_named_subsystems_and_no_algebraic_loop(name):
     diagram = build_diagram(load_config(name))  # Build() refuses an algebraic loop
-    names = {diagram.GetSubsystemByName(n).get_name()
-             for n in ("plant", "controller", "reference", "estimator")}
+    names = {
+        diagram.GetSubsystemByName(n).get_name()
+        for n in ("plant", "controller", "reference", "estimator")
+    }
     assert names == {"plant", "controller", "reference", "estimator"}
     assert diagram.HasSubsystemNamed("compensator") == (name in ("paper", "working"))
 
@@ -43,10 +44,12 @@ def test_network_acceleration_input(source):
     t = config.trajectory
     compensator = diagram.GetSubsystemByName("compensator")
     fed = compensator.GetInputPort("acceleration").Eval(compensator.GetMyContextFromRoot(context))
-    desired = third_order_exponential(0.3, np.radians(t.q2_initial_deg),
-                                      np.radians(t.q2_final_deg), t.alpha)[2]
+    desired = third_order_exponential(
+        0.3, np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg), t.alpha
+    )[2]
     estimator = diagram.GetSubsystemByName("estimator")
     estimated = estimator.GetOutputPort("acceleration").Eval(
-        estimator.GetMyContextFromRoot(context))
+        estimator.GetMyContextFromRoot(context)
+    )
     np.testing.assert_allclose(fed, desired if source == "desired" else estimated, rtol=1e-14)
     assert np.abs(desired - estimated).max() > 1.0  # the two differ here: the check can fail

@@ -18,7 +18,8 @@ from arm_sets import DISTINCT_ARMS, lumped_parameters
 # Table I "True" (c2 = c3: blind to a swap of the two) and a physical set whose nine lumped
 # constants all differ (tests/arm_sets.py).
 PHYSICAL_SETS = pytest.mark.parametrize(
-    "params", [TABLE_I_TRUE, lumped_parameters(DISTINCT_ARMS)], ids=["table_i_true", "distinct"])
+    "params", [TABLE_I_TRUE, lumped_parameters(DISTINCT_ARMS)], ids=["table_i_true", "distinct"]
+)
 
 
 @PHYSICAL_SETS
@@ -32,9 +33,11 @@ def test_mass_matrix_symmetric_positive_definite(rng, params):
 def test_estimated_set_is_not_physical():
     """Table I's estimated 3-link set has c4 c6 < c5^2: M1 is indefinite at some q."""
     a = TABLE_I_ESTIMATED.three_link
-    assert a.c4 * a.c6 < a.c5 ** 2
-    eigs = [np.linalg.eigvalsh(dynamics.mass_matrix([0, q12, 0, 0, 0], TABLE_I_ESTIMATED)).min()
-            for q12 in np.linspace(-math.pi, math.pi, 73)]
+    assert a.c4 * a.c6 < a.c5**2
+    eigs = [
+        np.linalg.eigvalsh(dynamics.mass_matrix([0, q12, 0, 0, 0], TABLE_I_ESTIMATED)).min()
+        for q12 in np.linspace(-math.pi, math.pi, 73)
+    ]
     assert min(eigs) < 0
 
 
@@ -42,8 +45,7 @@ def test_estimated_set_is_not_physical():
 def test_mdot_minus_2c_is_skew_symmetric(rng, params):
     for _ in range(50):
         q, qdot = rng.uniform(-3, 3, 5), rng.uniform(-3, 3, 5)
-        S = (oracle.mass_matrix_rate(q, qdot, params)
-             - 2 * oracle.coriolis_matrix(q, qdot, params))
+        S = oracle.mass_matrix_rate(q, qdot, params) - 2 * oracle.coriolis_matrix(q, qdot, params)
         np.testing.assert_allclose(S, -S.T, atol=1e-12)
 
 
@@ -56,15 +58,24 @@ def test_mass_matrix_rate_and_bias_from_lagrange(rng, params):
 
         def M(x):
             return dynamics.mass_matrix(x, params)
+
         Mdot = (M(q + eps * qdot) - M(q - eps * qdot)) / (2 * eps)
         np.testing.assert_allclose(oracle.mass_matrix_rate(q, qdot, params), Mdot, atol=1e-7)
-        grad = np.array([(qdot @ M(q + eps * e) @ qdot - qdot @ M(q - eps * e) @ qdot) / (2 * eps)
-                         for e in np.eye(5)])
-        np.testing.assert_allclose(dynamics.bias_term(q, qdot, params),
-                                   Mdot @ qdot - 0.5 * grad, atol=1e-6)
+        grad = np.array(
+            [
+                (qdot @ M(q + eps * e) @ qdot - qdot @ M(q - eps * e) @ qdot) / (2 * eps)
+                for e in np.eye(5)
+            ]
+        )
+        np.testing.assert_allclose(
+            dynamics.bias_term(q, qdot, params), Mdot @ qdot - 0.5 * grad, atol=1e-6
+        )
         # h = C qdot, the scalar path against the matrix one
-        np.testing.assert_allclose(dynamics.bias_term(q, qdot, params),
-                                   oracle.coriolis_matrix(q, qdot, params) @ qdot, atol=1e-12)
+        np.testing.assert_allclose(
+            dynamics.bias_term(q, qdot, params),
+            oracle.coriolis_matrix(q, qdot, params) @ qdot,
+            atol=1e-12,
+        )
 
 
 def test_parameter_sets_are_immutable():

@@ -9,6 +9,7 @@ precision. Two sets (tests/arm_sets.py): the paper's (Table I "True", degenerate
 robot 1's c1, c2, c4 equal robot 2's c4, c5, c6) and DISTINCT_ARMS, whose nine lumped constants
 all differ, so that every constant and every term is tested where it sits.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -49,19 +50,30 @@ class _Oracle:
         for r, arm in enumerate(_ARMS):
             phys = arms[arm]
             bx, by = arms["bases"][r]
-            parent = plant.AddFrame(FixedOffsetFrame(
-                f"base{r + 1}", plant.world_frame(), RigidTransform([bx, by, 0.0])))
+            parent = plant.AddFrame(
+                FixedOffsetFrame(f"base{r + 1}", plant.world_frame(), RigidTransform([bx, by, 0.0]))
+            )
             for i, (length, m, lc, izz) in enumerate(
-                    zip(arms["lengths"][r], phys["m"], phys["lc"], phys["Izz"])):
+                zip(arms["lengths"][r], phys["m"], phys["lc"], phys["Izz"])
+            ):
                 # Ixx, Iyy are irrelevant for rotation about z; chosen to satisfy the
                 # triangle inequality with Izz.
                 inertia = SpatialInertia.MakeFromCentralInertia(
-                    m, [lc, 0.0, 0.0], RotationalInertia(izz, izz, izz))
+                    m, [lc, 0.0, 0.0], RotationalInertia(izz, izz, izz)
+                )
                 body = plant.AddRigidBody(f"link{r + 1}{i + 1}", inertia)
-                joints.append(plant.AddJoint(RevoluteJoint(
-                    f"q{r + 1}{i + 1}", parent, body.body_frame(), [0.0, 0.0, 1.0])))
-                parent = plant.AddFrame(FixedOffsetFrame(
-                    f"tip{r + 1}{i + 1}", body.body_frame(), RigidTransform([length, 0.0, 0.0])))
+                joints.append(
+                    plant.AddJoint(
+                        RevoluteJoint(
+                            f"q{r + 1}{i + 1}", parent, body.body_frame(), [0.0, 0.0, 1.0]
+                        )
+                    )
+                )
+                parent = plant.AddFrame(
+                    FixedOffsetFrame(
+                        f"tip{r + 1}{i + 1}", body.body_frame(), RigidTransform([length, 0.0, 0.0])
+                    )
+                )
         plant.Finalize()
         assert plant.num_positions() == 5 and plant.num_velocities() == 5
         self.plant = plant
@@ -91,12 +103,19 @@ class _Oracle:
     def mass_matrix_gradient(self, q, eps=1e-5):
         """dM/dq_k by central differences of Drake's M, (5, 5, 5) with k last."""
         q = np.asarray(q, dtype=float)
-        return np.stack([(self.mass_matrix(q + eps * e) - self.mass_matrix(q - eps * e))
-                         / (2 * eps) for e in np.eye(5)], axis=-1)
+        return np.stack(
+            [
+                (self.mass_matrix(q + eps * e) - self.mass_matrix(q - eps * e)) / (2 * eps)
+                for e in np.eye(5)
+            ],
+            axis=-1,
+        )
 
 
-_SETS = {"paper": (PAPER_ARMS, TABLE_I_TRUE), "distinct": (DISTINCT_ARMS,
-                                                           lumped_parameters(DISTINCT_ARMS))}
+_SETS = {
+    "paper": (PAPER_ARMS, TABLE_I_TRUE),
+    "distinct": (DISTINCT_ARMS, lumped_parameters(DISTINCT_ARMS)),
+}
 
 
 @pytest.fixture(scope="module")
@@ -117,11 +136,13 @@ def _states(n=60, seed=20240517):
 def test_oracle_plant_geometry(oracle):
     """Sanity of the oracle itself: the tip of each arm sits where the kinematics say."""
     from mm_drake.kinematics import tip_positions
+
     plant, ctx = oracle.plant, oracle.context
     q = np.array([0.3, -1.1, 0.7, 2.0, -0.4])
     oracle._set(q, np.zeros(5))
-    tips = [plant.GetFrameByName(n).CalcPoseInWorld(ctx).translation()[:2]
-            for n in ("tip13", "tip22")]
+    tips = [
+        plant.GetFrameByName(n).CalcPoseInWorld(ctx).translation()[:2] for n in ("tip13", "tip22")
+    ]
     for got, want in zip(tips, tip_positions(q)):
         np.testing.assert_allclose(got, want, atol=1e-12)
 
@@ -159,10 +180,13 @@ def test_mass_matrix_and_bias_match_drake(oracles, name):
     dM = dh = 0.0
     for q, qdot in states:
         dM = max(dM, np.max(np.abs(oracle.mass_matrix(q) - dynamics.mass_matrix(q, params))))
-        dh = max(dh, np.max(np.abs(oracle.bias_term(q, qdot)
-                                   - dynamics.bias_term(q, qdot, params))))
-    print(f"\n{name}: max |M_drake - M| = {dM:.3e}, max |h_drake - h| = {dh:.3e} over "
-          f"{len(states)} states")
+        dh = max(
+            dh, np.max(np.abs(oracle.bias_term(q, qdot) - dynamics.bias_term(q, qdot, params)))
+        )
+    print(
+        f"\n{name}: max |M_drake - M| = {dM:.3e}, max |h_drake - h| = {dh:.3e} over "
+        f"{len(states)} states"
+    )
     tol_M, tol_h = _TOL[name]
     assert dM < tol_M, dM
     assert dh < tol_h, dh
@@ -185,8 +209,10 @@ def test_christoffel_structure_matches_drake(oracles):
         S = Mdot - 2 * C
         skew = max(skew, np.abs(S + S.T).max())
         dh = max(dh, np.abs(C @ qdot - oracle.bias_term(q, qdot)).max())
-    print(f"\nmax |C - C_drake| {dC:.2e}, |Mdot - Mdot_drake| {dMdot:.2e}, "
-          f"|S + S^T| {skew:.2e}, |C qdot - h_drake| {dh:.2e}")
+    print(
+        f"\nmax |C - C_drake| {dC:.2e}, |Mdot - Mdot_drake| {dMdot:.2e}, "
+        f"|S + S^T| {skew:.2e}, |C qdot - h_drake| {dh:.2e}"
+    )
     # Measured: C 3.2e-10 and Mdot 6.3e-10 (the rounding error of central differences at
     # eps = 1e-5), S + S^T 5.3e-15, C qdot 1.8e-14 N m; the bounds are about 10x those.
     assert dC < 3e-9, dC
@@ -199,8 +225,9 @@ def test_appendix_g_printed_m11_is_wrong(oracle):
     """Appendix G prints M1[1,1] without the 2 c2 cos q13 term; Drake sides with ours."""
     a = TABLE_I_TRUE.three_link
     q = np.array([0.2, 0.4, 1.3, -0.5, 0.9])  # cos q12 = 0.92, cos q13 = 0.27
-    printed = (a.c1 + a.c4 + a.c6 + 2 * (a.c2 + a.c5) * math.cos(q[1])
-               + 2 * a.c3 * math.cos(q[1] + q[2]))
+    printed = (
+        a.c1 + a.c4 + a.c6 + 2 * (a.c2 + a.c5) * math.cos(q[1]) + 2 * a.c3 * math.cos(q[1] + q[2])
+    )
     truth = oracle.mass_matrix(q)[0, 0]
     assert abs(dynamics.mass_matrix(q, TABLE_I_TRUE)[0, 0] - truth) < _TOL_ERRATA
     # The gap is 2 c2 (cos q12 - cos q13) = 0.81 kg m^2.

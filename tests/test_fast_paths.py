@@ -1,6 +1,7 @@
 """Every compiled function of the simulation's inner loop equals its straightforward definition
 (the numpy matrix forms of tests/oracle.py, and for the network torch autograd) at random
 inputs; and the Drake systems built on them give the outputs of those definitions."""
+
 import math
 
 import numpy as np
@@ -51,6 +52,7 @@ def reachable_q2(rng, n):
 
 # ---------------------------------------------------------------- dynamics and kinematics
 
+
 @pytest.mark.parametrize("params", PARAMETER_SETS)
 def test_bias_entries_are_the_christoffel_matrix_times_qdot(rng, params):
     """mass_matrix and bias_term are the scalar entries as arrays, checked against
@@ -58,8 +60,7 @@ def test_bias_entries_are_the_christoffel_matrix_times_qdot(rng, params):
     k = dynamics.parameter_constants(params)
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
-        close(dynamics.bias_entries(q, qdot, k),
-              oracle.coriolis_matrix(q, qdot, params) @ qdot)
+        close(dynamics.bias_entries(q, qdot, k), oracle.coriolis_matrix(q, qdot, params) @ qdot)
 
 
 def test_constraint_terms(rng):
@@ -68,8 +69,7 @@ def test_constraint_terms(rng):
     for _ in range(100):
         q, qdot = rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5)
         jx, jy, phi, jdq = kinematics.constraint_terms(q, qdot)
-        close(np.array([jx, jy, (1, 1, 1, -1, -1)]), kinematics.constraint_jacobian(q),
-              rtol=1e-14)
+        close(np.array([jx, jy, (1, 1, 1, -1, -1)]), kinematics.constraint_jacobian(q), rtol=1e-14)
         close(list(jdq) + [0.0], kinematics.constraint_bias(q, qdot))
         tip1, tip2 = kinematics.joint_positions(q)[0][-1], kinematics.joint_positions(q)[1][-1]
         close(phi, [*(tip1 - tip2), q[:3].sum() - q[3:].sum() + np.pi])
@@ -115,8 +115,9 @@ def test_kkt_solution(rng, initial_pose, with_gain, stabilization):
         q = initial_pose + rng.normal(scale=0.05, size=5)
         qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
         G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else np.zeros((5, 3))
-        qddot, lam = oracle.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE,
-                                                 G if with_gain else None, stabilization)
+        qddot, lam = oracle.constrained_dynamics(
+            q, qdot, tau, TABLE_I_TRUE, G if with_gain else None, stabilization
+        )
         fast = appendix_g.plant_solution(q, qdot, tau, G, c, stabilization)
         close(fast, np.concatenate([qddot, lam]), rtol=1e-10)
         out = appendix_g.plant_outputs(np.r_[q, qdot], tau, G, c, stabilization)
@@ -125,11 +126,19 @@ def test_kkt_solution(rng, initial_pose, with_gain, stabilization):
 
 # ---------------------------------------------------------------- control law
 
+
 def random_controller_inputs(rng, q2):
-    return dict(q2=q2, q2dot=rng.normal(size=2), q2ddot=rng.normal(size=2),
-                q2_d=q2 + rng.normal(scale=0.05, size=2), q2dot_d=rng.normal(size=2),
-                q2ddot_d=rng.normal(size=2), v=rng.normal(scale=3, size=5),
-                lambda_=rng.normal(scale=3, size=3), lambda_d=rng.normal(scale=3, size=3))
+    return dict(
+        q2=q2,
+        q2dot=rng.normal(size=2),
+        q2ddot=rng.normal(size=2),
+        q2_d=q2 + rng.normal(scale=0.05, size=2),
+        q2dot_d=rng.normal(size=2),
+        q2ddot_d=rng.normal(size=2),
+        v=rng.normal(scale=3, size=5),
+        lambda_=rng.normal(scale=3, size=3),
+        lambda_d=rng.normal(scale=3, size=3),
+    )
 
 
 def reference_input(s):
@@ -140,11 +149,22 @@ def reference_input(s):
 def oracle_control(s):
     """(tau_ff, G, Delta_v) of eqs. (6) and (7) in matrix form."""
     model = oracle.reduced_model(s["q2"], s["q2dot"], TABLE_I_ESTIMATED)
-    a = oracle.commanded_acceleration(model, GAINS, s["q2"], s["q2dot"], s["q2_d"],
-                                      s["q2dot_d"], s["q2ddot_d"], s["v"])
+    a = oracle.commanded_acceleration(
+        model, GAINS, s["q2"], s["q2dot"], s["q2_d"], s["q2dot_d"], s["q2ddot_d"], s["v"]
+    )
     tau, G = oracle.torque_and_force_gain(model, GAINS, a, s["lambda_d"])
-    delta_v = oracle.control_error(model, GAINS, s["q2"], s["q2dot"], s["q2ddot"], s["q2_d"],
-                                   s["q2dot_d"], s["q2ddot_d"], s["lambda_"], s["lambda_d"])
+    delta_v = oracle.control_error(
+        model,
+        GAINS,
+        s["q2"],
+        s["q2dot"],
+        s["q2ddot"],
+        s["q2_d"],
+        s["q2dot_d"],
+        s["q2ddot_d"],
+        s["lambda_"],
+        s["lambda_d"],
+    )
     return model, tau, G, delta_v
 
 
@@ -157,31 +177,48 @@ def test_control_law(rng):
         model, tau, G, delta_v = oracle_control(s)
         x = np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]]
         status, tau_fast, G_fast, Mr, J1 = appendix_g.controller_model(
-            x, reference_input(s), s["v"], c, *GAIN_ARRAYS, 1e-6)
+            x, reference_input(s), s["v"], c, *GAIN_ARRAYS, 1e-6
+        )
         assert status == kinematics.OMEGA_OK
         close(Mr, model.M_reduced)
         close(J1, model.J1, rtol=1e-14)
         close(tau_fast, tau)
         close(G_fast, G)
-        close(closed_chain.controller_error(Mr, J1, appendix_g.INDEPENDENT, *GAIN_ARRAYS, x,
-                                            reference_input(s), s["q2ddot"], s["lambda_"]),
-              delta_v, rtol=1e-10)
+        close(
+            closed_chain.controller_error(
+                Mr,
+                J1,
+                appendix_g.INDEPENDENT,
+                *GAIN_ARRAYS,
+                x,
+                reference_input(s),
+                s["q2ddot"],
+                s["lambda_"],
+            ),
+            delta_v,
+            rtol=1e-10,
+        )
     bad = np.zeros(10)  # q2 = 0: out of robot 1's reach
-    assert appendix_g.controller_model(bad, np.zeros(9), np.zeros(5), c, *GAIN_ARRAYS,
-                                       1e-6)[0] == kinematics.OMEGA_OUT_OF_REACH
+    assert (
+        appendix_g.controller_model(bad, np.zeros(9), np.zeros(5), c, *GAIN_ARRAYS, 1e-6)[0]
+        == kinematics.OMEGA_OUT_OF_REACH
+    )
 
 
 # ---------------------------------------------------------------- network
 
-SPECS = [network.make_spec([20, 20], 1.0, [15.0, 14.0, 13.0, 12.0, 11.0], True),
-         network.make_spec([20, 20], 1.0, [30.0, 25.0, 5.0, 30.0, 25.0], False),
-         network.make_spec([7, 9], 0.5, [15.0] * 5, True),
-         network.make_spec([50, 50], 1.0, [15.0] * 5, True)]
+SPECS = [
+    network.make_spec([20, 20], 1.0, [15.0, 14.0, 13.0, 12.0, 11.0], True),
+    network.make_spec([20, 20], 1.0, [30.0, 25.0, 5.0, 30.0, 25.0], False),
+    network.make_spec([7, 9], 0.5, [15.0] * 5, True),
+    network.make_spec([50, 50], 1.0, [15.0] * 5, True),
+]
 
 
 def torch_reference(spec, theta, z, delta_v, learning_rate):
     """v and lambda_n (dv/dTheta)^T Delta_v by torch autograd on the torch network."""
     import torch
+
     net = network.TorchNetwork(spec, theta)
     v = net(torch.as_tensor(z))
     grads = torch.autograd.grad(v @ torch.as_tensor(delta_v), net.parameters())
@@ -205,6 +242,7 @@ def test_network_evaluator_equals_torch_autograd(rng, spec):
 
 # ---------------------------------------------------------------- the systems
 
+
 def fix_inputs(system, context, values):
     for name, value in values.items():
         system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
@@ -217,8 +255,11 @@ def test_reference_outputs(rng):
         context.SetTime(t)
         y, ydot, yddot = third_order_exponential(t, INITIAL_Q2, FINAL_Q2, 5.0)
         lam = third_order_exponential(t, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)[0]
-        close(reference.GetOutputPort("reference").Eval(context), np.r_[y, ydot, yddot, lam],
-              rtol=1e-14)
+        close(
+            reference.GetOutputPort("reference").Eval(context),
+            np.r_[y, ydot, yddot, lam],
+            rtol=1e-14,
+        )
 
 
 def test_plant_outputs(rng, initial_pose):
@@ -229,31 +270,45 @@ def test_plant_outputs(rng, initial_pose):
         qdot, tau = rng.normal(size=5), rng.normal(scale=5, size=5)
         G = rng.normal(scale=0.5, size=(5, 3)) if with_gain else None
         plant.SetPose(context, q, qdot)
-        fix_inputs(plant, context, {"tau": tau} | ({"force_gain": G.ravel()} if with_gain
-                                                     else {}))
+        fix_inputs(plant, context, {"tau": tau} | ({"force_gain": G.ravel()} if with_gain else {}))
         qddot, lam = oracle.constrained_dynamics(q, qdot, tau, TABLE_I_TRUE, G)
         close(plant.GetOutputPort("qddot").Eval(context), qddot, rtol=1e-10)
         close(plant.GetOutputPort("lambda").Eval(context), lam, rtol=1e-10)
-        close(plant.GetOutputPort("tau_applied").Eval(context),
-              tau if G is None else tau - G @ lam, rtol=1e-10)
-        close(plant.GetOutputPort("constraint_residual").Eval(context),
-              kinematics.constraint(q), rtol=1e-14)
+        close(
+            plant.GetOutputPort("tau_applied").Eval(context),
+            tau if G is None else tau - G @ lam,
+            rtol=1e-10,
+        )
+        close(
+            plant.GetOutputPort("constraint_residual").Eval(context),
+            kinematics.constraint(q),
+            rtol=1e-14,
+        )
         close(plant.EvalTimeDerivatives(context).CopyToVector(), np.r_[qdot, qddot], rtol=1e-10)
 
 
 @pytest.mark.parametrize("implicit", [True, False])
 def test_controller_outputs(rng, implicit):
-    controller = CooperativeController(PAPER_TEAM, GAINS, constants(TABLE_I_ESTIMATED),
-                                       implicit_force_loop=implicit)
+    controller = CooperativeController(
+        PAPER_TEAM, GAINS, constants(TABLE_I_ESTIMATED), implicit_force_loop=implicit
+    )
     context = controller.CreateDefaultContext()
     for q2 in reachable_q2(rng, 5):
         s = random_controller_inputs(rng, q2)
         q = kinematics.closed_chain_pose(q2)
         state = np.r_[q + rng.normal(scale=1e-3, size=5), rng.normal(size=3), s["q2dot"]]
         state[3:5] = q2
-        fix_inputs(controller, context, {
-            "state": state, "acceleration": s["q2ddot"], "lambda": s["lambda_"], "v": s["v"],
-            "reference": reference_input(s)})
+        fix_inputs(
+            controller,
+            context,
+            {
+                "state": state,
+                "acceleration": s["q2ddot"],
+                "lambda": s["lambda_"],
+                "v": s["v"],
+                "reference": reference_input(s),
+            },
+        )
         _, tau, G, delta_v = oracle_control(s)
         if not implicit:
             tau = tau - G @ s["lambda_"]
@@ -267,9 +322,16 @@ def test_controller_without_v_input(rng):
     context = controller.CreateDefaultContext()
     q2 = reachable_q2(rng, 1)[0]
     s = random_controller_inputs(rng, q2) | {"v": np.zeros(5)}
-    fix_inputs(controller, context, {
-        "state": np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]],
-        "acceleration": s["q2ddot"], "lambda": s["lambda_"], "reference": reference_input(s)})
+    fix_inputs(
+        controller,
+        context,
+        {
+            "state": np.r_[kinematics.closed_chain_pose(q2), np.zeros(3), s["q2dot"]],
+            "acceleration": s["q2ddot"],
+            "lambda": s["lambda_"],
+            "reference": reference_input(s),
+        },
+    )
     close(controller.GetOutputPort("tau").Eval(context), oracle_control(s)[1])
 
 
@@ -280,21 +342,22 @@ def test_compensator_outputs(rng, spec):
     compensator = NeuralCompensator(spec, theta, 5e-4, centre, half)
     context = compensator.CreateDefaultContext()
     state, accel, delta_v = rng.normal(size=10), rng.normal(size=2), rng.normal(size=5)
-    fix_inputs(compensator, context, {"state": state, "acceleration": accel,
-                                      "delta_v": delta_v})
+    fix_inputs(compensator, context, {"state": state, "acceleration": accel, "delta_v": delta_v})
     z = (np.r_[state[3:5], state[8:10], accel] - centre) / half
     close(compensator.inputs(context), z, rtol=1e-14)
     v, rate = torch_reference(spec, theta, z, delta_v, 5e-4)
     close(compensator.GetOutputPort("v").Eval(context), v, rtol=1e-13)
     close(compensator.EvalTimeDerivatives(context).CopyToVector(), rate, rtol=1e-12)
-    assert math.isclose(float(np.abs(compensator.GetOutputPort("weights").Eval(context)
-                                     - theta).max()), 0.0)
+    assert math.isclose(
+        float(np.abs(compensator.GetOutputPort("weights").Eval(context) - theta).max()), 0.0
+    )
 
 
 @pytest.mark.parametrize("seed", [0, 1, 12345, 2**32 - 1])
 def test_initial_weights_are_torchs_draws(seed):
     """network.initial_weights draws without torch exactly what torch.rand draws."""
     import torch
+
     spec = network.make_spec([20, 7], 1.0, [15.0] * 5, True)
     theta = network.initial_weights(spec, "glorot", [1.0, 0.5, 0.2], seed)
     generator = torch.Generator().manual_seed(seed)

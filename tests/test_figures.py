@@ -1,6 +1,7 @@
 """The figures and the animation drawn from small results directories (short trials): the
 files, and what is plotted (a spy on matplotlib's Axes.plot) against trials.csv and the logs
 read back independently."""
+
 import csv
 
 import matplotlib.axes
@@ -16,10 +17,22 @@ from mm_drake.network import make_spec
 from mm_drake.results import Results
 from mm_drake.trials import run_experiment
 
-STATIC = ["fig05_desired_tip_path", "fig06_desired_lambda1", "fig11_control_error",
-          "fig12_tip_path", "fig13_lambda1", "fig14_lambda2", "fig15_lambda3", "summary_errors"]
-WEIGHTS = ["fig07_R55_trials_05_06", "fig08_R55_trials_10_11", "fig09_W25_trials_05_06",
-           "fig10_W25_trials_10_11"]
+STATIC = [
+    "fig05_desired_tip_path",
+    "fig06_desired_lambda1",
+    "fig11_control_error",
+    "fig12_tip_path",
+    "fig13_lambda1",
+    "fig14_lambda2",
+    "fig15_lambda3",
+    "summary_errors",
+]
+WEIGHTS = [
+    "fig07_R55_trials_05_06",
+    "fig08_R55_trials_10_11",
+    "fig09_W25_trials_05_06",
+    "fig10_W25_trials_10_11",
+]
 SHORT = "simulation.trial_duration=0.5"
 
 
@@ -41,8 +54,7 @@ def _frames(path) -> int:
 def learning_run(tmp_path_factory):
     """12 half-second trials with a compensator, logs of 1, 5, 6, 10, 11 and the last (12)."""
     out = tmp_path_factory.mktemp("learning")
-    run_experiment(load_config("working", ["trials=12", "keep_logs=[1, 5, 6, 10, 11]", SHORT]),
-                   out)
+    run_experiment(load_config("working", ["trials=12", "keep_logs=[1, 5, 6, 10, 11]", SHORT]), out)
     return out, make_figures(out, animate=True)
 
 
@@ -55,22 +67,32 @@ def test_every_figure_and_both_animations(learning_run):
         assert gif.exists() and _frames(gif) > 1
     # 0.5 s at 20 frames per second, the first and the last sample
     assert _frames(gifs[0]) >= 10
-    expected = {figures / f"{stem}{suffix}" for stem in STATIC + WEIGHTS
-                for suffix in (".png", ".svg")} | set(gifs) | {  # Meshcat: every kept trial
-        figures / f"trial_{trial:04d}.html" for trial in (1, 5, 6, 10, 11, 12)}
+    expected = (
+        {figures / f"{stem}{suffix}" for stem in STATIC + WEIGHTS for suffix in (".png", ".svg")}
+        | set(gifs)
+        | {  # Meshcat: every kept trial
+            figures / f"trial_{trial:04d}.html" for trial in (1, 5, 6, 10, 11, 12)
+        }
+    )
     assert set(paths) == expected
     assert sorted(figures.iterdir()) == sorted(expected)
 
 
 def test_stale_animations_are_removed(tmp_path):
-    names = ["arms_trial_0001.gif", "arms_trial_0012.gif", "arms_trial_0014.gif",
-             "fig11_control_error.png", "notes.gif"]
+    names = [
+        "arms_trial_0001.gif",
+        "arms_trial_0012.gif",
+        "arms_trial_0014.gif",
+        "fig11_control_error.png",
+        "notes.gif",
+    ]
     for name in names:
         (tmp_path / name).write_bytes(b"x")
     removed = remove_stale_animations(tmp_path, [1, 14])
     assert removed == [tmp_path / "arms_trial_0012.gif"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(set(names) - {
-        "arms_trial_0012.gif"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        set(names) - {"arms_trial_0012.gif"}
+    )
 
 
 def test_first_and_last_trial_are_the_logged_ones(learning_run):
@@ -90,8 +112,9 @@ def test_weight_difference_is_the_footnotes(learning_run):
     theta6 = results.log(6)["weights"][:, -1]
     assert r6[-1] == spec.weight(theta6, 1, 5, 5)
     # the weight at the start of trial 6 is the one trial 5 ended with
-    np.testing.assert_array_equal(results.log(6)["weights"][:, 0],
-                                  np.load(out / "weights" / "trial_0005.npy"))
+    np.testing.assert_array_equal(
+        results.log(6)["weights"][:, 0], np.load(out / "weights" / "trial_0005.npy")
+    )
     difference = (r6 - r6[0]) - (r5 - r5[0])
     assert difference[0] == 0.0 and np.abs(difference).max() > 0
 
@@ -104,8 +127,10 @@ def test_weight_index_matches_unpack():
     assert _weight_index(spec, "W") == W[1, 4]
     one_hidden = make_spec([20], 1.0, [15.0] * 5, biases=False)
     assert _weight_index(one_hidden, "R") is None
-    assert _weight_index(one_hidden, "W") == \
-        one_hidden.unpack(np.arange(one_hidden.size, dtype=float))[1][0][1, 4]
+    assert (
+        _weight_index(one_hidden, "W")
+        == one_hidden.unpack(np.arange(one_hidden.size, dtype=float))[1][0][1, 4]
+    )
     assert _weight_index(make_spec([4, 4], 1.0, [15.0] * 5, biases=False), "R") is None
 
 
@@ -116,7 +141,7 @@ def test_too_few_trials_skip_the_weight_figures(tmp_path):
     _check_images(figures, STATIC)
     assert not any(p.name.startswith(("fig07", "fig08", "fig09", "fig10")) for p in paths)
     assert not list(figures.glob("*.gif")) and not list(figures.glob("*.html"))
-    assert Results(tmp_path).last_trial == 3   # the last trial is kept besides keep_logs
+    assert Results(tmp_path).last_trial == 3  # the last trial is kept besides keep_logs
 
 
 def test_no_compensator_through_the_cli(tmp_path, capsys):
@@ -131,6 +156,7 @@ def test_no_compensator_through_the_cli(tmp_path, capsys):
 
 # ---------------------------------------------------------------- what is plotted
 
+
 @pytest.fixture
 def plotted(monkeypatch):
     """Every Axes.plot call, (axes, x, y, kwargs), with the figures drawn but not saved."""
@@ -141,6 +167,7 @@ def plotted(monkeypatch):
         data = [np.asarray(a, dtype=float) for a in args if not isinstance(a, str)]
         calls.append((self, *(data + [None, None])[:2], kwargs))
         return real(self, *args, **kwargs)
+
     monkeypatch.setattr(matplotlib.axes.Axes, "plot", spy)
     monkeypatch.setattr(figures, "save_figure", lambda fig, *args: [])
     return calls
@@ -188,7 +215,7 @@ def test_fig11_plots_mu_of_trials_csv_and_marks_its_rises(learning_run, plotted,
         assert markers == []
         return
     assert rises == [2, 3, 6, 9, 11]
-    (_, x, y, _), = markers
+    ((_, x, y, _),) = markers
     np.testing.assert_array_equal(x, data["trial"][rises])
     np.testing.assert_array_equal(y, mu[rises])
 
@@ -198,12 +225,17 @@ def test_summary_errors_plots_every_error_column(learning_run, plotted):
     data = csv_columns(out / "trials.csv")
     figures.summary_errors(Results(out))
     want = [  # (panel, column, divided by)
-        (0, "position_error", 1.0), (0, "position_error_q21", 1.0),
-        (0, "position_error_q22", 1.0), (1, "force_error", 1.0),
-        (1, "force_error_lambda1", 1.0), (1, "force_error_lambda2", 1.0),
-        (1, "force_error_lambda3", 1.0), (2, "mu", data["mu"][0]),
+        (0, "position_error", 1.0),
+        (0, "position_error_q21", 1.0),
+        (0, "position_error_q22", 1.0),
+        (1, "force_error", 1.0),
+        (1, "force_error_lambda1", 1.0),
+        (1, "force_error_lambda2", 1.0),
+        (1, "force_error_lambda3", 1.0),
+        (2, "mu", data["mu"][0]),
         (2, "position_error", data["position_error"][0]),
-        (2, "force_error", data["force_error"][0])]
+        (2, "force_error", data["force_error"][0]),
+    ]
     assert len(plotted) == len(want)
     panels = list(dict.fromkeys(ax for ax, *_ in plotted))
     assert len(panels) == 3
@@ -231,8 +263,14 @@ def test_tip_path_figure_plots_the_logged_tips(learning_run, plotted):
     out, _ = learning_run
     logs = {trial: np.load(out / "logs" / f"trial_{trial:04d}.npz") for trial in (1, 12)}
     figures.fig12_tip_path(Results(out))
-    paths = [(x, y) for _, x, y, kwargs in plotted if kwargs.get("label", "").startswith(
-        "trial ") and x is not None and x.size > 1 and not np.array_equal(x, logs[1]["times"])]
+    paths = [
+        (x, y)
+        for _, x, y, kwargs in plotted
+        if kwargs.get("label", "").startswith("trial ")
+        and x is not None
+        and x.size > 1
+        and not np.array_equal(x, logs[1]["times"])
+    ]
     assert len(paths) == 2
     for (x, y), trial in zip(paths, (1, 12)):
         np.testing.assert_array_equal(x, logs[trial]["tips"][0])

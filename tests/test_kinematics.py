@@ -21,19 +21,24 @@ def test_omega_closes_the_chain(rng):
 
 
 def test_omega_at_the_papers_poses():
-    np.testing.assert_allclose(np.degrees(kinematics.omega(INITIAL_Q2)), [90, -30, -120],
-                               atol=1e-12)
-    np.testing.assert_allclose(np.degrees(kinematics.omega(FINAL_Q2)),
-                               [90.53, -45.63, -94.89], atol=5e-3)
+    np.testing.assert_allclose(
+        np.degrees(kinematics.omega(INITIAL_Q2)), [90, -30, -120], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        np.degrees(kinematics.omega(FINAL_Q2)), [90.53, -45.63, -94.89], atol=5e-3
+    )
 
 
 def test_omega_derivative_matches_finite_differences(rng):
     eps = 1e-6
     for q2 in random_q2(rng, 10):
         analytic = kinematics.omega_jacobian(kinematics.closed_chain_pose(q2))
-        numeric = np.column_stack([
-            (kinematics.omega(q2 + eps * e) - kinematics.omega(q2 - eps * e)) / (2 * eps)
-            for e in np.eye(2)])
+        numeric = np.column_stack(
+            [
+                (kinematics.omega(q2 + eps * e) - kinematics.omega(q2 - eps * e)) / (2 * eps)
+                for e in np.eye(2)
+            ]
+        )
         np.testing.assert_allclose(analytic, numeric, atol=1e-8)
 
 
@@ -46,10 +51,13 @@ def test_omega_rejects_unreachable(q2_deg):
 def test_omega_rejects_singular_pose():
     # robot 1's wrist 1e-8 m short of its 2 m reach: the elbow is all but stretched (q12 ~ 0)
     q21 = math.radians(90.0)
+
     # wrist = (1 + cos q21 + cos(q21+q22), sin q21 + sin(q21+q22)); pick q22 so |wrist| = 2
     def wrist_norm(q22):
-        return math.hypot(1 + math.cos(q21) + math.cos(q21 + q22),
-                          math.sin(q21) + math.sin(q21 + q22))
+        return math.hypot(
+            1 + math.cos(q21) + math.cos(q21 + q22), math.sin(q21) + math.sin(q21 + q22)
+        )
+
     lo, hi = 0.0, math.radians(30.0)
     for _ in range(200):
         mid = 0.5 * (lo + hi)
@@ -63,12 +71,18 @@ def test_jacobian_and_bias_against_finite_differences(rng):
     for _ in range(20):
         q, qdot = rng.uniform(-3, 3, 5), rng.uniform(-2, 2, 5)
         J = kinematics.constraint_jacobian(q)
-        J_fd = np.column_stack([(kinematics.constraint(q + eps * e)
-                                 - kinematics.constraint(q - eps * e)) / (2 * eps)
-                                for e in np.eye(5)])
+        J_fd = np.column_stack(
+            [
+                (kinematics.constraint(q + eps * e) - kinematics.constraint(q - eps * e))
+                / (2 * eps)
+                for e in np.eye(5)
+            ]
+        )
         np.testing.assert_allclose(J, J_fd, atol=1e-8)
-        Jdot = (kinematics.constraint_jacobian(q + eps * qdot)
-                - kinematics.constraint_jacobian(q - eps * qdot)) / (2 * eps)
+        Jdot = (
+            kinematics.constraint_jacobian(q + eps * qdot)
+            - kinematics.constraint_jacobian(q - eps * qdot)
+        ) / (2 * eps)
         np.testing.assert_allclose(kinematics.constraint_bias(q, qdot), Jdot @ qdot, atol=1e-7)
 
 

@@ -1,6 +1,7 @@
 """The package's imports flow one way, math -> systems -> diagram -> trials -> reports -> cli:
 every module imports only modules of its own layer or below (lazy imports inside functions
 included), no module imports a private name of another, and there is no import cycle."""
+
 import ast
 import pathlib
 
@@ -10,15 +11,45 @@ PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 
 LAYERS = {
     0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits"},
-    1: {"kinematics", "dynamics", "planar", "closed_chain", "appendix_g", "network",
-        "description", "team_base", "team", "learning_law", "spatial_description", "spatial"},
+    1: {
+        "kinematics",
+        "dynamics",
+        "planar",
+        "closed_chain",
+        "appendix_g",
+        "network",
+        "description",
+        "team_base",
+        "team",
+        "learning_law",
+        "spatial_description",
+        "spatial",
+    },
     2: {"config", "named_scenarios"},
-    3: {"team_systems", "compensator", "estimator", "reference", "scenarios", "ilc", "adaptive",
-        "custom"},
+    3: {
+        "team_systems",
+        "compensator",
+        "estimator",
+        "reference",
+        "scenarios",
+        "ilc",
+        "adaptive",
+        "custom",
+    },
     4: {"diagram", "open_loop"},
     5: {"results", "trials", "sweep", "sensitivity", "numpy_loop"},
-    6: {"claims", "plotting", "figures", "animation", "sweep_figures", "tables",
-        "meshcat_scene", "spatial_scene", "docs", "graphviz"},
+    6: {
+        "claims",
+        "plotting",
+        "figures",
+        "animation",
+        "sweep_figures",
+        "tables",
+        "meshcat_scene",
+        "spatial_scene",
+        "docs",
+        "graphviz",
+    },
     7: {"cli"},
 }
 LAYER = {name: layer for layer, names in LAYERS.items() for name in names}
@@ -51,20 +82,23 @@ def test_imports_flow_down_and_stay_public(module):
         if imported not in LAYER:
             continue
         assert LAYER[imported] <= LAYER[module], (
-            f"{module} (layer {LAYER[module]}) imports {imported} (layer {LAYER[imported]})")
+            f"{module} (layer {LAYER[module]}) imports {imported} (layer {LAYER[imported]})"
+        )
         private = [name for name in names if name.startswith("_")]
         assert not private, f"{module} imports private names of {imported}: {private}"
 
 
 def test_no_import_cycle():
-    graph = {m: {i for i, _ in imports(PACKAGE / f"{m}.py") if i in LAYER and i != m}
-             for m in MODULES}
+    graph = {
+        m: {i for i, _ in imports(PACKAGE / f"{m}.py") if i in LAYER and i != m} for m in MODULES
+    }
     done, active = set(), []
 
     def visit(node):
         if node in active:
-            raise AssertionError("import cycle: " + " -> ".join(active[active.index(node):]
-                                                              + [node]))
+            raise AssertionError(
+                "import cycle: " + " -> ".join(active[active.index(node) :] + [node])
+            )
         if node in done:
             return
         active.append(node)
@@ -72,5 +106,6 @@ def test_no_import_cycle():
             visit(child)
         active.pop()
         done.add(node)
+
     for module in MODULES:
         visit(module)

@@ -1,5 +1,6 @@
 """The arms in Meshcat: the drawing plant's geometry, replaying a log, the recordings on disk, the
 live view, and a real browser's screenshot of both (headless Chromium, WebGL in software)."""
+
 import base64
 import colorsys
 import math
@@ -17,8 +18,10 @@ from conftest import FINAL_Q2, INITIAL_Q2
 
 BROWSER = ms.find_browser()
 needs_browser = pytest.mark.skipif(
-    BROWSER is None, reason="no headless Chromium on PATH: scripts/setup.sh installs Debian's "
-                            "chromium-headless-shell with apt-get where it runs as root")
+    BROWSER is None,
+    reason="no headless Chromium on PATH: scripts/setup.sh installs Debian's "
+    "chromium-headless-shell with apt-get where it runs as root",
+)
 WINDOW = (900, 700)
 
 
@@ -29,13 +32,18 @@ def trial_log(duration=0.5, dt=0.005):
     s = 0.5 - 0.5 * np.cos(np.pi * times / duration)
     q2 = INITIAL_Q2[:, None] + (FINAL_Q2 - INITIAL_Q2)[:, None] * s
     q = np.array([kinematics.closed_chain_pose(x) for x in q2.T]).T
-    return {"times": times, "state": np.vstack([q, np.zeros_like(q)]), "q2_desired": q2,
-            "lambda": np.vstack([5 * s, np.ones_like(s), 0.2 * np.ones_like(s)]),
-            "lambda_desired": np.vstack([5 * s, 0 * s, 0 * s]),
-            "tips": np.array([kinematics.tip_positions(x)[0] for x in q.T]).T}
+    return {
+        "times": times,
+        "state": np.vstack([q, np.zeros_like(q)]),
+        "q2_desired": q2,
+        "lambda": np.vstack([5 * s, np.ones_like(s), 0.2 * np.ones_like(s)]),
+        "lambda_desired": np.vstack([5 * s, 0 * s, 0 * s]),
+        "tips": np.array([kinematics.tip_positions(x)[0] for x in q.T]).T,
+    }
 
 
 # ---------------------------------------------------------------- geometry
+
 
 def test_paper_team_is_the_kinematics_of_section_6(rng):
     team = ms.paper_team()
@@ -57,9 +65,15 @@ def test_drawing_plant_puts_each_link_where_the_kinematics_does(rng):
     is the middle of that link, every joint disc on its joint, for a general q (also off the
     closed chain) and a team with a turned base."""
     from pydrake.geometry import Meshcat, MeshcatParams
+
     meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
-    turned = ms.PlanarTeam((ms.PlanarArm((0.3, -0.2), (0.7, 0.4, 0.2), base_angle=0.5),
-                            ms.PlanarArm((2.0, 0.5), (1.0,))), holders=(0,))
+    turned = ms.PlanarTeam(
+        (
+            ms.PlanarArm((0.3, -0.2), (0.7, 0.4, 0.2), base_angle=0.5),
+            ms.PlanarArm((2.0, 0.5), (1.0,)),
+        ),
+        holders=(0,),
+    )
     for team in (ms.paper_team(), turned):
         scene = ms.ArmScene(team, meshcat)
         scene_graph = scene.scene_graph
@@ -69,33 +83,43 @@ def test_drawing_plant_puts_each_link_where_the_kinematics_does(rng):
             sg_context = scene_graph.GetMyContextFromRoot(scene.context)
             query = scene_graph.get_query_output_port().Eval(sg_context)
             inspector = query.inspector()
-            centres = {inspector.GetName(g).split("::")[-1]: query.GetPoseInWorld(g).translation()
-                       for g in inspector.GetAllGeometryIds()}
+            centres = {
+                inspector.GetName(g).split("::")[-1]: query.GetPoseInWorld(g).translation()
+                for g in inspector.GetAllGeometryIds()
+            }
             for i, joints in enumerate(team.joint_positions(q)):
                 for k in range(team.arms[i].num_joints):
-                    np.testing.assert_allclose(centres[f"arm{i}_link{k}"][:2],
-                                               (joints[k] + joints[k + 1]) / 2, atol=1e-12)
-                    np.testing.assert_allclose(centres[f"arm{i}_joint{k}"][:2], joints[k],
-                                               atol=1e-12)
+                    np.testing.assert_allclose(
+                        centres[f"arm{i}_link{k}"][:2], (joints[k] + joints[k + 1]) / 2, atol=1e-12
+                    )
+                    np.testing.assert_allclose(
+                        centres[f"arm{i}_joint{k}"][:2], joints[k], atol=1e-12
+                    )
             assert len(centres) == sum(2 * a.num_joints + 1 for a in team.arms)
 
 
-@pytest.mark.parametrize("make, field", [
-    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0, -0.5)),)), "arms[0].link_lengths[1]"),
-    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), ()),)), "arms[0].link_lengths"),
-    (lambda: ms.PlanarTeam((ms.PlanarArm((0, math.nan), (1.0,)),)), "arms[0].base"),
-    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,), math.inf),)), "arms[0].base_angle"),
-    (lambda: ms.PlanarTeam(()), "arms"),
-    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), holders=(1,)), "holders[0]"),
-    (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), object_links=((0, 1),)),
-     "object_links[0]"),
-])
+@pytest.mark.parametrize(
+    "make, field",
+    [
+        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0, -0.5)),)), "arms[0].link_lengths[1]"),
+        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), ()),)), "arms[0].link_lengths"),
+        (lambda: ms.PlanarTeam((ms.PlanarArm((0, math.nan), (1.0,)),)), "arms[0].base"),
+        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,), math.inf),)), "arms[0].base_angle"),
+        (lambda: ms.PlanarTeam(()), "arms"),
+        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), holders=(1,)), "holders[0]"),
+        (
+            lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), object_links=((0, 1),)),
+            "object_links[0]",
+        ),
+    ],
+)
 def test_a_bad_team_names_the_field(make, field):
     with pytest.raises(ms.GeometryError, match="^" + re.escape(field) + ": "):
         make()
 
 
 # ---------------------------------------------------------------- replaying a log
+
 
 def test_replay_of_a_log():
     log = trial_log()
@@ -118,7 +142,7 @@ def test_replay_of_a_log():
 
 
 def test_ribbon_is_a_strip_of_the_width_along_the_path():
-    points = np.array([[0.0, 1.0, 2.0, 2.0], [0.0, 0.0, 0.0, 0.0]])   # a repeated last point
+    points = np.array([[0.0, 1.0, 2.0, 2.0], [0.0, 0.0, 0.0, 0.0]])  # a repeated last point
     vertices, faces = ms.ribbon(points, 0.1)
     assert vertices.shape == (3, 6) and faces.shape == (3, 4)
     np.testing.assert_allclose(vertices[1], [0.05, -0.05] * 3)
@@ -131,15 +155,24 @@ def test_recordings_of_the_kept_trials(tmp_path):
     for trial in (1, 12):
         np.savez_compressed(tmp_path / "logs" / f"trial_{trial:04d}.npz", **trial_log())
     paths = ms.write_recordings(tmp_path)
-    assert paths == [tmp_path / "figures" / "trial_0001.html",
-                     tmp_path / "figures" / "trial_0012.html"]
+    assert paths == [
+        tmp_path / "figures" / "trial_0001.html",
+        tmp_path / "figures" / "trial_0012.html",
+    ]
     html = paths[0].read_text()
     assert html.startswith("<!DOCTYPE html>")
     # the page's scene: Meshcat's commands, msgpack in base64 data URIs
-    commands = b"".join(base64.b64decode(data) for data in re.findall(
-        r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html))
-    for name in (b"arm0_link0", b"arm1_link1", b"/drake/mm_drake/force",
-                 b"/drake/mm_drake/desired_path", b"set_animation"):
+    commands = b"".join(
+        base64.b64decode(data)
+        for data in re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    )
+    for name in (
+        b"arm0_link0",
+        b"arm1_link1",
+        b"/drake/mm_drake/force",
+        b"/drake/mm_drake/desired_path",
+        b"set_animation",
+    ):
         assert name in commands, name
     assert not list((tmp_path / "figures").glob("*.partial"))
 
@@ -157,28 +190,45 @@ def test_a_log_without_the_state_is_one_clear_error(tmp_path):
 
 # ---------------------------------------------------------------- the live view
 
+
 def test_live_view_replays_a_trial_unless_the_last_is_still_playing():
     now = [100.0]
     live = ms.LiveView(clock=lambda: now[0])
     assert live.url.startswith("http://localhost:")
     log = trial_log(duration=0.5)
     assert live.offer(1, log)
-    now[0] += 0.2                      # trial 1's replay (0.5 s) is still playing
+    now[0] += 0.2  # trial 1's replay (0.5 s) is still playing
     assert not live.offer(2, log) and not live.offer(3, log)
     now[0] += 0.31
     assert live.offer(4, log)
     now[0] += 0.1
     assert not live.offer(5, log)
-    live.finish()                      # the last trial offered is drawn at the end
+    live.finish()  # the last trial offered is drawn at the end
     assert live.shown == [1, 4, 5]
     live.finish()
     assert live.shown == [1, 4, 5]
 
 
 def test_run_with_meshcat_prints_its_address(tmp_path, capsys):
-    assert cli.main(["run", "--config", "working", "--trials", "2", "--out", str(tmp_path),
-                     "--set", "simulation.trial_duration=0.2", "--no-figures", "--quiet",
-                     "--meshcat"]) == 0
+    assert (
+        cli.main(
+            [
+                "run",
+                "--config",
+                "working",
+                "--trials",
+                "2",
+                "--out",
+                str(tmp_path),
+                "--set",
+                "simulation.trial_duration=0.2",
+                "--no-figures",
+                "--quiet",
+                "--meshcat",
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert "mm-drake: live view (Meshcat) at http://localhost:" in printed
 
@@ -195,15 +245,16 @@ def _hsv(window):
 
 def _fraction(image, pixel, test, half=3):
     x, y = (int(np.rint(c)) for c in pixel)
-    window = image[max(y - half, 0):y + half + 1, max(x - half, 0):x + half + 1]
+    window = image[max(y - half, 0) : y + half + 1, max(x - half, 0) : x + half + 1]
     hsv = _hsv(window)
     return float(np.mean([test(*p) for p in hsv])) if len(hsv) else 0.0
 
 
 def _arm_colour(i):
     hue = ARM_HUES[i]
-    return lambda h, s, v: (min(abs(h * 360 - hue), 360 - abs(h * 360 - hue)) < 15
-                            and s > 0.35 and v > 0.35)
+    return lambda h, s, v: (
+        min(abs(h * 360 - hue), 360 - abs(h * 360 - hue)) < 15 and s > 0.35 and v > 0.35
+    )
 
 
 def _object_grey(h, s, v):
@@ -250,8 +301,17 @@ def _assert_final_pose_drawn(png, team, log, view):
     grasp = team.grasp(q_last)
     middle = grasp + 0.5 * ms.FORCE_SCALE * log["lambda"][:2, -1]
     crimson = colorsys.rgb_to_hsv(*ms.FORCE_RGBA)[0] * 360
-    assert _fraction(image, view.pixel(middle, image.shape[0]), lambda h, s, v: min(
-        abs(h * 360 - crimson), 360 - abs(h * 360 - crimson)) < 20 and s > 0.3, half=1) >= 0.5
+    assert (
+        _fraction(
+            image,
+            view.pixel(middle, image.shape[0]),
+            lambda h, s, v: (
+                min(abs(h * 360 - crimson), 360 - abs(h * 360 - crimson)) < 20 and s > 0.3
+            ),
+            half=1,
+        )
+        >= 0.5
+    )
 
 
 def _distance(p, a, b):
@@ -274,8 +334,7 @@ def test_browser_shows_the_arms_of_a_recording(tmp_path):
     png = ms.screenshot(page, tmp_path / "shot.png", size=WINDOW)
     _assert_final_pose_drawn(png, team, log, view)
 
-    html, control_view = ms.recording_html(ms.Replay.from_log(log, team), team,
-                                           draw_links=False)
+    html, control_view = ms.recording_html(ms.Replay.from_log(log, team), team, draw_links=False)
     assert control_view == view
     (tmp_path / "control.html").write_text(html)
     control = ms.screenshot(tmp_path / "control.html", tmp_path / "control.png", size=WINDOW)

@@ -17,6 +17,7 @@ And the size of eta (eq. 7) without compensation, max |eta_i| over the nominal t
 the true acceleration, so Delta_v = eta): 7.12, 11.23, 10.69, 0.739, 5.30 (paper-notes: 7.1,
 11.2, 10.7, 0.74, 5.3).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -51,8 +52,14 @@ def smallest_eigenvalues(params):
         M = dynamics.mass_matrix(kinematics.closed_chain_pose(q2), params)
         Mr = oracle.reduced_model(q2, q2dot, params).M_reduced
         eig = np.linalg.eigvalsh(Mr)
-        rows.append((np.linalg.eigvalsh(M).min(), eig.min(),
-                     np.linalg.eigvalsh(Mr[MOTION, MOTION]).min(), (eig < 0).sum()))
+        rows.append(
+            (
+                np.linalg.eigvalsh(M).min(),
+                eig.min(),
+                np.linalg.eigvalsh(Mr[MOTION, MOTION]).min(),
+                (eig < 0).sum(),
+            )
+        )
     return np.array(rows).T
 
 
@@ -75,8 +82,10 @@ def test_estimated_mass_matrix_is_indefinite_at_every_sample(estimated):
 
 def test_estimated_reduced_inertia_is_indefinite_but_its_motion_block_is_not(estimated):
     _, Mr, block, negative = estimated
-    print(f"\nestimated M~: smallest eigenvalue {Mr.min():.3f} to {Mr.max():.3f}; motion block "
-          f"{block.min():.4f} to {block.max():.4f}")
+    print(
+        f"\nestimated M~: smallest eigenvalue {Mr.min():.3f} to {Mr.max():.3f}; motion block "
+        f"{block.min():.4f} to {block.max():.4f}"
+    )
     assert (negative == 1).all()
     assert Mr.min() == pytest.approx(-9.89, abs=0.01)
     assert Mr.max() == pytest.approx(-2.84, abs=0.01)

@@ -1,5 +1,6 @@
 """The plain numpy closed loop (mm_drake.numpy_loop) against the Drake diagram: an independent
 check of the whole loop (plant, controller, estimator, network and its learning law)."""
+
 import numpy as np
 import pytest
 
@@ -30,15 +31,27 @@ def test_rk4_loop_agrees_with_the_diagram_over_three_trials_of_working():
     assert relative(numpy[1]["mu"], numpy[0]["mu"]) > 0.05
 
 
-@pytest.mark.parametrize("name, overrides", [
-    ("working", []),
-    ("working", ["estimator.kind=exact", "network.acceleration_input=desired",
-                 "network.hidden_sizes=[8, 6, 7]", "network.hidden_scale=1.5",
-                 "network.init_scale=[1.0, 1.0, 1.0, 0.0]"]),
-    ("working", ["network.biases=false", "network.normalize_inputs=false",
-                 "estimator.bandwidth=50"]),
-    ("no-compensator", ["estimator.kind=exact", "simulation.baumgarte=5"]),
-])
+@pytest.mark.parametrize(
+    "name, overrides",
+    [
+        ("working", []),
+        (
+            "working",
+            [
+                "estimator.kind=exact",
+                "network.acceleration_input=desired",
+                "network.hidden_sizes=[8, 6, 7]",
+                "network.hidden_scale=1.5",
+                "network.init_scale=[1.0, 1.0, 1.0, 0.0]",
+            ],
+        ),
+        (
+            "working",
+            ["network.biases=false", "network.normalize_inputs=false", "estimator.bandwidth=50"],
+        ),
+        ("no-compensator", ["estimator.kind=exact", "simulation.baumgarte=5"]),
+    ],
+)
 def test_rk3_loop_equals_the_diagram(name, overrides):
     """With Drake's own RK3 tableau the two loops take the same steps of the same equations:
     mu, position and force errors agree to rounding, trial after trial."""
@@ -76,15 +89,18 @@ def test_rows_and_weights():
     assert run.rows[0]["max_weight_change"] > 0
 
 
-@pytest.mark.parametrize("overrides, field", [
-    (["network.enabled=false", "baseline.kind=ilc"], "baseline.kind"),
-    (["scenario.noise_q=0.001"], "scenario.noise_q"),
-    (["scenario.payload_mass=1.0", "scenario.payload_trial=2"], "scenario.payload_mass"),
-    (["force_sensor.time_constant=0.03"], "force_sensor.time_constant"),
-    (["network.update=per_trial"], "network.update"),
-    (["simulation.publish_period=0.01"], "simulation.publish_period"),
-    (["simulation.trial_duration=0.0123"], "simulation.trial_duration"),
-])
+@pytest.mark.parametrize(
+    "overrides, field",
+    [
+        (["network.enabled=false", "baseline.kind=ilc"], "baseline.kind"),
+        (["scenario.noise_q=0.001"], "scenario.noise_q"),
+        (["scenario.payload_mass=1.0", "scenario.payload_trial=2"], "scenario.payload_mass"),
+        (["force_sensor.time_constant=0.03"], "force_sensor.time_constant"),
+        (["network.update=per_trial"], "network.update"),
+        (["simulation.publish_period=0.01"], "simulation.publish_period"),
+        (["simulation.trial_duration=0.0123"], "simulation.trial_duration"),
+    ],
+)
 def test_refuses_what_it_does_not_model(overrides, field):
     config = load_config("working", overrides)
     with pytest.raises(ValueError, match=rf"^{field}: the numpy loop supports only") as error:

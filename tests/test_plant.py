@@ -1,4 +1,5 @@
 """The plant alone, in a Drake Simulator: constraint kept, energy balanced, force law exact."""
+
 import numpy as np
 import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
@@ -33,19 +34,32 @@ class PowerIntegrator(LeafSystem):
 def build(accuracy=None):
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", CooperativePlant(PAPER_TEAM, TRUE))
-    torques = builder.AddNamedSystem("torques", Sine(
-        amplitudes=[6.0, -4.0, 2.0, 5.0, -3.0], frequencies=[3.0, 5.0, 7.0, 4.0, 6.0],
-        phases=[0.0, 0.5, 1.0, 1.5, 2.0]))
+    torques = builder.AddNamedSystem(
+        "torques",
+        Sine(
+            amplitudes=[6.0, -4.0, 2.0, 5.0, -3.0],
+            frequencies=[3.0, 5.0, 7.0, 4.0, 6.0],
+            phases=[0.0, 0.5, 1.0, 1.5, 2.0],
+        ),
+    )
     work = builder.AddNamedSystem("work", PowerIntegrator())
     builder.Connect(torques.get_output_port(0), plant.GetInputPort("tau"))
     builder.Connect(plant.GetOutputPort("state"), work.GetInputPort("state"))
     builder.Connect(plant.GetOutputPort("tau_applied"), work.GetInputPort("tau"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
-    config = (SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=0.005,
-                              use_error_control=False) if accuracy is None else
-              SimulatorConfig(integration_scheme="runge_kutta3", accuracy=accuracy,
-                              max_step_size=0.005, use_error_control=True))
+    config = (
+        SimulatorConfig(
+            integration_scheme="runge_kutta3", max_step_size=0.005, use_error_control=False
+        )
+        if accuracy is None
+        else SimulatorConfig(
+            integration_scheme="runge_kutta3",
+            accuracy=accuracy,
+            max_step_size=0.005,
+            use_error_control=True,
+        )
+    )
     ApplySimulatorConfig(config, simulator)
     return diagram, plant, work, simulator
 
@@ -59,7 +73,8 @@ def test_constraint_residual_and_energy_under_sinusoidal_torques(initial_pose):
 
     def monitor(root_context):
         residual = plant.GetOutputPort("constraint_residual").Eval(
-            plant.GetMyContextFromRoot(root_context))
+            plant.GetMyContextFromRoot(root_context)
+        )
         worst[0] = max(worst[0], np.abs(residual).max())
         if not worst[0] < 1e-5:
             return EventStatus.Failed(diagram, f"constraint residual {worst[0]:.3g}")
@@ -102,8 +117,6 @@ def test_instantaneous_power_balance(rng, initial_pose):
         assert dke == pytest.approx(expected, rel=0, abs=5e-12)  # measured 4.5e-13 at most
 
 
-
-
 def test_force_law_input_solves_the_closed_loop(rng, initial_pose):
     """tau = tau0 + G (lambda_d - lambda) solved together with lambda equals the fixed point
     solved by hand (by iterating the loop to convergence with a small gain)."""
@@ -126,8 +139,9 @@ def test_force_law_input_solves_the_closed_loop(rng, initial_pose):
     # by hand: the fixed point of lambda -> lambda(tau0 + G (lambda_d - lambda))
     guess = np.zeros(3)
     for _ in range(200):
-        _, guess = constrained_dynamics(initial_pose, qdot, tau0 + G @ (lam_d - guess),
-                                        TABLE_I_TRUE)
+        _, guess = constrained_dynamics(
+            initial_pose, qdot, tau0 + G @ (lam_d - guess), TABLE_I_TRUE
+        )
     np.testing.assert_allclose(lam, guess, rtol=0, atol=3e-13)  # measured 2.8e-14
     np.testing.assert_allclose(applied, tau0 + G @ (lam_d - lam), rtol=0, atol=1e-13)  # 0
     # and the plant without the force-law input sees tau_ff as it is

@@ -1,6 +1,7 @@
 """The README as a newcomer uses it: every `mm-drake` command in it parses and, where it names
 a config or a sweep, loads and validates (`--check`: nothing simulated); every script it names
 exists; its Python quick start runs. And the reference (mm_drake/REFERENCE.md) is current."""
+
 import contextlib
 import io
 import pathlib
@@ -23,8 +24,11 @@ def readme_commands(text: str) -> list[str]:
     commands, prose = [], []
     for index, part in enumerate(re.split(r"^```[a-z]*\n", text, flags=re.M)):
         if index % 2:  # inside a fenced block
-            commands += [line.split("  #")[0].strip() for line in part.splitlines()
-                         if line.startswith("mm-drake")]
+            commands += [
+                line.split("  #")[0].strip()
+                for line in part.splitlines()
+                if line.startswith("mm-drake")
+            ]
         else:
             prose.append(part)
     for span in re.findall(r"`(mm-drake[^`]*)`", "\n".join(prose)):
@@ -34,10 +38,18 @@ def readme_commands(text: str) -> list[str]:
 
 # Names of commands in prose, not commands (the ones that need arguments, and the tool itself);
 # `mm-drake: ...` is what the tool prints.
-MENTIONS = {"mm-drake", "mm-drake run", "mm-drake sweep", "mm-drake figures", "mm-drake claims",
-            "mm-drake table", "mm-drake config"}
-COMMANDS = [c for c in readme_commands(README)
-            if c not in MENTIONS and not c.startswith("mm-drake:")]
+MENTIONS = {
+    "mm-drake",
+    "mm-drake run",
+    "mm-drake sweep",
+    "mm-drake figures",
+    "mm-drake claims",
+    "mm-drake table",
+    "mm-drake config",
+}
+COMMANDS = [
+    c for c in readme_commands(README) if c not in MENTIONS and not c.startswith("mm-drake:")
+]
 
 
 def test_the_readme_has_its_commands():
@@ -93,13 +105,15 @@ def test_the_python_quick_start_runs(tmp_path, monkeypatch, capsys):
 
 def test_the_committed_reference_is_current():
     assert REFERENCE_PATH.read_text() == reference(), (
-        "mm_drake/REFERENCE.md is stale: run `mm-drake docs > mm_drake/REFERENCE.md`")
+        "mm_drake/REFERENCE.md is stale: run `mm-drake docs > mm_drake/REFERENCE.md`"
+    )
 
 
 def test_the_reference_names_every_config_field():
     import dataclasses as dc
 
     from mm_drake.config import Config
+
     text = reference()
 
     def keys(node, prefix=""):
@@ -109,22 +123,27 @@ def test_the_reference_names_every_config_field():
                 yield from keys(value, f"{prefix}{field.name}.")
             else:
                 yield f"{prefix}{field.name}"
+
     for key in keys(Config()):
         assert f"| {key} |" in text, key
 
 
 def test_the_main_job_s_commands_are_valid_and_animate_working(monkeypatch, tmp_path):
-    """scripts/main.sh: its mm-drake commands pass the check; `working` draws the GIFs and
-    Meshcat recordings the README shows (--animation)."""
+    """scripts/main.sh: its mm-drake commands pass the check; `working` and `spatial-pair` draw
+    the GIFs and Meshcat recordings the README shows (--animation), the others do not."""
     monkeypatch.chdir(ROOT)
-    lines = [line for line in (ROOT / "scripts" / "main.sh").read_text().splitlines()
-             if line.startswith(".venv/bin/mm-drake ")]
+    lines = [
+        line
+        for line in (ROOT / "scripts" / "main.sh").read_text().splitlines()
+        if line.startswith(".venv/bin/mm-drake ")
+    ]
     assert lines
     for line in lines:
         argv = shlex.split(line.replace('"$OUT', f'"{tmp_path}'))[1:]
         if argv[0] == "run":
             code, err = _quiet(argv + ["--check"])
             assert code == 0, f"{line}: {err}"
-            assert ("--animation" in argv) == ("working" in argv), line
+            shown = "working" in argv or "spatial-pair" in argv
+            assert ("--animation" in argv) == shown, line
         else:
             cli.parser().parse_args(argv)

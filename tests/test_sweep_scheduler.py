@@ -8,6 +8,7 @@ task must continue from its rows on disk, and the tables must equal an undisturb
 in every column but the wall times. Then: a trials.csv whose last write was cut short is
 repaired on resume (that trial runs again), and other damage is one line.
 """
+
 import contextlib
 import csv
 import json
@@ -29,19 +30,22 @@ from mm_drake.sweep import Task, run_sweep, run_task
 
 BIN = pathlib.Path(sys.executable).parent
 TRIALS = 5
-SWEEP = (f"trials: {TRIALS}\n"
-         "variants:\n"
-         "  - {name: nn, config: working, set: ['simulation.trial_duration=1.5']}\n"
-         "grid:\n"
-         "  network.seed: [0, 1, 2, 3]\n")
+SWEEP = (
+    f"trials: {TRIALS}\n"
+    "variants:\n"
+    "  - {name: nn, config: working, set: ['simulation.trial_duration=1.5']}\n"
+    "grid:\n"
+    "  network.seed: [0, 1, 2, 3]\n"
+)
 TASKS = [f"nn__seed={seed}" for seed in range(4)]
 
 
 def table(path) -> list[dict]:
     """A CSV table without its wall times (the only columns that differ from run to run)."""
     with open(path, newline="") as handle:
-        return [{k: v for k, v in row.items() if k != "wall_time"}
-                for row in csv.DictReader(handle)]
+        return [
+            {k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(handle)
+        ]
 
 
 @pytest.fixture(scope="module")
@@ -73,31 +77,60 @@ def cluster(root: pathlib.Path, scheduler_env=None):
     """A `dask scheduler` and two `dask worker`s on 127.0.0.1, on free ports; yields the
     scheduler's address and a client. Logs in root/logs."""
     from distributed import Client
+
     logs = root / "logs"
     logs.mkdir(parents=True)
     scheduler_file = root / "scheduler.json"
 
     def start(name, *args, env=None):
-        return subprocess.Popen([str(BIN / "dask"), *args], cwd=root, env=env,
-                                stdout=(logs / f"{name}.log").open("w"),
-                                stderr=subprocess.STDOUT)
-    scheduler = start("scheduler", "scheduler", "--host", "127.0.0.1", "--port", "0",
-                      "--no-dashboard", "--scheduler-file", str(scheduler_file),
-                      env={**os.environ, **(scheduler_env or {})})
+        return subprocess.Popen(
+            [str(BIN / "dask"), *args],
+            cwd=root,
+            env=env,
+            stdout=(logs / f"{name}.log").open("w"),
+            stderr=subprocess.STDOUT,
+        )
+
+    scheduler = start(
+        "scheduler",
+        "scheduler",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        "0",
+        "--no-dashboard",
+        "--scheduler-file",
+        str(scheduler_file),
+        env={**os.environ, **(scheduler_env or {})},
+    )
     workers, client = [], None
     try:
         deadline = time.monotonic() + 60
         while True:
-            assert scheduler.poll() is None and time.monotonic() < deadline, \
-                (logs / "scheduler.log").read_text()
+            assert scheduler.poll() is None and time.monotonic() < deadline, (
+                logs / "scheduler.log"
+            ).read_text()
             try:
                 address = json.loads(scheduler_file.read_text())["address"]
                 break
             except (OSError, ValueError, KeyError):  # not yet written, or half written
                 time.sleep(0.05)
-        workers = [start(f"worker{i}", "worker", address, "--nthreads", "1", "--nanny",
-                         "--no-dashboard", "--host", "127.0.0.1", "--name", f"w{i}")
-                   for i in range(2)]
+        workers = [
+            start(
+                f"worker{i}",
+                "worker",
+                address,
+                "--nthreads",
+                "1",
+                "--nanny",
+                "--no-dashboard",
+                "--host",
+                "127.0.0.1",
+                "--name",
+                f"w{i}",
+            )
+            for i in range(2)
+        ]
         client = Client(address, timeout=60)
         client.wait_for_workers(2, timeout=60)
         yield address, client
@@ -127,27 +160,37 @@ def kill_a_worker_mid_task(client, out: pathlib.Path, deadline: float):
                     while address in client.scheduler_info()["workers"]:
                         assert time.monotonic() < deadline, "the scheduler missed the death"
                         time.sleep(0.02)
-                    return (key.removeprefix("task-"), pids[address], text,
-                            csv_path.read_text())
+                    return (key.removeprefix("task-"), pids[address], text, csv_path.read_text())
         time.sleep(0.01)
     raise AssertionError("no task was caught with some but not all of its trials done")
 
 
 def sweep_command(sweep_file, out, address) -> subprocess.Popen:
-    return subprocess.Popen([str(BIN / "mm-drake"), "sweep", str(sweep_file), "--out", str(out),
-                             "--scheduler", address], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [
+            str(BIN / "mm-drake"),
+            "sweep",
+            str(sweep_file),
+            "--out",
+            str(out),
+            "--scheduler",
+            address,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 @pytest.mark.slow
-def test_a_worker_killed_mid_task_changes_nothing_in_the_tables(sweep_file, undisturbed,
-                                                                  tmp_path):
+def test_a_worker_killed_mid_task_changes_nothing_in_the_tables(sweep_file, undisturbed, tmp_path):
     out = tmp_path / "out"
     with cluster(tmp_path) as (address, client):
         sweep = sweep_command(sweep_file, out, address)
         try:
             killed, killed_pid, at_kill, at_death = kill_a_worker_mid_task(
-                client, out, time.monotonic() + 120)
+                client, out, time.monotonic() + 120
+            )
             stdout, stderr = sweep.communicate(timeout=240)
         finally:
             if sweep.poll() is None:
@@ -170,15 +213,17 @@ def test_a_worker_killed_mid_task_changes_nothing_in_the_tables(sweep_file, undi
 
 @pytest.mark.slow
 def test_a_task_the_scheduler_gives_up_on_is_failed_in_the_tables_and_resumed_next_time(
-        sweep_file, undisturbed, tmp_path):
+    sweep_file, undisturbed, tmp_path
+):
     out = tmp_path / "out"
     # allowed-failures 0: one worker death is enough for the scheduler to give up a task
     with cluster(tmp_path, {"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}) as (
-            address, client):
+        address,
+        client,
+    ):
         sweep = sweep_command(sweep_file, out, address)
         try:
-            killed, _, _, at_death = kill_a_worker_mid_task(client, out,
-                                                            time.monotonic() + 120)
+            killed, _, _, at_death = kill_a_worker_mid_task(client, out, time.monotonic() + 120)
             stdout, stderr = sweep.communicate(timeout=240)
         finally:
             if sweep.poll() is None:
@@ -186,8 +231,10 @@ def test_a_task_the_scheduler_gives_up_on_is_failed_in_the_tables_and_resumed_ne
         assert sweep.returncode == 0, stderr
         summary = {row["task"]: row for row in table(out / "summary.csv")}
         assert set(summary) == set(TASKS)
-        assert summary[killed]["status"] == \
-            "failed: 1 worker died while running it (allowed-failures 0)", summary[killed]
+        assert (
+            summary[killed]["status"]
+            == "failed: 1 worker died while running it (allowed-failures 0)"
+        ), summary[killed]
         assert int(summary[killed]["trials"]) == len(at_death.splitlines()) - 1
         assert "run the same sweep again to resume them" in stdout
         assert any(row["status"] == "done" for row in summary.values())
@@ -230,8 +277,13 @@ def without_wall_time(rows):
 # how much of trials.csv's end a cut-short write loses: the line break only (the row's text is
 # whole), the CR LF, half the last row, the last row and half the one before, all but half the
 # header
-CUTS = {"lf": 1, "crlf": 2, "half_a_row": "half", "a_row_and_a_half": "row+half",
-        "into_the_header": "header"}
+CUTS = {
+    "lf": 1,
+    "crlf": 2,
+    "half_a_row": "half",
+    "a_row_and_a_half": "row+half",
+    "into_the_header": "header",
+}
 
 
 @pytest.mark.parametrize("cut", CUTS)
@@ -241,16 +293,22 @@ def test_resume_reruns_a_trial_whose_row_was_cut_short(runs, tmp_path, cut):
     path = tmp_path / "o" / "tasks" / "t" / "trials.csv"
     data = path.read_bytes()
     lines = data.splitlines(keepends=True)
-    lose = {"half": len(lines[-1]) // 2, "row+half": len(lines[-1]) + len(lines[-2]) // 2,
-            "header": len(data) - len(lines[0]) // 2}.get(CUTS[cut], CUTS[cut])
+    lose = {
+        "half": len(lines[-1]) // 2,
+        "row+half": len(lines[-1]) + len(lines[-2]) // 2,
+        "header": len(data) - len(lines[0]) // 2,
+    }.get(CUTS[cut], CUTS[cut])
     path.write_bytes(data[:-lose])
     result = run_task(short_task(4), tmp_path / "o")
     assert without_wall_time(result["rows"]) == without_wall_time(straight_rows)
-    np.testing.assert_array_equal(np.load(path.parent / "weights" / "trial_0004.npy"),
-                                  np.load(four / "weights" / "trial_0004.npy"))
+    np.testing.assert_array_equal(
+        np.load(path.parent / "weights" / "trial_0004.npy"),
+        np.load(four / "weights" / "trial_0004.npy"),
+    )
     # the file as the writer writes it, byte for byte but for the wall times (CR LF endings)
     assert without_last_column(path.read_bytes()) == without_last_column(
-        (four / "trials.csv").read_bytes())
+        (four / "trials.csv").read_bytes()
+    )
 
 
 def swap_rows_1_and_2(data: bytes) -> bytes:
@@ -276,8 +334,22 @@ def test_resume_into_other_damage_is_one_line(runs, tmp_path, capsys, damage):
     path = out / "trials.csv"
     path.write_bytes(edit(path.read_bytes()))
     before = path.read_bytes()
-    code = cli.main(["run", "--config", "working", "--set", SHORT[0], "--trials", "5", "--out",
-                     str(out), "--resume", "--no-figures", "--quiet"])
+    code = cli.main(
+        [
+            "run",
+            "--config",
+            "working",
+            "--set",
+            SHORT[0],
+            "--trials",
+            "5",
+            "--out",
+            str(out),
+            "--resume",
+            "--no-figures",
+            "--quiet",
+        ]
+    )
     assert code == cli.EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"trials.csv line {line} is damaged" in err, err

@@ -57,31 +57,43 @@ class TeamOracle:
         self.tips, self.points = [], []
         for a in d.arms:
             parent = plant.world_frame()
-            X = RigidTransform(RotationMatrix.MakeZRotation(np.radians(a.base_angle_deg)),
-                               [*a.base, 0.0])
+            X = RigidTransform(
+                RotationMatrix.MakeZRotation(np.radians(a.base_angle_deg)), [*a.base, 0.0]
+            )
             for j, link in enumerate(a.links):
-                body = plant.AddRigidBody(f"{a.name}{j}", SpatialInertia.MakeFromCentralInertia(
-                    link.mass, [*link.com, 0.0], RotationalInertia(1.0, 1.0, link.inertia)))
+                body = plant.AddRigidBody(
+                    f"{a.name}{j}",
+                    SpatialInertia.MakeFromCentralInertia(
+                        link.mass, [*link.com, 0.0], RotationalInertia(1.0, 1.0, link.inertia)
+                    ),
+                )
                 frame = plant.AddFrame(FixedOffsetFrame(f"{a.name}{j}_in", parent, X))
-                plant.AddJoint(RevoluteJoint(f"{a.name}{j}_joint", frame, body.body_frame(),
-                                             [0, 0, 1]))
+                plant.AddJoint(
+                    RevoluteJoint(f"{a.name}{j}_joint", frame, body.body_frame(), [0, 0, 1])
+                )
                 parent, X = body.body_frame(), RigidTransform([link.length, 0.0, 0.0])
             self.tips.append((parent, link.length))
         o, k = d.object, team.kinematics
         carrier_frame, length = self.tips[k.carrier]
         g0 = o.grasps[0]
-        X_tip_object = RigidTransform(RotationMatrix.MakeZRotation(np.radians(g0.angle_deg)),
-                                      [*g0.position, 0.0]).inverse()
+        X_tip_object = RigidTransform(
+            RotationMatrix.MakeZRotation(np.radians(g0.angle_deg)), [*g0.position, 0.0]
+        ).inverse()
         X_link_object = RigidTransform([length, 0.0, 0.0]) @ X_tip_object
         if o.mass > 0:
-            body = plant.AddRigidBody("object", SpatialInertia.MakeFromCentralInertia(
-                o.mass, [*o.com, 0.0], RotationalInertia(1.0, 1.0, o.inertia)))
+            body = plant.AddRigidBody(
+                "object",
+                SpatialInertia.MakeFromCentralInertia(
+                    o.mass, [*o.com, 0.0], RotationalInertia(1.0, 1.0, o.inertia)
+                ),
+            )
             plant.WeldFrames(carrier_frame, body.body_frame(), X_link_object)
         # where each holder's tip must be, on the carrier's last link
         self.targets = []
         for g in o.grasps[1:]:
-            X_object_grasp = RigidTransform(RotationMatrix.MakeZRotation(
-                np.radians(g.angle_deg)), [*g.position, 0.0])
+            X_object_grasp = RigidTransform(
+                RotationMatrix.MakeZRotation(np.radians(g.angle_deg)), [*g.position, 0.0]
+            )
             self.targets.append((X_link_object @ X_object_grasp).translation())
         plant.mutable_gravity_field().set_gravity_vector([*d.gravity, 0.0])
         plant.Finalize()
@@ -99,15 +111,27 @@ class TeamOracle:
         for i, holder in enumerate(k.holders):
             holder_frame, length = self.tips[holder]
             points = ((carrier_frame, self.targets[i], 1.0), (holder_frame, [length, 0, 0], -1.0))
-            Jv = sum(sign * plant.CalcJacobianTranslationalVelocity(
-                context, JacobianWrtVariable.kV, frame, point, world, world)[:2]
-                for frame, point, sign in points)
-            Jw = sum(sign * plant.CalcJacobianAngularVelocity(
-                context, JacobianWrtVariable.kV, frame, world, world)[2]
-                for frame, point, sign in points)
-            a = sum(sign * plant.CalcBiasTranslationalAcceleration(
-                context, JacobianWrtVariable.kV, frame, np.reshape(point, (3, 1)), world,
-                world)[:2, 0] for frame, point, sign in points)
+            Jv = sum(
+                sign
+                * plant.CalcJacobianTranslationalVelocity(
+                    context, JacobianWrtVariable.kV, frame, point, world, world
+                )[:2]
+                for frame, point, sign in points
+            )
+            Jw = sum(
+                sign
+                * plant.CalcJacobianAngularVelocity(
+                    context, JacobianWrtVariable.kV, frame, world, world
+                )[2]
+                for frame, point, sign in points
+            )
+            a = sum(
+                sign
+                * plant.CalcBiasTranslationalAcceleration(
+                    context, JacobianWrtVariable.kV, frame, np.reshape(point, (3, 1)), world, world
+                )[:2, 0]
+                for frame, point, sign in points
+            )
             rows += [Jv, Jw[None, :]]
             bias += [a, [0.0]]
         return M, h, np.vstack(rows), np.concatenate(bias)
@@ -124,7 +148,7 @@ def test_planar_team_against_multibody_plant(gravity_team, rng):
     arm, against MultibodyPlant at random states."""
     team = gravity_team
     n = team.sizes.joints
-    assert np.abs(team.true_parameters[n * n:2 * n * n]).max() > 1e-3, "B must be exercised"
+    assert np.abs(team.true_parameters[n * n : 2 * n * n]).max() > 1e-3, "B must be exercised"
     oracle = TeamOracle(team)
     worst = np.zeros(4)
     for _ in range(20):
@@ -132,10 +156,19 @@ def test_planar_team_against_multibody_plant(gravity_team, rng):
         qdot = rng.normal(scale=2.0, size=team.sizes.joints)
         M, h, _, J, jdq = team.terms(q, qdot, team.true_parameters)
         M_o, h_o, J_o, jdq_o = oracle.terms(q, qdot)
-        worst = np.maximum(worst, [np.abs(M - M_o).max(), np.abs(h - h_o).max(),
-                                   np.abs(J - J_o).max(), np.abs(jdq - jdq_o).max()])
-    print(f"\nplanar team vs MultibodyPlant: M {worst[0]:.2g}, h {worst[1]:.2g}, "
-          f"J {worst[2]:.2g}, Jdot qdot {worst[3]:.2g}")
+        worst = np.maximum(
+            worst,
+            [
+                np.abs(M - M_o).max(),
+                np.abs(h - h_o).max(),
+                np.abs(J - J_o).max(),
+                np.abs(jdq - jdq_o).max(),
+            ],
+        )
+    print(
+        f"\nplanar team vs MultibodyPlant: M {worst[0]:.2g}, h {worst[1]:.2g}, "
+        f"J {worst[2]:.2g}, Jdot qdot {worst[3]:.2g}"
+    )
     # measured 2.7e-15, 1.4e-14, 8.9e-16, 2.1e-14
     assert worst[0] < 3e-14 and worst[1] < 2e-13 and worst[2] < 1e-14 and worst[3] < 2e-13
 
@@ -148,17 +181,23 @@ def test_paper_pair_as_a_description_equals_the_closed_form(rng, which):
     """system: paper-generic's M, h, phi, J and Jdot qdot (Table I's true set from physical
     links, its estimated set as link-pair coefficients) equal Appendix G's closed form."""
     team = PAPER_GENERIC
-    params, closed = ((team.true_parameters, parameters.TABLE_I_TRUE) if which == "true" else
-                      (team.nominal_parameters, parameters.TABLE_I_ESTIMATED))
+    params, closed = (
+        (team.true_parameters, parameters.TABLE_I_TRUE)
+        if which == "true"
+        else (team.nominal_parameters, parameters.TABLE_I_ESTIMATED)
+    )
     worst = 0.0
     for _ in range(50):
         q, qdot = rng.uniform(-np.pi, np.pi, 5), rng.normal(scale=2.0, size=5)
         M, h, phi, J, jdq = team.terms(q, qdot, params)
-        worst = max(worst, np.abs(M - mass_matrix(q, closed)).max(),
-                    np.abs(h - bias_term(q, qdot, closed)).max(),
-                    np.abs(phi - kinematics.constraint(q)).max(),
-                    np.abs(J - kinematics.constraint_jacobian(q)).max(),
-                    np.abs(jdq - kinematics.constraint_bias(q, qdot)).max())
+        worst = max(
+            worst,
+            np.abs(M - mass_matrix(q, closed)).max(),
+            np.abs(h - bias_term(q, qdot, closed)).max(),
+            np.abs(phi - kinematics.constraint(q)).max(),
+            np.abs(J - kinematics.constraint_jacobian(q)).max(),
+            np.abs(jdq - kinematics.constraint_bias(q, qdot)).max(),
+        )
     assert worst < 1e-12, worst
 
 
@@ -175,8 +214,9 @@ def test_newton_omega_equals_the_analytic_inverse_kinematics(rng):
             with pytest.raises(kinematics.PoseError, match="Newton"):
                 PAPER_GENERIC.closed_chain_pose(q2)
             continue
-        np.testing.assert_allclose(PAPER_GENERIC.closed_chain_pose(q2), analytic, rtol=0,
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            PAPER_GENERIC.closed_chain_pose(q2), analytic, rtol=0, atol=1e-12
+        )
         tried += 1
 
 
@@ -188,8 +228,10 @@ def test_paper_generic_gives_the_closed_forms_mu():
     for a, b in zip(closed, generic):
         for key in ("mu", "position_error", "force_error"):
             assert b[key] == pytest.approx(a[key], rel=1e-9, abs=0), key
-    print("\nmu, closed form vs paper-generic:",
-          [f"{a['mu']:.15g} / {b['mu']:.15g}" for a, b in zip(closed, generic)])
+    print(
+        "\nmu, closed form vs paper-generic:",
+        [f"{a['mu']:.15g} / {b['mu']:.15g}" for a, b in zip(closed, generic)],
+    )
 
 
 class Power(LeafSystem):
@@ -204,7 +246,8 @@ class Power(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         derivatives.get_mutable_vector().SetAtIndex(
-            0, self._state.Eval(context)[self._n:] @ self._tau.Eval(context))
+            0, self._state.Eval(context)[self._n :] @ self._tau.Eval(context)
+        )
 
 
 def test_three_arm_plant_under_constant_torques_keeps_the_chain_and_the_energy():
@@ -220,19 +263,31 @@ def test_three_arm_plant_under_constant_torques_keeps_the_chain_and_the_energy()
     builder.Connect(plant.GetOutputPort("state"), work.get_input_port(0))
     builder.Connect(plant.GetOutputPort("tau_applied"), work.get_input_port(1))
     diagram = builder.Build()
-    simulator = make_simulator(diagram, SimulatorConfig(
-        integration_scheme="runge_kutta3", accuracy=1e-10, max_step_size=0.005,
-        use_error_control=True))
+    simulator = make_simulator(
+        diagram,
+        SimulatorConfig(
+            integration_scheme="runge_kutta3",
+            accuracy=1e-10,
+            max_step_size=0.005,
+            use_error_control=True,
+        ),
+    )
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.SetPose(plant_context, team.closed_chain_pose(np.radians([80.0, 30.0, -20.0])))
     worst = [0.0]
 
     def monitor(root):
-        worst[0] = max(worst[0], np.abs(plant.GetOutputPort("constraint_residual").Eval(
-            plant.GetMyContextFromRoot(root))).max())
+        worst[0] = max(
+            worst[0],
+            np.abs(
+                plant.GetOutputPort("constraint_residual").Eval(plant.GetMyContextFromRoot(root))
+            ).max(),
+        )
         from pydrake.systems.framework import EventStatus
+
         return EventStatus.Succeeded()
+
     simulator.set_monitor(monitor)
     simulator.Initialize()
     simulator.AdvanceTo(1.0)
@@ -241,8 +296,10 @@ def test_three_arm_plant_under_constant_torques_keeps_the_chain_and_the_energy()
     M = team.terms(q, qdot, team.true_parameters)[0]
     kinetic = 0.5 * qdot @ M @ qdot
     done = work.GetMyContextFromRoot(context).get_continuous_state_vector().GetAtIndex(0)
-    print(f"\nthree arms, 1 s: residual {worst[0]:.2g}, kinetic energy {kinetic:.6g} J, "
-          f"work {done:.6g} J, difference {abs(kinetic - done):.2g} J")
+    print(
+        f"\nthree arms, 1 s: residual {worst[0]:.2g}, kinetic energy {kinetic:.6g} J, "
+        f"work {done:.6g} J, difference {abs(kinetic - done):.2g} J"
+    )
     assert np.abs(qdot).max() > 0.3, "the torques must move the chain"
     assert worst[0] < 1e-11  # measured 5.4e-13 (the issue asks for < 1e-6)
     assert abs(kinetic - done) < 1e-11  # measured 6.4e-13 J of 0.25 J
@@ -254,10 +311,12 @@ def test_three_arms_learns_in_30_trials():
     stays below 1e-5 in every trial."""
     rows = run_experiment(load_config("three-arms", ["trials=30"]))
     first, last = rows[0], rows[-1]
-    print(f"\nthree-arms: mu {first['mu']:.4g} -> {last['mu']:.4g}, position "
-          f"{first['position_error']:.4g} -> {last['position_error']:.4g}, force "
-          f"{first['force_error']:.4g} -> {last['force_error']:.4g}, peak residual "
-          f"{max(r['peak_residual'] for r in rows):.2g}")
+    print(
+        f"\nthree-arms: mu {first['mu']:.4g} -> {last['mu']:.4g}, position "
+        f"{first['position_error']:.4g} -> {last['position_error']:.4g}, force "
+        f"{first['force_error']:.4g} -> {last['force_error']:.4g}, peak residual "
+        f"{max(r['peak_residual'] for r in rows):.2g}"
+    )
     assert last["mu"] <= 0.7 * first["mu"]
     assert last["position_error"] < first["position_error"]
     assert last["force_error"] < first["force_error"]
@@ -267,12 +326,13 @@ def test_three_arms_learns_in_30_trials():
 def test_exact_model_team_has_zero_position_and_force_error():
     """Eqs. (14)-(15) for the three-arm team: with its true model in the controller and the
     true acceleration, the errors vanish (v = 0, no network)."""
-    config = load_config("three-arms", ["controller_model=exact", "network.enabled=false",
-                                        "estimator.kind=exact", "trials=1"])
+    config = load_config(
+        "three-arms",
+        ["controller_model=exact", "network.enabled=false", "estimator.kind=exact", "trials=1"],
+    )
     row = run_experiment(config)[0]
     assert row["peak_position_error_deg"] < 1e-5 and row["peak_force_error"] < 1e-5
-    nominal = run_experiment(load_config("three-arms", ["network.enabled=false",
-                                                        "trials=1"]))[0]
+    nominal = run_experiment(load_config("three-arms", ["network.enabled=false", "trials=1"]))[0]
     assert nominal["peak_position_error_deg"] > 0.3  # the model error the network must learn
 
 
@@ -280,24 +340,35 @@ BAD_DESCRIPTIONS = [
     (lambda d: d["arms"][0]["links"][1].update(mass=-1.0), "arms[0].links[1].mass: must be"),
     (lambda d: d["arms"][1].update(start_deg=[80.0]), "arms[1].start_deg: must have 3 values"),
     (lambda d: d.update(independent=["left.0", "left.1"]), "independent: the 6 closure"),
-    (lambda d: d.update(independent=["left.0", "left.1", "nose.2"]),
-     "independent[2]: unknown joint 'nose.2'"),
+    (
+        lambda d: d.update(independent=["left.0", "left.1", "nose.2"]),
+        "independent[2]: unknown joint 'nose.2'",
+    ),
     (lambda d: d["object"]["grasps"][1].update(arm="left"), "object.grasps[1].arm: must name"),
     (lambda d: d["arms"][2].update(name="left"), "arms[2].name: must be a unique name"),
-    (lambda d: d["arms"][0]["links"][0].update(colour="red"),
-     "arms[0].links[0].colour: unknown field"),
-    (lambda d: d["arms"][0]["links"][0].update(length="long"),
-     "arms[0].links[0].length: must be a number"),
-    (lambda d: d["nominal"]["arms"][1].update(coefficients={"A": [[1.0]]}),
-     "nominal.arms[1]: give either links"),
+    (
+        lambda d: d["arms"][0]["links"][0].update(colour="red"),
+        "arms[0].links[0].colour: unknown field",
+    ),
+    (
+        lambda d: d["arms"][0]["links"][0].update(length="long"),
+        "arms[0].links[0].length: must be a number",
+    ),
+    (
+        lambda d: d["nominal"]["arms"][1].update(coefficients={"A": [[1.0]]}),
+        "nominal.arms[1]: give either links",
+    ),
     (lambda d: d.update(gravity=[0.0, float("nan")]), "gravity[1]: must be a finite number"),
-    (lambda d: d["object"].update(grasps=d["object"]["grasps"][:2]),
-     "object.grasps: one grasp per arm"),
+    (
+        lambda d: d["object"].update(grasps=d["object"]["grasps"][:2]),
+        "object.grasps: one grasp per arm",
+    ),
 ]
 
 
-@pytest.mark.parametrize("change, message", BAD_DESCRIPTIONS,
-                         ids=[m.split(":")[0] for _, m in BAD_DESCRIPTIONS])
+@pytest.mark.parametrize(
+    "change, message", BAD_DESCRIPTIONS, ids=[m.split(":")[0] for _, m in BAD_DESCRIPTIONS]
+)
 def test_bad_description_is_one_clear_line(tmp_path, change, message):
     path = changed_description(tmp_path, change)
     with pytest.raises(ConfigError) as error:
@@ -311,21 +382,31 @@ def test_a_singular_dependent_block_is_refused(tmp_path):
     right.0 independent, the dependent block J1's smallest singular value is 0.004 at the start
     (of the 84 choices, the only one below team.SINGULAR_VALUE = 0.01 there)."""
     path = changed_description(
-        tmp_path, lambda d: d.update(independent=["left.0", "middle.2", "right.0"]))
+        tmp_path, lambda d: d.update(independent=["left.0", "middle.2", "right.0"])
+    )
     with pytest.raises(ConfigError, match="trajectory.q2_initial_deg: .*singular value"):
-        load_config("three-arms", [f"system={path}", "trajectory.q2_initial_deg=[80, -20, 100]",
-                                   "trajectory.q2_final_deg=[75, -20, 100]"])
+        load_config(
+            "three-arms",
+            [
+                f"system={path}",
+                "trajectory.q2_initial_deg=[80, -20, 100]",
+                "trajectory.q2_final_deg=[75, -20, 100]",
+            ],
+        )
 
 
-@pytest.mark.parametrize("override, field", [
-    ("gains.kp=[50, 50]", "gains.kp: must have 3 values"),
-    ("gains.kf=[10, 10, 10]", "gains.kf: must have 6 values"),
-    ("network.output_scale=[15, 15, 15, 3, 3]", "network.output_scale: must have 9 values"),
-    ("trajectory.lambda_final=[5, 0, 0]", "trajectory.lambda_final: must have 6 values"),
-    ("trajectory.q2_final_deg=[20, 120, -25]", "trajectory.q2_final_deg: the path"),
-    ("plant_parameters.two_link=[1, 2, 3]", "plant_parameters: sets the paper's Table I"),
-    ("system=lunar-rover", "system: unknown name 'lunar-rover'"),
-])
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("gains.kp=[50, 50]", "gains.kp: must have 3 values"),
+        ("gains.kf=[10, 10, 10]", "gains.kf: must have 6 values"),
+        ("network.output_scale=[15, 15, 15, 3, 3]", "network.output_scale: must have 9 values"),
+        ("trajectory.lambda_final=[5, 0, 0]", "trajectory.lambda_final: must have 6 values"),
+        ("trajectory.q2_final_deg=[20, 120, -25]", "trajectory.q2_final_deg: the path"),
+        ("plant_parameters.two_link=[1, 2, 3]", "plant_parameters: sets the paper's Table I"),
+        ("system=lunar-rover", "system: unknown name 'lunar-rover'"),
+    ],
+)
 def test_config_sizes_follow_the_system(override, field):
     with pytest.raises(ConfigError) as error:
         load_config("three-arms", [override])

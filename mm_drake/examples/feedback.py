@@ -7,6 +7,7 @@ It reads two of the inputs the loop provides (``state`` and ``reference``), lear
 
 Run it: `mm-drake run --config mm_drake/examples/feedback.yaml --trials 3 --out results/feedback`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -41,15 +42,21 @@ class ExtraFeedback(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", sizes.state)
         self._reference = self.DeclareVectorInputPort("reference", sizes.reference)
         self.DeclareVectorOutputPort(
-            "v", sizes.joints, self._calc_v,
-            prerequisites_of_calc={self.input_port_ticket(self._state.get_index()),
-                                   self.input_port_ticket(self._reference.get_index())})
+            "v",
+            sizes.joints,
+            self._calc_v,
+            prerequisites_of_calc={
+                self.input_port_ticket(self._state.get_index()),
+                self.input_port_ticket(self._reference.get_index()),
+            },
+        )
 
     def _calc_v(self, context, output: BasicVector) -> None:
         x, r = self._state.Eval(context), self._reference.Eval(context)
         v = np.zeros(output.size())
-        v[self._m:] = (self._kp * (r[self._layout.q2] - x[self._q2])
-                       + self._kd * (r[self._layout.q2dot] - x[self._q2dot]))
+        v[self._m :] = self._kp * (r[self._layout.q2] - x[self._q2]) + self._kd * (
+            r[self._layout.q2dot] - x[self._q2dot]
+        )
         output.SetFromVector(v)
 
 
@@ -58,8 +65,10 @@ def make_compensator(config) -> ExtraFeedback:
     parameters = {**PARAMETERS, **config.baseline.parameters}
     unknown = sorted(set(parameters) - set(PARAMETERS))
     if unknown:
-        raise ValueError(f"baseline.parameters: unknown {unknown}; this law takes "
-                         f"{sorted(PARAMETERS)}")
+        raise ValueError(
+            f"baseline.parameters: unknown {unknown}; this law takes {sorted(PARAMETERS)}"
+        )
     team = config.team()
-    return ExtraFeedback(team.sizes, team.q2_state, team.q2dot_state, parameters["kp"],
-                         parameters["kd"])
+    return ExtraFeedback(
+        team.sizes, team.q2_state, team.q2dot_state, parameters["kp"], parameters["kd"]
+    )

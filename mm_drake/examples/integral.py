@@ -9,6 +9,7 @@ Run it: `mm-drake run --config mm_drake/examples/integral.yaml --trials 10 --out
 (the gain: `--set baseline.parameters.gain=50`); from Python: `run_experiment(
 load_config("working"), "results/integral", compensator=IntegralCompensator(5, 10.0))`.
 """
+
 from __future__ import annotations
 
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -35,13 +36,13 @@ class IntegralCompensator(LeafSystem):
         super().__init__()
         self._gain = float(gain)
         self._delta_v = self.DeclareVectorInputPort("delta_v", joints)
-        state = self.DeclareContinuousState(BasicVector(
-            [0.0] * joints if v0 is None else list(v0)))
+        state = self.DeclareContinuousState(BasicVector([0.0] * joints if v0 is None else list(v0)))
         self.DeclareStateOutputPort("v", state)
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
         derivatives.get_mutable_vector().SetFromVector(
-            self._gain * self._delta_v.Eval(context))  # v' = k Delta_v
+            self._gain * self._delta_v.Eval(context)
+        )  # v' = k Delta_v
 
 
 def make_compensator(config) -> IntegralCompensator:
@@ -50,8 +51,9 @@ def make_compensator(config) -> IntegralCompensator:
     parameters = {**PARAMETERS, **config.baseline.parameters}
     unknown = sorted(set(parameters) - set(PARAMETERS))
     if unknown:
-        raise ValueError(f"baseline.parameters: unknown {unknown}; this law takes "
-                         f"{sorted(PARAMETERS)}")
+        raise ValueError(
+            f"baseline.parameters: unknown {unknown}; this law takes {sorted(PARAMETERS)}"
+        )
     if not parameters["gain"] > 0:
         raise ValueError(f"baseline.parameters.gain: must be > 0, got {parameters['gain']!r}")
     return IntegralCompensator(config.team().sizes.joints, parameters["gain"])
