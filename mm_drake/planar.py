@@ -101,8 +101,9 @@ def absolute_angles(q, arm, first, base):
 
 
 @numba.njit(cache=True)
-def tip_poses(q, lengths, arm, first, last, base):
-    """(N, 3): each arm's tip x, y and angle."""
+def tip_poses(q, kin):
+    """(N, 3): each arm's tip x, y and angle; kin: the team's TeamKinematics."""
+    lengths, arm, first, last, base = kin.lengths, kin.arm, kin.first, kin.last, kin.base
     theta = absolute_angles(q, arm, first, base)
     count = first.shape[0]
     tips = np.empty((count, 3))
@@ -116,12 +117,14 @@ def tip_poses(q, lengths, arm, first, last, base):
 
 
 @numba.njit(cache=True)
-def closure_terms(q, qdot, lengths, arm, first, last, base, carrier, holders, relative):
+def closure_terms(q, qdot, kin):
     """phi (m), J = dphi/dq (m x n) and Jdot qdot (m) of the rigid grasps."""
+    lengths, arm, first, last, base = kin.lengths, kin.arm, kin.first, kin.last, kin.base
+    carrier, holders, relative = kin.carrier, kin.holders, kin.relative
     n = q.shape[0]
     theta = absolute_angles(q, arm, first, base)
     omega = absolute_angles(qdot, arm, first, np.zeros_like(base))
-    tips = tip_poses(q, lengths, arm, first, last, base)
+    tips = tip_poses(q, kin)
     m = 3 * holders.shape[0]
     phi = np.zeros(m)
     J = np.zeros((m, n))
@@ -160,8 +163,9 @@ def closure_terms(q, qdot, lengths, arm, first, last, base, carrier, holders, re
 
 
 @numba.njit(cache=True)
-def joint_dynamics(q, qdot, params, arm, first, last, base):
+def joint_dynamics(q, qdot, params, kin):
     """M (n x n) and h = C qdot - tau_g (n) from the link-pair coefficients in params."""
+    arm, first, last, base = kin.arm, kin.first, kin.last, kin.base
     n = q.shape[0]
     A, B, Gamma, g = unpack_parameters(params, n)
     theta = absolute_angles(q, arm, first, base)

@@ -103,31 +103,15 @@ class PaperTeam(Team):
 
 
 @numba.njit(cache=True)
-def _newton(
-    q2,
-    guess,
-    dependent,
-    independent,
-    lengths,
-    arm,
-    first,
-    last,
-    base,
-    carrier,
-    holders,
-    relative,
-    tolerance,
-    iterations,
-):
+def _newton(q2, guess, dependent, independent, kin, tolerance, iterations):
     """(q, iterations used or -1 when it did not converge): the dependent joints that close the
-    chain at q2, by Newton's method from `guess`, each step halved until |phi| falls."""
+    chain at q2, by Newton's method from `guess`, each step halved until |phi| falls; kin: the
+    team's planar.TeamKinematics."""
     q = guess.copy()
     for c in range(independent.shape[0]):
         q[independent[c]] = q2[c]
     m = dependent.shape[0]
-    phi, J, _ = planar.closure_terms(
-        q, q, lengths, arm, first, last, base, carrier, holders, relative
-    )
+    phi, J, _ = planar.closure_terms(q, q, kin)
     size = np.abs(phi).max()
     for step in range(iterations):
         if size <= tolerance:
@@ -142,9 +126,7 @@ def _newton(
             trial = q.copy()
             for c in range(m):
                 trial[dependent[c]] -= scale * delta[c]
-            phi_t, J_t, _ = planar.closure_terms(
-                trial, trial, lengths, arm, first, last, base, carrier, holders, relative
-            )
+            phi_t, J_t, _ = planar.closure_terms(trial, trial, kin)
             size_t = np.abs(phi_t).max()
             if size_t < size or size_t <= tolerance:
                 break
@@ -154,122 +136,48 @@ def _newton(
 
 
 @numba.njit(cache=True)
-def _plant_solution(
-    q, qdot, tau, G, params, a, lengths, arm, first, last, base, carrier, holders, relative
-):
-    M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
-    phi, J, jdq = planar.closure_terms(
-        q, qdot, lengths, arm, first, last, base, carrier, holders, relative
-    )
+def _plant_solution(q, qdot, tau, G, params, a, kin):
+    M, h = planar.joint_dynamics(q, qdot, params, kin)
+    phi, J, jdq = planar.closure_terms(q, qdot, kin)
     return closed_chain.kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a)
 
 
 @numba.njit(cache=True)
-def _manifold_model(
-    q,
-    q2dot,
-    params,
-    dependent,
-    independent,
-    lengths,
-    arm,
-    first,
-    last,
-    base,
-    carrier,
-    holders,
-    relative,
-):
+def _manifold_model(q, q2dot, params, dependent, independent, kin):
     """(M~, h~, D, J1) of eq. (3) at a closed pose q and q2dot."""
-    _, J, _ = planar.closure_terms(
-        q, q, lengths, arm, first, last, base, carrier, holders, relative
-    )
+    _, J, _ = planar.closure_terms(q, q, kin)
     qdot, D, J1 = closed_chain.manifold_velocity(J, q2dot, dependent, independent)
-    M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
-    _, _, jdq = planar.closure_terms(
-        q, qdot, lengths, arm, first, last, base, carrier, holders, relative
-    )
+    M, h = planar.joint_dynamics(q, qdot, params, kin)
+    _, _, jdq = planar.closure_terms(q, qdot, kin)
     Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, dependent, independent)
     return Mr, hr, D, J1
 
 
 @numba.njit(cache=True)
-def _plant_outputs(
-    x, tau, G, params, a, lengths, arm, first, last, base, carrier, holders, relative
-):
-    n = lengths.shape[0]
+def _plant_outputs(x, tau, G, params, a, kin):
+    n = kin.lengths.shape[0]
     q, qdot = x[:n], x[n:]
-    M, h = planar.joint_dynamics(q, qdot, params, arm, first, last, base)
-    phi, J, jdq = planar.closure_terms(
-        q, qdot, lengths, arm, first, last, base, carrier, holders, relative
-    )
+    M, h = planar.joint_dynamics(q, qdot, params, kin)
+    phi, J, jdq = planar.closure_terms(q, qdot, kin)
     return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, a)
 
 
 @numba.njit(cache=True)
 def _controller_model(
-    x,
-    r,
-    v,
-    guess,
-    params,
-    kp,
-    kv,
-    kf,
-    dependent,
-    independent,
-    lengths,
-    arm,
-    first,
-    last,
-    base,
-    carrier,
-    holders,
-    relative,
-    tolerance,
-    iterations,
+    x, r, v, guess, params, kp, kv, kf, dependent, independent, kin, tolerance, iterations
 ):
     """(Newton's iterations or -1, q = Q(0, q2), tau_ff, G, M~, J1) at the state x."""
-    n = lengths.shape[0]
+    n = kin.lengths.shape[0]
     k = independent.shape[0]
     q2, q2dot = np.empty(k), np.empty(k)
     for c in range(k):
         q2[c] = x[independent[c]]
         q2dot[c] = x[n + independent[c]]
-    q, used = _newton(
-        q2,
-        guess,
-        dependent,
-        independent,
-        lengths,
-        arm,
-        first,
-        last,
-        base,
-        carrier,
-        holders,
-        relative,
-        tolerance,
-        iterations,
-    )
+    q, used = _newton(q2, guess, dependent, independent, kin, tolerance, iterations)
     if used < 0:
         empty = np.empty((0, 0))
         return used, q, np.empty(0), empty, empty, empty
-    Mr, hr, D, J1 = _manifold_model(
-        q,
-        q2dot,
-        params,
-        dependent,
-        independent,
-        lengths,
-        arm,
-        first,
-        last,
-        base,
-        carrier,
-        holders,
-        relative,
-    )
+    Mr, hr, D, J1 = _manifold_model(q, q2dot, params, dependent, independent, kin)
     tau, G = closed_chain.controller_outputs(
         Mr, hr, D, J1, dependent, independent, kp, kv, kf, x, r, v
     )
@@ -401,14 +309,7 @@ class PlanarTeam(Team):
             G,
             params,
             stabilization,
-            k.lengths,
-            k.arm,
-            k.first,
-            k.last,
-            k.base,
-            k.carrier,
-            k.holders,
-            k.relative,
+            k,
         )
 
     def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
@@ -420,14 +321,7 @@ class PlanarTeam(Team):
             G,
             params,
             stabilization,
-            k.lengths,
-            k.arm,
-            k.first,
-            k.last,
-            k.base,
-            k.carrier,
-            k.holders,
-            k.relative,
+            k,
         )
 
     def controller_model(self, x, r, v, guess, params, gains):
@@ -446,14 +340,7 @@ class PlanarTeam(Team):
             kf,
             self._dependent,
             self._independent,
-            k.lengths,
-            k.arm,
-            k.first,
-            k.last,
-            k.base,
-            k.carrier,
-            k.holders,
-            k.relative,
+            k,
             NEWTON_TOLERANCE,
             NEWTON_ITERATIONS,
         )
@@ -464,16 +351,20 @@ class PlanarTeam(Team):
     def terms(self, q, qdot, params):
         """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
         k = self.kinematics
-        M, h = planar.joint_dynamics(q, qdot, params, k.arm, k.first, k.last, k.base)
+        M, h = planar.joint_dynamics(q, qdot, params, k)
         phi, J, jdq = planar.closure_terms(
-            q, qdot, k.lengths, k.arm, k.first, k.last, k.base, k.carrier, k.holders, k.relative
+            q,
+            qdot,
+            k,
         )
         return M, h, phi, J, jdq
 
     def residual(self, q) -> np.ndarray:
         k = self.kinematics
         return planar.closure_terms(
-            q, q, k.lengths, k.arm, k.first, k.last, k.base, k.carrier, k.holders, k.relative
+            q,
+            q,
+            k,
         )[0]
 
     def solve_closure(self, q2, guess) -> np.ndarray:
@@ -485,14 +376,7 @@ class PlanarTeam(Team):
             np.asarray(guess, float),
             self._dependent,
             self._independent,
-            k.lengths,
-            k.arm,
-            k.first,
-            k.last,
-            k.base,
-            k.carrier,
-            k.holders,
-            k.relative,
+            k,
             NEWTON_TOLERANCE,
             NEWTON_ITERATIONS,
         )
@@ -535,14 +419,7 @@ class PlanarTeam(Team):
         phi, J, _ = planar.closure_terms(
             np.asarray(q, float),
             np.asarray(q, float),
-            k.lengths,
-            k.arm,
-            k.first,
-            k.last,
-            k.base,
-            k.carrier,
-            k.holders,
-            k.relative,
+            k,
         )
         return phi, J
 
@@ -555,14 +432,7 @@ class PlanarTeam(Team):
             params,
             self._dependent,
             self._independent,
-            k.lengths,
-            k.arm,
-            k.first,
-            k.last,
-            k.base,
-            k.carrier,
-            k.holders,
-            k.relative,
+            k,
         )
 
     # ---- drawing
@@ -605,7 +475,7 @@ class PlanarTeam(Team):
     def tips(self, q) -> np.ndarray:
         """(N, 3): each arm's tip x, y, angle."""
         k = self.kinematics
-        return planar.tip_poses(np.asarray(q, float), k.lengths, k.arm, k.first, k.last, k.base)
+        return planar.tip_poses(np.asarray(q, float), k)
 
     def object_point(self, q) -> np.ndarray:
         """The object frame's origin: grasp 0's tip frame moved by (grasp 0)^-1."""
