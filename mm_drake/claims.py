@@ -262,6 +262,8 @@ def claims_table(results_dirs) -> str:
         cells = [f"**{r[index][2]}**: {r[index][1]}" for r in rows]
         lines.append(f"| {claim} | " + " | ".join(cells) + " |")
     for p in (1, 2, 5, 10, 50, 100, 250):
+        if not any(p in m["mu"] for m in measured):
+            continue  # no run has that trial
         cells = [f"{m['mu'][p]:.4f}" if p in m["mu"] else "" for m in measured]
         lines.append(f"| mu_{p} | " + " | ".join(cells) + " |")
     lines.append(
