@@ -144,6 +144,16 @@ def _check_out(path: pathlib.Path) -> None:
             return
 
 
+def _stand_in_preconditioner(config):
+    """--check builds the diagram without the sensitivity probes (they run trials): P = I in
+    the shape network.preconditioner asks for; None when it asks for none."""
+    sizes = config.team().sizes
+    import numpy as np
+
+    P = np.eye(sizes.independent + sizes.constraints)
+    return {"none": None, "probe": P, "probe_time": (P[None], 1.0)}[config.network.preconditioner]
+
+
 def _run(args) -> int:
     from .trials import TrialDiverged, TrialRunner, run_experiment
 
@@ -151,7 +161,7 @@ def _run(args) -> int:
     config = _load(args)
     say = (lambda *a, **k: None) if args.quiet else print
     if args.check:
-        runner = TrialRunner(config)
+        runner = TrialRunner(config, preconditioner=_stand_in_preconditioner(config))
         print(
             f"mm-drake: check: config {_what(args, config)}, {config.trials} trials; valid, the "
             f"diagram builds ({len(runner.diagram.GetSystems())} subsystems); nothing run, "

@@ -9,6 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from .layout import PAPER, STATE
+from .learning_law import LearningLaw, project_weights
 from .network import NetworkEvaluator, NetworkSpec, normalized_inputs
 
 
@@ -126,12 +127,19 @@ class LearningCompensator(LeafSystem):
     def weight_rates(self, weights, trace, delta_v):
         raise NotImplementedError
 
+    def learning_rates(self, context, weights, trace, delta_v):
+        """The weights' rate in `context` (a subclass may read its parameters or the time)."""
+        return self.weight_rates(weights, trace, delta_v)
+
     def _calc_forward(self, context, value) -> None:
         value.set_value(self.forward_pass(self._weights(context), self.inputs(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        rates = self.weight_rates(
-            self._weights(context), self._forward.Eval(context)[1], self._delta_v.Eval(context)
+        rates = self.learning_rates(
+            context,
+            self._weights(context),
+            self._forward.Eval(context)[1],
+            self._delta_v.Eval(context),
         )
         if self._per_trial:  # the weights hold still; the change accumulates
             rates = np.concatenate([np.zeros(self._n), rates])
@@ -141,6 +149,10 @@ class LearningCompensator(LeafSystem):
 class NeuralCompensator(LearningCompensator):
     """The paper's network: v = g(Z, Theta) and Theta_dot = lambda_n (dv/dTheta)^T Delta_v
     (eq. 16), evaluated by `network.NetworkEvaluator`. Ports as LearningCompensator's.
+
+    `law` (mm_drake.learning_law.LearningLaw) adds the robust modifications of eq. (16); off
+    (the default), the rate is eq. (16) itself. The rate of the current trial, lambda_p, is
+    numeric parameter 0 of the context, set by `start_trial` from the law's schedule.
 
     .. pydrake_system::
 
@@ -165,11 +177,22 @@ class NeuralCompensator(LearningCompensator):
         sizes=PAPER,
         q2_state=STATE.q2,
         q2dot_state=STATE.q2dot,
+        law: LearningLaw | None = None,
+        leakage_target=None,
     ):
         super().__init__(theta0, centre, half_range, per_trial, sizes, q2_state, q2dot_state)
         self._spec = spec
         self._fast = NetworkEvaluator(spec)
         self._rate = float(learning_rate)
+        self._law = law or LearningLaw()
+        # Theta_ref of the leakage terms and the projection: 0, or the given weights (e.g. the
+        # initial ones)
+        self._theta_ref = (
+            np.zeros(len(theta0))
+            if leakage_target is None
+            else np.asarray(leakage_target, dtype=float)
+        )
+        self._rate_parameter = self.DeclareNumericParameter(BasicVector([self._rate]))
 
     @property
     def spec(self) -> NetworkSpec:
@@ -178,5 +201,41 @@ class NeuralCompensator(LearningCompensator):
     def forward_pass(self, weights, z):
         return self._fast.forward(weights, z)
 
+    @property
+    def law(self) -> LearningLaw:
+        return self._law
+
     def weight_rates(self, weights, trace, delta_v):
         return self._fast.weight_rate(weights, trace, delta_v, self._rate)
+
+    def trial_rate(self, context) -> float:
+        """lambda_p, the rate of the trial under way."""
+        return context.get_numeric_parameter(self._rate_parameter).GetAtIndex(0)
+
+    def start_trial(self, context, trial: int) -> None:
+        """Sets lambda_p of trial `trial` (1-based) from the law's schedule."""
+        context.get_mutable_numeric_parameter(self._rate_parameter).SetAtIndex(
+            0, self._law.trial_rate(self._rate, trial)
+        )
+
+    def learning_rates(self, context, weights, trace, delta_v):
+        if self._law.plain:  # eq. (16)
+            return self.weight_rates(weights, trace, delta_v)
+        rate = self.trial_rate(context)
+        return self._law.rate(
+            weights,
+            self._theta_ref,
+            delta_v,
+            lambda error: self._fast.weight_rate(weights, trace, error, rate),
+            rate,
+            context.get_time(),
+        )
+
+    def end_trial(self, context, times, delta_v) -> None:
+        super().end_trial(context, times, delta_v)
+        if self._per_trial and self._law.weight_bound > 0:  # the discrete projection
+            state = context.get_continuous_state_vector().CopyToVector()
+            state[: self._n] = self._theta_ref + project_weights(
+                state[: self._n] - self._theta_ref, self._law.weight_bound
+            )
+            context.SetContinuousState(state)

@@ -225,6 +225,67 @@ class NetworkConfig:
         "applied at its end (Theorem 2's proof)",
     )
     seed: int = setting(0, low=0, high=2**32 - 1, doc="seed of the initial weights")
+    # Robust modifications of eq. (16) (mm_drake.learning_law); each default is off.
+    leakage: float = setting(
+        0.0,
+        unit="1/s",
+        low=0,
+        high=1e3,
+        doc="sigma of the sigma-modification (Ioannou): the rate gets "
+        "- sigma (Theta - Theta_ref); 0: off",
+    )
+    e_modification: float = setting(
+        0.0,
+        unit="s^2/rad",
+        low=0,
+        high=1e3,
+        doc="kappa of the e-modification (Narendra and "
+        "Annaswamy): the rate gets - lambda_p kappa "
+        "|Delta_v| (Theta - Theta_ref); 0: off",
+    )
+    leakage_target: str = setting(
+        "zero",
+        choices=("zero", "initial"),
+        doc="Theta_ref of both leakage terms and of the projection: 0, or the initial weights",
+    )
+    dead_zone: float = setting(
+        0.0,
+        unit="rad/s^2",
+        low=0,
+        high=1e3,
+        doc="d of the continuous dead zone: eq. (16) reads Delta_v "
+        "(1 - d / |Delta_v|) where |Delta_v| > d, else 0; 0: off",
+    )
+    weight_bound: float = setting(
+        0.0, low=0, high=1e6, doc="M of the projection that keeps |Theta - Theta_ref| <= M; 0: off"
+    )
+    rate_schedule: str = setting(
+        "constant",
+        choices=("constant", "harmonic", "exponential"),
+        doc="lambda_p across trials: constant lambda_n; harmonic "
+        "lambda_n / (1 + (p - 1) / n); exponential "
+        "lambda_n 2^(-(p - 1) / n), n = rate_trials",
+    )
+    rate_trials: float = setting(
+        50.0, unit="trials", low=0, high=1e6, low_open=True, doc="n of the schedule"
+    )
+    layer_rates: list[float] = setting(
+        [],
+        low=0,
+        high=1e6,
+        doc="per layer, a factor on lambda_p in the gradient "
+        "term (from the input layer to the output layer); "
+        "empty: 1 for every layer (eq. 16)",
+    )
+    preconditioner: str = setting(
+        "none",
+        choices=("none", "probe", "probe_time"),
+        doc="P of the rate lambda_p (dv/dTheta)^T P Delta_v: none "
+        "(P = I, eq. 16); probe: -D^T, D = d(Delta_v)/dv "
+        "measured by constant-v probes of the closed loop "
+        "(mm_drake.sensitivity) averaged over the trial; "
+        "probe_time: -D(t)^T along the trial",
+    )
 
 
 @dc.dataclass
@@ -756,6 +817,13 @@ def _check_consistency(c: Config, team) -> None:
             "estimator.kind: 'exact' feeds the true acceleration to the network, an "
             "algebraic loop through v; allowed with network.enabled: false or "
             "network.acceleration_input: desired"
+        )
+    layers = len(n.hidden_sizes) + 1
+    if n.layer_rates and len(n.layer_rates) != layers:
+        raise ConfigError(
+            f"network.layer_rates: must be empty or have {layers} values (one per "
+            f"layer of network.hidden_sizes {n.hidden_sizes} and the output "
+            f"layer), got {len(n.layer_rates)} ({n.layer_rates!r})"
         )
     b = c.baseline
     if b.kind != "none" and n.enabled:

@@ -24,6 +24,7 @@ from .dynamics import parameter_constants
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .layout import reference_layout
+from .learning_law import LearningLaw, layer_weight_scale
 from .reference import make_reference as make_reference_system
 from .scenarios import JointFriction, with_payload
 from .team import PaperTeam
@@ -106,7 +107,40 @@ def _add_noise(builder, signal, std, name: str, period: float):
     return total.get_output_port()
 
 
-def make_compensator(config: Config, compensator=None):
+def learning_law(config: Config, preconditioner=None) -> LearningLaw:
+    """The modifications of eq. (16) that config.network turns on. `preconditioner`: what
+    network.preconditioner (probe, probe_time) asks for, measured on the closed loop
+    (mm_drake.sensitivity.probe_preconditioner; mm_drake.trials.run_experiment measures it)."""
+    n = config.network
+    if n.preconditioner != "none" and preconditioner is None:
+        raise ConfigError(
+            f"network.preconditioner: {n.preconditioner!r} needs the sensitivity probes of "
+            "the closed loop: run through mm_drake.trials.run_experiment, or pass "
+            "preconditioner=mm_drake.sensitivity.probe_preconditioner(config)"
+        )
+    weight_scale = None
+    if n.layer_rates and any(factor != 1 for factor in n.layer_rates):
+        spec = network.make_spec(
+            n.hidden_sizes,
+            n.hidden_scale,
+            n.output_scale,
+            n.biases,
+            inputs=config.team().sizes.network_inputs,
+        )
+        weight_scale = layer_weight_scale(spec.slices, n.layer_rates)
+    return LearningLaw(
+        leakage=n.leakage,
+        e_modification=n.e_modification,
+        dead_zone=n.dead_zone,
+        weight_bound=n.weight_bound,
+        schedule=n.rate_schedule,
+        schedule_trials=n.rate_trials,
+        preconditioner=preconditioner if n.preconditioner != "none" else None,
+        weight_scale=weight_scale,
+    )
+
+
+def make_compensator(config: Config, compensator=None, preconditioner=None):
     """The system in the compensator's place: `compensator` when given (a system or a callable
     of the config: mm_drake.custom), else the paper's network, a baseline, your own
     (`baseline.kind: custom`), or None."""
@@ -122,13 +156,16 @@ def make_compensator(config: Config, compensator=None):
     b = config.baseline
     if config.network.enabled:
         spec, theta0 = make_network(config)
+        n = config.network
         return NeuralCompensator(
             spec,
             theta0,
-            config.network.learning_rate,
+            n.learning_rate,
             *normalization,
             per_trial=config.network.update == "per_trial",
             **where,
+            law=learning_law(config, preconditioner),
+            leakage_target=theta0 if config.network.leakage_target == "initial" else None,
         )
     if b.kind == "ilc":
         return IterativeLearningCompensator(
@@ -195,7 +232,7 @@ def make_plant_and_controller(config: Config):
     return plant, controller
 
 
-def build_diagram(config: Config, compensator=None):
+def build_diagram(config: Config, compensator=None, preconditioner=None):
     """The closed loop: subsystems ``plant``, ``reference``, ``estimator``, ``controller``,
     ``compensator`` (the network when ``network.enabled``, else a ``baseline``, if any; or
     `compensator`, a system or a callable of the config, in its place: mm_drake.custom),
@@ -277,7 +314,7 @@ def build_diagram(config: Config, compensator=None):
         builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
 
     logs = dict(LOGS)
-    compensator = make_compensator(config, compensator)
+    compensator = make_compensator(config, compensator, preconditioner)
     if compensator is not None:
         builder.AddNamedSystem("compensator", compensator)
         if compensator.HasInputPort("acceleration"):

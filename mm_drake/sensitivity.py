@@ -12,11 +12,12 @@ from __future__ import annotations
 import numpy as np
 
 from .config import Config
-from .trials import TrialRunner
+from .learning_law import gauss_newton_preconditioner
+from .runner import TrialRunner
 
 
 def control_error_sensitivity(config: Config, eps: float = 0.05, t_skip: float = 0.1):
-    """(D averaged over the trial (5, 5), sample times, D(t) (5, 5, n)) of config (the
+    """(D averaged over the trial (n, n), sample times, D(t) (n, n, samples)) of config (the
     compensator, if any, is switched off)."""
     import dataclasses as dc
 
@@ -35,7 +36,23 @@ def control_error_sensitivity(config: Config, eps: float = 0.05, t_skip: float =
         log = runner.run_trial(1)
         return log.times, log.delta_v
 
-    times, base = delta_v(np.zeros(5))
-    columns = [(delta_v(eps * e)[1] - base) / eps for e in np.eye(5)]
+    sizes = runner.team.sizes
+    n = sizes.independent + sizes.constraints  # dim(Delta_v) = dim(v)
+    times, base = delta_v(np.zeros(n))
+    columns = [(delta_v(eps * e)[1] - base) / eps for e in np.eye(n)]
     D_t = np.stack(columns, axis=1)  # [row, column k, time]
     return D_t[:, :, times >= t_skip].mean(axis=2), times, D_t
+
+
+def probe_preconditioner(config: Config):
+    """What network.preconditioner asks for, measured on the closed loop without the network:
+    P = -D^T of the trial's average D (probe), or its samples along the trial with their period
+    (probe_time); None when it asks for none."""
+    n = config.network
+    if n.preconditioner == "none":
+        return None
+    D, times, D_t = control_error_sensitivity(config)
+    if n.preconditioner == "probe":
+        return gauss_newton_preconditioner(D)
+    samples = np.stack([gauss_newton_preconditioner(D_t[:, :, k]) for k in range(len(times))])
+    return samples, config.simulation.publish_period

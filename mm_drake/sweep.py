@@ -6,6 +6,8 @@ its own diagram from its config, in its own worker process, and writes a results
 its own (so a sweep resumes task by task). The tables: OUT/sweep.csv (every trial of every
 task) and OUT/summary.csv (one row per task); `mm-drake sweep` then draws the comparison
 figures into OUT/figures/ and `mm-drake table comparison OUT` prints the summary as markdown.
+`OUT/seeds.csv` aggregates the summary over seeds (mm_drake.seeds.seed_aggregate: median,
+min and max per variant and scenario).
 
     trials: 250                # for every task (a variant may override: set: ["trials=10"])
     workers: 2                 # optional: local worker processes (--workers overrides)
@@ -13,12 +15,13 @@ figures into OUT/figures/ and `mm-drake table comparison OUT` prints the summary
       - {name: network, config: working}
       - {name: ilc, config: ilc, set: ["baseline.ilc_gain=0.5"]}
       - {name: mine, config: mine.yaml, set: "network.learning_rate=1e-3"}  # one override
+      - {name: robust, config: robust, grid: {network.seed: [0, 1, 2, 3, 4]}}  # its own grid
     scenarios:                 # optional, crossed with every variant: NAME@SCENARIO
       - ideal                  # a named scenario (mm_drake.named_scenarios)
       - wear
       - {name: noisy, set: ["scenario.noise_q=0.0005"]}      # keys: name, scenario, set
       - {name: worn-fast, scenario: wear, set: ["scenario.friction_growth=0.05"]}
-    grid:                      # optional, crossed with every variant
+    grid:                      # optional, crossed with every variant (and its own grid)
       network.seed: [0, 1]
     random:                    # optional: n draws, crossed with every variant
       n: 4
@@ -129,8 +132,9 @@ def load_sweep(path) -> tuple[list[Task], dict]:
         if "trials" in spec:
             overrides.insert(0, f"trials={int(spec['trials'])}")
         sizes = None
-        for scenario, point, draw in itertools.product(scenarios, points, draws):
-            swept = tuple(point) + tuple(draw)
+        own = _grid(variant.get("grid") or {}, f"sweep.variants[{index}].grid") or [()]
+        for scenario, point, mine, draw in itertools.product(scenarios, points, own, draws):
+            swept = tuple(point) + tuple(mine) + tuple(draw)
             named = []
             if "scenario" in scenario:  # sized from the variant's system
                 if sizes is None:
@@ -164,7 +168,7 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     return tasks, spec
 
 
-VARIANT_KEYS = ("name", "config", "set")
+VARIANT_KEYS = ("name", "config", "set", "grid")
 SCENARIO_KEYS = ("name", "scenario", "set")
 RANDOM_KEYS = ("n", "seed", "ranges")
 RANGE_KEYS = ("low", "high", "log")
@@ -224,13 +228,13 @@ def _check_entry(entry: dict, name: str, texts) -> None:
         )
 
 
-def _grid(grid: dict):
+def _grid(grid: dict, where: str = "sweep.grid"):
     if not isinstance(grid, dict):
-        raise ConfigError(f"sweep.grid: must map keys to lists of values, got {grid!r}")
+        raise ConfigError(f"{where}: must map keys to lists of values, got {grid!r}")
     keys = list(grid)
     for key in keys:
         if not isinstance(grid[key], list) or not grid[key]:
-            raise ConfigError(f"sweep.grid.{key}: must be a non-empty list, got {grid[key]!r}")
+            raise ConfigError(f"{where}.{key}: must be a non-empty list, got {grid[key]!r}")
     return [tuple(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
 
 
@@ -458,3 +462,6 @@ def _write_tables(out: pathlib.Path, results, summary) -> None:
         writer = csv.DictWriter(handle, columns)
         writer.writeheader()
         writer.writerows(summary)
+    from .seeds import write_seed_aggregate
+
+    write_seed_aggregate(out / "seeds.csv", out / "summary.csv")

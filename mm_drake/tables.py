@@ -4,68 +4,109 @@ both from a sweep's summary.csv. `mm-drake table claims|comparison|ambition DIR.
 
 from __future__ import annotations
 
-import csv
-import pathlib
-
 from .claims import claims_table
-from .results import ResultsError
+from .seeds import (
+    AMBITION_THRESHOLD,
+    METRICS,
+    group_by_setting,
+    read_summary,
+    run_outcome,
+    stats,
+)
 
-# The ambition's threshold: mu, position and force errors at the last trial each at most this
-# fraction of trial 1's (the project's visible form of Theorem 2, README "The ambition").
-AMBITION_THRESHOLD = 0.35
 
-
-def read_summary(out_dir) -> list[dict]:
-    """The rows of a sweep's OUT/summary.csv; ResultsError when it is not there."""
-    path = pathlib.Path(out_dir) / "summary.csv"
-    if not path.is_file():
-        raise ResultsError(f"{path}: no summary.csv; is {out_dir} the --out of mm-drake sweep?")
-    with path.open(newline="") as handle:
-        return list(csv.DictReader(handle))
+def _spread(values, digits: str = ".3g") -> str:
+    """A value, or the median [min, max] of several."""
+    if len(set(values)) == 1:
+        return format(values[0], digits)
+    median, low, high = stats(values)
+    return f"{format(median, digits)} [{format(low, digits)}, {format(high, digits)}]"
 
 
 def comparison_table(out_dirs) -> str:
     """Markdown: for each scenario and controller, the first and last trial's mu, position and
-    force errors and the trial at which each first halves, from each OUT/summary.csv."""
+    force errors (one run: with the trial at which each first halves; several seeds: the median
+    of the first -> the median [min, max] of the last), the finished runs, mu_last / mu_1, from
+    each OUT/summary.csv."""
     rows = [row for out_dir in out_dirs for row in read_summary(out_dir)]
 
-    def cell(row, metric):
-        half = row[f"{metric}_half_at"] or "never"
-        return f"{float(row[f'{metric}_first']):.3g} -> {float(row[f'{metric}_last']):.3g} ({half})"
+    def cell(group, metric):
+        first = [float(r[f"{metric}_first"]) for r in group]
+        last = [float(r[f"{metric}_last"]) for r in group]
+        if len(group) == 1:
+            half = group[0][f"{metric}_half_at"] or "never"
+            return f"{first[0]:.3g} -> {last[0]:.3g} ({half})"
+        return f"{stats(first)[0]:.3g} -> {_spread(last)}"
+
+    def status(group):
+        if len(group) == 1:
+            return group[0]["status"]
+        finished = sum(r["status"] == "done" for r in group)
+        stops = sorted(int(r["trials"]) + 1 for r in group if r["status"] != "done")
+        text = f"{finished} of {len(group)} done"
+        return text + (f"; stopped at trial {', '.join(map(str, stops))}" if stops else "")
 
     lines = [
-        "| scenario | controller | trials | mu: first -> last (halved at) | "
-        "position error | force error | status |",
-        "|---|---|---|---|---|---|---|",
+        (
+            "| scenario | controller | seeds | trials | mu: first -> last | position error | "
+            "force error | mu_last / mu_1 | status |"
+        ),
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for row in sorted(rows, key=lambda r: (r.get("scenario", ""), 0)):
+    groups = group_by_setting(rows)
+    for (scenario, variant, swept), group in sorted(groups, key=lambda g: g[0][0]):
+        name = variant + "".join(f", {k.split('.')[-1]}={v}" for k, v in swept)
+        ratios = [run_outcome(r)["ratios"]["mu"] for r in group]
+        trials = [float(r["trials"]) for r in group]
         lines.append(
-            f"| {row.get('scenario', '')} | {row['variant']} | {row['trials']} | "
-            f"{cell(row, 'mu')} | {cell(row, 'position_error')} | "
-            f"{cell(row, 'force_error')} | {row['status']} |"
+            f"| {scenario} | {name} | {len(group)} | {_spread(trials, '.0f')} | "
+            f"{cell(group, 'mu')} | {cell(group, 'position_error')} | "
+            f"{cell(group, 'force_error')} | {_spread(ratios)} | {status(group)} |"
         )
     return "\n".join(lines)
 
 
 def ambition_table(out_dirs) -> str:
-    """Markdown: per task, the rises of mu, and mu, position and force errors at the last trial
-    as fractions of trial 1's, marking the tasks that meet AMBITION_THRESHOLD on all three."""
+    """Markdown: per setting (variant, learning rate and the other swept keys; grouped over the
+    seeds), the rises of mu and mu, position and force errors at the last trial as fractions
+    of trial 1's (one seed: the values; several: median [min, max]), for how many seeds the three
+    are each <= AMBITION_THRESHOLD, and for how many that holds with no rise (the ambition): a
+    setting meets it only for most seeds."""
+    rows = [row for out_dir in out_dirs for row in read_summary(out_dir)]
     lines = [
-        "| variant | learning rate | rises of mu | mu_last / mu_1 | position | force | "
-        f"meets all three <= {AMBITION_THRESHOLD} |",
-        "|---|---|---|---|---|---|---|",
+        (
+            "| variant | learning rate | seeds | rises of mu | mu_last / mu_1 | position | "
+            f"force | all three <= {AMBITION_THRESHOLD} | meets (and no rise) |"
+        ),
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in (row for out_dir in out_dirs for row in read_summary(out_dir)):
-        ratios = [
-            float(r[f"{m}_last"]) / float(r[f"{m}_first"])
-            for m in ("mu", "position_error", "force_error")
-        ]
-        ok = all(x <= AMBITION_THRESHOLD for x in ratios)
-        status = f" (status: {r['status']})" if r["status"] != "done" else ""
+    for (scenario, variant, swept), group in group_by_setting(rows):
+        outcomes = [run_outcome(r) for r in group]
+        others = [(k, v) for k, v in swept if k != "network.learning_rate"]
+        name = (
+            variant
+            + (f"@{scenario}" if scenario else "")
+            + "".join(f", {k.split('.')[-1]}={v}" for k, v in others)
+        )
+        rate = dict(swept).get("network.learning_rate", "")
+        met = sum(o["meets"] for o in outcomes)
+        errors = sum(o["errors"] for o in outcomes)
+        if len(group) == 1:
+            errors_text = "yes" if errors else "no"
+            verdict = "yes" if met else "no"
+            if group[0]["status"] != "done":
+                verdict += f" (status: {group[0]['status']})"
+        else:
+            errors_text = f"{errors} of {len(group)}"
+            verdict = f"{'yes' if met > len(group) / 2 else 'no'}: {met} of {len(group)}"
+            stopped = len(group) - sum(o["finished"] for o in outcomes)
+            if stopped:
+                verdict += f" ({stopped} stopped early)"
         lines.append(
-            f"| {r['variant']} | {r.get('network.learning_rate', '')} | {r['mu_rises']} | "
-            + " | ".join(f"{x:.3f}" for x in ratios)
-            + f" | {'yes' if ok else 'no'}{status} |"
+            f"| {name} | {rate} | {len(group)} | "
+            f"{_spread([float(o['rises']) for o in outcomes], '.0f')} | "
+            + " | ".join(_spread([o["ratios"][m] for o in outcomes], ".3f") for m in METRICS)
+            + f" | {errors_text} | {verdict} |"
         )
     return "\n".join(lines)
 

@@ -1,7 +1,7 @@
 # Theorem 2's proof assumes the weights change only from trial to trial. `network.update:
 # per_trial` does exactly that (eq. 16's rate accumulates during the trial and is applied at
 # its end): `mm-drake sweep scripts/per_trial_sweep.yaml --out results/per-trial`, then
-# `python scripts/ambition_table.py results/per-trial`.
+# `mm-drake table ambition results/per-trial`.
 trials: 250
 workers: 2
 variants:

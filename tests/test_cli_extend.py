@@ -393,11 +393,15 @@ OLD_SCENARIOS = {
 
 
 def test_the_comparison_sweep_by_name_is_the_same_tasks():
+    """The named scenarios give each task the overrides the sweep used to write out; the
+    networks (network, adaptive, robust) run 5 seeds each, the others one."""
     tasks, _ = load_sweep(SCRIPTS / "comparison_sweep.yaml")
-    assert len(tasks) == 25
+    assert len(tasks) == 5 * (3 + 3 * 5)
     for task in tasks:
-        assert task.name == f"{task.variant}@{task.scenario}"
-        assert task.overrides == ("trials=250", *OLD_SCENARIOS[task.scenario])
+        assert task.name.startswith(f"{task.variant}@{task.scenario}")
+        seeds = [f"{key}={value}" for key, value in task.swept]
+        assert task.overrides == ("trials=250", *OLD_SCENARIOS[task.scenario], *seeds)
+        assert len(seeds) == (1 if task.variant in ("network", "adaptive", "robust") else 0)
 
 
 def test_a_named_scenario_in_a_sweep_may_be_renamed_and_extended(tmp_path):
@@ -426,7 +430,7 @@ def test_sweep_check_runs_nothing(tmp_path, capsys):
         == 0
     )
     out = capsys.readouterr().out
-    assert "25 tasks" in out and "network@wear" in out
+    assert "90 tasks" in out and "network" in out and "@wear" in out
     assert not (tmp_path / "o").exists()
 
 

@@ -37,7 +37,7 @@ LAYERS = {
         "custom",
     },
     4: {"diagram", "open_loop"},
-    5: {"results", "trials", "sweep", "sensitivity", "numpy_loop"},
+    5: {"results", "runner", "trials", "sweep", "sensitivity", "numpy_loop", "descent", "seeds"},
     6: {
         "claims",
         "plotting",
