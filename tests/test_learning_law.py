@@ -352,3 +352,22 @@ def test_robust_config_rate_is_its_law():
     expected = evaluator.weight_rate(theta, trace, delta_v, 9e-6) * law.weight_scale
     np.testing.assert_array_equal(compensator.EvalTimeDerivatives(context).CopyToVector(), expected)
     assert set(law.weight_scale) == {100.0, 1.0}
+
+
+def test_run_experiment_runs_a_probe_config_with_the_measured_preconditioner():
+    """run_experiment measures what network.preconditioner asks for and hands it to the
+    diagram: trial 1 equals a runner given probe_preconditioner(config) by hand, and differs
+    from one given eq. (16)'s P = I."""
+    from mm_drake.runner import TrialRunner
+    from mm_drake.sensitivity import probe_preconditioner
+    from mm_drake.trials import run_experiment
+
+    # working+probe leaves the workspace at t = 0.16 s (README, "The ambition"): 0.1 s trials
+    config = load_config(
+        "working", ["network.preconditioner=probe", "trials=1", "simulation.trial_duration=0.1"]
+    )
+    (row,) = run_experiment(config)
+    by_hand = TrialRunner(config, None, None, probe_preconditioner(config)).run_trial(1)
+    identity = TrialRunner(config, None, None, np.eye(PAPER.joints)).run_trial(1)
+    assert row["mu"] == by_hand.metrics()["mu"]
+    assert abs(row["mu"] - identity.metrics()["mu"]) > 1e-6 * row["mu"]
