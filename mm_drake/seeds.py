@@ -15,15 +15,6 @@ from .results import ResultsError
 AMBITION_THRESHOLD = 0.35
 
 
-def read_summary(out_dir) -> list[dict]:
-    """The rows of a sweep's OUT/summary.csv; ResultsError when it is not there."""
-    path = pathlib.Path(out_dir) / "summary.csv"
-    if not path.is_file():
-        raise ResultsError(f"{path}: no summary.csv; is {out_dir} the --out of mm-drake sweep?")
-    with path.open(newline="") as handle:
-        return list(csv.DictReader(handle))
-
-
 # The swept keys that only draw another sample of the same setting: a table groups the runs
 # that differ in them and gives the median and range over the group.
 SEED_KEYS = ("network.seed", "baseline.adaptive_seed", "scenario.noise_seed")
@@ -37,8 +28,63 @@ SUMMARY_COLUMNS = {
     "trials",
     "wall_time",
     "mu_rises",
+    "reason",
     *(f"{m}_{k}" for m in METRICS for k in ("first", "last", "half_at")),
 }
+# the columns a summary.csv must have (`reason` came later: older sweeps lack it)
+REQUIRED_COLUMNS = SUMMARY_COLUMNS - {"reason"}
+
+
+def read_summary(out_dir) -> list[dict]:
+    """The rows of a sweep's OUT/summary.csv, checked: every column of SUMMARY_COLUMNS there,
+    each number a number (`nan` where a run has none), each count a whole number. ResultsError
+    (naming the file, the line, the column and the value) when it is not there or damaged."""
+    path = pathlib.Path(out_dir) / "summary.csv"
+    if not path.is_file():
+        raise ResultsError(f"{path}: no summary.csv; is {out_dir} the --out of mm-drake sweep?")
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            reader = csv.DictReader(handle)
+            header = reader.fieldnames or []
+            missing = [c for c in sorted(REQUIRED_COLUMNS) if c not in header]
+            if missing:
+                raise ResultsError(
+                    f"{path}: line 1: no column {missing[0]!r}; summary.csv has the columns "
+                    f"{', '.join(sorted(REQUIRED_COLUMNS))} (written by mm-drake sweep)"
+                )
+            rows = list(reader)
+    except (UnicodeDecodeError, csv.Error) as error:
+        raise ResultsError(f"{path}: not a readable CSV file ({error})") from None
+    for line, row in enumerate(rows, start=2):
+        for column in REQUIRED_COLUMNS:
+            _check_cell(path, line, column, row.get(column))
+    return rows
+
+
+# summary.csv's columns by what they hold (the rest are text: task, variant, scenario, status)
+_NUMBERS = ("wall_time", *(f"{m}_{k}" for m in METRICS for k in ("first", "last")))
+_COUNTS = ("trials", "mu_rises")
+_OPTIONAL_COUNTS = tuple(f"{m}_half_at" for m in METRICS)  # empty: never halved
+
+
+def _check_cell(path, line: int, column: str, value) -> None:
+    if value is None:
+        raise ResultsError(f"{path}: line {line}: {column}: missing (the line is cut short)")
+    if column in _NUMBERS:
+        try:
+            float(value)
+            return
+        except ValueError:
+            allowed = "a number (nan where the run has none)"
+    elif column in _COUNTS or (column in _OPTIONAL_COUNTS and value != ""):
+        if value.isdigit():
+            return
+        allowed = "a whole number >= 0" + (" or empty" if column in _OPTIONAL_COUNTS else "")
+    elif column == "status" and not value:
+        allowed = "done, diverged at ..., or failed: ..."
+    else:
+        return
+    raise ResultsError(f"{path}: line {line}: {column}: must be {allowed}, got {value!r}")
 
 
 def run_outcome(row: dict) -> dict:

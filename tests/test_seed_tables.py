@@ -170,3 +170,95 @@ def test_a_variant_grid_crosses_only_that_variant(tmp_path):
         r"non-empty list",
     ):
         load_sweep(bad)
+
+
+def test_a_diverged_runs_reason_does_not_split_its_setting(tmp_path):
+    """summary.csv's `reason` (why a run stopped; empty when done) is not a swept key: the
+    seeds that stopped stay in their setting's row."""
+    rows = [
+        {
+            **summary_row(
+                "fragile", s, 1.0, 0, status="diverged at trial 4, t = 1.000 s", trials=3
+            ),
+            "reason": f"q2 out of reach (seed {s})",
+        }
+        for s in range(3)
+    ] + [{**summary_row("fragile", s, 1.0, 0), "reason": ""} for s in range(3, 5)]
+    folder = tmp_path / "out"
+    folder.mkdir()
+    with (folder / "summary.csv").open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, COLUMNS + ["reason"])
+        writer.writeheader()
+        writer.writerows(rows)
+    (group,) = seeds.seed_aggregate(seeds.read_summary(folder))
+    assert (group["seeds"], group["finished"]) == (5, 2)
+    assert (
+        tables.comparison_table([folder])
+        .splitlines()[2]
+        .endswith("| 2 of 5 done; stopped at trial 4, 4, 4 |")
+    )
+
+
+def test_every_column_the_sweep_writes_is_known_to_the_tables():
+    """What mm_drake.sweep.summarise writes, but the swept keys, is in SUMMARY_COLUMNS (else
+    a table would take it for a swept key and split the seeds)."""
+    from mm_drake.sweep import Task, summarise
+
+    task = Task("t", "v", "ideal", "working", (), (("network.seed", 0),))
+    rows = [{"mu": 2.0, "position_error": 0.1, "force_error": 0.2}]
+    for result in (
+        {"task": task, "rows": rows, "wall_time": 1.0, "status": "done", "reason": ""},
+        {"task": task, "rows": [], "wall_time": 1.0, "status": "failed: x", "reason": "x"},
+    ):
+        row = summarise(result)
+        assert set(row) - {"network.seed"} == seeds.SUMMARY_COLUMNS
+
+
+@pytest.mark.parametrize(
+    "damage, words",
+    [
+        (
+            lambda r: {k: v for k, v in r.items() if k != "force_error_last"},
+            "line 1: no column 'force_error_last'; summary.csv has the columns",
+        ),
+        (
+            lambda r: {**r, "mu_first": "abc"},
+            "line 2: mu_first: must be a number (nan where the run has none), got 'abc'",
+        ),
+        (
+            lambda r: {**r, "trials": "2.5"},
+            "line 2: trials: must be a whole number >= 0, got '2.5'",
+        ),
+        (
+            lambda r: {**r, "mu_half_at": "-1"},
+            "line 2: mu_half_at: must be a whole number >= 0 or empty, got '-1'",
+        ),
+        (lambda r: {**r, "status": ""}, "line 2: status: must be done, diverged at ..."),
+    ],
+)
+def test_a_damaged_summary_is_one_line_naming_the_line_and_column(tmp_path, damage, words, capsys):
+    from mm_drake import cli
+
+    row = damage(summary_row("working", 0, 2.0, 1))
+    folder = tmp_path / "out"
+    folder.mkdir()
+    with (folder / "summary.csv").open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, list(row))
+        writer.writeheader()
+        writer.writerow(row)
+    for kind in ("comparison", "ambition"):
+        assert cli.main(["table", kind, str(folder)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and words in err, err
+        assert str(folder / "summary.csv") in err
+
+
+def test_a_summary_cut_short_names_its_line(tmp_path, capsys):
+    from mm_drake import cli
+
+    folder = write_summary(tmp_path / "out", [summary_row("working", s, 2.0, 1) for s in (0, 1)])
+    text = (folder / "summary.csv").read_text()
+    (folder / "summary.csv").write_text(text[: text.rindex("\n", 0, len(text) - 1) + 20])
+    assert cli.main(["table", "comparison", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert "line 3:" in err and "missing (the line is cut short)" in err, err
