@@ -336,7 +336,8 @@ def reference() -> str:
         "## Named scenarios",
         "",
         "`mm-drake run --scenario NAME` (before `--set`); in a sweep file `scenarios: [NAME, "
-        "...]`. Lists are sized from the system.",
+        "...]` (crossed with every variant) or a variant's own `scenario: NAME`. Lists are "
+        "sized from the system.",
         "",
         _scenarios(),
         "",

@@ -11,8 +11,9 @@ min and max per variant and scenario).
 
     trials: 250                # for every task (a variant may override: set: ["trials=10"])
     workers: 2                 # optional: local worker processes (--workers overrides)
-    variants:                  # keys: config (required), name, set
+    variants:                  # keys: config (required), name, set, grid, scenario
       - {name: network, config: working}
+      - {name: worn, config: robust, scenario: wear}   # a named scenario for it alone
       - {name: ilc, config: ilc, set: ["baseline.ilc_gain=0.5"]}
       - {name: mine, config: mine.yaml, set: "network.learning_rate=1e-3"}  # one override
       - {name: robust, config: robust, grid: {network.seed: [0, 1, 2, 3, 4]}}  # its own grid
@@ -133,7 +134,10 @@ def load_sweep(path) -> tuple[list[Task], dict]:
             overrides.insert(0, f"trials={int(spec['trials'])}")
         sizes = None
         own = _grid(variant.get("grid") or {}, f"sweep.variants[{index}].grid") or [()]
-        for scenario, point, mine, draw in itertools.product(scenarios, points, own, draws):
+        mine_only = _own_scenario(variant, index, spec)
+        for scenario, point, mine, draw in itertools.product(
+            mine_only or scenarios, points, own, draws
+        ):
             swept = tuple(point) + tuple(mine) + tuple(draw)
             named = []
             if "scenario" in scenario:  # sized from the variant's system
@@ -168,7 +172,28 @@ def load_sweep(path) -> tuple[list[Task], dict]:
     return tasks, spec
 
 
-VARIANT_KEYS = ("name", "config", "set", "grid")
+VARIANT_KEYS = ("name", "config", "set", "grid", "scenario")
+
+
+def _own_scenario(variant: dict, index: int, spec: dict) -> list[dict] | None:
+    """A variant's `scenario: NAME`: that named scenario for this variant alone (its tasks are
+    NAME@SCENARIO, as if crossed with `scenarios: [NAME]`); None when it names none."""
+    if "scenario" not in variant:
+        return None
+    where = f"sweep.variants[{index}].scenario"
+    name = variant["scenario"]
+    if name not in scenario_names():
+        raise ConfigError(
+            f"{where}: unknown name {name!r}; named scenarios are {', '.join(scenario_names())}"
+        )
+    if spec.get("scenarios"):
+        raise ConfigError(
+            f"{where}: {name!r} cannot be crossed with sweep.scenarios; give a variant its own "
+            "scenario or cross every variant with scenarios:, not both"
+        )
+    return [{"name": name, "scenario": name, "set": []}]
+
+
 SCENARIO_KEYS = ("name", "scenario", "set")
 RANDOM_KEYS = ("n", "seed", "ranges")
 RANGE_KEYS = ("low", "high", "log")

@@ -262,3 +262,47 @@ def test_a_summary_cut_short_names_its_line(tmp_path, capsys):
     assert cli.main(["table", "comparison", str(folder)]) == 2
     err = capsys.readouterr().err
     assert "line 3:" in err and "missing (the line is cut short)" in err, err
+
+
+def test_a_variant_may_name_its_own_scenario(tmp_path):
+    """`scenario: NAME` in a variant: that named scenario's overrides for its tasks alone,
+    named NAME@SCENARIO with the scenario in summary.csv's column."""
+    from mm_drake.config import load_config
+    from mm_drake.named_scenarios import scenario_overrides
+
+    path = tmp_path / "sweep.yaml"
+    path.write_text(
+        "trials: 2\nvariants:\n"
+        "  - {name: worn, config: robust, scenario: wear, set: ['network.dead_zone=4']}\n"
+        "  - {name: plain, config: working}\n"
+    )
+    tasks, _ = load_sweep(path)
+    assert [(t.name, t.variant, t.scenario) for t in tasks] == [
+        ("worn@wear", "worn", "wear"),
+        ("plain", "plain", ""),
+    ]
+    expected = load_config(
+        "robust", ["trials=2", "network.dead_zone=4"] + scenario_overrides("wear")
+    )
+    assert load_config(tasks[0].config, tasks[0].overrides) == expected
+    assert load_config(tasks[1].config, tasks[1].overrides).scenario.friction_growth == 0
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (
+            "variants: [{config: robust, scenario: dust}]\n",
+            "sweep.variants[0].scenario: unknown name 'dust'; named scenarios are ideal, noise",
+        ),
+        (
+            "variants: [{config: robust, scenario: wear}]\nscenarios: [noise]\n",
+            "sweep.variants[0].scenario: 'wear' cannot be crossed with sweep.scenarios",
+        ),
+    ],
+)
+def test_a_variants_scenario_is_checked(tmp_path, text, words):
+    path = tmp_path / "sweep.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=words.replace("[", r"\[").replace("]", r"\]")):
+        load_sweep(path)
