@@ -14,7 +14,14 @@ import pathlib
 import signal
 import sys
 
-from .exits import EXIT_BAD_INPUT, EXIT_CODES, EXIT_DIVERGED, EXIT_INTERRUPTED, SEEDS  # noqa: F401
+from .exits import (  # noqa: F401
+    EXIT_BAD_INPUT,
+    EXIT_CODES,
+    EXIT_DIVERGED,
+    EXIT_INTERRUPTED,
+    EXIT_WRITE_FAILED,
+    SEEDS,
+)
 
 # What each kind of compensator learns, as the progress lines name its change in a trial.
 CHANGE_WORDS = {"network": "dTheta", "adaptive": "d(V,W)", "ilc": "dtable", "custom": "dstate"}
@@ -575,6 +582,17 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return EXIT_DIVERGED
+    except OSError as error:  # after FileNotFoundError (bad input): a full disk, no permission
+        where = f"{error.filename}: " if error.filename else ""
+        out = getattr(args, "out", None)
+        kept = (
+            f"; the trials finished before it are in {out}; continue with --resume" if out else ""
+        )
+        print(
+            f"mm-drake: error: cannot write {where}{error.strerror or error}{kept}",
+            file=sys.stderr,
+        )
+        return EXIT_WRITE_FAILED
     except (KeyboardInterrupt, _Interrupted):
         print(
             f"mm-drake: interrupted; the finished trials are in {getattr(args, 'out', '')}; "

@@ -2,6 +2,7 @@
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
+EXIT_WRITE_FAILED = 4
 EXIT_INTERRUPTED = 130
 
 EXIT_CODES = f"""exit codes:
@@ -11,6 +12,8 @@ EXIT_CODES = f"""exit codes:
   {EXIT_DIVERGED}    a trial diverged (NaN, the constraint residual over its bound, a signal out of
        bounds, a singular pose): the finished trials, the diverged trial's log up to the stop
        (logs/diverged_trial_NNNN.npz), claims.md and the figures are kept
+  {EXIT_WRITE_FAILED}    the results could not be written (a full disk, no permission): one line
+       naming the file; the trials finished before it are kept; continue with --resume
   {EXIT_INTERRUPTED}  interrupted (Ctrl-C or SIGTERM): the run stops once the current trial is
        on disk (at once on a second signal); continue with --resume"""
 

@@ -298,10 +298,15 @@ class ResultsDirectory:
             atomic_save(self.weights_path(trial), lambda f: np.save(f, theta))
         if arrays is not None:
             atomic_save(self.log_path(trial), lambda f: np.savez_compressed(f, **arrays))
-        with self.csv.open("a", newline="") as handle:
-            csv.writer(handle).writerow([_format(row[c]) for c in self.columns])
-            handle.flush()
-            os.fsync(handle.fileno())
+        try:
+            with self.csv.open("a", newline="") as handle:
+                csv.writer(handle).writerow([_format(row[c]) for c in self.columns])
+                handle.flush()
+                os.fsync(handle.fileno())
+        except OSError as error:  # a row cut short is cut back by repair_trials_csv on resume
+            if error.filename is None:
+                error.filename = str(self.csv)
+            raise
 
 
 def repair_trials_csv(path, columns=CSV_COLUMNS) -> bool:
@@ -356,11 +361,17 @@ def atomic_save(path: pathlib.Path, write) -> None:
     file is whole and on disk before the trial's CSV row says it is."""
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(path.name + ".partial")
-    with temporary.open("wb") as handle:
-        write(handle)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(temporary, path)
+    try:
+        with temporary.open("wb") as handle:
+            write(handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temporary, path)
+    except OSError as error:  # a full disk: leave no partial file, name the one not written
+        temporary.unlink(missing_ok=True)
+        if error.filename is None:
+            error.filename = str(path)
+        raise
     directory = os.open(path.parent, os.O_RDONLY)
     try:
         os.fsync(directory)

@@ -343,3 +343,54 @@ def test_a_signal_stops_the_run_after_the_current_trial_and_a_second_at_once():
         stop.check()  # at the end of that trial
     with pytest.raises(cli._Interrupted):
         stop(signal.SIGINT, None)  # a second signal
+
+
+@pytest.mark.parametrize("what", ["weights", "row"])
+def test_a_full_disk_is_one_line_keeps_the_finished_trials_and_resumes(
+    tmp_path, monkeypatch, capsys, what
+):
+    """No space left while trial 3's weights or its CSV row are written: exit 4 with one line
+    naming the file, trials 1-2 whole on disk (no partial file), and --resume then equals an
+    uninterrupted run."""
+    import errno
+
+    import mm_drake.results as results
+
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    args = ["--config", "working", "--trials", "4", "--set", SHORT]
+    assert run(*args, "--out", str(full)) == 0
+    real_save, real_open = results.atomic_save, results.pathlib.Path.open
+
+    def full_disk():
+        return OSError(errno.ENOSPC, "No space left on device")
+
+    def atomic_save(path, write):
+        if what == "weights" and path.name == "trial_0003.npy":
+
+            def half(handle):
+                handle.write(b"\x93NUMPY")
+                raise full_disk()
+
+            return real_save(path, half)
+        return real_save(path, write)
+
+    def open_(self, mode="r", *a, **k):
+        handle = real_open(self, mode, *a, **k)
+        if what == "row" and self.name == "trials.csv" and mode == "a":
+            if len(read_trials_csv(self)) == 2:
+                handle.write("3,7.0")  # a row cut short by the full disk
+                handle.flush()
+                raise full_disk()
+        return handle
+
+    monkeypatch.setattr(results, "atomic_save", atomic_save)
+    monkeypatch.setattr(results.pathlib.Path, "open", open_)
+    assert run(*args, "--out", str(cut)) == cli.EXIT_WRITE_FAILED
+    err = capsys.readouterr().err.strip()
+    name = "trial_0003.npy" if what == "weights" else "trials.csv"
+    assert len(err.splitlines()) == 1 and name in err and "No space left" in err, err
+    assert "--resume" in err
+    monkeypatch.undo()
+    assert not list(cut.rglob("*.partial"))
+    assert run(*args, "--out", str(cut), "--resume") == 0
+    assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(full / "trials.csv")
