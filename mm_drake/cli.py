@@ -181,9 +181,7 @@ def _run(args) -> int:
     stop = _StopAfterTrial()
     live = None
     if args.meshcat:  # a Meshcat server for the run; each finished trial is replayed there
-        from .meshcat_scene import LiveView
-
-        live = LiveView()
+        live = _live_view(config)
         print(f"mm-drake: live view (Meshcat) at {live.url}", flush=True)
 
     kind = config.compensator_kind()
@@ -557,6 +555,22 @@ def _config_options_without_config(command) -> None:
     )
     command.add_argument("--trials", type=int, help="number of trials")
     command.add_argument("--seed", type=int, help=f"sets {', '.join(SEEDS)}")
+
+
+def _live_view(config):
+    """`--meshcat`'s view of the config's team: planar teams as drawn in the recordings, a
+    spatial team in 3D; the desired object path drawn from the reference."""
+    from .meshcat_scene import LiveView, drawing_team
+    from .plotting import desired_task
+
+    team = config.team()
+
+    def desired_path(times):
+        return desired_task(config, times)["tip"]
+
+    if getattr(team, "spatial", False):
+        return LiveView(spatial=team, desired_path=desired_path)
+    return LiveView(drawing_team(team), desired_path=desired_path)
 
 
 def main(argv=None) -> int:

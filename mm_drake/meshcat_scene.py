@@ -680,21 +680,38 @@ class LiveView:
     drawn (a 2 s trial simulates in ~0.16 s and a replay costs ~27 ms: drawing every trial would
     slow the run by ~17 %, one per 2 s of replay costs ~1 %); `finish()` draws the last trial
     offered if it was skipped. Nothing is added to the simulated diagram, so the trials run as
-    fast as without the view. The view lives as long as the process (`wait()`)."""
+    fast as without the view. The view lives as long as the process (`wait()`).
+
+    `team`: the planar drawing geometry (default: the paper's pair; `drawing_team` of any
+    planar team); `spatial`: a spatial team (mm_drake.spatial.SpatialTeam), drawn in 3D by
+    mm_drake.spatial_scene instead; `desired_path`: a function of a log's times giving the
+    desired object path, (2 or 3, samples), computed once per trial length."""
 
     def __init__(
-        self, team: PlanarTeam | None = None, port: int | None = None, clock=time.monotonic
+        self,
+        team: PlanarTeam | None = None,
+        port: int | None = None,
+        clock=time.monotonic,
+        desired_path=None,
+        spatial=None,
     ):
         from .config import ConfigError
 
         self.team = team if team is not None else paper_team()
+        self.spatial = spatial
+        self._desired_path, self._paths = desired_path, {}
         try:
             self.meshcat = Meshcat(
                 MeshcatParams(host="localhost", port=port, show_stats_plot=False)
             )
         except RuntimeError as error:
             raise ConfigError(f"--meshcat: could not start a Meshcat server: {error}") from None
-        self.scene = ArmScene(self.team, self.meshcat)
+        if spatial is not None:
+            from .spatial_scene import SpatialScene
+
+            self.scene = SpatialScene(spatial, self.meshcat)
+        else:
+            self.scene = ArmScene(self.team, self.meshcat)
         self._clock = clock
         self._free_at = -math.inf
         self._pending = None
@@ -713,11 +730,28 @@ class LiveView:
         return True
 
     def show(self, trial: int, log) -> None:
-        replay = Replay.from_log(log, self.team)
-        record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
+        arrays = log.arrays() if hasattr(log, "arrays") else log
+        times = np.asarray(arrays["times"], float)
+        path = self._desired(times)
+        if self.spatial is not None:
+            from .spatial_scene import record as record_spatial
+
+            record_spatial(self.scene, arrays, path)
+        else:
+            replay = Replay.from_log(log, self.team, path)
+            record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
         self._pending = None
         self.shown.append(trial)
-        self._free_at = self._clock() + float(replay.times[-1] - replay.times[0])
+        self._free_at = self._clock() + float(times[-1] - times[0])
+
+    def _desired(self, times):
+        """The desired object path at `times` (the same for every trial of a run: kept)."""
+        if self._desired_path is None:
+            return None
+        key = (len(times), float(times[0]), float(times[-1]))
+        if key not in self._paths:
+            self._paths[key] = np.asarray(self._desired_path(times), float)
+        return self._paths[key]
 
     def finish(self) -> None:
         """Draws the last trial offered if it was skipped."""

@@ -251,9 +251,12 @@ def _fraction(image, pixel, test, half=3):
 
 
 def _arm_colour(i):
+    # Meshcat's lighting shifts a hue: measured in headless Chromium, blue 205 -> 199 deg,
+    # orange 28 -> 36, green 120 -> 104-106 (three-arms' third arm); the arm hues of
+    # ARM_RGBA's first three are at least 85 deg apart
     hue = ARM_HUES[i]
     return lambda h, s, v: (
-        min(abs(h * 360 - hue), 360 - abs(h * 360 - hue)) < 15 and s > 0.35 and v > 0.35
+        min(abs(h * 360 - hue), 360 - abs(h * 360 - hue)) < 20 and s > 0.35 and v > 0.35
     )
 
 
@@ -351,3 +354,56 @@ def test_browser_shows_the_arms_of_the_live_view(tmp_path):
     png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
     team = ms.paper_team()
     _assert_final_pose_drawn(png, team, log, ms.Replay.from_log(log, team).view(team))
+
+
+def _short_trial(name):
+    from mm_drake.config import load_config
+    from mm_drake.trials import TrialRunner
+
+    config = load_config(name, ["simulation.trial_duration=0.3"])
+    return config, TrialRunner(config).run_trial(1)
+
+
+@pytest.mark.parametrize("name, arms", [("three-arms", 3), ("spatial-pair", None)])
+def test_live_view_draws_the_configs_own_team(name, arms, tmp_path, monkeypatch):
+    """`mm-drake run --meshcat` on another team draws that team (was: always the paper's
+    pair): three planar arms, or the spatial pair in 3D, with the desired object path."""
+    from mm_drake.config import load_config
+
+    views = []
+
+    class Kept(ms.LiveView):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            views.append(self)
+
+    monkeypatch.setattr(ms, "LiveView", Kept)
+    out = tmp_path / "out"
+    short = ["--set", "simulation.trial_duration=0.3", "--no-figures", "--quiet"]
+    assert (
+        cli.main(["run", "--config", name, "--trials", "1", "--out", str(out), "--meshcat", *short])
+        == 0
+    )
+    (live,) = views
+    team = load_config(name).team()
+    if arms is None:
+        assert live.spatial is not None and live.spatial.sizes == team.sizes
+        assert live.scene.diagram.get_name() == "spatial_scene"
+    else:
+        assert len(live.team.arms) == arms and live.spatial is None
+    assert live.shown == [1]
+    assert live.meshcat.HasPath(f"{ms.PREFIX}/desired_path")
+
+
+@needs_browser
+def test_browser_shows_three_arms_in_the_live_view(tmp_path):
+    """The live view of three-arms, served by its Meshcat server: every link of the three
+    arms in its colour where the trial's last pose puts it."""
+    config, log = _short_trial("three-arms")
+    live = cli._live_view(config)
+    assert live.offer(1, log)
+    png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
+    team, q_last = live.team, log.state[: config.team().sizes.joints, -1]
+    view = ms.Replay.from_log(log, team).view(team)
+    every = {(i, k) for i, a in enumerate(team.arms) for k in range(a.num_joints)}
+    assert drawn_links(png, team, q_last, view) == every
