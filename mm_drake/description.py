@@ -192,7 +192,7 @@ def _load(path: str, mtime: float) -> TeamDescription:
     data = read_yaml(text, f"system: {path!r}")
     if not isinstance(data, dict):
         raise DescriptionError(f"system: {path!r} must hold a mapping, got {type(data).__name__}")
-    _check_shape(TeamDescription, data, "")
+    check_shape(TeamDescription, data, "")
     try:
         description = yaml_load_typed(schema=TeamDescription, data=yaml.safe_dump(data))
     except Exception as error:
@@ -217,8 +217,14 @@ def load_description(name_or_path: str) -> TeamDescription:
 # ---------------------------------------------------------------- checks
 
 
-def _check_shape(schema, data, path: str) -> None:
-    """Unknown keys and value types, with the dotted path (lists of sections indexed)."""
+# fields a loader sets, never a file (mm_drake.spatial_description: the file's folder)
+SET_BY_LOADER = ("directory",)
+
+
+def check_shape(schema, data, path: str) -> None:
+    """Unknown keys, value types and the REQUIRED keys of a mapping loaded into `schema` (a
+    description's dataclass, planar or spatial), with the dotted path (lists of sections
+    indexed); DescriptionError naming the first that is wrong."""
     if not isinstance(data, dict):
         raise DescriptionError(
             f"{path.rstrip('.') or 'description'}: must be a mapping, got {data!r}"
@@ -227,8 +233,9 @@ def _check_shape(schema, data, path: str) -> None:
     for key, value in data.items():
         name = f"{path}{key}"
         if key not in hints:
-            raise DescriptionError(f"{name}: unknown field; allowed: {', '.join(hints)}")
-        _check_value(hints[key], value, name)
+            allowed = ", ".join(h for h in hints if h not in SET_BY_LOADER)
+            raise DescriptionError(f"{name}: unknown field; allowed: {allowed}")
+        check_value(hints[key], value, name)
     for key in REQUIRED.get(schema, ()):
         if key not in data:
             raise DescriptionError(
@@ -236,7 +243,7 @@ def _check_shape(schema, data, path: str) -> None:
             )
 
 
-def _check_value(kind, value, name) -> None:
+def check_value(kind, value, name) -> None:
     origin, args = typing.get_origin(kind), typing.get_args(kind)
     if origin is typing.Union or str(origin) == "<class 'types.UnionType'>":
         if value is None:
@@ -244,12 +251,12 @@ def _check_value(kind, value, name) -> None:
         kind = next(a for a in args if a is not type(None))
         origin, args = typing.get_origin(kind), typing.get_args(kind)
     if dc.is_dataclass(kind):
-        _check_shape(kind, value, name + ".")
+        check_shape(kind, value, name + ".")
     elif origin is list:
         if not isinstance(value, list):
             raise DescriptionError(f"{name}: must be a list, got {value!r}")
         for index, element in enumerate(value):
-            _check_value(args[0], element, f"{name}[{index}]")
+            check_value(args[0], element, f"{name}[{index}]")
     elif kind is float:
         ok = not isinstance(value, bool) and isinstance(value, (int, float, str))
         if isinstance(value, str):
@@ -263,14 +270,14 @@ def _check_value(kind, value, name) -> None:
         raise DescriptionError(f"{name}: must be a string, got {value!r}")
 
 
-def _vector(name, values, size, low=None, high=None, low_open=False):
+def check_vector(name, values, size, low=None, high=None, low_open=False):
     if len(values) != size:
         raise DescriptionError(f"{name}: must have {size} values, got {len(values)} ({values!r})")
     for index, value in enumerate(values):
-        _number(f"{name}[{index}]", value, low, None if high is None else high, low_open)
+        check_scalar(f"{name}[{index}]", value, low, None if high is None else high, low_open)
 
 
-def _number(name, value, low=None, high=None, low_open=False):
+def check_scalar(name, value, low=None, high=None, low_open=False):
     try:
         check_number(name, value, low, high, low_open)
     except ConfigError as error:
@@ -279,7 +286,7 @@ def _number(name, value, low=None, high=None, low_open=False):
 
 def check_description(d: TeamDescription, prefix: str = "") -> None:
     """Sizes, ranges, names; the closure's structure (the dependent block square)."""
-    _vector(f"{prefix}gravity", d.gravity, 2, -100, 100)
+    check_vector(f"{prefix}gravity", d.gravity, 2, -100, 100)
     if len(d.arms) < 2:
         raise DescriptionError(
             f"{prefix}arms: a cooperative system needs at least 2 arms, got {len(d.arms)}"
@@ -291,17 +298,17 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
             raise DescriptionError(
                 f"{field}.name: must be a unique name without '.', got {arm.name!r}"
             )
-        _vector(f"{field}.base", arm.base, 2, -100, 100)
-        _number(f"{field}.base_angle_deg", arm.base_angle_deg, -360, 360)
+        check_vector(f"{field}.base", arm.base, 2, -100, 100)
+        check_scalar(f"{field}.base_angle_deg", arm.base_angle_deg, -360, 360)
         if not 1 <= len(arm.links) <= 12:
             raise DescriptionError(f"{field}.links: must list 1 to 12 links, got {len(arm.links)}")
-        _vector(f"{field}.start_deg", arm.start_deg, len(arm.links), -720, 720)
+        check_vector(f"{field}.start_deg", arm.start_deg, len(arm.links), -720, 720)
         for j, link in enumerate(arm.links):
             _check_link(f"{field}.links[{j}]", link, with_length=True)
     o = d.object
-    _number(f"{prefix}object.mass", o.mass, 0, 1e4)
-    _vector(f"{prefix}object.com", o.com, 2, -100, 100)
-    _number(f"{prefix}object.inertia", o.inertia, 0, 1e4)
+    check_scalar(f"{prefix}object.mass", o.mass, 0, 1e4)
+    check_vector(f"{prefix}object.com", o.com, 2, -100, 100)
+    check_scalar(f"{prefix}object.inertia", o.inertia, 0, 1e4)
     if len(o.grasps) != len(d.arms):
         raise DescriptionError(
             f"{prefix}object.grasps: one grasp per arm ({len(d.arms)}), got {len(o.grasps)}"
@@ -313,8 +320,8 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
             raise DescriptionError(
                 f"{field}.arm: must name an arm ({', '.join(names)}) once, got {grasp.arm!r}"
             )
-        _vector(f"{field}.position", grasp.position, 2, -100, 100)
-        _number(f"{field}.angle_deg", grasp.angle_deg, -360, 360)
+        check_vector(f"{field}.position", grasp.position, 2, -100, 100)
+        check_scalar(f"{field}.angle_deg", grasp.angle_deg, -360, 360)
     joints = d.joint_names
     for index, name in enumerate(d.independent):
         if name not in joints:
@@ -354,17 +361,17 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
         else:
             _check_coefficients(f"{field}.coefficients", c, n)
     if nominal.object is not None:
-        _number(f"{prefix}nominal.object.mass", nominal.object.mass, 0, 1e4)
-        _vector(f"{prefix}nominal.object.com", nominal.object.com, 2, -100, 100)
-        _number(f"{prefix}nominal.object.inertia", nominal.object.inertia, 0, 1e4)
+        check_scalar(f"{prefix}nominal.object.mass", nominal.object.mass, 0, 1e4)
+        check_vector(f"{prefix}nominal.object.com", nominal.object.com, 2, -100, 100)
+        check_scalar(f"{prefix}nominal.object.inertia", nominal.object.inertia, 0, 1e4)
 
 
 def _check_link(field, link, with_length: bool) -> None:
     if with_length:
-        _number(f"{field}.length", link.length, 0, 100, low_open=True)
-    _number(f"{field}.mass", link.mass, 0, 1e4)
-    _vector(f"{field}.com", link.com, 2, -100, 100)
-    _number(f"{field}.inertia", link.inertia, 0, 1e4)
+        check_scalar(f"{field}.length", link.length, 0, 100, low_open=True)
+    check_scalar(f"{field}.mass", link.mass, 0, 1e4)
+    check_vector(f"{field}.com", link.com, 2, -100, 100)
+    check_scalar(f"{field}.inertia", link.inertia, 0, 1e4)
 
 
 def _check_coefficients(field, c: CoefficientDescription, n: int) -> None:
@@ -375,7 +382,7 @@ def _check_coefficients(field, c: CoefficientDescription, n: int) -> None:
             raise DescriptionError(f"{field}.{name}: must be {n} x {columns}, got {rows!r}")
         for i, row in enumerate(rows):
             for j, value in enumerate(row):
-                _number(f"{field}.{name}[{i}][{j}]", value, -1e4, 1e4)
+                check_scalar(f"{field}.{name}[{i}][{j}]", value, -1e4, 1e4)
     for i in range(n):
         for j in range(n):
             if not math.isclose(c.A[i][j], c.A[j][i], rel_tol=0, abs_tol=1e-12):

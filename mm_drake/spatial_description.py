@@ -39,14 +39,18 @@ one line naming the field, the value and what is allowed (a DescriptionError).
 # No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
 import dataclasses as dc
 import functools
-import math
 import pathlib
-import typing
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from .description import DescriptionError, description_path
+from .description import (
+    DescriptionError,
+    check_scalar,
+    check_shape,
+    check_vector,
+    description_path,
+)
 
 KIND = "spatial"
 MAX_JOINTS = 12  # per arm
@@ -160,7 +164,7 @@ def _load(path: str, mtime: float) -> SpatialDescription:
         raise DescriptionError(
             "directory: unknown field; model paths are relative to the description's own folder"
         )
-    _check_shape(SpatialDescription, data, "")
+    check_shape(SpatialDescription, data, "")
     try:
         d = yaml_load_typed(schema=SpatialDescription, data=yaml.safe_dump(data))
     except RuntimeError as error:  # Drake's loader: what the shape check lets through
@@ -173,71 +177,14 @@ def _load(path: str, mtime: float) -> SpatialDescription:
 # ---------------------------------------------------------------- checks
 
 
-def _check_shape(schema, data, path: str) -> None:
-    """Unknown keys and value types of a mapping loaded into `schema`, with the dotted path."""
-    if not isinstance(data, dict):
-        raise DescriptionError(
-            f"{path.rstrip('.') or 'description'}: must be a mapping, got {data!r}"
-        )
-    hints = typing.get_type_hints(schema)
-    for key, value in data.items():
-        name = f"{path}{key}"
-        if key not in hints:
-            raise DescriptionError(
-                f"{name}: unknown field; allowed: {', '.join(h for h in hints if h != 'directory')}"
-            )
-        _check_value(hints[key], value, name)
-
-
-def _check_value(kind, value, name: str) -> None:
-    if dc.is_dataclass(kind):
-        _check_shape(kind, value, name + ".")
-    elif typing.get_origin(kind) is list:
-        if not isinstance(value, list):
-            raise DescriptionError(f"{name}: must be a list, got {value!r}")
-        for index, element in enumerate(value):
-            _check_value(typing.get_args(kind)[0], element, f"{name}[{index}]")
-    elif kind is float:
-        number = not isinstance(value, bool) and isinstance(value, (int, float))
-        if isinstance(value, str):  # YAML 1.1 reads 1e-5 as a string; Drake's loader does not
-            try:
-                float(value)
-                number = True
-            except ValueError:
-                number = False
-        if not number:
-            raise DescriptionError(f"{name}: must be a number, got {value!r}")
-    elif kind is str and not isinstance(value, str):
-        raise DescriptionError(f"{name}: must be a string, got {value!r}")
-
-
-def _number(name: str, value, low=None, high=None, low_open: bool = False) -> None:
-    bounds = (
-        f"in {'(' if low_open else '['}{low:g}, {high:g}]"
-        if high is not None
-        else f"{'>' if low_open else '>='} {low:g}"
-    )
-    if not (isinstance(value, (int, float)) and math.isfinite(value)):
-        raise DescriptionError(f"{name}: must be a finite number {bounds}, got {value!r}")
-    if value < low or (low_open and value == low) or (high is not None and value > high):
-        raise DescriptionError(f"{name}: must be {bounds}, got {value!r}")
-
-
-def _vector(name: str, values, size: int, low, high, low_open: bool = False) -> None:
-    if len(values) != size:
-        raise DescriptionError(f"{name}: must have {size} values, got {len(values)} ({values!r})")
-    for index, value in enumerate(values):
-        _number(f"{name}[{index}]", value, low, high, low_open)
-
-
 def _pose(field: str, pose: PoseDescription) -> None:
-    _vector(f"{field}.xyz", pose.xyz, 3, -100, 100)
-    _vector(f"{field}.rpy_deg", pose.rpy_deg, 3, -360, 360)
+    check_vector(f"{field}.xyz", pose.xyz, 3, -100, 100)
+    check_vector(f"{field}.rpy_deg", pose.rpy_deg, 3, -360, 360)
 
 
 def _factors(field: str, factors) -> None:
-    _number(f"{field}.mass_factor", factors.mass_factor, 0, 100, low_open=True)
-    _number(f"{field}.inertia_factor", factors.inertia_factor, 0, 100, low_open=True)
+    check_scalar(f"{field}.mass_factor", factors.mass_factor, 0, 100, low_open=True)
+    check_scalar(f"{field}.inertia_factor", factors.inertia_factor, 0, 100, low_open=True)
 
 
 def check_spatial_description(d: SpatialDescription) -> None:
@@ -248,7 +195,7 @@ def check_spatial_description(d: SpatialDescription) -> None:
         raise DescriptionError(f"kind: must be {KIND!r}, got {d.kind!r}")
     if not d.name:
         raise DescriptionError("name: must be a non-empty name, got ''")
-    _vector("gravity", d.gravity, 3, -100, 100)
+    check_vector("gravity", d.gravity, 3, -100, 100)
     if len(d.arms) < 2:
         raise DescriptionError(
             f"arms: a cooperative system needs at least 2 arms, got {len(d.arms)}"
@@ -270,18 +217,18 @@ def check_spatial_description(d: SpatialDescription) -> None:
             )
         _pose(f"{field}.base", arm.base)
         _pose(f"{field}.grasp", arm.grasp)
-        _vector(f"{field}.start_deg", arm.start_deg, len(arm.start_deg), -720, 720)
+        check_vector(f"{field}.start_deg", arm.start_deg, len(arm.start_deg), -720, 720)
         _factors(f"{field}.nominal", arm.nominal)
         for j, link in enumerate(arm.nominal.links):
             _factors(f"{field}.nominal.links[{j}]", link)
     o = d.object
     if not o.name:
         raise DescriptionError("object.name: must be a non-empty name, got ''")
-    _vector("object.size", o.size, 3, 0, 100, low_open=True)
-    _number("object.mass", o.mass, 0, 1e4, low_open=True)
-    _vector("object.com", o.com, 3, -100, 100)
+    check_vector("object.size", o.size, 3, 0, 100, low_open=True)
+    check_scalar("object.mass", o.mass, 0, 1e4, low_open=True)
+    check_vector("object.com", o.com, 3, -100, 100)
     if o.inertia:
-        _vector("object.inertia", o.inertia, 6, -1e4, 1e4)
+        check_vector("object.inertia", o.inertia, 6, -1e4, 1e4)
     _factors("object.nominal", o.nominal)
     if len(o.grasps) != len(d.arms):
         raise DescriptionError(
@@ -294,7 +241,7 @@ def check_spatial_description(d: SpatialDescription) -> None:
             raise DescriptionError(
                 f"{field}.arm: must name an arm ({', '.join(names)}) once, got {grasp.arm!r}"
             )
-        _vector(f"{field}.xyz", grasp.xyz, 3, -100, 100)
-        _vector(f"{field}.rpy_deg", grasp.rpy_deg, 3, -360, 360)
+        check_vector(f"{field}.xyz", grasp.xyz, 3, -100, 100)
+        check_vector(f"{field}.rpy_deg", grasp.rpy_deg, 3, -360, 360)
     if len(set(d.independent)) != len(d.independent):
         raise DescriptionError(f"independent: a joint is listed twice: {d.independent!r}")
