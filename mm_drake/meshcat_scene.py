@@ -278,6 +278,31 @@ def paper_desired_path(q2_desired) -> np.ndarray:
 # ---------------------------------------------------------------- the drawing diagram
 
 
+def finish_drawing_diagram(scene, builder, scene_graph, plant, name: str) -> None:
+    """Completes a drawing Diagram around a finalized `plant` registered with `scene_graph`:
+    its input port q feeds MultibodyPositionToGeometryPose, whose poses SceneGraph hands to
+    MeshcatVisualizer on scene.meshcat (paths under /drake/arms). Sets scene.visualizer,
+    .diagram (named `name`), .context, ._q_port and ._visualizer_context."""
+    to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
+    builder.Connect(
+        to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
+    )
+    scene.visualizer = MeshcatVisualizer.AddToBuilder(
+        builder,
+        scene_graph,
+        scene.meshcat,
+        MeshcatVisualizerParams(
+            prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
+        ),
+    )
+    builder.ExportInput(to_pose.get_input_port(), "q")
+    scene.diagram = builder.Build()
+    scene.diagram.set_name(name)
+    scene.context = scene.diagram.CreateDefaultContext()
+    scene._q_port = scene.diagram.get_input_port(0)
+    scene._visualizer_context = scene.visualizer.GetMyContextFromRoot(scene.context)
+
+
 class ArmScene:
     """The drawing Diagram of a team on a Meshcat (`self.diagram`, named arm_scene):
 
@@ -302,24 +327,7 @@ class ArmScene:
         plant.RegisterAsSourceForSceneGraph(scene_graph)
         self._add_team(plant, draw_links)
         plant.Finalize()
-        to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
-        builder.Connect(
-            to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
-        )
-        self.visualizer = MeshcatVisualizer.AddToBuilder(
-            builder,
-            scene_graph,
-            meshcat,
-            MeshcatVisualizerParams(
-                prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
-            ),
-        )
-        builder.ExportInput(to_pose.get_input_port(), "q")
-        self.diagram = builder.Build()
-        self.diagram.set_name("arm_scene")
-        self.context = self.diagram.CreateDefaultContext()
-        self._q_port = self.diagram.get_input_port(0)
-        self._visualizer_context = self.visualizer.GetMyContextFromRoot(self.context)
+        finish_drawing_diagram(self, builder, scene_graph, plant, "arm_scene")
 
     def _add_team(self, plant: MultibodyPlant, draw_links: bool) -> None:
         team = self.team

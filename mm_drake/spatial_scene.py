@@ -23,15 +23,11 @@ from pydrake.geometry import (
     Cylinder,
     Meshcat,
     MeshcatCone,
-    MeshcatVisualizer,
-    MeshcatVisualizerParams,
     Rgba,
-    Role,
     SceneGraph,
 )
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from .meshcat_scene import (
     ARROW_RADIUS,
@@ -43,6 +39,7 @@ from .meshcat_scene import (
     PATH_RGBA,
     PREFIX,
     GeometryError,
+    finish_drawing_diagram,
     logged_trials,
     offline_meshcat,
     recording_path,
@@ -76,25 +73,7 @@ class SpatialScene:
         # the plant is not in the diagram: MultibodyPositionToGeometryPose keeps a reference
         # and this object keeps the plant alive
         self.model = build_model(team.description, scene_graph=scene_graph)
-        plant = self.model.plant
-        to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
-        builder.Connect(
-            to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
-        )
-        self.visualizer = MeshcatVisualizer.AddToBuilder(
-            builder,
-            scene_graph,
-            meshcat,
-            MeshcatVisualizerParams(
-                prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
-            ),
-        )
-        builder.ExportInput(to_pose.get_input_port(), "q")
-        self.diagram = builder.Build()
-        self.diagram.set_name("spatial_scene")
-        self.context = self.diagram.CreateDefaultContext()
-        self._q_port = self.diagram.get_input_port(0)
-        self._visualizer_context = self.visualizer.GetMyContextFromRoot(self.context)
+        finish_drawing_diagram(self, builder, scene_graph, self.model.plant, "spatial_scene")
         self._plant_order = np.argsort(self.model.q_index)
         meshcat.SetObject(f"{PREFIX}/floor", Box(3.0, 2.0, 0.01), Rgba(*FLOOR_RGBA))
         meshcat.SetTransform(f"{PREFIX}/floor", RigidTransform([0.0, 0.0, -0.005]))
