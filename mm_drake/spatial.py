@@ -67,7 +67,7 @@ from .spatial_description import (
     SpatialDescription,
     load_spatial_description,
 )
-from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, SINGULAR_VALUE, PathError, Team
+from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, NewtonTeam, shown_degrees
 
 INERTIAL_SIZE = 10  # per body: mass, com (3), central inertia (6)
 GRASP_ROWS = 6  # per holding arm: position (3), orientation (3)
@@ -298,7 +298,7 @@ def spatial_inertia(values) -> SpatialInertia:
 # ---------------------------------------------------------------- the team
 
 
-class SpatialTeam(Team):
+class SpatialTeam(NewtonTeam):
     """A team of arms in 3D from model files: the methods PlanarTeam offers the systems
     (mm_drake.team_systems), on a MultibodyPlant calculator (see the module's docstring)."""
 
@@ -594,13 +594,10 @@ class SpatialTeam(Team):
             "or singular"
         )
 
-    def closed_chain_pose(self, q2) -> np.ndarray:
-        return self.solve_closure(q2, self.start)
-
     def check_pose(self, q2, guess=None) -> np.ndarray:
         """Q(0, q2) within the models' joint limits and away from singular poses."""
         q = self.solve_closure(q2, self.start if guess is None else guess)
-        shown = ", ".join(f"{math.degrees(x):.3f}" for x in np.asarray(q2, float))
+        shown = shown_degrees(q2)
         outside = np.flatnonzero((q < self._lower) | (q > self._upper))
         if outside.size:
             j = outside[0]
@@ -610,30 +607,8 @@ class SpatialTeam(Team):
                 f"[{math.degrees(self._lower[j]):.1f}, "
                 f"{math.degrees(self._upper[j]):.1f}] deg"
             )
-        _, J = self.residual_and_jacobian(q)
-        smallest = np.linalg.svd(J[:, self._dependent], compute_uv=False).min()
-        if smallest < SINGULAR_VALUE:
-            raise PoseError(
-                f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
-                f"block J1 of the constraint Jacobian has a singular value "
-                f"{smallest:.2g} < {SINGULAR_VALUE:g}"
-            )
+        self.check_not_singular(q, q2)
         return q
-
-    def check_path(self, path) -> None:
-        guess = self.start
-        for index, q2 in enumerate(path):  # Newton from the pose before, as the controller does
-            try:
-                guess = self.check_pose(q2, guess)
-            except PoseError as error:
-                raise PathError(index, str(error)) from None
-
-    def poses_along(self, path) -> list[np.ndarray]:
-        poses, guess = [], self.start
-        for q2 in path:
-            guess = self.solve_closure(q2, guess)
-            poses.append(guess)
-        return poses
 
     # ---- what is drawn and logged
     def force_units(self) -> tuple:

@@ -26,6 +26,7 @@ from .team_base import (  # noqa: F401 (re-exported)
     OMEGA_SINGULAR_MARGIN,
     SINGULAR_MARGIN,
     SINGULAR_VALUE,
+    NewtonTeam,
     PathError,
     Team,
 )
@@ -184,7 +185,7 @@ def _controller_model(
     return used, q, tau, G, Mr, J1
 
 
-class PlanarTeam(Team):
+class PlanarTeam(NewtonTeam):
     """A planar team from a description: kinematics and dynamics of planar.py, the equations
     of closed_chain.py, all compiled."""
 
@@ -389,29 +390,10 @@ class PlanarTeam(Team):
             )
         return q
 
-    def closed_chain_pose(self, q2) -> np.ndarray:
-        return self.solve_closure(q2, self.start)
-
     def check_pose(self, q2, guess=None) -> np.ndarray:
         q = self.solve_closure(q2, self.start if guess is None else guess)
-        _, J = self.residual_and_jacobian(q)
-        smallest = np.linalg.svd(J[:, list(self.dependent)], compute_uv=False).min()
-        if smallest < SINGULAR_VALUE:
-            shown = ", ".join(f"{math.degrees(x):.3f}" for x in q2)
-            raise PoseError(
-                f"q2 = ({shown}) deg is near a singular pose: the dependent joints' "
-                f"block J1 of the constraint Jacobian has a singular value "
-                f"{smallest:.2g} < {SINGULAR_VALUE:g}"
-            )
+        self.check_not_singular(q, q2)
         return q
-
-    def check_path(self, path) -> None:
-        guess = self.start
-        for index, q2 in enumerate(path):  # Newton from the pose before, as the controller does
-            try:
-                guess = self.check_pose(q2, guess)
-            except PoseError as error:
-                raise PathError(index, str(error)) from None
 
     def residual_and_jacobian(self, q):
         """(phi, J) at q."""
@@ -464,13 +446,6 @@ class PlanarTeam(Team):
         order = sorted(range(len(grasps)), key=lambda i: grasps[i].position[0])
         tips = np.array([arms[names.index(grasps[i].arm)][-1] for i in order])
         return [(points, index) for index, points in enumerate(arms)] + [(tips, None)]
-
-    def poses_along(self, path) -> list[np.ndarray]:
-        poses, guess = [], self.start
-        for q2 in path:  # Newton from the pose before
-            guess = self.solve_closure(q2, guess)
-            poses.append(guess)
-        return poses
 
     def tips(self, q) -> np.ndarray:
         """(N, 3): each arm's tip x, y, angle."""

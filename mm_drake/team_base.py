@@ -4,6 +4,8 @@ planar teams) and mm_drake.spatial (arms from model files)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .kinematics import PoseError
@@ -85,3 +87,53 @@ class Team:
     def force_units(self) -> tuple:
         """The unit of each multiplier: per grasp constraint x, y force (N), moment (N m)."""
         return ("N", "N", "N m") * (self.sizes.constraints // 3)
+
+
+class NewtonTeam(Team):
+    """A team whose Omega is Newton's method from a guess: `solve_closure(q2, guess)`, first
+    from `self.start`, then (along a path) from the pose before, as the controller does. The
+    planar teams (mm_drake.team.PlanarTeam) and the spatial ones (mm_drake.spatial)."""
+
+    start: np.ndarray
+
+    def solve_closure(self, q2, guess) -> np.ndarray:
+        raise NotImplementedError
+
+    def residual_and_jacobian(self, q):
+        """(phi, J) at q."""
+        raise NotImplementedError
+
+    def closed_chain_pose(self, q2) -> np.ndarray:
+        return self.solve_closure(q2, self.start)
+
+    def check_path(self, path) -> None:
+        guess = self.start
+        for index, q2 in enumerate(path):  # Newton from the pose before, as the controller does
+            try:
+                guess = self.check_pose(q2, guess)
+            except PoseError as error:
+                raise PathError(index, str(error)) from None
+
+    def poses_along(self, path) -> list[np.ndarray]:
+        poses, guess = [], self.start
+        for q2 in path:  # Newton from the pose before
+            guess = self.solve_closure(q2, guess)
+            poses.append(guess)
+        return poses
+
+    def check_not_singular(self, q, q2) -> None:
+        """PoseError when the dependent joints' block J1 of the constraint Jacobian at q has a
+        singular value below SINGULAR_VALUE (Omega's derivative -J1^-1 J2 without margin)."""
+        _, J = self.residual_and_jacobian(q)
+        smallest = np.linalg.svd(J[:, list(self.dependent)], compute_uv=False).min()
+        if smallest < SINGULAR_VALUE:
+            raise PoseError(
+                f"q2 = ({shown_degrees(q2)}) deg is near a singular pose: the dependent joints' "
+                f"block J1 of the constraint Jacobian has a singular value "
+                f"{smallest:.2g} < {SINGULAR_VALUE:g}"
+            )
+
+
+def shown_degrees(q2) -> str:
+    """q2 (rad) as the errors show it: degrees to 3 decimals, comma-separated."""
+    return ", ".join(f"{math.degrees(x):.3f}" for x in np.asarray(q2, float))
