@@ -569,7 +569,9 @@ def _live_view(config):
         return desired_task(config, times)["tip"]
 
     if getattr(team, "spatial", False):
-        return LiveView(spatial=team, desired_path=desired_path)
+        from .spatial_scene import SpatialLiveView
+
+        return SpatialLiveView(team, desired_path=desired_path)
     return LiveView(drawing_team(team), desired_path=desired_path)
 
 

@@ -691,9 +691,11 @@ class LiveView:
     fast as without the view. The view lives as long as the process (`wait()`).
 
     `team`: the planar drawing geometry (default: the paper's pair; `drawing_team` of any
-    planar team); `spatial`: a spatial team (mm_drake.spatial.SpatialTeam), drawn in 3D by
-    mm_drake.spatial_scene instead; `desired_path`: a function of a log's times giving the
-    desired object path, (2 or 3, samples), computed once per trial length."""
+    planar team); `desired_path`: a function of a log's times giving the desired object path,
+    (2 or 3, samples), computed once per trial length. A spatial team's view is
+    mm_drake.spatial_scene.SpatialLiveView."""
+
+    spatial = None  # the spatial team drawn (SpatialLiveView)
 
     def __init__(
         self,
@@ -701,12 +703,10 @@ class LiveView:
         port: int | None = None,
         clock=time.monotonic,
         desired_path=None,
-        spatial=None,
     ):
         from .config import ConfigError
 
         self.team = team if team is not None else paper_team()
-        self.spatial = spatial
         self._desired_path, self._paths = desired_path, {}
         try:
             self.meshcat = Meshcat(
@@ -714,12 +714,7 @@ class LiveView:
             )
         except RuntimeError as error:
             raise ConfigError(f"--meshcat: could not start a Meshcat server: {error}") from None
-        if spatial is not None:
-            from .spatial_scene import SpatialScene
-
-            self.scene = SpatialScene(spatial, self.meshcat)
-        else:
-            self.scene = ArmScene(self.team, self.meshcat)
+        self.scene = self._make_scene()
         self._clock = clock
         self._free_at = -math.inf
         self._pending = None
@@ -737,17 +732,16 @@ class LiveView:
         self.show(trial, log)
         return True
 
-    def show(self, trial: int, log) -> None:
-        arrays = log.arrays() if hasattr(log, "arrays") else log
-        times = np.asarray(arrays["times"], float)
-        path = self._desired(times)
-        if self.spatial is not None:
-            from .spatial_scene import record as record_spatial
+    def _make_scene(self):
+        return ArmScene(self.team, self.meshcat)
 
-            record_spatial(self.scene, arrays, path)
-        else:
-            replay = Replay.from_log(log, self.team, path)
-            record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
+    def _draw(self, log, desired_path) -> None:
+        replay = Replay.from_log(log, self.team, desired_path)
+        record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
+
+    def show(self, trial: int, log) -> None:
+        times = np.asarray(log["times"] if hasattr(log, "get") else log.times, float)
+        self._draw(log, self._desired(times))
         self._pending = None
         self.shown.append(trial)
         self._free_at = self._clock() + float(times[-1] - times[0])

@@ -39,6 +39,7 @@ from .meshcat_scene import (
     PATH_RGBA,
     PREFIX,
     GeometryError,
+    LiveView,
     finish_drawing_diagram,
     logged_trials,
     offline_meshcat,
@@ -212,3 +213,19 @@ def write_recordings(results_dir, team, desired_path=None, trials=None) -> list[
         temporary.replace(path)
         paths.append(path)
     return paths
+
+
+class SpatialLiveView(LiveView):
+    """`mm-drake run --meshcat` for a spatial team: mm_drake.meshcat_scene.LiveView drawing
+    each offered trial in 3D (the scene and the replay of this module)."""
+
+    def __init__(self, team, port=None, clock=None, desired_path=None):
+        self.spatial = team
+        kwargs = {} if clock is None else {"clock": clock}
+        super().__init__(None, port, desired_path=desired_path, **kwargs)
+
+    def _make_scene(self):
+        return SpatialScene(self.spatial, self.meshcat)
+
+    def _draw(self, log, desired_path) -> None:
+        record(self.scene, log.arrays() if hasattr(log, "arrays") else log, desired_path)

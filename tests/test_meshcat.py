@@ -370,14 +370,13 @@ def test_live_view_draws_the_configs_own_team(name, arms, tmp_path, monkeypatch)
     pair): three planar arms, or the spatial pair in 3D, with the desired object path."""
     from mm_drake.config import load_config
 
-    views = []
+    views, real_init = [], ms.LiveView.__init__
 
-    class Kept(ms.LiveView):
-        def __init__(self, *args, **kwargs):
-            super().__init__(*args, **kwargs)
-            views.append(self)
+    def kept(self, *args, **kwargs):  # every view made, the spatial one (a subclass) too
+        real_init(self, *args, **kwargs)
+        views.append(self)
 
-    monkeypatch.setattr(ms, "LiveView", Kept)
+    monkeypatch.setattr(ms.LiveView, "__init__", kept)
     out = tmp_path / "out"
     short = ["--set", "simulation.trial_duration=0.3", "--no-figures", "--quiet"]
     assert (
