@@ -192,6 +192,21 @@ def test_mass_matrix_and_bias_match_drake(oracles, name):
     assert dh < tol_h, dh
 
 
+@pytest.mark.parametrize("name", list(_SETS))
+def test_the_plants_compiled_terms_match_drake(oracles, name):
+    """appendix_g.terms, what the plant and the controller run (the constants packed into the
+    compiled kernel), gives Drake's M and h too."""
+    from mm_drake import appendix_g
+
+    oracle, params = oracles[name], _SETS[name][1]
+    c = np.array(dynamics.parameter_constants(params))
+    tol_M, tol_h = _TOL[name]
+    for q, qdot in _states():
+        M, h, _, _, _ = appendix_g.terms(q, qdot, c)
+        assert np.max(np.abs(oracle.mass_matrix(q) - M)) < tol_M
+        assert np.max(np.abs(oracle.bias_term(q, qdot) - h)) < tol_h
+
+
 def test_christoffel_structure_matches_drake(oracles):
     """On the distinct set: C is the Christoffel matrix of Drake's M (C_ij = sum_k Gamma_ijk
     qdot_k, Gamma_ijk = (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) / 2, dM/dq by central
