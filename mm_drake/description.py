@@ -284,6 +284,21 @@ def check_scalar(name, value, low=None, high=None, low_open=False):
         raise DescriptionError(str(error)) from None
 
 
+def check_grasp_arms(grasps, names, prefix: str = "") -> None:
+    """One grasp per arm, each naming an arm of `names` once (planar and spatial objects)."""
+    if len(grasps) != len(names):
+        raise DescriptionError(
+            f"{prefix}object.grasps: one grasp per arm ({len(names)}), got {len(grasps)}"
+        )
+    held = [g.arm for g in grasps]
+    for index, grasp in enumerate(grasps):
+        if grasp.arm not in names or grasp.arm in held[:index]:
+            raise DescriptionError(
+                f"{prefix}object.grasps[{index}].arm: must name an arm ({', '.join(names)}) "
+                f"once, got {grasp.arm!r}"
+            )
+
+
 def check_description(d: TeamDescription, prefix: str = "") -> None:
     """Sizes, ranges, names; the closure's structure (the dependent block square)."""
     check_vector(f"{prefix}gravity", d.gravity, 2, -100, 100)
@@ -309,17 +324,9 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
     check_scalar(f"{prefix}object.mass", o.mass, 0, 1e4)
     check_vector(f"{prefix}object.com", o.com, 2, -100, 100)
     check_scalar(f"{prefix}object.inertia", o.inertia, 0, 1e4)
-    if len(o.grasps) != len(d.arms):
-        raise DescriptionError(
-            f"{prefix}object.grasps: one grasp per arm ({len(d.arms)}), got {len(o.grasps)}"
-        )
-    held = [g.arm for g in o.grasps]
+    check_grasp_arms(o.grasps, names, prefix)
     for index, grasp in enumerate(o.grasps):
         field = f"{prefix}object.grasps[{index}]"
-        if grasp.arm not in names or grasp.arm in held[:index]:
-            raise DescriptionError(
-                f"{field}.arm: must name an arm ({', '.join(names)}) once, got {grasp.arm!r}"
-            )
         check_vector(f"{field}.position", grasp.position, 2, -100, 100)
         check_scalar(f"{field}.angle_deg", grasp.angle_deg, -360, 360)
     joints = d.joint_names

@@ -46,6 +46,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from .description import (
     DescriptionError,
+    check_grasp_arms,
     check_scalar,
     check_shape,
     check_vector,
@@ -230,17 +231,9 @@ def check_spatial_description(d: SpatialDescription) -> None:
     if o.inertia:
         check_vector("object.inertia", o.inertia, 6, -1e4, 1e4)
     _factors("object.nominal", o.nominal)
-    if len(o.grasps) != len(d.arms):
-        raise DescriptionError(
-            f"object.grasps: one grasp per arm ({len(d.arms)}), got {len(o.grasps)}"
-        )
-    held = [g.arm for g in o.grasps]
+    check_grasp_arms(o.grasps, names)
     for index, grasp in enumerate(o.grasps):
         field = f"object.grasps[{index}]"
-        if grasp.arm not in names or grasp.arm in held[:index]:
-            raise DescriptionError(
-                f"{field}.arm: must name an arm ({', '.join(names)}) once, got {grasp.arm!r}"
-            )
         check_vector(f"{field}.xyz", grasp.xyz, 3, -100, 100)
         check_vector(f"{field}.rpy_deg", grasp.rpy_deg, 3, -360, 360)
     if len(set(d.independent)) != len(d.independent):
