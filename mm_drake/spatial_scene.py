@@ -131,7 +131,9 @@ def check_log(team, log) -> tuple[np.ndarray, np.ndarray]:
     return times, state
 
 
-def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> None:
+def record(
+    scene: SpatialScene, log, desired_path=None, fps: float = FPS, set_camera: bool = True
+) -> None:
     """Replays a trial log (the arrays of logs/trial_NNNN.npz: times, state, lambda,
     lambda_desired) on the scene's Meshcat as its recording; desired_path (3, samples): the
     desired path of the box's origin."""
@@ -177,7 +179,8 @@ def record(scene: SpatialScene, log, desired_path=None, fps: float = FPS) -> Non
         draw(index, (frame + 0.5) / rate)
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    meshcat.SetCameraPose(*CAMERA)
+    if set_camera:  # the live view sets it once: a viewer's own camera is kept
+        meshcat.SetCameraPose(*CAMERA)
 
 
 def recording_html(team, log, desired_path=None) -> str:
@@ -228,4 +231,5 @@ class SpatialLiveView(LiveView):
         return SpatialScene(self.spatial, self.meshcat)
 
     def _draw(self, log, desired_path) -> None:
-        record(self.scene, log.arrays() if hasattr(log, "arrays") else log, desired_path)
+        arrays = log.arrays() if hasattr(log, "arrays") else log
+        record(self.scene, arrays, desired_path, set_camera=not self.shown)

@@ -406,3 +406,22 @@ def test_browser_shows_three_arms_in_the_live_view(tmp_path):
     view = ms.Replay.from_log(log, team).view(team)
     every = {(i, k) for i, a in enumerate(team.arms) for k in range(a.num_joints)}
     assert drawn_links(png, team, q_last, view) == every
+
+
+def test_the_spatial_live_view_sets_its_camera_once(monkeypatch):
+    """Like the planar one, the 3D live view keeps a viewer's camera after the first replay."""
+    from pydrake.geometry import Meshcat
+
+    from mm_drake.config import load_config
+    from mm_drake.spatial_scene import SpatialLiveView
+
+    config, log = _short_trial("spatial-pair")
+    calls = []
+    real = Meshcat.SetCameraPose
+    monkeypatch.setattr(
+        Meshcat, "SetCameraPose", lambda self, *a, **k: (calls.append(a), real(self, *a, **k))
+    )
+    live = SpatialLiveView(load_config("spatial-pair").team())
+    for trial in (1, 2, 3):
+        live.show(trial, log)
+    assert live.shown == [1, 2, 3] and len(calls) == 1
