@@ -22,6 +22,7 @@ import zipfile
 import zlib
 
 import numpy as np
+import yaml
 
 from .config import Config, ConfigError, config_from_yaml, field_types, read_yaml
 
@@ -186,12 +187,26 @@ def read_saved_config(path) -> Config:
     missing = _missing_field(Config, data, "")
     if missing:
         raise ResultsError(
-            f"{path} is damaged: it lacks the field {missing} (every field is written; cut short?)"
+            f"{path} is damaged: it lacks the field {missing} (every field is written; cut "
+            f"short? or written by an mm_drake before the field existed: its default, "
+            f"{_default_text(missing)}, is what such runs did)"
         )
     try:
         return config_from_yaml(text, str(path))
     except ConfigError as error:
         raise ResultsError(f"{path}: {error}") from None
+
+
+def _default_text(dotted: str) -> str:
+    """The default of a Config field as YAML would write it (`network.leakage` -> 0.0)."""
+    value = Config()
+    for name in dotted.split("."):
+        value = getattr(value, name, None)
+    try:
+        text = yaml.safe_dump(value, default_flow_style=True)
+    except yaml.YAMLError:  # a section (Drake's SimulatorConfig among them)
+        return "its section's defaults"
+    return text.removesuffix("\n").removesuffix("\n...")
 
 
 def _missing_field(schema, data, prefix: str) -> str | None:

@@ -394,3 +394,20 @@ def test_a_full_disk_is_one_line_keeps_the_finished_trials_and_resumes(
     assert not list(cut.rglob("*.partial"))
     assert run(*args, "--out", str(cut), "--resume") == 0
     assert rows_without_wall_time(cut / "trials.csv") == rows_without_wall_time(full / "trials.csv")
+
+
+def test_a_results_dir_from_before_a_field_existed_says_its_default(tmp_path, capsys):
+    """A config.yaml without a field added later (network.leakage) is refused in one line
+    that names the field and its default; written in, the directory reads again."""
+    out = tmp_path / "old"
+    assert run("--config", "working", "--trials", "1", "--set", SHORT, "--out", str(out)) == 0
+    saved = out / "config.yaml"
+    text = saved.read_text()
+    assert "\n  leakage: 0.0\n" in text
+    saved.write_text(text.replace("\n  leakage: 0.0\n", "\n"))
+    assert cli.main(["claims", str(out)]) == cli.EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert "lacks the field network.leakage" in err and "its default, 0.0," in err, err
+    saved.write_text(text)
+    assert cli.main(["claims", str(out)]) == 0
