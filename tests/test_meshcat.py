@@ -425,3 +425,19 @@ def test_the_spatial_live_view_sets_its_camera_once(monkeypatch):
     for trial in (1, 2, 3):
         live.show(trial, log)
     assert live.shown == [1, 2, 3] and len(calls) == 1
+
+
+@pytest.mark.parametrize("name", ["paper", "paper-generic", "three-arms"])
+def test_the_drawing_geometry_is_the_teams_kinematics(name):
+    """drawing_team (what the recordings and the live view draw) puts every base, joint and tip
+    where the team's own kinematics do, at closed poses along the configured path."""
+    from mm_drake.config import load_config
+    from mm_drake.plotting import desired_task
+
+    config = load_config("working" if name.startswith("paper") else name, [f"system={name}"])
+    team = config.team()
+    drawing = ms.drawing_team(team)
+    q2 = desired_task(config)["q2"]
+    for q in team.poses_along(q2[:, :: q2.shape[1] // 8].T):
+        for drawn, true in zip(drawing.joint_positions(q), team.arm_points(q), strict=True):
+            np.testing.assert_allclose(drawn, true, atol=1e-12)
