@@ -203,13 +203,19 @@ def _load(path: str, mtime: float) -> TeamDescription:
 
 def load_description(name_or_path: str) -> TeamDescription:
     """A shipped description (mm_drake/teams/NAME.yaml) or a YAML file, checked."""
+    return load_file(name_or_path, _load)
+
+
+def load_file(name_or_path: str, load):
+    """`load(resolved path, mtime)` of a shipped description or a file (the planar or the
+    spatial loader, each cached per file version); its errors name the file."""
     path = description_path(name_or_path)
     try:
         mtime = path.stat().st_mtime
     except OSError as error:
         raise DescriptionError(f"system: cannot read {str(path)!r}: {error.strerror}") from None
     try:
-        return _load(str(path.resolve()), mtime)
+        return load(str(path.resolve()), mtime)
     except DescriptionError as error:
         raise DescriptionError(f"system {path.name}: {error}") from None
 

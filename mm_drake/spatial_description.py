@@ -51,6 +51,7 @@ from .description import (
     check_shape,
     check_vector,
     description_path,
+    load_file,
 )
 
 KIND = "spatial"
@@ -142,15 +143,7 @@ def _is_spatial(path: str, mtime: float) -> bool:
 
 def load_spatial_description(name_or_path: str) -> SpatialDescription:
     """A spatial description (a shipped name or a path), checked; DescriptionError otherwise."""
-    path = description_path(name_or_path)
-    try:
-        mtime = path.stat().st_mtime
-    except OSError as error:
-        raise DescriptionError(f"system: cannot read {str(path)!r}: {error.strerror}") from None
-    try:
-        return _load(str(path.resolve()), mtime)
-    except DescriptionError as error:
-        raise DescriptionError(f"system {path.name}: {error}") from None
+    return load_file(name_or_path, _load)
 
 
 @functools.lru_cache(maxsize=16)
