@@ -280,7 +280,7 @@ def check_vector(name, values, size, low=None, high=None, low_open=False):
     if len(values) != size:
         raise DescriptionError(f"{name}: must have {size} values, got {len(values)} ({values!r})")
     for index, value in enumerate(values):
-        check_scalar(f"{name}[{index}]", value, low, None if high is None else high, low_open)
+        check_scalar(f"{name}[{index}]", value, low, high, low_open)
 
 
 def check_scalar(name, value, low=None, high=None, low_open=False):
@@ -288,6 +288,24 @@ def check_scalar(name, value, low=None, high=None, low_open=False):
         check_number(name, value, low, high, low_open)
     except ConfigError as error:
         raise DescriptionError(str(error)) from None
+
+
+def check_arm_count(arms, prefix: str = "") -> None:
+    if len(arms) < 2:
+        raise DescriptionError(
+            f"{prefix}arms: a cooperative system needs at least 2 arms, got {len(arms)}"
+        )
+
+
+def check_arm_name(field: str, name: str, earlier) -> None:
+    """An arm's name: not empty, without '.', none of the `earlier` arms' names."""
+    if not name or "." in name or name in earlier:
+        raise DescriptionError(f"{field}.name: must be a unique name without '.', got {name!r}")
+
+
+def check_listed_once(independent, prefix: str = "") -> None:
+    if len(set(independent)) != len(independent):
+        raise DescriptionError(f"{prefix}independent: a joint is listed twice: {independent!r}")
 
 
 def check_grasp_arms(grasps, names, prefix: str = "") -> None:
@@ -308,17 +326,11 @@ def check_grasp_arms(grasps, names, prefix: str = "") -> None:
 def check_description(d: TeamDescription, prefix: str = "") -> None:
     """Sizes, ranges, names; the closure's structure (the dependent block square)."""
     check_vector(f"{prefix}gravity", d.gravity, 2, -100, 100)
-    if len(d.arms) < 2:
-        raise DescriptionError(
-            f"{prefix}arms: a cooperative system needs at least 2 arms, got {len(d.arms)}"
-        )
+    check_arm_count(d.arms, prefix)
     names = [arm.name for arm in d.arms]
     for index, arm in enumerate(d.arms):
         field = f"{prefix}arms[{index}]"
-        if not arm.name or "." in arm.name or arm.name in names[:index]:
-            raise DescriptionError(
-                f"{field}.name: must be a unique name without '.', got {arm.name!r}"
-            )
+        check_arm_name(field, arm.name, names[:index])
         check_vector(f"{field}.base", arm.base, 2, -100, 100)
         check_scalar(f"{field}.base_angle_deg", arm.base_angle_deg, -360, 360)
         if not 1 <= len(arm.links) <= 12:
@@ -342,8 +354,7 @@ def check_description(d: TeamDescription, prefix: str = "") -> None:
                 f"{prefix}independent[{index}]: unknown joint {name!r}; "
                 f"joints are {', '.join(joints)}"
             )
-    if len(set(d.independent)) != len(d.independent):
-        raise DescriptionError(f"{prefix}independent: a joint is listed twice: {d.independent!r}")
+    check_listed_once(d.independent, prefix)
     m = 3 * (len(d.arms) - 1)
     if len(joints) - len(d.independent) != m or not d.independent:
         raise DescriptionError(

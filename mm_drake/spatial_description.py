@@ -46,7 +46,10 @@ from pydrake.common.yaml import yaml_load_typed
 
 from .description import (
     DescriptionError,
+    check_arm_count,
+    check_arm_name,
     check_grasp_arms,
+    check_listed_once,
     check_scalar,
     check_shape,
     check_vector,
@@ -190,17 +193,11 @@ def check_spatial_description(d: SpatialDescription) -> None:
     if not d.name:
         raise DescriptionError("name: must be a non-empty name, got ''")
     check_vector("gravity", d.gravity, 3, -100, 100)
-    if len(d.arms) < 2:
-        raise DescriptionError(
-            f"arms: a cooperative system needs at least 2 arms, got {len(d.arms)}"
-        )
+    check_arm_count(d.arms)
     names = [arm.name for arm in d.arms]
     for index, arm in enumerate(d.arms):
         field = f"arms[{index}]"
-        if not arm.name or "." in arm.name or arm.name in names[:index]:
-            raise DescriptionError(
-                f"{field}.name: must be a unique name without '.', got {arm.name!r}"
-            )
+        check_arm_name(field, arm.name, names[:index])
         if pathlib.Path(arm.model).suffix.lower() not in (".urdf", ".sdf"):
             raise DescriptionError(
                 f"{field}.model: must be a .urdf or .sdf file, got {arm.model!r}"
@@ -226,8 +223,5 @@ def check_spatial_description(d: SpatialDescription) -> None:
     _factors("object.nominal", o.nominal)
     check_grasp_arms(o.grasps, names)
     for index, grasp in enumerate(o.grasps):
-        field = f"object.grasps[{index}]"
-        check_vector(f"{field}.xyz", grasp.xyz, 3, -100, 100)
-        check_vector(f"{field}.rpy_deg", grasp.rpy_deg, 3, -360, 360)
-    if len(set(d.independent)) != len(d.independent):
-        raise DescriptionError(f"independent: a joint is listed twice: {d.independent!r}")
+        _pose(f"object.grasps[{index}]", grasp)
+    check_listed_once(d.independent)
