@@ -2,6 +2,7 @@
 allowed (config fields, team descriptions, sweep files)."""
 
 import math
+import pathlib
 
 import yaml
 
@@ -16,6 +17,19 @@ def read_yaml(text: str, what: str):
         return yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
+
+
+def read_yaml_file(path, what: str, error=ConfigError):
+    """The data of a YAML file; `error` (ConfigError or a subclass) naming `what` and the file
+    when it cannot be read or is not UTF-8, ConfigError when it is not valid YAML."""
+    where = str(path)
+    try:
+        text = pathlib.Path(path).read_text()
+    except OSError as failure:
+        raise error(f"{what}: cannot read {where!r}: {failure.strerror}") from None
+    except UnicodeDecodeError:
+        raise error(f"{what}: {where!r} is not UTF-8 text") from None
+    return read_yaml(text, f"{what}: {where!r}")
 
 
 def range_text(low, high, low_open=False, high_open=False) -> str:

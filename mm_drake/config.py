@@ -28,7 +28,13 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from .checks import ConfigError, check_number, range_text, read_yaml  # noqa: F401 (re-exported)
+from .checks import (  # noqa: F401 (re-exported)
+    ConfigError,
+    check_number,
+    range_text,
+    read_yaml,
+    read_yaml_file,
+)
 from .factories import check_factory
 from .parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters
 
@@ -544,13 +550,7 @@ def config_layers(name_or_path: str) -> list[tuple[pathlib.Path, dict]]:
             chain = " -> ".join([*(str(p) for p in seen), where])
             raise ConfigError(f"config: base: the bases form a cycle: {chain}")
         seen.append(path.resolve())
-        try:
-            text = path.read_text()
-        except OSError as error:
-            raise ConfigError(f"config: cannot read {where!r}: {error.strerror}") from None
-        except UnicodeDecodeError:
-            raise ConfigError(f"config: {where!r} is not UTF-8 text") from None
-        data = read_yaml(text, f"config: {where!r}")
+        data = read_yaml_file(path, "config")
         if data is None:
             data = {}
         if not isinstance(data, dict):

@@ -42,7 +42,7 @@ import typing
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from .checks import ConfigError, check_number, read_yaml
+from .checks import ConfigError, check_number, read_yaml_file
 
 TEAM_DIR = pathlib.Path(__file__).parent / "teams"
 
@@ -183,13 +183,7 @@ def description_path(name_or_path: str) -> pathlib.Path:
 
 @functools.lru_cache(maxsize=32)
 def _load(path: str, mtime: float) -> TeamDescription:
-    try:
-        text = pathlib.Path(path).read_text()
-    except OSError as error:
-        raise DescriptionError(f"system: cannot read {path!r}: {error.strerror}") from None
-    except UnicodeDecodeError:
-        raise DescriptionError(f"system: {path!r} is not UTF-8 text") from None
-    data = read_yaml(text, f"system: {path!r}")
+    data = read_yaml_file(path, "system", DescriptionError)
     if not isinstance(data, dict):
         raise DescriptionError(f"system: {path!r} must hold a mapping, got {type(data).__name__}")
     check_shape(TeamDescription, data, "")

@@ -47,7 +47,8 @@ import time
 
 import numpy as np
 
-from .config import ConfigError, load_config, read_yaml
+from .checks import read_yaml_file
+from .config import ConfigError, load_config
 from .metrics import mu_rises, trials_to_half
 from .named_scenarios import scenario_names, scenario_overrides
 
@@ -75,13 +76,7 @@ def yaml_scalar(value) -> str:
 def load_sweep(path) -> tuple[list[Task], dict]:
     """The tasks of a sweep file, each config loaded once to validate it. Raises ConfigError."""
     path = pathlib.Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise ConfigError(f"sweep: cannot read {str(path)!r}: {error.strerror}") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"sweep: {str(path)!r} is not UTF-8 text") from None
-    spec = read_yaml(text, f"sweep: {str(path)!r}") or {}
+    spec = read_yaml_file(path, "sweep") or {}
     allowed = {"trials", "variants", "scenarios", "grid", "random", "workers"}
     if not isinstance(spec, dict) or not set(spec) <= allowed:
         raise ConfigError(
