@@ -8,6 +8,7 @@ import math
 import pathlib
 import statistics
 
+from .exits import SEEDS
 from .results import ResultsError
 
 # The ambition's threshold: mu, position and force errors at the last trial each at most this
@@ -17,7 +18,7 @@ AMBITION_THRESHOLD = 0.35
 
 # The swept keys that only draw another sample of the same setting: a table groups the runs
 # that differ in them and gives the median and range over the group.
-SEED_KEYS = ("network.seed", "baseline.adaptive_seed", "scenario.noise_seed")
+SEED_KEYS = SEEDS  # what --seed sets (mm_drake.exits)
 METRICS = ("mu", "position_error", "force_error")
 # summary.csv's own columns (mm_drake.sweep.summarise); every other column is a swept key.
 SUMMARY_COLUMNS = {

@@ -61,7 +61,7 @@ from pydrake.multibody.tree import (
 from . import closed_chain
 from .description import DescriptionError, description_path
 from .kinematics import PoseError
-from .layout import Sizes, reference_layout, solution_layout
+from .layout import Sizes, solution_layout
 from .spatial_description import (
     MAX_JOINTS,
     SpatialDescription,
@@ -328,7 +328,6 @@ class SpatialTeam(NewtonTeam):
                 f"{len(self.independent)}"
             )
         self.sizes = Sizes(joints=n, constraints=m, independent=len(self.independent))
-        self._reference_layout = reference_layout(self.sizes)
         self.solution_layout = solution_layout(self.sizes)
         self._independent = np.array(self.independent, np.int64)
         self._dependent = np.array(self.dependent, np.int64)
@@ -496,8 +495,8 @@ class SpatialTeam(NewtonTeam):
         the applied torque tau - G lambda, then the state derivative (qdot, qddot)."""
         n = self.sizes.joints
         x, tau, G = (np.asarray(a, float) for a in (x, tau, G))
-        solution = self.plant_solution(x[:n], x[n:], tau, G, params, stabilization)
-        return np.concatenate([solution, tau - G @ solution[n:], x[n:], solution[:n]])
+        M, h, phi, J, jdq = self.terms(x[:n], x[n:], params)
+        return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, float(stabilization))
 
     def controller_model(self, x, r, v, guess, params, gains):
         """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x and the reference r
@@ -509,8 +508,7 @@ class SpatialTeam(NewtonTeam):
         q2, q2dot = x[self._independent], x[n + self._independent]
         q = self.solve_closure(q2, guess)
         Mr, hr, D, J1 = self.manifold_model(q, q2dot, params)
-        layout = self._reference_layout
-        tau = closed_chain.torque(
+        tau, G = closed_chain.controller_outputs(
             Mr,
             hr,
             D,
@@ -520,15 +518,10 @@ class SpatialTeam(NewtonTeam):
             kp,
             kv,
             kf,
-            q2,
-            q2dot,
-            r[layout.q2],
-            r[layout.q2dot],
-            r[layout.q2ddot],
-            r[layout.lambda_],
+            x,
+            r,
             np.asarray(v, float),
         )
-        G = closed_chain.force_gain(D, J1, self._dependent, self._independent, kf)
         return q, tau, G, Mr, J1
 
     def residual_and_jacobian(self, q):
@@ -587,12 +580,7 @@ class SpatialTeam(NewtonTeam):
             q, phi, J, size = trial, phi_t, J_t, size_t
         if size <= NEWTON_TOLERANCE and np.isfinite(q).all():
             return q
-        shown = ", ".join(f"{math.degrees(x):.3f}" for x in np.asarray(q2, float))
-        raise PoseError(
-            f"q2 = ({shown}) deg: Newton's method did not close the chain in "
-            f"{NEWTON_ITERATIONS} steps (largest |phi| {size:.3g}): out of reach "
-            "or singular"
-        )
+        raise self.not_closed(q2, size)
 
     def check_pose(self, q2, guess=None) -> np.ndarray:
         """Q(0, q2) within the models' joint limits and away from singular poses."""

@@ -17,7 +17,6 @@ import numpy as np
 from . import appendix_g, closed_chain, kinematics, planar
 from .description import TeamDescription, load_description
 from .dynamics import parameter_constants
-from .kinematics import PoseError
 from .layout import PAPER, Sizes
 from .parameters import BASE_POSITIONS, TABLE_I_ESTIMATED, TABLE_I_TRUE
 from .team_base import (  # noqa: F401 (re-exported)
@@ -382,12 +381,7 @@ class PlanarTeam(NewtonTeam):
             NEWTON_ITERATIONS,
         )
         if used < 0 or not np.isfinite(q).all():
-            shown = ", ".join(f"{math.degrees(x):.3f}" for x in q2)
-            raise PoseError(
-                f"q2 = ({shown}) deg: Newton's method did not close the chain in "
-                f"{NEWTON_ITERATIONS} steps (largest |phi| "
-                f"{np.abs(self.residual(q)).max():.3g}): out of reach or singular"
-            )
+            raise self.not_closed(q2, np.abs(self.residual(q)).max())
         return q
 
     def check_pose(self, q2, guess=None) -> np.ndarray:

@@ -121,6 +121,14 @@ class NewtonTeam(Team):
             poses.append(guess)
         return poses
 
+    @staticmethod
+    def not_closed(q2, largest: float) -> PoseError:
+        """The error of a Newton iteration that did not close the chain at q2."""
+        return PoseError(
+            f"q2 = ({shown_degrees(q2)}) deg: Newton's method did not close the chain in "
+            f"{NEWTON_ITERATIONS} steps (largest |phi| {largest:.3g}): out of reach or singular"
+        )
+
     def check_not_singular(self, q, q2) -> None:
         """PoseError when the dependent joints' block J1 of the constraint Jacobian at q has a
         singular value below SINGULAR_VALUE (Omega's derivative -J1^-1 J2 without margin)."""

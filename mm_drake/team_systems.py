@@ -11,7 +11,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex, ValueProducer
 
 from . import closed_chain
-from .layout import reference_layout, solution_layout
+from .layout import solution_layout
 from .team import Team
 
 
@@ -24,6 +24,7 @@ class Control(NamedTuple):
     M_reduced: np.ndarray
     J1: np.ndarray
     x: np.ndarray
+    r: np.ndarray  # the reference it was evaluated at (eq. 7 reads it too)
 
 
 class CooperativePlant(LeafSystem):
@@ -215,8 +216,6 @@ class CooperativeController(LeafSystem):
         )
         self._gains = (self._kp, self._kv, self._kf)
         self._independent = np.array(team.independent, np.int64)
-        self._dependent = np.array(team.dependent, np.int64)
-        self._reference_layout = reference_layout(sizes)
         self.reset_guess()
         self._state = self.DeclareVectorInputPort("state", sizes.state)
         self._accel = self.DeclareVectorInputPort("acceleration", k)
@@ -258,13 +257,13 @@ class CooperativeController(LeafSystem):
     def _calc_control(self, context, value) -> None:
         port = self._v
         v = port.Eval(context) if self._v_connected or port.HasValue(context) else self._zero_v
-        x = self._state.Eval(context)
+        x, r = self._state.Eval(context), self._reference.Eval(context)
         q, tau, G, Mr, J1 = self._team.controller_model(
-            x, self._reference.Eval(context), v, self._guess, self._params, self._gains
+            x, r, v, self._guess, self._params, self._gains
         )
         if q is not None:
             self._guess = q
-        value.set_value(Control(tau, G, Mr, J1, x))
+        value.set_value(Control(tau, G, Mr, J1, x, r))
 
     def _calc_tau(self, context, output: BasicVector) -> None:
         control = self._control.Eval(context)
@@ -287,7 +286,7 @@ class CooperativeController(LeafSystem):
                 self._kv,
                 self._kf,
                 control.x,
-                self._reference.Eval(context),
+                control.r,
                 self._accel.Eval(context),
                 self._lambda.Eval(context),
             )
