@@ -76,16 +76,21 @@ def input_normalization(config: Config):
     return 0.5 * (high + low), np.where(half > 1e-12, half, 1.0)
 
 
-def make_network(config: Config):
-    """(spec, initial Theta) of the compensator network: 3 k inputs, n outputs."""
+def network_spec(config: Config):
+    """The NetworkSpec of config.network (enabled or not): 3 k inputs, n outputs."""
     n = config.network
-    spec = network.make_spec(
+    return network.make_spec(
         n.hidden_sizes,
         n.hidden_scale,
         n.output_scale,
         n.biases,
         inputs=config.team().sizes.network_inputs,
     )
+
+
+def make_network(config: Config):
+    """(spec, initial Theta) of the compensator network: 3 k inputs, n outputs."""
+    n, spec = config.network, network_spec(config)
     return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
 
 
@@ -120,14 +125,7 @@ def learning_law(config: Config, preconditioner=None) -> LearningLaw:
         )
     weight_scale = None
     if n.layer_rates and any(factor != 1 for factor in n.layer_rates):
-        spec = network.make_spec(
-            n.hidden_sizes,
-            n.hidden_scale,
-            n.output_scale,
-            n.biases,
-            inputs=config.team().sizes.network_inputs,
-        )
-        weight_scale = layer_weight_scale(spec.slices, n.layer_rates)
+        weight_scale = layer_weight_scale(network_spec(config).slices, n.layer_rates)
     return LearningLaw(
         leakage=n.leakage,
         e_modification=n.e_modification,

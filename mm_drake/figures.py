@@ -29,7 +29,6 @@ import re
 import numpy as np
 
 from .metrics import NOISE, mu_rises
-from .network import make_spec
 from .plotting import (
     COMMON_COLOR,
     DESIRED,
@@ -135,18 +134,11 @@ def _weight_index(spec, which: str):
 
 
 def network_spec(config):
-    """The compensator's NetworkSpec (as diagram.make_network builds it, without drawing the
-    initial weights, which needs torch), None without the paper's network."""
-    n = config.network
-    if not n.enabled:
-        return None
-    return make_spec(
-        n.hidden_sizes,
-        n.hidden_scale,
-        n.output_scale,
-        n.biases,
-        inputs=config.team().sizes.network_inputs,
-    )
+    """The compensator's NetworkSpec (diagram.network_spec; no initial weights drawn), None
+    without the paper's network."""
+    from .diagram import network_spec as spec
+
+    return spec(config) if config.network.enabled else None
 
 
 WEIGHT_FIGURES = (
