@@ -19,7 +19,6 @@ from .custom import learned_state, set_learned_state, with_compensator
 from .diagram import build_diagram, make_simulator, plant_parameters
 from .layout import reference_layout
 from .metrics import trial_metrics
-from .results import ResultsError
 from .team import Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
@@ -161,10 +160,10 @@ class TrialRunner:
 
     def set_weights(self, theta) -> None:
         """Sets what the compensator has learned (e.g. resumed from a results directory)."""
-        if np.shape(theta) != np.shape(self.weights()):  # e.g. another version's
-            raise ResultsError(
-                f"--resume: the saved weights hold {np.size(theta)} values, this "
-                f"config's compensator {np.size(self.weights())}"
+        if np.shape(theta) != np.shape(self.weights()):
+            raise ValueError(
+                f"set_weights: {np.size(theta)} values given, the compensator holds "
+                f"{np.size(self.weights())}"
             )
         set_learned_state(self.compensator, self._compensator_context(), theta)
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from .config import Config, as_config
 from .custom import with_compensator
-from .results import ResultsDirectory, atomic_save
+from .results import ResultsDirectory, ResultsError, atomic_save
 from .runner import TrialDiverged, TrialLog, TrialRunner
 from .sensitivity import probe_preconditioner
 
@@ -51,6 +51,11 @@ def run_experiment(
     results = ResultsDirectory(out_dir) if out_dir is not None else None
     done = results.start(config, resume) if results else 0
     if done and (theta := results.initial_weights(done)) is not None:
+        if np.shape(theta) != np.shape(runner.weights()):  # e.g. another version's
+            raise ResultsError(
+                f"--resume: the saved weights hold {np.size(theta)} values, this "
+                f"config's compensator {np.size(runner.weights())}"
+            )
         runner.set_weights(theta)
     keep = set(config.keep_logs) | ({config.trials} if keep_last else set())
     rows = []
