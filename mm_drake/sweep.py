@@ -103,13 +103,9 @@ def load_sweep(path) -> tuple[list[Task], dict]:
             )
         _known_keys(scenario, SCENARIO_KEYS, f"sweep.scenarios[{index}]")
         _check_entry(scenario, f"sweep.scenarios[{index}]", ("name", "scenario"))
-        scenario["set"] = _overrides(scenario.get("set"), f"sweep.scenarios[{index}].set")
-        if "scenario" in scenario and scenario["scenario"] not in scenario_names():
-            raise ConfigError(
-                f"sweep.scenarios[{index}].scenario: unknown name "
-                f"{scenario['scenario']!r}; named scenarios are "
-                f"{', '.join(scenario_names())}"
-            )
+        scenario["set"] = _overrides(scenario.get("set"))
+        if "scenario" in scenario:
+            _check_scenario_name(scenario["scenario"], f"sweep.scenarios[{index}].scenario")
     draws = _draws(spec.get("random")) or [()]
     tasks = []
     for index, variant in enumerate(variants):
@@ -124,7 +120,7 @@ def load_sweep(path) -> tuple[list[Task], dict]:
         config = str(variant["config"])
         if config.endswith((".yaml", ".yml")) and not pathlib.Path(config).is_absolute():
             config = str(base_dir / config)
-        overrides = _overrides(variant.get("set"), f"sweep.variants[{index}].set")
+        overrides = _overrides(variant.get("set"))
         if "trials" in spec:
             overrides.insert(0, f"trials={int(spec['trials'])}")
         sizes = None
@@ -170,6 +166,13 @@ def load_sweep(path) -> tuple[list[Task], dict]:
 VARIANT_KEYS = ("name", "config", "set", "grid", "scenario")
 
 
+def _check_scenario_name(name, where: str) -> None:
+    if name not in scenario_names():
+        raise ConfigError(
+            f"{where}: unknown name {name!r}; named scenarios are {', '.join(scenario_names())}"
+        )
+
+
 def _own_scenario(variant: dict, index: int, spec: dict) -> list[dict] | None:
     """A variant's `scenario: NAME`: that named scenario for this variant alone (its tasks are
     NAME@SCENARIO, as if crossed with `scenarios: [NAME]`); None when it names none."""
@@ -177,10 +180,7 @@ def _own_scenario(variant: dict, index: int, spec: dict) -> list[dict] | None:
         return None
     where = f"sweep.variants[{index}].scenario"
     name = variant["scenario"]
-    if name not in scenario_names():
-        raise ConfigError(
-            f"{where}: unknown name {name!r}; named scenarios are {', '.join(scenario_names())}"
-        )
+    _check_scenario_name(name, where)
     if spec.get("scenarios"):
         raise ConfigError(
             f"{where}: {name!r} cannot be crossed with sweep.scenarios; give a variant its own "
@@ -200,17 +200,12 @@ def _known_keys(entry: dict, allowed, where: str) -> None:
         raise ConfigError(f"{where}: unknown key {unknown[0]!r}; allowed: {', '.join(allowed)}")
 
 
-def _overrides(value, where: str) -> list[str]:
-    """`set:` as a list of key.path=value strings; one string is one override."""
+def _overrides(value) -> list[str]:
+    """`set:` (checked by _check_entry) as a list of key.path=value strings; one string is one
+    override."""
     if value is None:
         return []
-    if isinstance(value, str):
-        return [value]
-    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
-        raise ConfigError(
-            f"{where}: must be a list of key.path=value strings (or one such string), got {value!r}"
-        )
-    return list(value)
+    return [value] if isinstance(value, str) else list(value)
 
 
 def _whole_number(value, name: str, low: int) -> int:
