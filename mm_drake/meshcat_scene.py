@@ -93,7 +93,8 @@ FPS = 50.0  # frames per second of the recordings (the logs have 200 samples/s)
 PREFIX = "/drake/mm_drake"  # the arrows and the path; the visualizer draws under /drake/arms
 
 
-def _rgba(values) -> Rgba:
+def rgba(values) -> Rgba:
+    """(r, g, b[, a]) as Meshcat's Rgba (alpha 1 if absent)."""
     return Rgba(*_diffuse(values))
 
 
@@ -449,9 +450,11 @@ def ribbon(points, width: float, z: float = PATH_Z) -> tuple[np.ndarray, np.ndar
     return np.asfortranarray(vertices), np.asfortranarray(faces)
 
 
-def _arrow(meshcat: Meshcat, path: str, rgba: Rgba) -> None:
-    meshcat.SetObject(f"{path}/shaft", Cylinder(ARROW_RADIUS, 1.0), rgba)
-    meshcat.SetObject(f"{path}/head", MeshcatCone(HEAD_LENGTH, HEAD_RADIUS, HEAD_RADIUS), rgba)
+def add_arrow(meshcat: Meshcat, path: str, colour: Rgba) -> None:
+    """An arrow at `path`: a unit shaft and a cone, placed by _set_arrow (or
+    spatial_scene.set_arrow) and sized by size_arrow."""
+    meshcat.SetObject(f"{path}/shaft", Cylinder(ARROW_RADIUS, 1.0), colour)
+    meshcat.SetObject(f"{path}/head", MeshcatCone(HEAD_LENGTH, HEAD_RADIUS, HEAD_RADIUS), colour)
 
 
 def _set_arrow(
@@ -464,6 +467,12 @@ def _set_arrow(
     angle = math.atan2(vector[1], vector[0]) if length > 0 else 0.0
     R = RotationMatrix.MakeZRotation(angle) @ RotationMatrix.MakeYRotation(np.pi / 2)
     meshcat.SetTransform(path, RigidTransform(R, [origin[0], origin[1], z]), t)
+    size_arrow(meshcat, path, length, t)
+
+
+def size_arrow(meshcat: Meshcat, path: str, length: float, t: float | None = None) -> None:
+    """The shaft and cone of the arrow at `path` for `length` (m) along its group's z axis:
+    the cone's point at the end, shrunk with arrows shorter than the head."""
     head = min(1.0, length / HEAD_LENGTH) if length > 0 else 1e-4
     shaft = max(length - head * HEAD_LENGTH, 1e-4)
     meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, shaft / 2]), t)
@@ -563,17 +572,17 @@ def record(scene: ArmScene, replay: Replay, fps: float = FPS, set_camera: bool =
                 (
                     f"{PREFIX}/desired_force",
                     replay.desired_force,
-                    _rgba(DESIRED_FORCE_RGBA),
+                    rgba(DESIRED_FORCE_RGBA),
                     ARROW_Z - 0.02,
                 )
             )
         if replay.force is not None:
-            arrows.append((f"{PREFIX}/force", replay.force, _rgba(FORCE_RGBA), ARROW_Z))
-    for path, _, rgba, _ in arrows:
-        _arrow(meshcat, path, rgba)
+            arrows.append((f"{PREFIX}/force", replay.force, rgba(FORCE_RGBA), ARROW_Z))
+    for path, _, colour, _ in arrows:
+        add_arrow(meshcat, path, colour)
     if replay.desired_path is not None:
         vertices, faces = ribbon(replay.desired_path, PATH_WIDTH)
-        meshcat.SetTriangleMesh(f"{PREFIX}/desired_path", vertices, faces, _rgba(PATH_RGBA))
+        meshcat.SetTriangleMesh(f"{PREFIX}/desired_path", vertices, faces, rgba(PATH_RGBA))
 
     def draw(index, t):
         q = replay.q[:, index]
@@ -695,7 +704,7 @@ class LiveView:
     (2 or 3, samples), computed once per trial length. A spatial team's view is
     mm_drake.spatial_scene.SpatialLiveView."""
 
-    spatial = None  # the spatial team drawn (SpatialLiveView)
+    spatial = None  # the spatial team drawn (SpatialLiveView: its team)
 
     def __init__(
         self,

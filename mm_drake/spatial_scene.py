@@ -20,9 +20,7 @@ import pathlib
 import numpy as np
 from pydrake.geometry import (
     Box,
-    Cylinder,
     Meshcat,
-    MeshcatCone,
     Rgba,
     SceneGraph,
 )
@@ -30,20 +28,20 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
 from .meshcat_scene import (
-    ARROW_RADIUS,
     DESIRED_FORCE_RGBA,
     FORCE_RGBA,
     FPS,
-    HEAD_LENGTH,
-    HEAD_RADIUS,
     PATH_RGBA,
     PREFIX,
     GeometryError,
     LiveView,
+    add_arrow,
     finish_drawing_diagram,
     logged_trials,
     offline_meshcat,
     recording_path,
+    rgba,
+    size_arrow,
 )
 from .spatial import build_model
 
@@ -87,31 +85,13 @@ class SpatialScene:
         self.visualizer.ForcedPublish(self._visualizer_context)
 
 
-def _rgba(values) -> Rgba:
-    r, g, b, *a = values
-    return Rgba(r, g, b, a[0] if a else 1.0)
-
-
-def add_arrow(meshcat: Meshcat, path: str, rgba: Rgba) -> None:
-    """An arrow at `path`: a unit shaft and a cone (scaled by set_arrow), as meshcat_scene's."""
-    meshcat.SetObject(f"{path}/shaft", Cylinder(ARROW_RADIUS, 1.0), rgba)
-    meshcat.SetObject(f"{path}/head", MeshcatCone(HEAD_LENGTH, HEAD_RADIUS, HEAD_RADIUS), rgba)
-
-
 def set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = None) -> None:
-    """The arrow at `path` (add_arrow's shaft and cone) from `origin` along `vector` (m)."""
+    """The arrow at `path` (meshcat_scene.add_arrow) from `origin` along `vector` (m, 3D)."""
     vector = np.asarray(vector, float)
     length = float(np.linalg.norm(vector))
     R = RotationMatrix.MakeFromOneVector(vector / length, 2) if length > 1e-9 else RotationMatrix()
     meshcat.SetTransform(path, RigidTransform(R, np.asarray(origin, float)), t)
-    head = min(1.0, length / HEAD_LENGTH) if length > 0 else 1e-4
-    shaft = max(length - head * HEAD_LENGTH, 1e-4)
-    meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, shaft / 2]), t)
-    meshcat.SetProperty(f"{path}/shaft", "scale", [1.0, 1.0, shaft], t)
-    meshcat.SetTransform(
-        f"{path}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length]), t
-    )
-    meshcat.SetProperty(f"{path}/head", "scale", [head, head, head], t)
+    size_arrow(meshcat, path, length, t)
 
 
 def check_log(team, log) -> tuple[np.ndarray, np.ndarray]:
@@ -148,18 +128,18 @@ def record(
     rate = 1.0 / (stride * period)
     holder = team.model.arms[team.model.holders[0]].grasp
     arrows = [
-        (f"{PREFIX}/{name}", np.asarray(log[key], float)[:3], _rgba(rgba))
-        for name, key, rgba in (
+        (f"{PREFIX}/{name}", np.asarray(log[key], float)[:3], rgba(values))
+        for name, key, values in (
             ("desired_force", "lambda_desired", DESIRED_FORCE_RGBA),
             ("force", "lambda", FORCE_RGBA),
         )
         if key in log
     ]
-    for path, _, rgba in arrows:
-        add_arrow(meshcat, path, rgba)
+    for path, _, colour in arrows:
+        add_arrow(meshcat, path, colour)
     if desired_path is not None:
         meshcat.SetLine(
-            f"{PREFIX}/desired_path", np.asarray(desired_path, float), 3.0, _rgba(PATH_RGBA)
+            f"{PREFIX}/desired_path", np.asarray(desired_path, float), 3.0, rgba(PATH_RGBA)
         )
     context = team.model.plant.CreateDefaultContext()
     order = np.argsort(team.model.q_index)
@@ -222,13 +202,12 @@ class SpatialLiveView(LiveView):
     """`mm-drake run --meshcat` for a spatial team: mm_drake.meshcat_scene.LiveView drawing
     each offered trial in 3D (the scene and the replay of this module)."""
 
-    def __init__(self, team, port=None, clock=None, desired_path=None):
-        self.spatial = team
-        kwargs = {} if clock is None else {"clock": clock}
-        super().__init__(None, port, desired_path=desired_path, **kwargs)
+    @property
+    def spatial(self):
+        return self.team
 
     def _make_scene(self):
-        return SpatialScene(self.spatial, self.meshcat)
+        return SpatialScene(self.team, self.meshcat)
 
     def _draw(self, log, desired_path) -> None:
         arrays = log.arrays() if hasattr(log, "arrays") else log
