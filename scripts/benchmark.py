@@ -170,21 +170,18 @@ def trial_times(runner: TrialRunner, trials: int):
 
 
 def _controller_model(runner: TrialRunner):
-    """What the controller's math needs at the context's state: (q2, q2dot, q closed, the
-    reduced model (M~, h~, D, J1), G)."""
+    """The controller, the context's state x and reference r, and what eq. (6) gives there with
+    v = 0 (team.controller_model, by Newton from the initial pose): (controller, x, r, q
+    closed, M~, J1, G)."""
     controller = runner.diagram.GetSubsystemByName("controller")
-    model = controller.GetOutputPort("force_gain")  # evaluates the cached model
-    model.Eval(controller.GetMyContextFromRoot(runner.context))
-    team = runner.team
-    x = runner.diagram.GetOutputPort("state").Eval(runner.context)
-    q2, q2dot = x[list(team.q2_state)], x[list(team.q2dot_state)]
-    q = team.solve_closure(q2, runner.initial_pose)
-    params = controller._params
-    Mr, hr, D, J1 = team.manifold_model(q, q2dot, params)
-    G = closed_chain.force_gain(
-        D, J1, controller._dependent, controller._independent, controller._kf
-    )
-    return controller, q2, q2dot, q, (Mr, hr, D, J1), G
+    x = runner.diagram.GetOutputPort("state").Eval(runner.context).copy()
+    reference = runner.diagram.GetSubsystemByName("reference")
+    r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(runner.context))
+    q, _, G, Mr, J1 = runner.team.controller_model(
+        x, r, np.zeros(runner.team.sizes.joints), runner.initial_pose, controller._params,
+        controller._gains,
+    )  # fmt: skip
+    return controller, x, r, q, Mr, J1, G
 
 
 def framework_floor(config, trials: int) -> float:
@@ -197,7 +194,7 @@ def framework_floor(config, trials: int) -> float:
     )
     team = runner.team
     n, m = team.sizes.joints, team.sizes.constraints
-    _, _, _, q, (Mr, _, _, J1), G = _controller_model(runner)
+    _, _, _, q, Mr, J1, G = _controller_model(runner)
     zeros_n, residual = np.zeros(n), np.zeros(m)
     solution = np.zeros(4 * n + m)
     control = (q, zeros_n, G, Mr, J1)
@@ -260,12 +257,8 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
     G, eq. (6), the KKT solve, eq. (7), the network input, forward pass and rate), called
     directly at the context's values."""
     ctx, config, team = runner.context, runner.config, runner.team
-    controller, q2, q2dot, q, _, _ = _controller_model(runner)
-    x = runner.diagram.GetOutputPort("state").Eval(ctx)
+    controller, xx, r, q, _, _, _ = _controller_model(runner)
     n = team.sizes.joints
-    qx, qdotx = x[:n].copy(), x[n:].copy()
-    reference = runner.diagram.GetSubsystemByName("reference")
-    r = reference.GetOutputPort("reference").Eval(reference.GetMyContextFromRoot(ctx))
     plant_params = runner.plant.parameters(runner.plant.GetMyContextFromRoot(ctx))
     c = controller
     zeros_n, lam = np.zeros(n), np.zeros(team.sizes.constraints)
@@ -278,7 +271,6 @@ def math_cost(runner: TrialRunner, repetitions: int) -> float:
 
     gains = (c._kp, c._kv, c._kf)
     accel = np.zeros(team.sizes.independent)
-    xx = np.concatenate([qx, qdotx])
 
     def work(_):
         _, tau, G, Mr, J1 = team.controller_model(xx, r, zeros_n, q, c._params, gains)
