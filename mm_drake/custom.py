@@ -72,7 +72,7 @@ import numpy as np
 
 from .checks import ConfigError
 from .config import Config
-from .factories import FROM_PYTHON, check_factory, error_line, load_factory  # noqa: F401
+from .factories import FROM_PYTHON, error_line, load_factory
 
 # The inputs the loop provides, by name: name -> size from the system's Sizes.
 INPUTS = {

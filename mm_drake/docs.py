@@ -16,7 +16,8 @@ import typing
 
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from .config import CONFIG_DIR, SIMULATION_ALIASES, Config, named_configs, range_text
+from .checks import range_text
+from .config import CONFIG_DIR, SIMULATION_ALIASES, Config, named_configs
 from .layout import PAPER, network_input_layout, reference_layout
 
 REFERENCE_PATH = pathlib.Path(__file__).parent / "REFERENCE.md"
@@ -69,7 +70,7 @@ DIVERGED_KEYS = {
 def markdown(doc: str, skip_first: bool = True) -> str:
     """A docstring as markdown: its paragraphs (the first, the summary, left out with
     skip_first), indented blocks as fenced code, a `.. pydrake_system::` directive dropped."""
-    paragraphs = [block for block in doc.strip("\n").split("\n\n")]
+    paragraphs = doc.strip("\n").split("\n\n")
     if skip_first:
         paragraphs = paragraphs[1:]
     out = []
@@ -367,4 +368,4 @@ def reference() -> str:
 
 def _singular(size: str) -> str:
     """'layer' for 'layers', 'joint' for 'joints', ..."""
-    return "layer" if size == "layers" else size[:-1] if size.endswith("s") else size
+    return size[:-1] if size.endswith("s") else size
