@@ -1,6 +1,7 @@
-"""The README as a newcomer uses it: every `mm-drake` command in it parses and, where it names
-a config or a sweep, loads and validates (`--check`: nothing simulated); every script it names
-exists; its Python quick start runs. And the reference (mm_drake/REFERENCE.md) is current."""
+"""The README and its pages (mm_drake/*.md) as a newcomer uses them: every `mm-drake` command in
+them parses and, where it names a config or a sweep, loads and validates (`--check`: nothing
+simulated); every script they name exists; the README's Python quick start runs. And the
+reference (mm_drake/REFERENCE.md, generated: its commands are placeholders) is current."""
 
 import contextlib
 import io
@@ -16,6 +17,9 @@ from mm_drake.docs import REFERENCE_PATH, reference
 
 ROOT = pathlib.Path(__file__).parents[1]
 README = (ROOT / "README.md").read_text()
+# The pages beside the reference, found by name, so that a page added later is covered.
+PAGES = sorted(p for p in (ROOT / "mm_drake").glob("*.md") if p.name != "REFERENCE.md")
+DOCS = {"README.md": README} | {f"mm_drake/{p.name}": p.read_text() for p in PAGES}
 
 
 def readme_commands(text: str) -> list[str]:
@@ -47,15 +51,23 @@ MENTIONS = {
     "mm-drake table",
     "mm-drake config",
 }
-COMMANDS = [
-    c for c in readme_commands(README) if c not in MENTIONS and not c.startswith("mm-drake:")
-]
 
 
-def test_the_readme_has_its_commands():
+def commands(text: str) -> list[str]:
+    return [c for c in readme_commands(text) if c not in MENTIONS and not c.startswith("mm-drake:")]
+
+
+COMMANDS = [(doc, command) for doc, text in DOCS.items() for command in commands(text)]
+
+
+def test_the_readme_and_its_pages_have_their_commands():
     assert len(COMMANDS) >= 30
-    assert "mm-drake run --trials 3 --out results/first" in COMMANDS
-    assert any(c.startswith("mm-drake sweep scripts/comparison_sweep.yaml") for c in COMMANDS)
+    assert "mm-drake run --trials 3 --out results/first" in commands(README)
+    assert "mm_drake/BASELINES.md" in DOCS, "the pages are not found"
+    assert any(
+        c.startswith("mm-drake sweep scripts/comparison_sweep.yaml")
+        for c in commands(DOCS["mm_drake/BASELINES.md"])
+    )
 
 
 def _quiet(argv) -> tuple[int, str]:
@@ -65,9 +77,9 @@ def _quiet(argv) -> tuple[int, str]:
     return code, err.getvalue().strip()
 
 
-@pytest.mark.parametrize("command", COMMANDS)
-def test_every_readme_command_is_valid(command, monkeypatch):
-    monkeypatch.chdir(ROOT)  # the README's paths are relative to the repository root
+@pytest.mark.parametrize(("doc", "command"), COMMANDS, ids=[f"{d}: {c}" for d, c in COMMANDS])
+def test_every_readme_command_is_valid(doc, command, monkeypatch):
+    monkeypatch.chdir(ROOT)  # the commands' paths are relative to the repository root, any page's
     argv = shlex.split(command)[1:]
     try:
         args = cli.parser().parse_args(argv)
@@ -76,20 +88,24 @@ def test_every_readme_command_is_valid(command, monkeypatch):
         return
     if args.command in ("run", "sweep"):
         code, err = _quiet(argv + ["--check"])
-        assert code == 0, f"{command}: {err}"
+        assert code == 0, f"{doc}: {command}: {err}"
     elif args.command in ("config", "configs", "docs"):
         code, err = _quiet(argv)
-        assert code == 0, f"{command}: {err}"
+        assert code == 0, f"{doc}: {command}: {err}"
     elif args.command in ("diagram", "sensitivity"):
         load_config(args.config)
     # figures, claims, table: they read results directories a clone does not have; parsed
 
 
-def test_every_script_the_readme_names_exists():
-    named = set(re.findall(r"\b((?:scripts|tests|mm_drake)/[\w/.-]+\.(?:py|sh|yaml|md))", README))
-    assert named
+@pytest.mark.parametrize("doc", DOCS)
+def test_every_script_the_readme_names_exists(doc):
+    """Paths in the text are relative to the repository root, as commands are (links, relative to
+    their page, are tests/test_links.py's)."""
+    pattern = r"\b((?:scripts|tests|mm_drake)/[\w/.-]+\.(?:py|sh|yaml|md))"
+    named = set(re.findall(pattern, re.sub(r"\[[^\]]*\]\([^)]*\)", "", DOCS[doc])))
+    assert named or doc != "README.md"
     missing = sorted(path for path in named if not (ROOT / path).exists())
-    assert not missing
+    assert not missing, doc
 
 
 def test_the_python_quick_start_runs(tmp_path, monkeypatch, capsys):
