@@ -511,7 +511,7 @@ def parser() -> argparse.ArgumentParser:
     sensitivity = sub.add_parser(
         "sensitivity",
         help="measure D = d(Delta_v)/dv of the closed "
-        "loop with constant v probes (README, the ambition)",
+        "loop with constant v probes (mm_drake/AMBITION.md)",
     )
     sensitivity.add_argument("--config", default="no-compensator")
     sensitivity.add_argument(

@@ -1,4 +1,4 @@
-"""The robustness scenarios by name (README, "Beyond the paper"): `ideal`, `noise`, `wear`,
+"""The robustness scenarios by name (mm_drake/BASELINES.md): `ideal`, `noise`, `wear`,
 `payload`, `start-pose`, each a list of `key.path=value` overrides of the `scenario` (and
 `force_sensor`) sections, defined here once. `mm-drake run --scenario wear` applies one before
 the `--set` overrides; a sweep file's `scenarios:` may name them (`- wear`).

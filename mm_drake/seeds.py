@@ -12,7 +12,7 @@ from .exits import SEEDS
 from .results import ResultsError
 
 # The ambition's threshold: mu, position and force errors at the last trial each at most this
-# fraction of trial 1's (the project's visible form of Theorem 2, README "The ambition").
+# fraction of trial 1's (the project's visible form of Theorem 2, mm_drake/AMBITION.md).
 AMBITION_THRESHOLD = 0.35
 
 

@@ -15,8 +15,8 @@ from mm_drake.diagram import learning_law, make_compensator
 from mm_drake.layout import PAPER
 from mm_drake.network import NetworkEvaluator, initial_weights, make_spec
 
-# D = d(Delta_v)/dv of the nominal closed loop averaged over the trial (README, `mm-drake
-# sensitivity`): its symmetric part has a positive eigenvalue.
+# D = d(Delta_v)/dv of the nominal closed loop averaged over the trial (mm_drake/AMBITION.md,
+# `mm-drake sensitivity`): its symmetric part has a positive eigenvalue.
 D_MEASURED = np.array(
     [
         [-0.37, 0.311, 0.011, 0.612, 0.274],
@@ -362,7 +362,7 @@ def test_run_experiment_runs_a_probe_config_with_the_measured_preconditioner():
     from mm_drake.sensitivity import probe_preconditioner
     from mm_drake.trials import run_experiment
 
-    # working+probe leaves the workspace at t = 0.16 s (README, "The ambition"): 0.1 s trials
+    # working+probe leaves the workspace at t = 0.16 s (mm_drake/AMBITION.md): 0.1 s trials
     config = load_config(
         "working", ["network.preconditioner=probe", "trials=1", "simulation.trial_duration=0.1"]
     )

@@ -1,5 +1,5 @@
-# The integral law of mm_drake/examples/integral.py against the network (README, "Your own
-# compensator"): `mm-drake sweep mm_drake/examples/integral_sweep.yaml --out results/integral`,
+# The integral law of mm_drake/examples/integral.py against the network (mm_drake/BASELINES.md,
+# "Your own compensator against the network"): `mm-drake sweep mm_drake/examples/integral_sweep.yaml --out results/integral`,
 # then `mm-drake table comparison results/integral`.
 trials: 50
 workers: 2
