@@ -1,9 +1,10 @@
 """The `mm-drake` command: run the repeated-trial experiment, draw its figures, measure the
 paper's claims, run sweeps, print the README's tables and diagrams, list and resolve configs.
 
-Exit codes: 0 done; 2 bad input (config, option, results directory); 3 a trial diverged;
-130 interrupted (Ctrl-C or SIGTERM: a run stops once the current trial is on disk, at once on a
-second signal). Finished trials are always on disk.
+Exit codes (mm_drake.exits.EXIT_CODES): 0 done; 2 bad input (config, option, sweep file,
+results directory); 3 a trial diverged; 4 the results could not be written (a full disk, no
+permission); 130 interrupted (Ctrl-C or SIGTERM: a run stops once the current trial is on disk,
+at once on a second signal). Finished trials are always on disk.
 """
 
 from __future__ import annotations
@@ -214,9 +215,9 @@ def _run(args) -> int:
             f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
             f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
         )
-    from .results import read_trials_csv
-
-    if read_trials_csv(args.out / "trials.csv"):
+    # the trials on disk: those before the one that diverged, else all (resumed ones too)
+    finished = diverged.trial - 1 if diverged is not None else config.trials
+    if finished:
         from .claims import report
 
         text = report(args.out)
@@ -558,21 +559,15 @@ def _config_options_without_config(command) -> None:
 
 
 def _live_view(config):
-    """`--meshcat`'s view of the config's team: planar teams as drawn in the recordings, a
-    spatial team in 3D; the desired object path drawn from the reference."""
-    from .meshcat_scene import LiveView, drawing_team
+    """`--meshcat`'s view of the config's team (in 2D or 3D, as in the recordings); the desired
+    object path drawn from the reference."""
+    from .meshcat_scene import LiveView
     from .plotting import desired_task
-
-    team = config.team()
 
     def desired_path(times):
         return desired_task(config, times)["tip"]
 
-    if getattr(team, "spatial", False):
-        from .spatial_scene import SpatialLiveView
-
-        return SpatialLiveView(team, desired_path=desired_path)
-    return LiveView(drawing_team(team), desired_path=desired_path)
+    return LiveView(config.team(), desired_path=desired_path)
 
 
 def main(argv=None) -> int:

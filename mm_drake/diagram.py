@@ -20,14 +20,12 @@ from .adaptive import AdaptiveCompensator
 from .closed_chain import Gains
 from .compensator import NeuralCompensator
 from .config import Config, ConfigError, as_config
-from .dynamics import parameter_constants
 from .estimator import make_acceleration_estimator
 from .ilc import IterativeLearningCompensator
 from .layout import reference_layout
 from .learning_law import LearningLaw, layer_weight_scale
 from .reference import make_reference as make_reference_system
-from .scenarios import JointFriction, with_payload
-from .team import PaperTeam
+from .scenarios import JointFriction
 from .team_systems import CooperativeController, CooperativePlant
 from .trajectory import third_order_exponential
 
@@ -194,26 +192,28 @@ def _index(indices):
     return indices
 
 
+def config_team(config: Config):
+    """The config's system with its parameter tables: the paper's pair takes the config's
+    plant_parameters and controller_parameters (Team.with_tables); a team from a description
+    has its own."""
+    return config.team().with_tables(
+        config.plant_parameters.build(), config.controller_parameters.build()
+    )
+
+
 def plant_parameters(config: Config, payload: float = 0.0) -> np.ndarray:
     """The true parameters of the config's system (the plant's numeric parameter): the paper's
     lumped constants (config.plant_parameters) or a team's link-pair coefficients, with a point
     mass `payload` (kg) at the held object (the common tip of the paper's pair)."""
-    team = config.team()
-    if isinstance(team, PaperTeam):
-        params = config.plant_parameters.build()
-        return np.array(parameter_constants(with_payload(params, payload) if payload else params))
-    return team.parameters(payload=payload)
+    return config_team(config).parameters(payload=payload)
 
 
 def controller_parameters(config: Config) -> np.ndarray:
     """The model the controller believes: the nominal one, or the plant's own
     (controller_model: exact)."""
-    team = config.team()
     if config.controller_model == "exact":
         return plant_parameters(config)
-    if isinstance(team, PaperTeam):
-        return np.array(parameter_constants(config.controller_parameters.build()))
-    return team.nominal_parameters
+    return config_team(config).nominal_parameters
 
 
 def make_plant_and_controller(config: Config):
@@ -366,8 +366,9 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
 
 
 def make_simulator(diagram, simulator_config: SimulatorConfig) -> Simulator:
-    """A Simulator of `diagram` with Drake's SimulatorConfig applied (the one place a simulator
-    is made: trials, the open-loop plant, the tests, the benchmark)."""
+    """A Simulator of `diagram` with Drake's SimulatorConfig applied: the package's own
+    simulators are made here (the trials' and the open-loop plant's); tests and the benchmark
+    that check a system alone make plain ones."""
     simulator = Simulator(diagram)
     ApplySimulatorConfig(simulator_config, simulator)
     return simulator

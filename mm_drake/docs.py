@@ -4,7 +4,7 @@ results directory (files, CSV columns, npz keys, state order, reference layout),
 compensator and the exit codes.
 
 `mm-drake docs` prints it; the committed copy is mm_drake/REFERENCE.md (regenerate:
-`mm-drake docs > mm_drake/REFERENCE.md`; tests/test_docs.py fails when it is stale).
+`mm-drake docs > mm_drake/REFERENCE.md`; tests/test_readme.py fails when it is stale).
 """
 
 from __future__ import annotations

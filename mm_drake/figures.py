@@ -52,7 +52,7 @@ FORCE_COLORS = ("tab:red", "tab:orange", "tab:cyan", "tab:olive", "tab:pink", "t
 def fig05_desired_tip_path(results: Results) -> list[pathlib.Path]:
     d = desired_task(results.config)
     team = results.config.team()
-    if getattr(team, "spatial", False):  # arms in 3D: their Meshcat recordings draw them
+    if team.dimension == 3:  # arms in 3D: their Meshcat recordings draw them
         return []
     fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.15, 1.0))
     ax = axes[0, 0]
@@ -414,25 +414,18 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     drawn = _first_last(results)
     remove_stale_animations(results.figures_dir, drawn)
     team = results.config.team()
-    if animate and getattr(team, "spatial", False):  # 3D: no planar GIF; 3D recordings
-        from .spatial_scene import write_recordings as write_spatial_recordings
-
-        paths += write_spatial_recordings(
-            results.root,
-            team,
-            desired_path=lambda times: desired_task(results.config, times)["tip"],
-        )
-    elif animate:
+    if animate and team.dimension == 2:  # the planar GIFs; a 3D team has its recordings only
         from .animation import animate_trial
 
         for trial in drawn:
             paths.append(animate_trial(results, trial))
-        from .meshcat_scene import drawing_team, write_recordings
+    if animate:
+        from .meshcat_scene import write_recordings
 
         # trial_NNNN.html of every kept trial
         paths += write_recordings(
             results.root,
-            team=drawing_team(results.config.team()),
+            team,
             desired_path=lambda times: desired_task(results.config, times)["tip"],
         )
     return paths

@@ -1,35 +1,30 @@
-"""The arms in Drake's own viewer: Meshcat recordings that open offline, and a live view.
+"""The arms in Drake's own viewer: Meshcat recordings that open offline, and a live view, for
+any team (mm_drake.team_base.Team), in 2D or 3D as the team's `dimension` says.
 
-Geometry, not tied to the paper's pair:
-  PlanarArm    a base (x, y) in m, a base angle (rad) and link lengths (m); revolute joints about
-               z with relative angles, as in the paper: link k's absolute angle is the base angle
-               plus the first k joint angles.
-  PlanarTeam   the arms (q is their joints concatenated, arm after arm), the arms whose tips hold
-               the object (the force arrows are drawn at the first one's tip) and the links that
-               are the held object (drawn in the object's colour).
-  paper_team() the paper's pair from mm_drake.parameters: robot 1 (3 links) and robot 2 (2 links),
-               whose two last links form the common link, the held object.
+Scene(team, meshcat) is the drawing Diagram: a MultibodyPlant that is never simulated,
+registered with a SceneGraph, fed q by MultibodyPositionToGeometryPose and drawn by
+MeshcatVisualizer. Its geometry comes from the team (Team.scene_model): a planar team's
+PlanarGeometry (links as boxes, joints as discs, a mount under each base; the view looks down
+on the x-y plane, Set2dRenderMode), or a spatial team's model files with their own visual
+geometry (mm_drake.spatial_scene; a floor, a perspective camera). record() replays a logged q
+into a Meshcat recording (no re-simulation) with the force lambda on the first holding arm
+drawn as an arrow at its grasp (Team.grasp_point), the desired force as a translucent one, and
+the desired object path as a line. The recording plays once and holds the final pose; the
+viewer's Animations panel replays it.
 
-ArmScene(team, meshcat) is the drawing Diagram: a MultibodyPlant that is never simulated (links
-as boxes, joints as discs, a mount under each base) registered with a SceneGraph, fed q by
-MultibodyPositionToGeometryPose and drawn by MeshcatVisualizer. record() replays a logged q into
-a Meshcat recording (no re-simulation) with the force (lambda1, lambda2) drawn as an arrow at the
-grasp, the desired force as a translucent one, and the desired object path as a line; the view
-is planar (Set2dRenderMode, looking down on the x-y plane). The recording plays once and holds
-the final pose; the viewer's Animations panel replays it.
-
-  write_recordings(results_dir)   results_dir/figures/trial_NNNN.html for every kept trial's log
-                                  (logs/trial_NNNN.npz): one self-contained page (~2.4 MB) that
-                                  opens offline in a browser.
-  LiveView                        the Meshcat server of `mm-drake run --meshcat`: each finished
-                                  trial is replayed there once it is done (see its docstring).
-  screenshot(html, png)           a headless Chromium screenshot of a page (software WebGL).
+  write_recordings(results_dir, team)   results_dir/figures/trial_NNNN.html for every kept
+                                        trial's log (logs/trial_NNNN.npz, read through
+                                        mm_drake.results): one self-contained page (~2.4 MB)
+                                        that opens offline in a browser.
+  LiveView(team)                        the Meshcat server of `mm-drake run --meshcat`: each
+                                        finished trial is replayed there once it is done.
+  screenshot(html, png)                 a headless Chromium screenshot of a page (software
+                                        WebGL); it serves the tests and the benchmark.
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
-import itertools
 import math
 import pathlib
 import re
@@ -58,8 +53,10 @@ from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, SpatialInert
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
-from . import kinematics
-from .parameters import BASE_POSITIONS, LINK_LENGTHS
+from . import results, spatial_scene
+from .runner import TrialLog
+from .team import PAPER_TEAM
+from .team_base import OBJECT_WIDTH, Team
 
 # ---------------------------------------------------------------- colours and sizes
 # The arm colours are matplotlib's tab:blue, tab:orange, ... as in the figures and the GIFs.
@@ -79,7 +76,6 @@ DESIRED_FORCE_RGBA = (0.0, 0.0, 0.0, 0.35)  # the desired force lambda^d, transl
 PATH_RGBA = (0.0, 0.0, 0.0)  # the desired object path
 
 LINK_WIDTH = 0.06  # m, in the plane
-OBJECT_WIDTH = 0.09  # m, the held object's links
 THICKNESS = 0.04  # m, out of the plane
 JOINT_RADIUS = 0.045
 FORCE_SCALE = 0.05  # m of arrow per N: lambda1^d's 5 N is a 0.25 m arrow
@@ -104,208 +100,16 @@ def _diffuse(values) -> np.ndarray:
     return np.array([r, g, b, a[0] if a else 1.0])
 
 
-# ---------------------------------------------------------------- geometry
-
-
-class GeometryError(ValueError):
-    """A team description that cannot be drawn; the message names the field."""
-
-
-@dc.dataclass(frozen=True)
-class PlanarArm:
-    """A planar serial arm: base (x, y) in m, base angle in rad, link lengths in m."""
-
-    base: tuple[float, float]
-    link_lengths: tuple[float, ...]
-    base_angle: float = 0.0
-
-    def check(self, name: str = "arm") -> PlanarArm:
-        base = tuple(self.base)
-        if len(base) != 2 or not all(_finite(v) for v in base):
-            raise GeometryError(
-                f"{name}.base: must be two finite numbers (x, y) in m, got {self.base!r}"
-            )
-        if not _finite(self.base_angle):
-            raise GeometryError(
-                f"{name}.base_angle: must be a finite angle in rad, got {self.base_angle!r}"
-            )
-        if len(self.link_lengths) == 0:
-            raise GeometryError(f"{name}.link_lengths: must list at least one link, got []")
-        for k, length in enumerate(self.link_lengths):
-            if not (_finite(length) and length > 0):
-                raise GeometryError(
-                    f"{name}.link_lengths[{k}]: must be a positive length in m, got {length!r}"
-                )
-        return self
-
-    @property
-    def num_joints(self) -> int:
-        return len(self.link_lengths)
-
-    def joint_positions(self, q) -> np.ndarray:
-        """The base, each joint and the tip at the arm's joint angles q, (links + 1, 2)."""
-        angles = self.base_angle + np.cumsum(np.asarray(q, float))
-        steps = np.c_[np.cos(angles), np.sin(angles)] * np.asarray(self.link_lengths)[:, None]
-        return np.vstack([self.base, np.asarray(self.base, float) + np.cumsum(steps, axis=0)])
-
-
-@dc.dataclass(frozen=True)
-class PlanarTeam:
-    """Arms whose joints are concatenated in q (arm after arm); `holders`: the arms whose tips
-    hold the object (the force is drawn at the first one's tip); `object_links`: the (arm, link)
-    pairs, 0-based, that are the held object."""
-
-    arms: tuple[PlanarArm, ...]
-    holders: tuple[int, ...] = ()
-    object_links: tuple[tuple[int, int], ...] = ()
-    # a held object that is a body of its own: (arm, link, x, y, angle, length), a bar of that
-    # length (m) centred at (x, y) (m) and turned by angle (rad) in that link's frame
-    object_bar: tuple = ()
-
-    def __post_init__(self):
-        if len(self.arms) == 0:
-            raise GeometryError("arms: a team needs at least one arm, got none")
-        for i, arm in enumerate(self.arms):
-            if not isinstance(arm, PlanarArm):
-                raise GeometryError(f"arms[{i}]: must be a PlanarArm, got {arm!r}")
-            arm.check(f"arms[{i}]")
-        for k, i in enumerate(self.holders):
-            if not (isinstance(i, int) and 0 <= i < len(self.arms)):
-                raise GeometryError(
-                    f"holders[{k}]: must be an arm index 0..{len(self.arms) - 1}, got {i!r}"
-                )
-        for k, pair in enumerate(self.object_links):
-            ok = (
-                len(pair) == 2
-                and isinstance(pair[0], int)
-                and 0 <= pair[0] < len(self.arms)
-                and isinstance(pair[1], int)
-                and 0 <= pair[1] < self.arms[pair[0]].num_joints
-            )
-            if not ok:
-                raise GeometryError(
-                    f"object_links[{k}]: must be (arm, link) of an existing link, got {pair!r}"
-                )
-
-    @property
-    def num_positions(self) -> int:
-        return sum(arm.num_joints for arm in self.arms)
-
-    def joint_slices(self) -> list[slice]:
-        """Where each arm's joints are in q."""
-        ends = np.cumsum([0] + [arm.num_joints for arm in self.arms]).tolist()
-        return [slice(a, b) for a, b in itertools.pairwise(ends)]
-
-    def joint_positions(self, q) -> list[np.ndarray]:
-        """Each arm's base, joints and tip at q (PlanarArm.joint_positions)."""
-        q = np.asarray(q, float)
-        return [arm.joint_positions(q[s]) for arm, s in zip(self.arms, self.joint_slices())]
-
-    def grasp(self, q) -> np.ndarray | None:
-        """Where the force is drawn: the tip of the first holder, None without holders."""
-        if not self.holders:
-            return None
-        i = self.holders[0]
-        return self.arms[i].joint_positions(np.asarray(q, float)[self.joint_slices()[i]])[-1]
-
-
-def _finite(value) -> bool:
-    try:
-        return math.isfinite(float(value))
-    except (TypeError, ValueError):
-        return False
-
-
-def paper_team() -> PlanarTeam:
-    """Section 6's pair: robot 1 (links 1, 1, 0.5 m) at (0, 0), robot 2 (1, 0.5 m) at (1, 0);
-    q = (q11, q12, q13, q21, q22); both tips hold the object, which is the two last links."""
-    arms = tuple(
-        PlanarArm(tuple(base), tuple(lengths))
-        for base, lengths in zip(BASE_POSITIONS, LINK_LENGTHS)
-    )
-    return PlanarTeam(
-        arms,
-        holders=(1, 0),
-        object_links=tuple((i, arm.num_joints - 1) for i, arm in enumerate(arms)),
-    )
-
-
-def drawing_team(team) -> PlanarTeam:
-    """The drawing geometry of a mm_drake.team.Team: the paper's pair, or a planar team whose
-    object is a bar through its grasps on the carrying arm's last link; the force is drawn at
-    the tip of the arm whose constraint comes first in lambda."""
-    from .team import PaperTeam
-
-    if isinstance(team, PaperTeam):
-        return paper_team()
-    d, k = team.description, team.kinematics
-    arms = tuple(
-        PlanarArm(
-            tuple(a.base), tuple(link.length for link in a.links), math.radians(a.base_angle_deg)
-        )
-        for a in d.arms
-    )
-    grasps = d.object.grasps
-    xs = [g.position[0] for g in grasps]
-    g0 = grasps[0]
-    # the bar's centre and axis in the object frame, then in the carrier's last-link frame:
-    # link -> tip (l, 0) -> object (grasp 0 inverted)
-    centre = ((min(xs) + max(xs)) / 2, float(np.mean([g.position[1] for g in grasps])))
-    c, s = math.cos(math.radians(g0.angle_deg)), math.sin(math.radians(g0.angle_deg))
-    dx, dy = centre[0] - g0.position[0], centre[1] - g0.position[1]
-    x, y = c * dx + s * dy, -s * dx + c * dy
-    carrier = int(k.carrier)
-    length = arms[carrier].link_lengths[-1]
-    bar = (
-        carrier,
-        len(arms[carrier].link_lengths) - 1,
-        length + x,
-        y,
-        -math.radians(g0.angle_deg),
-        max(xs) - min(xs) + 2 * OBJECT_WIDTH,
-    )
-    return PlanarTeam(arms, holders=(int(k.holders[0]), carrier), object_bar=bar)
-
-
-def paper_desired_path(q2_desired) -> np.ndarray:
-    """The desired object path of the paper's pair: the common tip through the closed chain
-    (q = Omega(q2^d), q2^d) at each sample of q2^d (2, n); returns (2, n) in m."""
-    q2_desired = np.asarray(q2_desired, float)
-    return np.array(
-        [kinematics.tip_positions(kinematics.closed_chain_pose(q2))[0] for q2 in q2_desired.T]
-    ).T
-
-
 # ---------------------------------------------------------------- the drawing diagram
 
 
-def finish_drawing_diagram(scene, builder, scene_graph, plant, name: str) -> None:
-    """Completes a drawing Diagram around a finalized `plant` registered with `scene_graph`:
-    its input port q feeds MultibodyPositionToGeometryPose, whose poses SceneGraph hands to
-    MeshcatVisualizer on scene.meshcat (paths under /drake/arms). Sets scene.visualizer,
-    .diagram (named `name`), .context, ._q_port and ._visualizer_context."""
-    to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
-    builder.Connect(
-        to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
-    )
-    scene.visualizer = MeshcatVisualizer.AddToBuilder(
-        builder,
-        scene_graph,
-        scene.meshcat,
-        MeshcatVisualizerParams(
-            prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
-        ),
-    )
-    builder.ExportInput(to_pose.get_input_port(), "q")
-    scene.diagram = builder.Build()
-    scene.diagram.set_name(name)
-    scene.context = scene.diagram.CreateDefaultContext()
-    scene._q_port = scene.diagram.get_input_port(0)
-    scene._visualizer_context = scene.visualizer.GetMyContextFromRoot(scene.context)
+class GeometryError(ValueError):
+    """A log that cannot be drawn; the message names the field."""
 
 
-class ArmScene:
-    """The drawing Diagram of a team on a Meshcat (`self.diagram`, named arm_scene):
+class Scene:
+    """The drawing Diagram of a team on a Meshcat (`self.diagram`, named arm_scene in 2D,
+    spatial_scene in 3D):
 
     .. pydrake_system::
 
@@ -315,82 +119,123 @@ class ArmScene:
 
     q (the team's joint angles, rad) feeds MultibodyPositionToGeometryPose, whose poses
     SceneGraph hands to MeshcatVisualizer (paths under /drake/arms). The MultibodyPlant only
-    holds the geometry and the joints; it is never simulated. publish(t, q) draws a pose."""
+    holds the geometry and the joints (the team's Team.scene_model); it is never simulated.
+    publish(t, q) draws a pose. draw_links=False leaves a planar team's links out (the browser
+    test's control)."""
 
-    def __init__(self, team: PlanarTeam, meshcat: Meshcat, draw_links: bool = True):
+    def __init__(self, team: Team, meshcat: Meshcat, draw_links: bool = True):
         self.team, self.meshcat = team, meshcat
         builder = DiagramBuilder()
         self.scene_graph = scene_graph = builder.AddSystem(SceneGraph())
         scene_graph.set_name("scene_graph")
         # the plant is not in the diagram: MultibodyPositionToGeometryPose keeps a reference
         # and this object keeps the plant alive
-        self.plant = plant = MultibodyPlant(0.0)
-        plant.RegisterAsSourceForSceneGraph(scene_graph)
-        self._add_team(plant, draw_links)
-        plant.Finalize()
-        finish_drawing_diagram(self, builder, scene_graph, plant, "arm_scene")
+        if team.dimension == 3:
+            self.model = spatial_scene.drawing_model(team, scene_graph)
+            self.plant = self.model.plant
+            self._plant_order = np.argsort(self.model.q_index)
+            name = "spatial_scene"
+        else:
+            self.plant = plant = MultibodyPlant(0.0)
+            plant.RegisterAsSourceForSceneGraph(scene_graph)
+            add_planar_geometry(plant, team.scene_model(), draw_links)
+            plant.Finalize()
+            self._plant_order = None
+            name = "arm_scene"
+        self._finish(builder, name)
+        if team.dimension == 3:
+            floor = rgba(spatial_scene.FLOOR_RGBA)
+            meshcat.SetObject(f"{PREFIX}/floor", Box(3.0, 2.0, 0.01), floor)
+            meshcat.SetTransform(f"{PREFIX}/floor", RigidTransform([0.0, 0.0, -0.005]))
+            for path in ("/Grid", "/Axes"):
+                meshcat.SetProperty(path, "visible", False)
 
-    def _add_team(self, plant: MultibodyPlant, draw_links: bool) -> None:
-        team = self.team
-        object_links = set(team.object_links)
-        for i, arm in enumerate(team.arms):
-            colour = ARM_RGBA[i % len(ARM_RGBA)]
-            X_WB = RigidTransform(
-                RotationMatrix.MakeZRotation(arm.base_angle), [arm.base[0], arm.base[1], 0.0]
-            )
-            world = plant.world_body()
-            # a mount under the base, in the plane (fixed to the world)
-            plant.RegisterVisualGeometry(
-                world,
-                RigidTransform([arm.base[0], arm.base[1] - 0.06, -0.01]),
-                Box(0.2, 0.08, THICKNESS),
-                f"arm{i}_mount",
-                _diffuse(MOUNT_RGBA),
-            )
-            parent_frame, X_PJ = world.body_frame(), X_WB
-            for k, length in enumerate(arm.link_lengths):
-                body = plant.AddRigidBody(
-                    f"arm{i}_link{k}",
-                    SpatialInertia.SolidBoxWithMass(1.0, length, LINK_WIDTH, THICKNESS),
-                )
-                frame = plant.AddFrame(
-                    FixedOffsetFrame(f"arm{i}_joint{k}_parent", parent_frame, X_PJ)
-                )
-                plant.AddJoint(
-                    RevoluteJoint(f"arm{i}_joint{k}", frame, body.body_frame(), [0.0, 0.0, 1.0])
-                )
-                held = (i, k) in object_links
-                if draw_links:
-                    plant.RegisterVisualGeometry(
-                        body,
-                        RigidTransform([length / 2, 0.0, 0.0]),
-                        Box(length, OBJECT_WIDTH if held else LINK_WIDTH, THICKNESS),
-                        f"arm{i}_link{k}",
-                        _diffuse(OBJECT_RGBA if held else colour),
-                    )
-                plant.RegisterVisualGeometry(
-                    body,
-                    RigidTransform(),
-                    Cylinder(JOINT_RADIUS, 1.5 * THICKNESS),
-                    f"arm{i}_joint{k}",
-                    _diffuse(JOINT_RGBA),
-                )
-                if team.object_bar and team.object_bar[:2] == (i, k):
-                    _, _, x, y, angle, bar = team.object_bar
-                    plant.RegisterVisualGeometry(
-                        body,
-                        RigidTransform(RotationMatrix.MakeZRotation(angle), [x, y, 0.0]),
-                        Box(bar, OBJECT_WIDTH, THICKNESS),
-                        f"arm{i}_object",
-                        _diffuse(OBJECT_RGBA),
-                    )
-                parent_frame, X_PJ = body.body_frame(), RigidTransform([length, 0.0, 0.0])
+    def _finish(self, builder, name: str) -> None:
+        """Its input port q feeds MultibodyPositionToGeometryPose, whose poses SceneGraph hands
+        to MeshcatVisualizer on self.meshcat (paths under /drake/arms)."""
+        plant, scene_graph = self.plant, self.scene_graph
+        to_pose = builder.AddSystem(MultibodyPositionToGeometryPose(plant))
+        builder.Connect(
+            to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id())
+        )
+        self.visualizer = MeshcatVisualizer.AddToBuilder(
+            builder,
+            scene_graph,
+            self.meshcat,
+            MeshcatVisualizerParams(
+                prefix="arms", role=Role.kIllustration, delete_on_initialization_event=False
+            ),
+        )
+        builder.ExportInput(to_pose.get_input_port(), "q")
+        self.diagram = builder.Build()
+        self.diagram.set_name(name)
+        self.context = self.diagram.CreateDefaultContext()
+        self._q_port = self.diagram.get_input_port(0)
+        self._visualizer_context = self.visualizer.GetMyContextFromRoot(self.context)
 
     def publish(self, t: float, q) -> None:
-        """Draws the team at q (at time t of a recording, when Meshcat is recording)."""
+        """Draws the team at q (team order; at time t of a recording, when Meshcat is
+        recording)."""
+        q = np.asarray(q, float)
         self.context.SetTime(t)
-        self._q_port.FixValue(self.context, np.asarray(q, float))
+        order = self._plant_order
+        self._q_port.FixValue(self.context, q if order is None else q[order])
         self.visualizer.ForcedPublish(self._visualizer_context)
+
+
+def add_planar_geometry(plant: MultibodyPlant, geometry, draw_links: bool = True) -> None:
+    """A planar team's arms (team_base.PlanarGeometry) in `plant`: revolute joints about z, a
+    box per link (the held object's links in its colour), a disc per joint, a mount under
+    each base and the object's bar."""
+    object_links = set(geometry.object_links)
+    for i, ((bx, by, base_angle), lengths) in enumerate(zip(geometry.bases, geometry.lengths)):
+        colour = ARM_RGBA[i % len(ARM_RGBA)]
+        X_WB = RigidTransform(RotationMatrix.MakeZRotation(base_angle), [bx, by, 0.0])
+        world = plant.world_body()
+        # a mount under the base, in the plane (fixed to the world)
+        plant.RegisterVisualGeometry(
+            world,
+            RigidTransform([bx, by - 0.06, -0.01]),
+            Box(0.2, 0.08, THICKNESS),
+            f"arm{i}_mount",
+            _diffuse(MOUNT_RGBA),
+        )
+        parent_frame, X_PJ = world.body_frame(), X_WB
+        for k, length in enumerate(lengths):
+            body = plant.AddRigidBody(
+                f"arm{i}_link{k}",
+                SpatialInertia.SolidBoxWithMass(1.0, length, LINK_WIDTH, THICKNESS),
+            )
+            frame = plant.AddFrame(FixedOffsetFrame(f"arm{i}_joint{k}_parent", parent_frame, X_PJ))
+            plant.AddJoint(
+                RevoluteJoint(f"arm{i}_joint{k}", frame, body.body_frame(), [0.0, 0.0, 1.0])
+            )
+            held = (i, k) in object_links
+            if draw_links:
+                plant.RegisterVisualGeometry(
+                    body,
+                    RigidTransform([length / 2, 0.0, 0.0]),
+                    Box(length, OBJECT_WIDTH if held else LINK_WIDTH, THICKNESS),
+                    f"arm{i}_link{k}",
+                    _diffuse(OBJECT_RGBA if held else colour),
+                )
+            plant.RegisterVisualGeometry(
+                body,
+                RigidTransform(),
+                Cylinder(JOINT_RADIUS, 1.5 * THICKNESS),
+                f"arm{i}_joint{k}",
+                _diffuse(JOINT_RGBA),
+            )
+            if geometry.object_bar and tuple(geometry.object_bar[:2]) == (i, k):
+                _, _, x, y, angle, bar = geometry.object_bar
+                plant.RegisterVisualGeometry(
+                    body,
+                    RigidTransform(RotationMatrix.MakeZRotation(angle), [x, y, 0.0]),
+                    Box(bar, OBJECT_WIDTH, THICKNESS),
+                    f"arm{i}_object",
+                    _diffuse(OBJECT_RGBA),
+                )
+            parent_frame, X_PJ = body.body_frame(), RigidTransform([length, 0.0, 0.0])
 
 
 # ---------------------------------------------------------------- a recording
@@ -485,8 +330,9 @@ def size_arrow(meshcat: Meshcat, path: str, length: float, t: float | None = Non
 
 @dc.dataclass
 class Replay:
-    """What a recording draws, sampled at the logged times: q (team's q, n), the force (2, n)
-    and desired force (2, n) at the grasp in N, the desired object path (2, m) in m."""
+    """What a recording draws, sampled at the logged times: q (team's q, n), the force on the
+    first holding arm and its desired value (dimension, samples) in N, the desired object path
+    (dimension, m) in m."""
 
     times: np.ndarray
     q: np.ndarray
@@ -495,39 +341,34 @@ class Replay:
     desired_path: np.ndarray | None = None
 
     @classmethod
-    def from_log(cls, log, team: PlanarTeam, desired_path=None) -> Replay:
+    def from_log(cls, log, team: Team, desired_path=None) -> Replay:
         """From a trial log: a mapping with the keys of logs/trial_NNNN.npz (times, state,
-        lambda, lambda_desired, q2_desired) or a mm_drake.trials.TrialLog. The desired path is
-        the paper's (paper_desired_path of q2_desired) when not given and the team is the
-        paper's."""
-        get = (
-            log.get
-            if hasattr(log, "get")
-            else lambda name: getattr(log, {"lambda": "lambda_"}.get(name, name), None)
-        )
-        times, state = get("times"), get("state")
-        for name, value in (("times", times), ("state", state)):
-            if value is None:
+        lambda, lambda_desired, q2_desired; TrialLog.arrays). The desired path is the team's
+        object point along Q(0, q2_desired) when not given and the log has q2_desired.
+        GeometryError naming what is missing or misshapen."""
+        for name in ("times", "state"):
+            if name not in log:
                 raise GeometryError(
                     f"log.{name}: missing; a trial log has times, state, "
                     "lambda, lambda_desired and q2_desired"
                 )
-        times, state = np.asarray(times, float), np.asarray(state, float)
-        n = team.num_positions
+        times, state = np.asarray(log["times"], float), np.asarray(log["state"], float)
+        n = team.sizes.joints
         if state.ndim != 2 or state.shape[0] < n or state.shape[1] != times.shape[0]:
             raise GeometryError(
                 f"log.state: must be ({n} positions [+ velocities], "
                 f"{times.shape[0]} samples), got shape {state.shape}"
             )
-        force, desired = (get(name) for name in ("lambda", "lambda_desired"))
-        q2_desired = get("q2_desired")
-        if desired_path is None and q2_desired is not None and team == paper_team():
-            desired_path = paper_desired_path(q2_desired)
+        force, desired = (log.get(name) for name in ("lambda", "lambda_desired"))
+        if desired_path is None and "q2_desired" in log:
+            poses = team.poses_along(np.asarray(log["q2_desired"], float).T)
+            desired_path = np.array([team.object_point(q) for q in poses]).T
+        d = team.dimension
         return cls(
             times,
             state[:n],
-            None if force is None else np.asarray(force, float)[:2],
-            None if desired is None else np.asarray(desired, float)[:2],
+            None if force is None else np.asarray(force, float)[:d],
+            None if desired is None else np.asarray(desired, float)[:d],
             None if desired_path is None else np.asarray(desired_path, float),
         )
 
@@ -545,51 +386,54 @@ class Replay:
         last = len(self.times) - 1
         return index if index[-1] == last else np.append(index, last)
 
-    def view(self, team: PlanarTeam) -> View:
-        """Bounds around every pose drawn, the mounts, the arrows' ends and the path."""
-        points = [np.vstack(team.joint_positions(q)) for q in self.q.T[self.frames()]]
-        points.append(np.array([(arm.base[0], arm.base[1] - 0.1) for arm in team.arms]))
+    def view(self, team: Team) -> View:
+        """A planar team's view: bounds around every pose drawn, the mounts, the arrows' ends
+        and the path."""
+        frames = self.q.T[self.frames()]
+        points = [np.vstack(team.arm_points(q)) for q in frames]
+        points.append(np.array([(x, y - 0.1) for x, y, _ in team.scene_model().bases]))
         if self.desired_path is not None:
             points.append(self.desired_path.T)
         for force in (self.force, self.desired_force):
-            if force is not None and team.holders:
-                grasps = np.array([team.grasp(q) for q in self.q.T[self.frames()]])
+            if force is not None:
+                grasps = np.array([team.grasp_point(q) for q in frames])
                 points.append(grasps + FORCE_SCALE * force.T[self.frames()])
         return view_of(np.vstack(points))
 
 
-def record(scene: ArmScene, replay: Replay, fps: float = FPS, set_camera: bool = True) -> View:
+def record(scene: Scene, replay: Replay, fps: float = FPS, set_camera: bool = True):
     """Replays `replay` on the scene's Meshcat as its recording (replacing any earlier one) and
-    (with set_camera) sets the planar view; returns the view. The scene shows the first pose
-    before the recording plays and the last once it has played."""
+    (with set_camera) sets the view: a planar team's from above (returned), a spatial team's
+    perspective camera (None returned). The scene shows the first pose before the recording
+    plays and the last once it has played."""
     meshcat, team = scene.meshcat, scene.team
+    planar = team.dimension == 2
     frames = replay.frames(fps)
     rate = 1.0 / (replay.stride(fps) * replay.sample_period())  # plays in real time
     arrows = []
-    if team.holders:
-        if replay.desired_force is not None:
-            arrows.append(
-                (
-                    f"{PREFIX}/desired_force",
-                    replay.desired_force,
-                    rgba(DESIRED_FORCE_RGBA),
-                    ARROW_Z - 0.02,
-                )
-            )
-        if replay.force is not None:
-            arrows.append((f"{PREFIX}/force", replay.force, rgba(FORCE_RGBA), ARROW_Z))
+    if replay.desired_force is not None:
+        arrows.append(
+            (f"{PREFIX}/desired_force", replay.desired_force, rgba(DESIRED_FORCE_RGBA), -0.02)
+        )
+    if replay.force is not None:
+        arrows.append((f"{PREFIX}/force", replay.force, rgba(FORCE_RGBA), 0.0))
     for path, _, colour, _ in arrows:
         add_arrow(meshcat, path, colour)
-    if replay.desired_path is not None:
+    if replay.desired_path is not None and planar:
         vertices, faces = ribbon(replay.desired_path, PATH_WIDTH)
         meshcat.SetTriangleMesh(f"{PREFIX}/desired_path", vertices, faces, rgba(PATH_RGBA))
+    elif replay.desired_path is not None:
+        meshcat.SetLine(f"{PREFIX}/desired_path", replay.desired_path, 3.0, rgba(PATH_RGBA))
 
     def draw(index, t):
         q = replay.q[:, index]
         scene.publish(t, q)
-        grasp = team.grasp(q)
-        for path, force, _, z in arrows:
-            _set_arrow(meshcat, path, grasp, FORCE_SCALE * force[:, index], t, z)
+        grasp = team.grasp_point(q)
+        for path, force, _, dz in arrows:
+            if planar:
+                _set_arrow(meshcat, path, grasp, FORCE_SCALE * force[:, index], t, ARROW_Z + dz)
+            else:
+                set_arrow(meshcat, path, grasp, spatial_scene.FORCE_SCALE * force[:, index], t)
 
     meshcat.DeleteRecording()
     draw(frames[0], 0.0)  # the pose before the recording plays
@@ -598,10 +442,23 @@ def record(scene: ArmScene, replay: Replay, fps: float = FPS, set_camera: bool =
         draw(index, (frame + 0.5) / rate)  # mid-frame: the frame number floors to `frame`
     meshcat.StopRecording()
     meshcat.PublishRecording()
+    if not planar:
+        if set_camera:  # the live view sets it once: a viewer's own camera is kept
+            meshcat.SetCameraPose(*spatial_scene.CAMERA)
+        return None
     view = replay.view(team)
     if set_camera:
         set_view(meshcat, view)
     return view
+
+
+def set_arrow(meshcat: Meshcat, path: str, origin, vector, t: float | None = None) -> None:
+    """The arrow at `path` (add_arrow) from `origin` along `vector` (m, 3D)."""
+    vector = np.asarray(vector, float)
+    length = float(np.linalg.norm(vector))
+    R = RotationMatrix.MakeFromOneVector(vector / length, 2) if length > 1e-9 else RotationMatrix()
+    meshcat.SetTransform(path, RigidTransform(R, np.asarray(origin, float)), t)
+    size_arrow(meshcat, path, length, t)
 
 
 def offline_meshcat() -> Meshcat:
@@ -620,13 +477,11 @@ def offline_meshcat() -> Meshcat:
         logger.setLevel(level)
 
 
-def recording_html(
-    replay: Replay, team: PlanarTeam | None = None, draw_links: bool = True
-) -> tuple[str, View]:
-    """One self-contained HTML page of the recording, and its view."""
-    team = team if team is not None else paper_team()
+def recording_html(replay: Replay, team: Team | None = None, draw_links: bool = True):
+    """One self-contained HTML page of the recording, and its view (None in 3D)."""
+    team = team if team is not None else PAPER_TEAM
     meshcat = offline_meshcat()
-    scene = ArmScene(team, meshcat, draw_links=draw_links)
+    scene = Scene(team, meshcat, draw_links=draw_links)
     view = record(scene, replay)
     return meshcat.StaticHtml(), view
 
@@ -635,39 +490,30 @@ def recording_path(results_dir, trial: int) -> pathlib.Path:
     return pathlib.Path(results_dir) / "figures" / f"trial_{trial:04d}.html"
 
 
-def logged_trials(results_dir) -> dict[int, pathlib.Path]:
-    """The kept trials' logs: {trial: results_dir/logs/trial_NNNN.npz}."""
-    found = {}
-    for path in sorted((pathlib.Path(results_dir) / "logs").glob("trial_*.npz")):
-        if match := re.fullmatch(r"trial_(\d+)\.npz", path.name):
-            found[int(match.group(1))] = path
-    return found
-
-
 def write_recording(
-    results_dir, trial: int, team: PlanarTeam | None = None, desired_path=None
+    results_dir, trial: int, team: Team | None = None, desired_path=None, log_path=None
 ) -> pathlib.Path:
-    """results_dir/figures/trial_NNNN.html from logs/trial_NNNN.npz; returns its path.
-    desired_path: a function of the log's times giving the desired object path (2, samples)
-    (default: the paper's pair's)."""
-    log_path = pathlib.Path(results_dir) / "logs" / f"trial_{trial:04d}.npz"
-    if not log_path.exists():
+    """results_dir/figures/trial_NNNN.html from logs/trial_NNNN.npz (read by
+    results.read_log); returns its path. desired_path: a function of the log's times giving
+    the desired object path (dimension, samples) (default: the team's object point along
+    q2_desired); team: default the paper's pair."""
+    team = team if team is not None else PAPER_TEAM
+    if log_path is None:
+        log_path = results.kept_logs(results_dir).get(trial)
+    if log_path is None:
         raise FileNotFoundError(
-            f"{log_path}: no log of trial {trial} (only kept trials have "
-            "one: keep_logs and the last)"
+            f"{pathlib.Path(results_dir) / 'logs' / f'trial_{trial:04d}.npz'}: no log of trial "
+            f"{trial} (only kept trials have one: keep_logs and the last)"
         )
-    team = team if team is not None else paper_team()
-    with np.load(log_path) as data:
-        log = {name: data[name] for name in data.files}
+    log = results.read_log(log_path)
     try:
-        path_points = (
-            desired_path(log["times"]) if desired_path is not None and "times" in log else None
+        # checked before a Meshcat exists: an error's traceback would hold it past this call,
+        # and a Meshcat freed by the garbage collector on another thread aborts the process
+        replay = Replay.from_log(
+            log, team, desired_path(log["times"]) if desired_path is not None else None
         )
-        replay = Replay.from_log(log, team, path_points)
     except GeometryError as error:
-        from .results import ResultsError
-
-        raise ResultsError(f"{log_path}: {error}") from None
+        raise results.ResultsError(f"{log_path}: {error}") from None
     html, _ = recording_html(replay, team)
     path = recording_path(results_dir, trial)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -678,13 +524,15 @@ def write_recording(
 
 
 def write_recordings(
-    results_dir, trials=None, team: PlanarTeam | None = None, desired_path=None
+    results_dir, team: Team | None = None, desired_path=None, trials=None
 ) -> list[pathlib.Path]:
     """A recording for each kept trial (default: every log in results_dir/logs); returns the
     paths written."""
-    logs = logged_trials(results_dir)
+    logs = results.kept_logs(results_dir)
     trials = sorted(logs) if trials is None else list(trials)
-    return [write_recording(results_dir, trial, team, desired_path) for trial in trials]
+    return [
+        write_recording(results_dir, trial, team, desired_path, logs.get(trial)) for trial in trials
+    ]
 
 
 # ---------------------------------------------------------------- the live view
@@ -699,23 +547,20 @@ class LiveView:
     offered if it was skipped. Nothing is added to the simulated diagram, so the trials run as
     fast as without the view. The view lives as long as the process (`wait()`).
 
-    `team`: the planar drawing geometry (default: the paper's pair; `drawing_team` of any
-    planar team); `desired_path`: a function of a log's times giving the desired object path,
-    (2 or 3, samples), computed once per trial length. A spatial team's view is
-    mm_drake.spatial_scene.SpatialLiveView."""
-
-    spatial = None  # the spatial team drawn (SpatialLiveView: its team)
+    `team`: the team drawn, in 2D or 3D (default: the paper's pair); `desired_path`: a
+    function of a log's times giving the desired object path, (dimension, samples), computed
+    once per trial length. A log is a TrialLog or the arrays of logs/trial_NNNN.npz."""
 
     def __init__(
         self,
-        team: PlanarTeam | None = None,
+        team: Team | None = None,
         port: int | None = None,
         clock=time.monotonic,
         desired_path=None,
     ):
         from .config import ConfigError
 
-        self.team = team if team is not None else paper_team()
+        self.team = team if team is not None else PAPER_TEAM
         self._desired_path, self._paths = desired_path, {}
         try:
             self.meshcat = Meshcat(
@@ -723,7 +568,7 @@ class LiveView:
             )
         except RuntimeError as error:
             raise ConfigError(f"--meshcat: could not start a Meshcat server: {error}") from None
-        self.scene = self._make_scene()
+        self.scene = Scene(self.team, self.meshcat)
         self._clock = clock
         self._free_at = -math.inf
         self._pending = None
@@ -741,16 +586,11 @@ class LiveView:
         self.show(trial, log)
         return True
 
-    def _make_scene(self):
-        return ArmScene(self.team, self.meshcat)
-
-    def _draw(self, log, desired_path) -> None:
-        replay = Replay.from_log(log, self.team, desired_path)
-        record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
-
     def show(self, trial: int, log) -> None:
-        times = np.asarray(log["times"] if hasattr(log, "get") else log.times, float)
-        self._draw(log, self._desired(times))
+        arrays = log.arrays() if isinstance(log, TrialLog) else log
+        times = np.asarray(arrays["times"], float)
+        replay = Replay.from_log(arrays, self.team, self._desired(times))
+        record(self.scene, replay, set_camera=not self.shown)  # a viewer's zoom is kept
         self._pending = None
         self.shown.append(trial)
         self._free_at = self._clock() + float(times[-1] - times[0])

@@ -4,9 +4,9 @@ the baseline that its speed is measured against (scripts/benchmark.py --end-to-e
 What a researcher writes without Drake: one state vector (q, qdot, the Kalman estimator's
 (v_hat, a_hat), the network's Theta), one derivative function that follows the equations in
 matrix form, and fixed-step RK4 at the configured step. Nothing of the package's math is used
-(kinematics, dynamics, constrained, control_law, network's forward pass and backpropagation,
-the Drake systems): only the config, Table I and the arm geometry, and the network's initial
-Theta (so that both loops start from the same weights).
+(kinematics, dynamics, appendix_g, closed_chain, the teams, network's forward pass and
+backpropagation, the Drake systems): only the config, Table I and the arm geometry, and the
+network's initial Theta (so that both loops start from the same weights).
 
 One derivative evaluation at (t, X):
   1. the desired task (section 6): q2^d, q2dot^d, q2ddot^d, lambda^d on third-order

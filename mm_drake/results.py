@@ -161,6 +161,24 @@ def load_log(path, required=LOG_ARRAYS) -> dict:
     return arrays
 
 
+# ---- the kept logs, as the recordings read them (mm_drake.meshcat_scene)
+
+
+def kept_logs(results_dir) -> dict[int, pathlib.Path]:
+    """The kept trials' logs: {trial: results_dir/logs/trial_NNNN.npz}, in trial order."""
+    found = {}
+    for path in sorted((pathlib.Path(results_dir) / "logs").glob("trial_*.npz")):
+        if match := re.fullmatch(r"trial_(\d+)\.npz", path.name):
+            found[int(match.group(1))] = path
+    return dict(sorted(found.items()))
+
+
+def read_log(path) -> dict:
+    """The arrays of a kept log (load_log) whatever its compensator: what a recording draws
+    (times, state, lambda, lambda_desired, q2_desired) is checked by the drawing."""
+    return load_log(path, required=())
+
+
 def read_saved_config(path) -> Config:
     """The config.yaml of a results directory (the whole config as Config.to_yaml wrote it),
     validated; ResultsError naming what is wrong: missing, unreadable, not YAML, a field missing

@@ -11,12 +11,10 @@
 
 from __future__ import annotations
 
-import dataclasses as dc
-
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
-from .parameters import LINK_LENGTHS, ModelParameters, ThreeLinkParameters, TwoLinkParameters
+from .parameters import with_payload  # noqa: F401 (re-exported)
 
 FRICTION_SMOOTHING = 0.01  # rad/s: tanh replaces sign(qdot) below this speed
 
@@ -30,24 +28,6 @@ def friction_torque(qdot, viscous, coulomb, smoothing: float = FRICTION_SMOOTHIN
 def friction_scale(trial: int, growth: float) -> float:
     """Friction coefficients at trial p are (1 + growth (p - 1)) times those of trial 1."""
     return 1.0 + growth * (trial - 1)
-
-
-def with_payload(params: ModelParameters, mass: float) -> ModelParameters:
-    """The parameters with a point mass at the common tip, half on each arm's last link (at its
-    end: 0.5 m from robot 1's third joint and from robot 2's second joint)."""
-    (l1, l2, l3), (k1, k2) = LINK_LENGTHS
-    m1, m2 = 0.5 * mass, 0.5 * mass
-    a, b = params.three_link, params.two_link
-    three = ThreeLinkParameters(
-        c1=a.c1 + m1 * l3 * l3,
-        c2=a.c2 + m1 * l2 * l3,
-        c3=a.c3 + m1 * l1 * l3,
-        c4=a.c4 + m1 * l2 * l2,
-        c5=a.c5 + m1 * l1 * l2,
-        c6=a.c6 + m1 * l1 * l1,
-    )
-    two = TwoLinkParameters(c4=b.c4 + m2 * k2 * k2, c5=b.c5 + m2 * k1 * k2, c6=b.c6 + m2 * k1 * k1)
-    return dc.replace(params, three_link=three, two_link=two)
 
 
 class JointFriction(LeafSystem):

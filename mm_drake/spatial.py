@@ -67,7 +67,7 @@ from .spatial_description import (
     SpatialDescription,
     load_spatial_description,
 )
-from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, NewtonTeam, shown_degrees
+from .team_base import NewtonTeam, newton_method, shown_degrees
 
 INERTIAL_SIZE = 10  # per body: mass, com (3), central inertia (6)
 GRASP_ROWS = 6  # per holding arm: position (3), orientation (3)
@@ -298,12 +298,18 @@ def spatial_inertia(values) -> SpatialInertia:
 # ---------------------------------------------------------------- the team
 
 
+def _closure(q, team) -> tuple:
+    """(phi, J) of `team` (a SpatialTeam) at q: Newton's kernel (team_base.newton_method)."""
+    return team.residual_and_jacobian(q)
+
+
 class SpatialTeam(NewtonTeam):
     """A team of arms in 3D from model files: the methods PlanarTeam offers the systems
     (mm_drake.team_systems), on a MultibodyPlant calculator (see the module's docstring)."""
 
-    spatial = True
+    dimension = 3
     object_label = "box"
+    _newton = staticmethod(newton_method(_closure, np.linalg.solve))
 
     def __init__(self, description: SpatialDescription):
         d = description
@@ -331,6 +337,7 @@ class SpatialTeam(NewtonTeam):
         self.solution_layout = solution_layout(self.sizes)
         self._independent = np.array(self.independent, np.int64)
         self._dependent = np.array(self.dependent, np.int64)
+        self._newton_data = self
         self._order = model.q_index
         self._identity = bool(np.array_equal(model.q_index, np.arange(n)))
         self._grasps = tuple(model.arms[h].grasp for h in model.holders)
@@ -556,32 +563,6 @@ class SpatialTeam(NewtonTeam):
         return (self._plant.CalcKineticEnergy(context), self._plant.CalcPotentialEnergy(context))
 
     # ---- closing the chain
-    def solve_closure(self, q2, guess) -> np.ndarray:
-        """Q(0, q2) by Newton's method from `guess` (n), each step halved until |phi| falls;
-        PoseError when it does not converge."""
-        q = np.array(guess, float)
-        q[self._independent] = q2
-        dependent = self._dependent
-        phi, J = self.residual_and_jacobian(q)
-        size = np.abs(phi).max()
-        for _ in range(NEWTON_ITERATIONS):
-            if size <= NEWTON_TOLERANCE:
-                return q
-            delta = np.linalg.solve(J[:, dependent], phi)
-            scale = 1.0
-            for _ in range(30):
-                trial = q.copy()
-                trial[dependent] -= scale * delta
-                phi_t, J_t = self.residual_and_jacobian(trial)
-                size_t = np.abs(phi_t).max()
-                if size_t < size or size_t <= NEWTON_TOLERANCE:
-                    break
-                scale *= 0.5
-            q, phi, J, size = trial, phi_t, J_t, size_t
-        if size <= NEWTON_TOLERANCE and np.isfinite(q).all():
-            return q
-        raise self.not_closed(q2, size)
-
     def check_pose(self, q2, guess=None) -> np.ndarray:
         """Q(0, q2) within the models' joint limits and away from singular poses."""
         q = self.solve_closure(q2, self.start if guess is None else guess)
@@ -623,6 +604,17 @@ class SpatialTeam(NewtonTeam):
                 )
             )
         return points
+
+    def grasp_point(self, q) -> np.ndarray:
+        """The grasp frame's origin of the first holding arm (x, y, z) in m."""
+        context = self._kinematic_context
+        self._set(context, q)
+        grasp = self.model.arms[self.model.holders[0]].grasp
+        return grasp.CalcPoseInWorld(context).translation().copy()
+
+    def scene_model(self) -> SpatialDescription:
+        """The description: the viewer parses its model files again, with their geometry."""
+        return self.description
 
     def drawing(self, q):
         """Each arm's joint points, then the grasp points through the object (3D)."""

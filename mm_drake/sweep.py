@@ -380,7 +380,7 @@ def summarise(result: dict) -> dict:
 
 def run_sweep(
     path, out_dir, workers: int | None = None, scheduler: str | None = None, progress=print
-) -> list[dict]:
+) -> tuple[list[dict], list[dict]]:
     """Runs every task of the sweep file on Dask (a local cluster of `workers` processes, or
     the scheduler at `scheduler`) and writes the tables; returns (results, summary). A task
     whose workers all died is in the tables as failed, with the trials it finished."""

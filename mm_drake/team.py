@@ -18,16 +18,26 @@ from . import appendix_g, closed_chain, kinematics, planar
 from .description import TeamDescription, load_description
 from .dynamics import parameter_constants
 from .layout import PAPER, Sizes
-from .parameters import BASE_POSITIONS, TABLE_I_ESTIMATED, TABLE_I_TRUE
+from .parameters import (
+    BASE_POSITIONS,
+    LINK_LENGTHS,
+    TABLE_I_ESTIMATED,
+    TABLE_I_TRUE,
+    ModelParameters,
+    with_payload,
+)
 from .team_base import (  # noqa: F401 (re-exported)
     NEWTON_ITERATIONS,
     NEWTON_TOLERANCE,
+    OBJECT_WIDTH,
     OMEGA_SINGULAR_MARGIN,
     SINGULAR_MARGIN,
     SINGULAR_VALUE,
     NewtonTeam,
     PathError,
+    PlanarGeometry,
     Team,
+    newton_method,
 )
 
 # ---------------------------------------------------------------- the paper's pair
@@ -36,23 +46,39 @@ from .team_base import (  # noqa: F401 (re-exported)
 class PaperTeam(Team):
     """The paper's 3-link and 2-link arms in Appendix G's closed form (kinematics, dynamics;
     mm_drake.appendix_g). Its parameters are the 9 lumped constants of Table I
-    (dynamics.parameter_constants)."""
+    (dynamics.parameter_constants): `true` and `nominal` (Table I's "True" and "Estimated"
+    unless given)."""
 
     name = "paper"
     sizes = PAPER
     independent = (3, 4)
     dependent = (0, 1, 2)
     joint_names = ("q11", "q12", "q13", "q21", "q22")
-    true_parameters = np.array(parameter_constants(TABLE_I_TRUE))
-    nominal_parameters = np.array(parameter_constants(TABLE_I_ESTIMATED))
     start = kinematics.closed_chain_pose(np.radians([90.0, 30.0]))
 
-    def closed_chain_pose(self, q2) -> np.ndarray:
-        return kinematics.closed_chain_pose(q2)
+    def __init__(
+        self, true: ModelParameters = TABLE_I_TRUE, nominal: ModelParameters = TABLE_I_ESTIMATED
+    ):
+        self.tables = (true, nominal)
+        self.true_parameters = np.array(parameter_constants(true))
+        self.nominal_parameters = np.array(parameter_constants(nominal))
+
+    def with_tables(self, true, nominal) -> PaperTeam:
+        return self if (true, nominal) == self.tables else PaperTeam(true, nominal)
+
+    def parameters(self, payload: float = 0.0) -> np.ndarray:
+        """The true constants with a point mass `payload` (kg) at the common tip
+        (parameters.with_payload)."""
+        true = self.tables[0]
+        return np.array(parameter_constants(with_payload(true, payload) if payload else true))
 
     def solve_closure(self, q2, guess=None) -> np.ndarray:
-        """Q(0, q2) by the analytic inverse kinematics (on the initial pose's elbow branch)."""
+        """Q(0, q2) by the analytic inverse kinematics (on the initial pose's elbow branch;
+        `guess` is not used)."""
         return kinematics.closed_chain_pose(q2)
+
+    def check_pose(self, q2, guess=None) -> np.ndarray:
+        return np.concatenate([kinematics.omega(q2, singular_margin=SINGULAR_MARGIN), q2])
 
     def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
         return appendix_g.plant_solution(q, qdot, tau, G, params, stabilization)
@@ -61,8 +87,8 @@ class PaperTeam(Team):
         return appendix_g.plant_outputs(x, tau, G, params, stabilization)
 
     def controller_model(self, x, r, v, guess, params, gains):
-        """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x; PoseError where Omega
-        does not exist (the analytic inverse kinematics; `guess` is not used)."""
+        """(None, tau_ff, G, M~, J1) of eq. (6) at the state x; PoseError where Omega does not
+        exist (the analytic inverse kinematics; `guess` is not used)."""
         kp, kv, kf = gains
         status, tau, G, Mr, J1 = appendix_g.controller_model(
             x, r, v, params, kp, kv, kf, OMEGA_SINGULAR_MARGIN
@@ -77,17 +103,21 @@ class PaperTeam(Team):
     def residual(self, q) -> np.ndarray:
         return np.array(kinematics.constraint_values(np.asarray(q, float)))
 
+    def residual_and_jacobian(self, q):
+        return self.residual(q), kinematics.constraint_jacobian(q)
+
     def manifold_model(self, q, q2dot, params):
         return appendix_g.manifold_model(q, np.asarray(q2dot, float), params)
-
-    def check_pose(self, q2) -> np.ndarray:
-        return np.concatenate([kinematics.omega(q2, singular_margin=SINGULAR_MARGIN), q2])
 
     def arm_points(self, q) -> list[np.ndarray]:
         return list(kinematics.joint_positions(q))
 
     def object_point(self, q) -> np.ndarray:
         return kinematics.tip_positions(q)[0]
+
+    def grasp_point(self, q) -> np.ndarray:
+        """Robot 2's tip (at a closed pose, robot 1's too)."""
+        return kinematics.joint_positions(q)[1][-1]
 
     arm_labels = ("robot 1 (3 links)", "robot 2 (2 links)")
     object_label = "common link"
@@ -98,41 +128,28 @@ class PaperTeam(Team):
         arm1, arm2 = kinematics.joint_positions(q)
         return [(arm1[:3], 0), (arm2[:2], 1), (np.array([arm1[2], arm2[1]]), None)]
 
+    def scene_model(self) -> PlanarGeometry:
+        """Section 6's pair: robot 1 (links 1, 1, 0.5 m) at (0, 0), robot 2 (1, 0.5 m) at
+        (1, 0); the two last links are the common link; the force at robot 2's tip."""
+        return PlanarGeometry(
+            bases=tuple((float(x), float(y), 0.0) for x, y in BASE_POSITIONS),
+            lengths=LINK_LENGTHS,
+            force_arm=1,
+            object_links=tuple((i, len(lengths) - 1) for i, lengths in enumerate(LINK_LENGTHS)),
+        )
+
 
 # ---------------------------------------------------------------- planar teams
 
 
 @numba.njit(cache=True)
-def _newton(q2, guess, dependent, independent, kin, tolerance, iterations):
-    """(q, iterations used or -1 when it did not converge): the dependent joints that close the
-    chain at q2, by Newton's method from `guess`, each step halved until |phi| falls; kin: the
-    team's planar.TeamKinematics."""
-    q = guess.copy()
-    for c in range(independent.shape[0]):
-        q[independent[c]] = q2[c]
-    m = dependent.shape[0]
+def _closure(q, kin):
+    """(phi, J) of a planar team at q (kin: its planar.TeamKinematics)."""
     phi, J, _ = planar.closure_terms(q, q, kin)
-    size = np.abs(phi).max()
-    for step in range(iterations):
-        if size <= tolerance:
-            return q, step
-        J1 = np.empty((m, m))
-        for r in range(m):
-            for c in range(m):
-                J1[r, c] = J[r, dependent[c]]
-        delta = closed_chain.solve(J1, phi)
-        scale = 1.0
-        for _ in range(30):
-            trial = q.copy()
-            for c in range(m):
-                trial[dependent[c]] -= scale * delta[c]
-            phi_t, J_t, _ = planar.closure_terms(trial, trial, kin)
-            size_t = np.abs(phi_t).max()
-            if size_t < size or size_t <= tolerance:
-                break
-            scale *= 0.5
-        q, phi, J, size = trial, phi_t, J_t, size_t
-    return q, -1 if size > tolerance else iterations
+    return phi, J
+
+
+_planar_newton = newton_method(_closure, closed_chain.solve)
 
 
 @numba.njit(cache=True)
@@ -173,7 +190,7 @@ def _controller_model(
     for c in range(k):
         q2[c] = x[independent[c]]
         q2dot[c] = x[n + independent[c]]
-    q, used = _newton(q2, guess, dependent, independent, kin, tolerance, iterations)
+    q, used = _planar_newton(q2, guess, dependent, independent, kin, tolerance, iterations)
     if used < 0:
         empty = np.empty((0, 0))
         return used, q, np.empty(0), empty, empty, empty
@@ -186,7 +203,9 @@ def _controller_model(
 
 class PlanarTeam(NewtonTeam):
     """A planar team from a description: kinematics and dynamics of planar.py, the equations
-    of closed_chain.py, all compiled."""
+    of closed_chain.py, all compiled (Newton's method too: team_base.newton_method)."""
+
+    _newton = staticmethod(_planar_newton)
 
     def __init__(self, description: TeamDescription):
         d = description
@@ -223,6 +242,7 @@ class PlanarTeam(NewtonTeam):
         self.joint_names = tuple(d.joint_names)
         self._independent = np.array(self.independent, np.int64)
         self._dependent = np.array(self.dependent, np.int64)
+        self._newton_data = self.kinematics
         self.start = np.radians(np.concatenate([a.start_deg for a in d.arms]))
         self.true_parameters = self.parameters(payload=0.0)
         self.nominal_parameters = self._nominal_parameters()
@@ -367,23 +387,6 @@ class PlanarTeam(NewtonTeam):
             k,
         )[0]
 
-    def solve_closure(self, q2, guess) -> np.ndarray:
-        """Q(0, q2) by Newton from `guess` (n); PoseError when it does not converge."""
-        k = self.kinematics
-        q2 = np.asarray(q2, float)
-        q, used = _newton(
-            q2,
-            np.asarray(guess, float),
-            self._dependent,
-            self._independent,
-            k,
-            NEWTON_TOLERANCE,
-            NEWTON_ITERATIONS,
-        )
-        if used < 0 or not np.isfinite(q).all():
-            raise self.not_closed(q2, np.abs(self.residual(q)).max())
-        return q
-
     def check_pose(self, q2, guess=None) -> np.ndarray:
         q = self.solve_closure(q2, self.start if guess is None else guess)
         self.check_not_singular(q, q2)
@@ -440,6 +443,40 @@ class PlanarTeam(NewtonTeam):
         order = sorted(range(len(grasps)), key=lambda i: grasps[i].position[0])
         tips = np.array([arms[names.index(grasps[i].arm)][-1] for i in order])
         return [(points, index) for index, points in enumerate(arms)] + [(tips, None)]
+
+    def grasp_point(self, q) -> np.ndarray:
+        """The tip of the arm whose constraint comes first in lambda (grasp 1's)."""
+        return self.arm_points(q)[int(self.kinematics.holders[0])][-1]
+
+    def scene_model(self) -> PlanarGeometry:
+        """The arms, and the object as a bar through its grasps on the carrying arm's last
+        link; the force at the tip of the arm whose constraint comes first in lambda."""
+        d, k = self.description, self.kinematics
+        grasps = d.object.grasps
+        xs = [g.position[0] for g in grasps]
+        g0 = grasps[0]
+        # the bar's centre and axis in the object frame, then in the carrier's last-link
+        # frame: link -> tip (l, 0) -> object (grasp 0 inverted)
+        centre = ((min(xs) + max(xs)) / 2, float(np.mean([g.position[1] for g in grasps])))
+        c, s = math.cos(math.radians(g0.angle_deg)), math.sin(math.radians(g0.angle_deg))
+        dx, dy = centre[0] - g0.position[0], centre[1] - g0.position[1]
+        x, y = c * dx + s * dy, -s * dx + c * dy
+        carrier = int(k.carrier)
+        lengths = tuple(tuple(link.length for link in a.links) for a in d.arms)
+        bar = (
+            carrier,
+            len(lengths[carrier]) - 1,
+            lengths[carrier][-1] + x,
+            y,
+            -math.radians(g0.angle_deg),
+            max(xs) - min(xs) + 2 * OBJECT_WIDTH,
+        )
+        return PlanarGeometry(
+            bases=tuple((*a.base, math.radians(a.base_angle_deg)) for a in d.arms),
+            lengths=lengths,
+            force_arm=int(k.holders[0]),
+            object_bar=bar,
+        )
 
     def tips(self, q) -> np.ndarray:
         """(N, 3): each arm's tip x, y, angle."""

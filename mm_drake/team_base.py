@@ -1,12 +1,18 @@
-"""What the diagram, the runner and the figures need of a cooperative system (`Team`), and the
-tolerances of closing its chain; the systems themselves are in mm_drake.team (the paper's pair,
-planar teams) and mm_drake.spatial (arms from model files)."""
+"""Team: the one seam between a cooperative system and everything that runs or draws it (the
+plant and the controller of mm_drake.team_systems, the diagram, the runner, the figures and the
+viewers); the tolerances of closing its chain; Newton's method, written once.
+
+The implementations: the paper's pair in Appendix G's closed form and any planar team from a
+description (mm_drake.team), arms in 3D from model files (mm_drake.spatial)."""
 
 from __future__ import annotations
 
+import abc
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numba.extending import register_jitable
 
 from .kinematics import PoseError
 from .layout import Sizes
@@ -19,6 +25,7 @@ NEWTON_ITERATIONS = 50
 SINGULAR_MARGIN = 1e-3
 SINGULAR_VALUE = 1e-2
 OMEGA_SINGULAR_MARGIN = 1e-6  # at run time: where Omega's derivative stops existing
+OBJECT_WIDTH = 0.09  # m: the viewer's held object (a planar team's bar overhangs its grasps by it)
 
 
 class PathError(PoseError):
@@ -29,14 +36,46 @@ class PathError(PoseError):
         self.index = index
 
 
-class Team:
-    """What the diagram, the runner and the figures need of a cooperative system."""
+class PlanarGeometry(NamedTuple):
+    """What the 2D viewer builds its drawing plant from (mm_drake.meshcat_scene): each arm's
+    base (x, y in m, angle in rad) and link lengths (m); the links drawn as the held object
+    ((arm, link), 0-based: the paper's common link); a held object that is a body of its own,
+    (arm, link, x, y, angle, length): a bar of that length (m) centred at (x, y) (m) and turned
+    by angle (rad) in that link's frame; and the arm at whose tip the force lambda (its first
+    two components) is drawn."""
+
+    bases: tuple  # ((x, y, angle), ...) per arm
+    lengths: tuple  # ((l_0, l_1, ...), ...) per arm
+    force_arm: int
+    object_links: tuple = ()
+    object_bar: tuple = ()
+
+
+class Team(abc.ABC):
+    """What the plant, the controller, the diagram, the runner, the figures and the viewers
+    need of a cooperative system. Attributes every team sets:
+
+    - ``name``; ``sizes`` (layout.Sizes: n joints, m constraints, k independent joints);
+      ``independent`` and ``dependent`` (the indices of q2 and q1 in q); ``joint_names``;
+    - ``start``: the pose (n, rad) Newton's first guess is (a closed pose);
+    - ``true_parameters`` and ``nominal_parameters``: the plant's numeric parameter and the
+      controller's model (the paper's pair: Table I "True" and "Estimated");
+    - ``dimension``: 2 (planar teams, drawn in the x-y plane) or 3;
+    - ``arm_labels``, ``object_label``, ``bases``: the figures' legend and ground.
+    """
 
     name: str
     sizes: Sizes
     independent: tuple  # indices of q2 in q
     dependent: tuple  # indices of q1 in q
     joint_names: tuple
+    start: np.ndarray
+    true_parameters: np.ndarray
+    nominal_parameters: np.ndarray
+    dimension: int = 2
+    arm_labels: tuple = ()
+    object_label = "held object"
+    bases: tuple = ()
 
     @property
     def q2_state(self) -> tuple:
@@ -47,79 +86,173 @@ class Team:
     def q2dot_state(self) -> tuple:
         return tuple(self.sizes.joints + j for j in self.independent)
 
-    def closed_chain_pose(self, q2) -> np.ndarray:
-        """Q(0, q2): the whole pose with the dependent joints closing the chain. Raises
-        PoseError where that is not possible."""
-        raise NotImplementedError
+    # ---- parameters
+    @abc.abstractmethod
+    def parameters(self, payload: float = 0.0) -> np.ndarray:
+        """The true parameters with a point mass `payload` (kg) at the held object."""
 
-    def check_pose(self, q2) -> np.ndarray:
-        """Q(0, q2) away from singular poses; PoseError otherwise."""
-        raise NotImplementedError
+    def with_tables(self, true, nominal) -> Team:
+        """This team with the paper's parameter tables `true` and `nominal`
+        (parameters.ModelParameters: a config's plant_parameters and controller_parameters).
+        Only the paper's pair is described by them; any other team has its parameters from its
+        description and returns itself."""
+        return self
 
-    def check_path(self, path) -> None:
-        """Every q2 of `path` (in order) can be taken; PathError naming the first that cannot."""
-        for index, q2 in enumerate(path):
-            try:
-                self.check_pose(q2)
-            except PoseError as error:
-                raise PathError(index, str(error)) from None
-
-    def arm_points(self, q) -> list[np.ndarray]:
-        """Per arm, (links + 1, 2): base, joints, tip (m), for drawing."""
-        raise NotImplementedError
-
-    def object_point(self, q) -> np.ndarray:
-        """The held object's reference point (x, y), whose path the figures draw."""
-        raise NotImplementedError
-
-    def drawing(self, q) -> list[tuple[np.ndarray, int | None]]:
-        """What a figure draws at q: (points (p, 2), arm index, or None for the held object)."""
-        raise NotImplementedError
-
-    arm_labels: tuple = ()
-    object_label = "held object"
-    bases: tuple = ()
-
-    def poses_along(self, path) -> list[np.ndarray]:
-        """Q(0, q2) at each q2 of `path`, in order."""
-        return [self.closed_chain_pose(q2) for q2 in path]
-
-    def force_units(self) -> tuple:
-        """The unit of each multiplier: per grasp constraint x, y force (N), moment (N m)."""
-        return ("N", "N", "N m") * (self.sizes.constraints // 3)
-
-
-class NewtonTeam(Team):
-    """A team whose Omega is Newton's method from a guess: `solve_closure(q2, guess)`, first
-    from `self.start`, then (along a path) from the pose before, as the controller does. The
-    planar teams (mm_drake.team.PlanarTeam) and the spatial ones (mm_drake.spatial)."""
-
-    start: np.ndarray
-
-    def solve_closure(self, q2, guess) -> np.ndarray:
-        raise NotImplementedError
-
-    def residual_and_jacobian(self, q):
-        """(phi, J) at q."""
-        raise NotImplementedError
+    # ---- closing the chain
+    @abc.abstractmethod
+    def solve_closure(self, q2, guess=None) -> np.ndarray:
+        """Q(0, q2): the whole pose with the dependent joints closing the chain (Newton from
+        `guess` where the team has no closed form). Raises PoseError where that is not
+        possible."""
 
     def closed_chain_pose(self, q2) -> np.ndarray:
+        """Q(0, q2) (from the start pose)."""
         return self.solve_closure(q2, self.start)
 
+    @abc.abstractmethod
+    def check_pose(self, q2, guess=None) -> np.ndarray:
+        """Q(0, q2) away from singular poses (and within joint limits); PoseError otherwise."""
+
     def check_path(self, path) -> None:
+        """Every q2 of `path` (in order) can be taken; PathError naming the first that cannot.
+        Each pose from the one before, as the controller finds them."""
         guess = self.start
-        for index, q2 in enumerate(path):  # Newton from the pose before, as the controller does
+        for index, q2 in enumerate(path):
             try:
                 guess = self.check_pose(q2, guess)
             except PoseError as error:
                 raise PathError(index, str(error)) from None
 
     def poses_along(self, path) -> list[np.ndarray]:
+        """Q(0, q2) at each q2 of `path`, in order, each from the pose before."""
         poses, guess = [], self.start
-        for q2 in path:  # Newton from the pose before
+        for q2 in path:
             guess = self.solve_closure(q2, guess)
             poses.append(guess)
         return poses
+
+    @abc.abstractmethod
+    def residual(self, q) -> np.ndarray:
+        """phi(q) (m): the closure constraints' residual."""
+
+    @abc.abstractmethod
+    def residual_and_jacobian(self, q):
+        """(phi, J = dphi/dq) at q."""
+
+    # ---- what the systems evaluate
+    @abc.abstractmethod
+    def terms(self, q, qdot, params):
+        """(M, h, phi, J, Jdot qdot) at (q, qdot): M qddot + h = tau - J^T lambda."""
+
+    @abc.abstractmethod
+    def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
+        """(qddot, lambda) of the constrained dynamics (closed_chain.kkt_solution)."""
+
+    @abc.abstractmethod
+    def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
+        """The plant's cached solution at the state x (layout.solution_layout): qddot, lambda,
+        the applied torque tau - G lambda, then the state derivative (qdot, qddot)."""
+
+    @abc.abstractmethod
+    def controller_model(self, x, r, v, guess, params, gains):
+        """(q = Q(0, q2) or None, tau_ff, G, M~, J1) of eq. (6) at the state x and the
+        reference r (layout.reference_layout); q is the next Newton guess (None: the team has
+        a closed form). PoseError where the chain cannot close. gains: (kp, kv, kf)."""
+
+    @abc.abstractmethod
+    def manifold_model(self, q, q2dot, params):
+        """(M~, h~, D, J1) of eq. (3) at a closed pose q and q2dot."""
+
+    # ---- what is drawn and logged
+    @abc.abstractmethod
+    def arm_points(self, q) -> list[np.ndarray]:
+        """Per arm, (points, dimension): base, joints, tip (m)."""
+
+    @abc.abstractmethod
+    def object_point(self, q) -> np.ndarray:
+        """The held object's reference point (dimension values, m), whose path is drawn."""
+
+    @abc.abstractmethod
+    def drawing(self, q) -> list[tuple[np.ndarray, int | None]]:
+        """What a figure draws at q: (points (p, dimension), arm index, or None for the held
+        object)."""
+
+    @abc.abstractmethod
+    def grasp_point(self, q) -> np.ndarray:
+        """Where the viewers draw the force lambda: the grasp of the first holding arm (m)."""
+
+    @abc.abstractmethod
+    def scene_model(self):
+        """What the viewer's drawing plant is built from (mm_drake.meshcat_scene.Scene): a
+        PlanarGeometry (dimension 2) or the team's spatial description (dimension 3)."""
+
+    def force_units(self) -> tuple:
+        """The unit of each multiplier: per grasp constraint x, y force (N), moment (N m)."""
+        return ("N", "N", "N m") * (self.sizes.constraints // 3)
+
+
+def newton_method(terms, solve):
+    """Newton's method on the closure, the one written here: `newton(q2, guess, dependent,
+    independent, data, tolerance, iterations)` -> (q, iterations used, or -1 when it did not
+    converge): the dependent joints that close the chain at q2 from `guess`, each step halved
+    until |phi| falls. terms(q, data) -> (phi, J); solve(A, b) -> x with A x = b. A numba
+    kernel pair gives a function that compiled code calls (and Python too); Python functions
+    give a plain Python one."""
+
+    @register_jitable
+    def newton(q2, guess, dependent, independent, data, tolerance, iterations):
+        q = guess.copy()
+        q[independent] = q2
+        phi, J = terms(q, data)
+        size = np.abs(phi).max()
+        for step in range(iterations):
+            if size <= tolerance:
+                return q, step
+            delta = solve(J[:, dependent], phi)
+            scale = 1.0
+            trial = q.copy()
+            for _ in range(30):
+                trial = q.copy()
+                trial[dependent] = trial[dependent] - scale * delta
+                phi_t, J_t = terms(trial, data)
+                size_t = np.abs(phi_t).max()
+                if size_t < size or size_t <= tolerance:
+                    break
+                scale *= 0.5
+            q, phi, J, size = trial, phi_t, J_t, size_t
+        return q, -1 if size > tolerance else iterations
+
+    return newton
+
+
+class NewtonTeam(Team):
+    """A team whose Omega is Newton's method (newton_method) from a guess: first from
+    `self.start`, then (along a path) from the pose before, as the controller does. The planar
+    teams (mm_drake.team.PlanarTeam) and the spatial ones (mm_drake.spatial). A subclass sets
+    `_newton` (newton_method of its kernels), `_newton_data` (what they take after q),
+    `_dependent` and `_independent` (int arrays)."""
+
+    _newton = None
+    _newton_data = None
+    _dependent: np.ndarray
+    _independent: np.ndarray
+
+    def solve_closure(self, q2, guess=None) -> np.ndarray:
+        """Q(0, q2) by Newton's method from `guess` (n; default the start pose); PoseError when
+        it does not converge."""
+        q2 = np.asarray(q2, float)
+        q, used = self._newton(
+            q2,
+            np.asarray(self.start if guess is None else guess, float),
+            self._dependent,
+            self._independent,
+            self._newton_data,
+            NEWTON_TOLERANCE,
+            NEWTON_ITERATIONS,
+        )
+        if used < 0 or not np.isfinite(q).all():
+            raise self.not_closed(q2, np.abs(self.residual(q)).max())
+        return q
 
     @staticmethod
     def not_closed(q2, largest: float) -> PoseError:

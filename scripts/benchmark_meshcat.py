@@ -16,10 +16,10 @@ import statistics
 import tempfile
 import time
 
-import numpy as np
-
 from mm_drake import meshcat_scene as ms
 from mm_drake.config import load_config
+from mm_drake.results import read_log
+from mm_drake.team import PAPER_TEAM
 from mm_drake.trials import run_experiment
 
 
@@ -53,9 +53,8 @@ def main(argv=None) -> None:
         run_experiment(load_config("working", ["trials=1"]), out)
         seconds = _median_time(lambda: ms.write_recording(out, 1), args.repetitions)
         page = ms.recording_path(out, 1)
-        with np.load(out / "logs" / "trial_0001.npz") as data:
-            log = {name: data[name] for name in data.files}
-        replay = ms.Replay.from_log(log, ms.paper_team())
+        log = read_log(out / "logs" / "trial_0001.npz")
+        replay = ms.Replay.from_log(log, PAPER_TEAM)
         print(
             f"one recording (trial of {log['times'][-1]:.2f} s, {len(log['times'])} samples, "
             f"{len(replay.frames())} frames): {page.stat().st_size / 1e6:.2f} MB, "

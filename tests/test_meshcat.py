@@ -3,7 +3,6 @@ live view, and a real browser's screenshot of both (headless Chromium, WebGL in 
 
 import base64
 import colorsys
-import math
 import re
 
 import numpy as np
@@ -13,6 +12,7 @@ from PIL import Image
 from mm_drake import cli, kinematics
 from mm_drake import meshcat_scene as ms
 from mm_drake.results import ResultsError
+from mm_drake.team import PAPER_TEAM, load_team
 
 from conftest import FINAL_Q2, INITIAL_Q2
 
@@ -45,77 +45,70 @@ def trial_log(duration=0.5, dt=0.005):
 # ---------------------------------------------------------------- geometry
 
 
-def test_paper_team_is_the_kinematics_of_section_6(rng):
-    team = ms.paper_team()
-    assert team.num_positions == 5
-    assert [s.indices(5)[:2] for s in team.joint_slices()] == [(0, 3), (3, 5)]
-    assert team.object_links == ((0, 2), (1, 1))
+def _turned_team():
+    """three-arms with its first base turned by 30 deg: a planar team whose drawing must turn
+    too."""
+    import dataclasses as dc
+
+    from mm_drake.team import PlanarTeam
+
+    d = load_team("three-arms").description
+    return PlanarTeam(dc.replace(d, arms=[dc.replace(d.arms[0], base_angle_deg=30.0), *d.arms[1:]]))
+
+
+def test_the_paper_teams_drawing_is_section_6(rng):
+    """Robot 1 (1, 1, 0.5 m) at (0, 0), robot 2 (1, 0.5 m) at (1, 0), the two last links the
+    common link; the force drawn where the two tips hold the object."""
+    geometry = PAPER_TEAM.scene_model()
+    assert geometry.bases == ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
+    assert geometry.lengths == ((1.0, 1.0, 0.5), (1.0, 0.5))
+    assert geometry.object_links == ((0, 2), (1, 1)) and geometry.force_arm == 1
     for _ in range(5):
         q = kinematics.closed_chain_pose(INITIAL_Q2 + rng.uniform() * (FINAL_Q2 - INITIAL_Q2))
-        arm1, arm2 = team.joint_positions(q)
-        expected1, expected2 = kinematics.joint_positions(q)
-        np.testing.assert_allclose(arm1, expected1, atol=1e-12)
-        np.testing.assert_allclose(arm2, expected2, atol=1e-12)
-        # both tips hold the object: at a closed-chain pose they coincide
-        np.testing.assert_allclose(team.grasp(q), kinematics.tip_positions(q)[0], atol=1e-9)
+        np.testing.assert_allclose(
+            PAPER_TEAM.grasp_point(q), kinematics.tip_positions(q)[0], atol=1e-9
+        )
 
 
-def test_drawing_plant_puts_each_link_where_the_kinematics_does(rng):
+@pytest.mark.parametrize("name", ["paper", "paper-generic", "three-arms", "turned"])
+def test_drawing_plant_puts_each_link_where_the_team_does(name, rng):
     """Through MultibodyPositionToGeometryPose and SceneGraph: the centre of every link's box
-    is the middle of that link, every joint disc on its joint, for a general q (also off the
-    closed chain) and a team with a turned base."""
+    is the middle of that link, every joint disc on its joint, as the team's own kinematics
+    (Team.arm_points) put them, for a general q (also off the closed chain), at closed poses
+    along the configured path, and for a team with a turned base."""
     from pydrake.geometry import Meshcat, MeshcatParams
 
+    from mm_drake.config import load_config
+    from mm_drake.plotting import desired_task
+
+    team = _turned_team() if name == "turned" else load_team(name)
+    poses = [rng.uniform(-np.pi, np.pi, team.sizes.joints) for _ in range(3)]
+    if name != "turned":
+        config = load_config("working" if name.startswith("paper") else name, [f"system={name}"])
+        q2 = desired_task(config)["q2"]
+        poses += team.poses_along(q2[:, :: q2.shape[1] // 4].T)
     meshcat = Meshcat(MeshcatParams(host="localhost", port=0, show_stats_plot=False))
-    turned = ms.PlanarTeam(
-        (
-            ms.PlanarArm((0.3, -0.2), (0.7, 0.4, 0.2), base_angle=0.5),
-            ms.PlanarArm((2.0, 0.5), (1.0,)),
-        ),
-        holders=(0,),
-    )
-    for team in (ms.paper_team(), turned):
-        scene = ms.ArmScene(team, meshcat)
-        scene_graph = scene.scene_graph
-        for _ in range(3):
-            q = rng.uniform(-np.pi, np.pi, team.num_positions)
-            scene.publish(0.0, q)
-            sg_context = scene_graph.GetMyContextFromRoot(scene.context)
-            query = scene_graph.get_query_output_port().Eval(sg_context)
-            inspector = query.inspector()
-            centres = {
-                inspector.GetName(g).split("::")[-1]: query.GetPoseInWorld(g).translation()
-                for g in inspector.GetAllGeometryIds()
-            }
-            for i, joints in enumerate(team.joint_positions(q)):
-                for k in range(team.arms[i].num_joints):
-                    np.testing.assert_allclose(
-                        centres[f"arm{i}_link{k}"][:2], (joints[k] + joints[k + 1]) / 2, atol=1e-12
-                    )
-                    np.testing.assert_allclose(
-                        centres[f"arm{i}_joint{k}"][:2], joints[k], atol=1e-12
-                    )
-            assert len(centres) == sum(2 * a.num_joints + 1 for a in team.arms)
-
-
-@pytest.mark.parametrize(
-    "make, field",
-    [
-        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0, -0.5)),)), "arms[0].link_lengths[1]"),
-        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), ()),)), "arms[0].link_lengths"),
-        (lambda: ms.PlanarTeam((ms.PlanarArm((0, math.nan), (1.0,)),)), "arms[0].base"),
-        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,), math.inf),)), "arms[0].base_angle"),
-        (lambda: ms.PlanarTeam(()), "arms"),
-        (lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), holders=(1,)), "holders[0]"),
-        (
-            lambda: ms.PlanarTeam((ms.PlanarArm((0, 0), (1.0,)),), object_links=((0, 1),)),
-            "object_links[0]",
-        ),
-    ],
-)
-def test_a_bad_team_names_the_field(make, field):
-    with pytest.raises(ms.GeometryError, match="^" + re.escape(field) + ": "):
-        make()
+    scene = ms.Scene(team, meshcat)
+    assert scene.diagram.get_name() == "arm_scene"
+    scene_graph = scene.scene_graph
+    for q in poses:
+        scene.publish(0.0, q)
+        sg_context = scene_graph.GetMyContextFromRoot(scene.context)
+        query = scene_graph.get_query_output_port().Eval(sg_context)
+        inspector = query.inspector()
+        centres = {
+            inspector.GetName(g).split("::")[-1]: query.GetPoseInWorld(g).translation()
+            for g in inspector.GetAllGeometryIds()
+        }
+        arms = team.arm_points(q)
+        for i, joints in enumerate(arms):
+            for k in range(len(joints) - 1):
+                np.testing.assert_allclose(
+                    centres[f"arm{i}_link{k}"][:2], (joints[k] + joints[k + 1]) / 2, atol=1e-12
+                )
+                np.testing.assert_allclose(centres[f"arm{i}_joint{k}"][:2], joints[k], atol=1e-12)
+        bar = 1 if team.scene_model().object_bar else 0
+        assert len(centres) == sum(2 * (len(j) - 1) + 1 for j in arms) + bar
 
 
 # ---------------------------------------------------------------- replaying a log
@@ -123,7 +116,7 @@ def test_a_bad_team_names_the_field(make, field):
 
 def test_replay_of_a_log():
     log = trial_log()
-    team = ms.paper_team()
+    team = PAPER_TEAM
     replay = ms.Replay.from_log(log, team)
     assert replay.q.shape == (5, len(log["times"]))
     # 200 samples/s drawn at 50 frames/s: every 4th sample, and the last
@@ -134,7 +127,7 @@ def test_replay_of_a_log():
     np.testing.assert_allclose(replay.desired_path, log["tips"], atol=1e-9)
     np.testing.assert_array_equal(replay.force, log["lambda"][:2])
     view = replay.view(team)
-    every_joint = np.vstack([np.vstack(team.joint_positions(q)) for q in replay.q.T])
+    every_joint = np.vstack([np.vstack(team.arm_points(q)) for q in replay.q.T])
     assert view.xmin < every_joint[:, 0].min() and view.ymax > every_joint[:, 1].max()
     bad = dict(log, state=log["state"][:, :-1])
     with pytest.raises(ms.GeometryError, match=r"^log.state: must be \(5 positions"):
@@ -264,10 +257,17 @@ def _object_grey(h, s, v):
     return s < 0.12 and 0.35 < v < 0.8
 
 
+def _links(team):
+    """{(arm, link)} of every link of a planar team."""
+    return {
+        (i, k) for i, lengths in enumerate(team.scene_model().lengths) for k in range(len(lengths))
+    }
+
+
 def _link_points(team, q, fractions=(0.3, 0.5, 0.7)):
     """(arm, link, point) at fractions along every link at q (away from the joint discs)."""
-    for i, joints in enumerate(team.joint_positions(q)):
-        for k in range(team.arms[i].num_joints):
+    for i, joints in enumerate(team.arm_points(q)):
+        for k in range(len(joints) - 1):
             for f in fractions:
                 yield i, k, joints[k] + f * (joints[k + 1] - joints[k])
 
@@ -279,7 +279,7 @@ def drawn_links(png, team, q, view):
     assert image.shape[:2] == (WINDOW[1], WINDOW[0])
     found = {}
     for i, k, point in _link_points(team, q):
-        test = _object_grey if (i, k) in team.object_links else _arm_colour(i)
+        test = _object_grey if (i, k) in team.scene_model().object_links else _arm_colour(i)
         ok = _fraction(image, view.pixel(point, image.shape[0]), test) >= 0.5
         found[(i, k)] = found.get((i, k), True) and ok
     return {link for link, ok in found.items() if ok}
@@ -287,21 +287,22 @@ def drawn_links(png, team, q, view):
 
 def _assert_final_pose_drawn(png, team, log, view):
     q_first, q_last = log["state"][:5, 0], log["state"][:5, -1]
-    every = {(i, k) for i, a in enumerate(team.arms) for k in range(a.num_joints)}
-    assert drawn_links(png, team, q_last, view) == every
+    assert drawn_links(png, team, q_last, view) == _links(team)
     # the recording has played: where the first pose's arms were (and the last's are not),
     # there is no arm colour any more
     image = np.asarray(Image.open(png).convert("RGB"))
-    last_links = [(j[k], j[k + 1]) for j in team.joint_positions(q_last) for k in range(len(j) - 1)]
+    last_links = [(j[k], j[k + 1]) for j in team.arm_points(q_last) for k in range(len(j) - 1)]
     moved = 0
     for i, k, point in _link_points(team, q_first):
-        if (i, k) in team.object_links or min(_distance(point, a, b) for a, b in last_links) < 0.1:
+        if (i, k) in team.scene_model().object_links or min(
+            _distance(point, a, b) for a, b in last_links
+        ) < 0.1:
             continue
         moved += 1
         assert _fraction(image, view.pixel(point, image.shape[0]), _arm_colour(i)) < 0.1
     assert moved >= 3
     # the force arrow (crimson) half-way along lambda, from the grasp
-    grasp = team.grasp(q_last)
+    grasp = team.grasp_point(q_last)
     middle = grasp + 0.5 * ms.FORCE_SCALE * log["lambda"][:2, -1]
     crimson = colorsys.rgb_to_hsv(*ms.FORCE_RGBA)[0] * 360
     assert (
@@ -332,7 +333,7 @@ def test_browser_shows_the_arms_of_a_recording(tmp_path):
     log = trial_log()
     np.savez_compressed(tmp_path / "logs" / "trial_0001.npz", **log)
     page = ms.write_recording(tmp_path, 1)
-    team = ms.paper_team()
+    team = PAPER_TEAM
     view = ms.Replay.from_log(log, team).view(team)
     png = ms.screenshot(page, tmp_path / "shot.png", size=WINDOW)
     _assert_final_pose_drawn(png, team, log, view)
@@ -352,7 +353,7 @@ def test_browser_shows_the_arms_of_the_live_view(tmp_path):
     log = trial_log()
     assert live.offer(1, log)
     png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
-    team = ms.paper_team()
+    team = PAPER_TEAM
     _assert_final_pose_drawn(png, team, log, ms.Replay.from_log(log, team).view(team))
 
 
@@ -385,11 +386,12 @@ def test_live_view_draws_the_configs_own_team(name, arms, tmp_path, monkeypatch)
     )
     (live,) = views
     team = load_config(name).team()
+    assert live.team is team and live.team.dimension == (3 if arms is None else 2)
     if arms is None:
-        assert live.spatial is not None and live.spatial.sizes == team.sizes
         assert live.scene.diagram.get_name() == "spatial_scene"
     else:
-        assert len(live.team.arms) == arms and live.spatial is None
+        assert len(team.scene_model().bases) == arms
+        assert live.scene.diagram.get_name() == "arm_scene"
     assert live.shown == [1]
     assert live.meshcat.HasPath(f"{ms.PREFIX}/desired_path")
 
@@ -403,9 +405,8 @@ def test_browser_shows_three_arms_in_the_live_view(tmp_path):
     assert live.offer(1, log)
     png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
     team, q_last = live.team, log.state[: config.team().sizes.joints, -1]
-    view = ms.Replay.from_log(log, team).view(team)
-    every = {(i, k) for i, a in enumerate(team.arms) for k in range(a.num_joints)}
-    assert drawn_links(png, team, q_last, view) == every
+    view = ms.Replay.from_log(log.arrays(), team).view(team)
+    assert drawn_links(png, team, q_last, view) == _links(team)
 
 
 def test_the_spatial_live_view_sets_its_camera_once(monkeypatch):
@@ -413,7 +414,6 @@ def test_the_spatial_live_view_sets_its_camera_once(monkeypatch):
     from pydrake.geometry import Meshcat
 
     from mm_drake.config import load_config
-    from mm_drake.spatial_scene import SpatialLiveView
 
     config, log = _short_trial("spatial-pair")
     calls = []
@@ -421,23 +421,7 @@ def test_the_spatial_live_view_sets_its_camera_once(monkeypatch):
     monkeypatch.setattr(
         Meshcat, "SetCameraPose", lambda self, *a, **k: (calls.append(a), real(self, *a, **k))
     )
-    live = SpatialLiveView(load_config("spatial-pair").team())
+    live = ms.LiveView(load_config("spatial-pair").team())
     for trial in (1, 2, 3):
         live.show(trial, log)
     assert live.shown == [1, 2, 3] and len(calls) == 1
-
-
-@pytest.mark.parametrize("name", ["paper", "paper-generic", "three-arms"])
-def test_the_drawing_geometry_is_the_teams_kinematics(name):
-    """drawing_team (what the recordings and the live view draw) puts every base, joint and tip
-    where the team's own kinematics do, at closed poses along the configured path."""
-    from mm_drake.config import load_config
-    from mm_drake.plotting import desired_task
-
-    config = load_config("working" if name.startswith("paper") else name, [f"system={name}"])
-    team = config.team()
-    drawing = ms.drawing_team(team)
-    q2 = desired_task(config)["q2"]
-    for q in team.poses_along(q2[:, :: q2.shape[1] // 8].T):
-        for drawn, true in zip(drawing.joint_positions(q), team.arm_points(q), strict=True):
-            np.testing.assert_allclose(drawn, true, atol=1e-12)

@@ -545,9 +545,10 @@ def test_the_drawing_plant_puts_the_box_where_the_calculator_does(team, rng):
     pose, for a closed pose and an arbitrary q."""
     from pydrake.geometry import Meshcat, MeshcatParams
 
-    from mm_drake.spatial_scene import SpatialScene
+    from mm_drake.meshcat_scene import Scene
 
-    scene = SpatialScene(team, Meshcat(MeshcatParams(host="localhost", port=0)))
+    scene = Scene(team, Meshcat(MeshcatParams(host="localhost", port=0)))
+    assert scene.diagram.get_name() == "spatial_scene"
     for q in (team.closed_chain_pose(MOVED_Q2), rng.uniform(-2, 2, 12)):
         scene.publish(0.0, q)
         sg = scene.diagram.GetSubsystemByName("scene_graph")
@@ -568,7 +569,7 @@ def test_recordings_of_a_spatial_run(team, tmp_path):
     import base64
     import re
 
-    from mm_drake.spatial_scene import write_recordings
+    from mm_drake.meshcat_scene import write_recordings
 
     q0, q1 = team.closed_chain_pose(START_Q2), team.closed_chain_pose(MOVED_Q2)
     times = np.linspace(0.0, 0.2, 41)
@@ -607,16 +608,16 @@ def test_a_bad_spatial_log_is_one_clear_error_before_any_meshcat(team, tmp_path,
     """A log whose state is too short: ResultsError naming the file and the field, raised before
     a Meshcat exists (a Meshcat kept alive by the error's traceback and freed later by the
     garbage collector on another thread, e.g. a Dask worker's, aborts the process)."""
-    from mm_drake import spatial_scene
+    from mm_drake import meshcat_scene
     from mm_drake.results import ResultsError
 
     def no_meshcat(*args, **kwargs):
         raise AssertionError("a Meshcat was made for a log that cannot be drawn")
 
-    monkeypatch.setattr(spatial_scene, "Meshcat", no_meshcat)
+    monkeypatch.setattr(meshcat_scene, "Meshcat", no_meshcat)
     (tmp_path / "logs").mkdir()
     np.savez_compressed(
         tmp_path / "logs" / "trial_0003.npz", times=np.zeros(3), state=np.zeros((5, 3))
     )
     with pytest.raises(ResultsError, match=r"trial_0003.npz: log.state: must be"):
-        spatial_scene.write_recordings(tmp_path, team)
+        meshcat_scene.write_recordings(tmp_path, team)
