@@ -3,6 +3,7 @@ allowed (config fields, team descriptions, sweep files)."""
 
 import math
 import pathlib
+from typing import NamedTuple
 
 import yaml
 
@@ -55,3 +56,42 @@ def check_number(name, value, low=None, high=None, low_open=False, high_open=Fal
         raise ConfigError(f"{name}: must be {text}, got {value!r}")
     if high is not None and (value > high or (high_open and value == high)):
         raise ConfigError(f"{name}: must be {text}, got {value!r}")
+
+
+class ShapeRules(NamedTuple):
+    """How check_shape reads one file format (a config, a team description): `error` (the
+    exception raised), `what` (a prefix of every message, e.g. the file), `root` (the name of
+    the whole mapping), `fields(schema)` -> {key: type}, `allowed(schema, path, fields)` -> the
+    keys an unknown key's message lists, `check(rules, kind, value, name)` checks one field's
+    value (a section through check_shape again), `required` -> {schema: keys it must give}."""
+
+    error: type
+    what: str
+    root: str
+    fields: object
+    allowed: object
+    check: object
+    required: dict
+
+
+def check_shape(schema, data, path: str, rules: ShapeRules) -> None:
+    """Unknown keys, value types and the required keys of a mapping loaded into `schema` (a
+    dataclass), with the dotted path (lists of sections indexed); rules.error naming the
+    first that is wrong. The one shape check of config files and team descriptions."""
+    if not isinstance(data, dict):
+        raise rules.error(
+            f"{rules.what}{path.rstrip('.') or rules.root}: must be a mapping, got {data!r}"
+        )
+    hints = rules.fields(schema)
+    for key, value in data.items():
+        name = f"{path}{key}"
+        if key not in hints:
+            allowed = ", ".join(rules.allowed(schema, path, hints))
+            raise rules.error(f"{rules.what}{name}: unknown field; allowed: {allowed}")
+        rules.check(rules, hints[key], value, name)
+    required = rules.required.get(schema, ())
+    for key in required:
+        if key not in data:
+            raise rules.error(
+                f"{rules.what}{path}{key}: missing; required here: {', '.join(required)}"
+            )

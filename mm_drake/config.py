@@ -30,7 +30,9 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from .checks import (  # noqa: F401 (re-exported)
     ConfigError,
+    ShapeRules,
     check_number,
+    check_shape,
     range_text,
     read_yaml,
     read_yaml_file,
@@ -684,40 +686,55 @@ def _resolve_aliases(data: dict, what: str) -> dict:
 
 
 def _check_shape(schema, data, path: str, what: str) -> None:
-    """Unknown keys and wrong types, named with the full dotted path."""
-    if not isinstance(data, dict):
-        raise ConfigError(f"{what}{path.rstrip('.') or 'config'}: must be a mapping, got {data!r}")
-    hints = field_types(schema)
-    for key, value in data.items():
-        name = f"{path}{key}"
-        if key not in hints:
-            allowed = list(hints)
-            if schema is SimulationConfig:
-                allowed += list(SIMULATION_ALIASES)
-            if schema is Config and not path:
-                allowed = ["base", *allowed]
-            raise ConfigError(f"{what}{name}: unknown field; allowed: {', '.join(allowed)}")
-        kind = hints[key]
-        if dc.is_dataclass(kind) or kind is SimulatorConfig:
-            _check_shape(kind, value, name + ".", what)
-        elif typing.get_origin(kind) is list:
-            item = typing.get_args(kind)[0]
-            if not isinstance(value, list):
-                raise ConfigError(f"{what}{name}: must be a list of {item.__name__}, got {value!r}")
-            for element in value:
-                _check_scalar(item, element, name, value, what)
-        elif typing.get_origin(kind) is dict:
-            item = typing.get_args(kind)[1]
-            if not isinstance(value, dict):
-                raise ConfigError(
-                    f"{what}{name}: must be a mapping of names to {item.__name__}, got {value!r}"
-                )
-            for key_, element in value.items():
-                if not isinstance(key_, str):
-                    raise ConfigError(f"{what}{name}: names must be strings, got {key_!r}")
-                _check_scalar(item, element, f"{name}.{key_}", element, what)
-        else:
-            _check_scalar(kind, value, name, value, what)
+    """Unknown keys and wrong types, named with the full dotted path (checks.check_shape)."""
+    check_shape(schema, data, path, _config_shape(what))
+
+
+def _config_shape(what: str) -> ShapeRules:
+    """How checks.check_shape reads a config layer (`what`: the prefix naming its file)."""
+    return ShapeRules(
+        error=ConfigError,
+        what=what,
+        root="config",
+        fields=field_types,
+        allowed=_allowed_keys,
+        check=_check_field,
+        required={},
+    )
+
+
+def _allowed_keys(schema, path: str, hints) -> list[str]:
+    allowed = list(hints)
+    if schema is SimulationConfig:
+        allowed += list(SIMULATION_ALIASES)
+    if schema is Config and not path:
+        allowed = ["base", *allowed]
+    return allowed
+
+
+def _check_field(rules: ShapeRules, kind, value, name: str) -> None:
+    """One field of a config layer: a section, a list or a mapping of scalars, a scalar."""
+    what = rules.what
+    if dc.is_dataclass(kind) or kind is SimulatorConfig:
+        check_shape(kind, value, name + ".", rules)
+    elif typing.get_origin(kind) is list:
+        item = typing.get_args(kind)[0]
+        if not isinstance(value, list):
+            raise ConfigError(f"{what}{name}: must be a list of {item.__name__}, got {value!r}")
+        for element in value:
+            _check_scalar(item, element, name, value, what)
+    elif typing.get_origin(kind) is dict:
+        item = typing.get_args(kind)[1]
+        if not isinstance(value, dict):
+            raise ConfigError(
+                f"{what}{name}: must be a mapping of names to {item.__name__}, got {value!r}"
+            )
+        for key_, element in value.items():
+            if not isinstance(key_, str):
+                raise ConfigError(f"{what}{name}: names must be strings, got {key_!r}")
+            _check_scalar(item, element, f"{name}.{key_}", element, what)
+    else:
+        _check_scalar(kind, value, name, value, what)
 
 
 def field_types(schema) -> dict:

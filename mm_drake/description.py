@@ -42,6 +42,7 @@ import typing
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from . import checks
 from .checks import ConfigError, check_number, read_yaml_file
 
 TEAM_DIR = pathlib.Path(__file__).parent / "teams"
@@ -224,26 +225,12 @@ SET_BY_LOADER = ("directory",)
 def check_shape(schema, data, path: str) -> None:
     """Unknown keys, value types and the REQUIRED keys of a mapping loaded into `schema` (a
     description's dataclass, planar or spatial), with the dotted path (lists of sections
-    indexed); DescriptionError naming the first that is wrong."""
-    if not isinstance(data, dict):
-        raise DescriptionError(
-            f"{path.rstrip('.') or 'description'}: must be a mapping, got {data!r}"
-        )
-    hints = typing.get_type_hints(schema)
-    for key, value in data.items():
-        name = f"{path}{key}"
-        if key not in hints:
-            allowed = ", ".join(h for h in hints if h not in SET_BY_LOADER)
-            raise DescriptionError(f"{name}: unknown field; allowed: {allowed}")
-        check_value(hints[key], value, name)
-    for key in REQUIRED.get(schema, ()):
-        if key not in data:
-            raise DescriptionError(
-                f"{path}{key}: missing; required here: {', '.join(REQUIRED[schema])}"
-            )
+    indexed); DescriptionError naming the first that is wrong (checks.check_shape)."""
+    checks.check_shape(schema, data, path, DESCRIPTION_SHAPE)
 
 
 def check_value(kind, value, name) -> None:
+    """One field's value against its type (checks.ShapeRules.check of descriptions)."""
     origin, args = typing.get_origin(kind), typing.get_args(kind)
     if origin is typing.Union or str(origin) == "<class 'types.UnionType'>":
         if value is None:
@@ -268,6 +255,17 @@ def check_value(kind, value, name) -> None:
             raise DescriptionError(f"{name}: must be a number, got {value!r}")
     elif kind is str and not isinstance(value, str):
         raise DescriptionError(f"{name}: must be a string, got {value!r}")
+
+
+DESCRIPTION_SHAPE = checks.ShapeRules(
+    error=DescriptionError,
+    what="",
+    root="description",
+    fields=typing.get_type_hints,
+    allowed=lambda schema, path, hints: [h for h in hints if h not in SET_BY_LOADER],
+    check=lambda rules, kind, value, name: check_value(kind, value, name),
+    required=REQUIRED,
+)
 
 
 def check_vector(name, values, size, low=None, high=None, low_open=False):

@@ -153,6 +153,12 @@ _planar_newton = newton_method(_closure, closed_chain.solve)
 
 
 @numba.njit(cache=True)
+def _solve_closure(q2, guess, dependent, independent, kin, tolerance, iterations):
+    """_planar_newton compiled, for calls from Python (PlanarTeam.solve_closure)."""
+    return _planar_newton(q2, guess, dependent, independent, kin, tolerance, iterations)
+
+
+@numba.njit(cache=True)
 def _plant_solution(q, qdot, tau, G, params, a, kin):
     M, h = planar.joint_dynamics(q, qdot, params, kin)
     phi, J, jdq = planar.closure_terms(q, qdot, kin)
@@ -205,7 +211,7 @@ class PlanarTeam(NewtonTeam):
     """A planar team from a description: kinematics and dynamics of planar.py, the equations
     of closed_chain.py, all compiled (Newton's method too: team_base.newton_method)."""
 
-    _newton = staticmethod(_planar_newton)
+    _newton = staticmethod(_solve_closure)
 
     def __init__(self, description: TeamDescription):
         d = description
