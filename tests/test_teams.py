@@ -220,6 +220,53 @@ def test_newton_omega_equals_the_analytic_inverse_kinematics(rng):
         tried += 1
 
 
+def test_newton_is_written_once_compiled_and_in_python(rng):
+    """team_base.newton_method's one text, compiled inside a planar team (what the controller
+    runs) and run as plain Python with the same kernels, gives the same pose to the bit."""
+    from mm_drake import closed_chain, planar
+    from mm_drake.team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, newton_method
+
+    def closure(q, kin):
+        phi, J, _ = planar.closure_terms(q, q, kin)
+        return phi, J
+
+    python_newton = newton_method(closure, closed_chain.solve)
+    team = load_team("three-arms")
+    dep, ind = np.array(team.dependent), np.array(team.independent)
+    for _ in range(5):
+        q2 = team.start[ind] + rng.uniform(-0.01, 0.01, len(ind))
+        args = (q2, team.start, dep, ind, team.kinematics, NEWTON_TOLERANCE, NEWTON_ITERATIONS)
+        q, used = python_newton(*args)
+        assert used > 0
+        np.testing.assert_array_equal(q, team.solve_closure(q2, team.start))
+
+
+def test_every_team_is_a_team_and_the_paper_owns_its_table_i():
+    """The three kinds of team implement the one abstract seam (a Team lacking a method cannot
+    be made); the paper's pair's parameters come from its tables, with a payload at the tip."""
+    from mm_drake.dynamics import parameter_constants
+    from mm_drake.team import PAPER_TEAM, PaperTeam
+    from mm_drake.team_base import Team
+
+    for name, dimension in (("paper", 2), ("three-arms", 2), ("spatial-pair", 3)):
+        team = load_team(name)
+        assert isinstance(team, Team) and team.dimension == dimension
+        assert len(team.grasp_point(team.start)) == dimension
+    with pytest.raises(TypeError, match="abstract"):
+        type("Half", (Team,), {"residual": lambda self, q: q})()
+    true, nominal = parameters.TABLE_I_TRUE, parameters.TABLE_I_ESTIMATED
+    assert PAPER_TEAM.with_tables(true, nominal) is PAPER_TEAM
+    np.testing.assert_array_equal(PAPER_TEAM.true_parameters, parameter_constants(true))
+    np.testing.assert_array_equal(PAPER_TEAM.nominal_parameters, parameter_constants(nominal))
+    swapped = PAPER_TEAM.with_tables(nominal, true)
+    assert isinstance(swapped, PaperTeam)
+    np.testing.assert_array_equal(swapped.nominal_parameters, parameter_constants(true))
+    np.testing.assert_array_equal(
+        swapped.parameters(0.5), parameter_constants(parameters.with_payload(nominal, 0.5))
+    )
+    assert load_team("three-arms").with_tables(nominal, true) is load_team("three-arms")
+
+
 def test_paper_generic_gives_the_closed_forms_mu():
     """The whole closed loop through the generic path: mu of 3 trials of `working` within 1e-9
     (relative) of the closed form's."""
