@@ -303,13 +303,18 @@ def _closure(q, team) -> tuple:
     return team.residual_and_jacobian(q)
 
 
+def _dependent_step(J, phi, dependent) -> np.ndarray:
+    """delta with J[:, dependent] delta = phi (LAPACK)."""
+    return np.linalg.solve(J[:, dependent], phi)
+
+
 class SpatialTeam(NewtonTeam):
     """A team of arms in 3D from model files: the methods PlanarTeam offers the systems
     (mm_drake.team_systems), on a MultibodyPlant calculator (see the module's docstring)."""
 
     dimension = 3
     object_label = "box"
-    _newton = staticmethod(newton_method(_closure, np.linalg.solve))
+    _newton = staticmethod(newton_method(_closure, _dependent_step))
 
     def __init__(self, description: SpatialDescription):
         d = description

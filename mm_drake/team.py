@@ -149,7 +149,18 @@ def _closure(q, kin):
     return phi, J
 
 
-_planar_newton = newton_method(_closure, closed_chain.solve)
+@numba.njit(cache=True)
+def _dependent_step(J, phi, dependent):
+    """delta with J1 delta = phi, J1 = J[:, dependent] (closed_chain.solve)."""
+    m = dependent.shape[0]
+    J1 = np.empty((m, m))
+    for r in range(m):
+        for c in range(m):
+            J1[r, c] = J[r, dependent[c]]
+    return closed_chain.solve(J1, phi)
+
+
+_planar_newton = newton_method(_closure, _dependent_step)
 
 
 @numba.njit(cache=True)

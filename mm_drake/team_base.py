@@ -195,25 +195,29 @@ def newton_method(terms, solve):
     """Newton's method on the closure, the one written here: `newton(q2, guess, dependent,
     independent, data, tolerance, iterations)` -> (q, iterations used, or -1 when it did not
     converge): the dependent joints that close the chain at q2 from `guess`, each step halved
-    until |phi| falls. terms(q, data) -> (phi, J); solve(A, b) -> x with A x = b. A numba
-    kernel pair gives a function that compiled code calls (and Python too); Python functions
-    give a plain Python one."""
+    until |phi| falls. terms(q, data) -> (phi, J); solve(J, phi, dependent) -> the step delta
+    with J[:, dependent] delta = phi. With numba kernels the result is compiled where compiled
+    code calls it (a planar team's controller); with Python functions it is plain Python (a
+    spatial team's calculator). Element loops, not fancy indexing: numba compiles them to
+    plain loops, and the vectors are a few joints long."""
 
     @register_jitable
     def newton(q2, guess, dependent, independent, data, tolerance, iterations):
         q = guess.copy()
-        q[independent] = q2
+        for c in range(independent.shape[0]):
+            q[independent[c]] = q2[c]
         phi, J = terms(q, data)
         size = np.abs(phi).max()
         for step in range(iterations):
             if size <= tolerance:
                 return q, step
-            delta = solve(J[:, dependent], phi)
+            delta = solve(J, phi, dependent)
             scale = 1.0
             trial = q.copy()
             for _ in range(30):
                 trial = q.copy()
-                trial[dependent] = trial[dependent] - scale * delta
+                for c in range(dependent.shape[0]):
+                    trial[dependent[c]] -= scale * delta[c]
                 phi_t, J_t = terms(trial, data)
                 size_t = np.abs(phi_t).max()
                 if size_t < size or size_t <= tolerance:

@@ -230,7 +230,10 @@ def test_newton_is_written_once_compiled_and_in_python(rng):
         phi, J, _ = planar.closure_terms(q, q, kin)
         return phi, J
 
-    python_newton = newton_method(closure, closed_chain.solve)
+    def step(J, phi, dependent):
+        return closed_chain.solve(J[:, dependent], phi)
+
+    python_newton = newton_method(closure, step)
     team = load_team("three-arms")
     dep, ind = np.array(team.dependent), np.array(team.independent)
     for _ in range(5):
