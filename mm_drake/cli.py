@@ -9,6 +9,8 @@ second signal). Finished trials are always on disk.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import dataclasses
 import math
 import pathlib
 import signal
@@ -85,6 +87,8 @@ def _overrides(args) -> list[str]:
 def _load(args):
     from .config import load_config
 
+    if args.config is None:  # run's --config: unstated, the default
+        args.config = "working"
     return load_config(args.config, _overrides(args))
 
 
@@ -161,23 +165,126 @@ def _stand_in_preconditioner(config):
     return {"none": None, "probe": P, "probe_time": (P[None], 1.0)}[config.network.preconditioner]
 
 
+def _stated(args) -> bool:
+    """Whether the user states a config (--config, --scenario, --set or --seed)."""
+    return bool(args.config is not None or args.set or args.scenario or args.seed is not None)
+
+
+def _resume_plan(args):
+    """(config, first line) of `run --resume`: the config the directory holds, --trials N
+    extending it, unless the user states one (which must then be that config: the results
+    directory's check). Refuses a missing directory, and a factory the user does not trust."""
+    from .results import ResultsError, check_resume, read_saved, read_trials_csv
+
+    if not args.out.is_dir():
+        raise ResultsError(
+            f"--resume: {args.out}: no such directory; --resume continues the run in it "
+            "(without --resume a new run starts)"
+        )
+    saved_path = args.out / "config.yaml"
+    if not saved_path.exists() and not (args.out / "trials.csv").exists():
+        if not _stated(args):
+            raise ResultsError(
+                f"--resume: {args.out} holds no run (no config.yaml, no trials.csv); "
+                "start one without --resume"
+            )
+        config = _load(args)  # nothing to resume: it starts at trial 1
+        return (
+            config,
+            f"mm-drake: config {_what(args, config)}; {config.trials} trials -> {args.out}",
+        )
+    saved, section = read_saved(saved_path)
+    rows = read_trials_csv(args.out / "trials.csv")
+    done = rows[-1]["trial"] if rows else 0
+    if _stated(args):
+        config = _load(args)  # the results directory refuses another config
+        what = f"config {_what(args, config)}"
+    else:
+        config = saved
+        if args.trials is not None:
+            from .checks import check_number
+
+            check_number("--trials", args.trials, 1, 100000)
+            config = dataclasses.replace(saved, trials=args.trials)
+        what = (
+            f"the config it holds ({section['config']}; compensator: {_compensator_words(config)})"
+        )
+        if config.compensator_kind() == "custom" and not args.trust_factory:
+            raise ResultsError(
+                f"--resume: {saved_path} names the factory {config.baseline.factory} (code "
+                "that would run): pass --trust-factory to import it, or the --config that "
+                "names it"
+            )
+    if config.trials < done:
+        raise ResultsError(
+            f"--trials {config.trials}: the run in {args.out} already has {done} finished "
+            "trials; extend it with a larger --trials"
+        )
+    check_resume(args.out, saved, section, config, args.accept_changed)  # before any import
+    left = (
+        "nothing left to run"
+        if config.trials <= done
+        else f"trial {config.trials} to run"
+        if config.trials == done + 1
+        else f"trials {done + 1} to {config.trials} to run"
+    )
+    extend = (
+        f", --trials {args.trials} extends it"
+        if args.trials is not None and args.trials != saved.trials
+        else " (--trials N extends it)"
+        if config.trials <= done
+        else ""
+    )
+    return config, (
+        f"mm-drake: resume {args.out}: {what}; {done} of {saved.trials} trials "
+        f"finished{extend}; {left}"
+    )
+
+
 def _run(args) -> int:
+    from .custom import stand_in
+    from .out_dir import writer
+    from .results import atomic_save, leftovers, read_trials_csv
     from .trials import TrialDiverged, TrialRunner, run_experiment
 
     _check_out(args.out)
-    config = _load(args)
+    if args.resume:
+        config, first = _resume_plan(args)
+    else:
+        config = _load(args)
+        first = f"mm-drake: config {_what(args, config)}; {config.trials} trials -> {args.out}"
     say = (lambda *a, **k: None) if args.quiet else print
     if args.check:
-        runner = TrialRunner(config, preconditioner=_stand_in_preconditioner(config))
+        custom = config.compensator_kind() == "custom"
+        runner = TrialRunner(
+            config,
+            preconditioner=_stand_in_preconditioner(config),
+            compensator=stand_in(config.team().sizes) if custom else None,
+        )
         print(
             f"mm-drake: check: config {_what(args, config)}, {config.trials} trials; valid, the "
-            f"diagram builds ({len(runner.diagram.GetSystems())} subsystems); nothing run, "
-            f"nothing written to {args.out}"
+            f"diagram builds ({len(runner.diagram.GetSystems())} subsystems"
+            + (
+                f"; the factory {config.baseline.factory} exists, not imported: a zero "
+                "compensator stands in for it"
+                if custom
+                else ""
+            )
+            + f"); nothing run, nothing written to {args.out}"
         )
         return 0
     if args.quiet:
         _set_quiet_logging()
-    say(f"mm-drake: config {_what(args, config)}; {config.trials} trials -> {args.out}", flush=True)
+    say(first, flush=True)
+    if not args.resume and not read_trials_csv(args.out / "trials.csv"):
+        cleared = leftovers(args.out)
+        if cleared:
+            names = sorted({str(p.relative_to(args.out).parent / "") for p in cleared})
+            say(
+                f"mm-drake: a new run: clearing {len(cleared)} files an earlier run left in "
+                f"{args.out} ({', '.join(n.replace('./', 'top level') for n in names)})",
+                flush=True,
+            )
     stop = _StopAfterTrial()
     live = None
     if args.meshcat:  # a Meshcat server for the run; each finished trial is replayed there
@@ -191,39 +298,47 @@ def _run(args) -> int:
             _progress(row, total, kind)
         stop.check()
 
+    lock = contextlib.ExitStack()  # the directory's lock, held to the last figure
+    if args.out.is_dir():
+        lock.enter_context(writer(args.out))
     handled = (signal.SIGINT, signal.SIGTERM)
     previous = [signal.signal(number, stop) for number in handled]
     diverged = None
     try:
-        rows = run_experiment(
-            config,
-            args.out,
-            resume=args.resume,
-            progress=progress,
-            on_log=live.offer if live else None,
-        )
-        if live:
-            live.finish()
-    except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
-        diverged, rows = error, []
+        try:
+            rows = run_experiment(
+                config,
+                args.out,
+                resume=args.resume,
+                progress=progress,
+                on_log=live.offer if live else None,
+                origin="" if args.config is None else _what(args, config).split("; comp")[0],
+                accept_changed=args.accept_changed,
+            )
+            if live:
+                live.finish()
+        except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
+            diverged, rows = error, []
+        finally:
+            for number, handler in zip(handled, previous):
+                signal.signal(number, handler)
+        if args.out.is_dir():  # a new directory: made and released by run_experiment
+            lock.enter_context(writer(args.out))
+        if rows:
+            say(
+                f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
+                f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
+            )
+        if read_trials_csv(args.out / "trials.csv"):
+            from .claims import report
+
+            text = report(args.out)
+            atomic_save(args.out / "claims.md", lambda f: f.write((text + "\n").encode()))
+            say(text)
+        if not args.no_figures:
+            _draw(args.out, args.animation, say)
     finally:
-        for number, handler in zip(handled, previous):
-            signal.signal(number, handler)
-    if rows:
-        say(
-            f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
-            f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
-        )
-    from .results import read_trials_csv
-
-    if read_trials_csv(args.out / "trials.csv"):
-        from .claims import report
-
-        text = report(args.out)
-        (args.out / "claims.md").write_text(text + "\n")
-        say(text)
-    if not args.no_figures:
-        _draw(args.out, args.animation, say)
+        lock.close()
     if diverged is not None:
         raise diverged
     if live:
@@ -244,20 +359,21 @@ def _draw(directory, animate: bool, say=print) -> None:
 
 def _figures(args) -> int:
     from .figures import make_figures
+    from .results import check_inputs
 
+    check_inputs(args.dir, args.accept_changed)
     for path in make_figures(args.dir, animate=args.animation):
         print(f"wrote {path}")
     return 0
 
 
 def _sweep(args) -> int:
-    from .sweep import check_custom_compensators, load_sweep, run_sweep
+    from .sweep import load_sweep, run_sweep
     from .sweep_figures import sweep_figures
 
     _check_out(args.out)
-    if args.check:
+    if args.check:  # every task's config loaded: a factory's spelling and file, not imported
         tasks, spec = load_sweep(args.file)
-        check_custom_compensators(tasks)
         for task in tasks:
             print(f"  {task.name}: {task.config} {' '.join(task.overrides)}")
         print(
@@ -275,8 +391,12 @@ def _sweep(args) -> int:
 
 
 def _table(args) -> int:
+    from .results import check_inputs
     from .tables import TABLES
 
+    if args.kind == "claims":
+        for directory in args.dirs:
+            check_inputs(directory, args.accept_changed)
     print(TABLES[args.kind](args.dirs))
     return 0
 
@@ -348,7 +468,9 @@ def _sensitivity(args) -> int:
 
 def _claims(args) -> int:
     from .claims import report
+    from .results import check_inputs
 
+    check_inputs(args.dir, args.accept_changed)
     print(report(args.dir))
     return 0
 
@@ -375,10 +497,10 @@ def _config_options(command, default: str, seed: bool = True) -> None:
 
     command.add_argument(
         "--config",
-        default=default,
         help=f"a named config ({', '.join(named_configs())}; `mm-drake "
         f"configs` lists them) or a YAML file, which may start from one "
-        f"with `base: NAME` (without: from paper) (default: {default})",
+        f"with `base: NAME` (without: from paper) (default: {default}; with --resume: "
+        "the config the results directory holds)",
     )
     command.add_argument(
         "--scenario",
@@ -424,10 +546,23 @@ def parser() -> argparse.ArgumentParser:
         help="continue the run in --out from its last finished trial",
     )
     run.add_argument(
+        "--trust-factory",
+        action="store_true",
+        help="with --resume and a results directory whose config names a factory "
+        "(baseline.kind: custom): import it, i.e. run its code (mm_drake/TRUST.md)",
+    )
+    run.add_argument(
+        "--accept-changed",
+        action="store_true",
+        help="with --resume: go on although an input changed since the run (the "
+        "description, a model file, the factory's source, the mm_drake version)",
+    )
+    run.add_argument(
         "--check",
         action="store_true",
         help="load and validate the config and build the diagram, then stop: "
-        "nothing is simulated or written",
+        "nothing is simulated or written (a factory is not imported: a zero "
+        "compensator stands in)",
     )
     run.add_argument("--no-figures", action="store_true", help="skip the figures at the end")
     animation = run.add_mutually_exclusive_group()
@@ -459,9 +594,11 @@ def parser() -> argparse.ArgumentParser:
     animation.add_argument(
         "--no-animation", action="store_true", help="no animations (the default)"
     )
+    _accept_changed(fig)
     fig.set_defaults(func=_figures)
     claims = sub.add_parser("claims", help="measure the paper's claims on a results directory")
     claims.add_argument("dir", type=pathlib.Path)
+    _accept_changed(claims)
     claims.set_defaults(func=_claims)
     sweep = sub.add_parser("sweep", help="run a sweep file's configs in parallel on Dask")
     sweep.add_argument(
@@ -492,6 +629,7 @@ def parser() -> argparse.ArgumentParser:
         "ambition: a sweep's summary (its --out directory)",
     )
     table.add_argument("dirs", nargs="+", type=pathlib.Path, metavar="DIR")
+    _accept_changed(table)
     table.set_defaults(func=_table)
     diagram = sub.add_parser(
         "diagram",
@@ -535,6 +673,15 @@ def parser() -> argparse.ArgumentParser:
     )
     docs.set_defaults(func=_docs)
     return p
+
+
+def _accept_changed(command) -> None:
+    command.add_argument(
+        "--accept-changed",
+        action="store_true",
+        help="read the directory although its description copy or a model file changed "
+        "since the run",
+    )
 
 
 def _config_options_without_config(command) -> None:

@@ -35,7 +35,7 @@ from .checks import (  # noqa: F401 (re-exported)
     read_yaml,
     read_yaml_file,
 )
-from .factories import check_factory
+from .factories import FROM_PYTHON, check_factory, factory_file
 from .parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE, ModelParameters
 
 CONFIG_DIR = pathlib.Path(__file__).parent / "configs"
@@ -558,6 +558,7 @@ def config_layers(name_or_path: str) -> list[tuple[pathlib.Path, dict]]:
                 f"config: {where!r} must hold a mapping of fields, got {type(data).__name__}"
             )
         base = data.pop("base", None)
+        data.pop("provenance", None)  # a results directory's config.yaml: what it was made from
         layers.append((path, data))
         if base is None:
             return layers[::-1]
@@ -600,7 +601,10 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
                 "NAME_OR_PATH) or by --config; --set changes fields"
             )
         config = apply_layer(config, _with_factory_near(layer, pathlib.Path.cwd()))
-    return config.validate()
+    config.validate()
+    if config.baseline.kind == "custom" and not config.baseline.factory.startswith(FROM_PYTHON):
+        factory_file(config.baseline.factory)  # it exists (nothing is imported)
+    return config
 
 
 def _with_factory_near(data: dict, folder: pathlib.Path) -> dict:

@@ -213,3 +213,24 @@ def set_learned_state(system, context, values) -> None:
     for group, size in enumerate(sizes[1:]):
         context.SetDiscreteState(group, values[start : start + size])
         start += size
+
+
+# ---------------------------------------------------------------- --check's stand-in
+
+
+def stand_in(sizes):
+    """A system meeting the contract with v = 0 (no inputs, no state): what `run --check`
+    builds in the place of a factory's compensator, which it does not import (its code would
+    run; mm_drake/TRUST.md)."""
+    from pydrake.systems.framework import BasicVector, LeafSystem
+
+    class StandIn(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareVectorOutputPort(
+                "v", BasicVector(sizes.joints), lambda context, out: out.SetZero()
+            )
+
+    system = StandIn()
+    system.set_name("stand-in for the factory (not imported by --check)")
+    return system

@@ -29,6 +29,7 @@ import re
 import numpy as np
 
 from .metrics import NOISE, mu_rises
+from .out_dir import refuse_links_in
 from .plotting import (
     COMMON_COLOR,
     DESIRED,
@@ -399,6 +400,7 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     """Writes every figure the results directory allows into results_dir/figures/; returns the
     paths written (PNG and SVG of each figure, then the GIFs)."""
     results = Results(results_dir)
+    refuse_links_in(results.root, results.figures_dir)  # nothing written through a link
     for trial in results.logged_trials:  # a damaged log stops before anything is drawn
         results.log(trial)
     paths = []

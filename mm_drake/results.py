@@ -1,7 +1,11 @@
 """The results directory of a run: written as each trial finishes, read back, resumed.
 
   trials.csv              one row per finished trial (csv_columns), appended and synced per trial
-  config.yaml             the fully resolved config, every field (read back: read_saved_config)
+  config.yaml             the fully resolved config, every field (read back: read_saved_config),
+                          after its provenance section (mm_drake.provenance: the digests of
+                          the description, model files and factory source, the version)
+  description.yaml        a copy of the team description the run used (not for system: paper)
+  run.lock                held by the one process writing the directory (mm_drake.out_dir)
   weights/trial_NNNN.npy  what the compensator learned (Theta, the ILC table), end of every trial
   logs/trial_NNNN.npz     full logs of the kept trials (config.keep_logs and the last)
 
@@ -9,12 +13,17 @@ A trial's weights and log reach the disk (synced and renamed) before its CSV row
 means the trial is complete; config.yaml is written the same way. What reads the directory
 back raises ResultsError, one line naming the file (and line) and the damage, on anything not
 as written here; the one damage repaired is a last CSV line cut short (repair_trials_csv).
+Reading runs no code: a config naming a factory (baseline.kind: custom) is read without
+importing it (mm_drake.factories). Every write goes through mm_drake.out_dir: no link inside
+the directory is followed, and one process writes it at a time.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses as dc
 import io
+import math
 import os
 import pathlib
 import re
@@ -24,7 +33,11 @@ import zlib
 import numpy as np
 import yaml
 
-from .config import Config, ConfigError, config_from_yaml, field_types, read_yaml
+from . import provenance
+from .config import Config, ConfigError, apply_layer, field_types, read_yaml
+from .out_dir import ResultsError, make_folder, open_for_writing, refuse_links, writer
+
+__all__ = ["ResultsError", "writer"]  # defined in mm_drake.out_dir, used from here
 
 
 def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
@@ -47,10 +60,6 @@ def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
 
 
 CSV_COLUMNS = csv_columns()  # the paper's pair
-
-
-class ResultsError(RuntimeError):
-    """The results directory cannot be used as asked (e.g. --resume with another config)."""
 
 
 def read_trials_csv(path) -> list[dict]:
@@ -107,7 +116,7 @@ def _check_lines(path, handle, columns, rows=None) -> None:
     want = (
         "the header " + ",".join(columns)
         if number == 1
-        else f"trial {number - 1} and {len(columns) - 1} more numbers"
+        else f"trial {number - 1} and {len(columns) - 1} more finite numbers"
     )
     raise ResultsError(
         f"{path} line {number} is damaged: want {want}, got {','.join(values)[:60]!r}"
@@ -163,8 +172,15 @@ def load_log(path, required=LOG_ARRAYS) -> dict:
 
 def read_saved_config(path) -> Config:
     """The config.yaml of a results directory (the whole config as Config.to_yaml wrote it),
-    validated; ResultsError naming what is wrong: missing, unreadable, not YAML, a field missing
-    (a write cut short), a value that no longer passes the checks."""
+    validated, its `system` the description copy kept in the directory (so it reads from any
+    working directory); ResultsError naming what is wrong: missing, unreadable, not YAML, a
+    field missing (a write cut short), a value that no longer passes the checks. A factory it
+    names is not imported (its file need not exist)."""
+    return read_saved(path)[0]
+
+
+def read_saved(path) -> tuple[Config, dict]:
+    """(the config as read_saved_config reads it, its provenance section)."""
     path = pathlib.Path(path)
     try:
         text = path.read_text()
@@ -184,17 +200,28 @@ def read_saved_config(path) -> Config:
         raise ResultsError(
             f"{path} is damaged: it holds {type(data).__name__}, not the config's mapping of fields"
         )
-    missing = _missing_field(Config, data, "")
+    section = data.pop(provenance.SECTION, None)
+    missing = _missing_field(Config, data, "") or provenance.check_section(section)
     if missing:
         raise ResultsError(
             f"{path} is damaged: it lacks the field {missing} (every field is written; cut "
-            f"short? or written by an mm_drake before the field existed: its default, "
-            f"{_default_text(missing)}, is what such runs did)"
+            f"short? or written by an mm_drake before the field existed"
+            + (
+                f": its default, {_default_text(missing)}, is what such runs did)"
+                if not missing.startswith(provenance.SECTION)
+                else ")"
+            )
         )
+    if section["description"] is not None:
+        copy = path.parent.resolve() / section["description"]["copy"]
+        if not copy.is_file():
+            raise ResultsError(f"{copy}: missing; the run's description is kept there")
+        data["system"] = str(copy)
     try:
-        return config_from_yaml(text, str(path))
+        config = apply_layer(Config(), data).validate()
     except ConfigError as error:
         raise ResultsError(f"{path}: {error}") from None
+    return config, section
 
 
 def _default_text(dotted: str) -> str:
@@ -236,39 +263,19 @@ class ResultsDirectory:
     def log_path(self, trial: int) -> pathlib.Path:
         return self.root / "logs" / f"trial_{trial:04d}.npz"
 
-    def start(self, config: Config, resume: bool) -> int:
-        """Prepares the directory; returns the number of trials already finished."""
-        text = config.to_yaml()
+    def start(
+        self, config: Config, resume: bool, origin: str = "", accept_changed: bool = False
+    ) -> int:
+        """Prepares the directory; returns the number of trials already finished. A fresh
+        start records where the config came from (`origin`) and the digests of its inputs
+        (mm_drake.provenance) and clears what an earlier run left (`leftovers`); a resume
+        refuses another config, and inputs changed since the run unless `accept_changed`."""
         sizes = config.team().sizes
         self.columns = csv_columns(sizes.independent, sizes.constraints)
         if self.root.exists() and not self.root.is_dir():
             raise ResultsError(f"--out: {self.root} is a file, not a directory")
         if resume and self.csv.exists():
-            try:
-                saved = read_saved_config(self.config_path)
-            except ResultsError as error:
-                raise ResultsError(
-                    f"--resume: {error}; cannot tell whether {self.csv.name} "
-                    "is this config's: use a new --out directory"
-                ) from None
-            if not _same_run(saved, config):
-                raise ResultsError(
-                    f"--resume: {self.config_path} holds another config; resume "
-                    "with the same config (only `trials` may differ), or use a "
-                    "new --out directory"
-                )
-            try:
-                repair_trials_csv(self.csv, self.columns)
-            except ResultsError as error:
-                raise ResultsError(f"--resume: {error}; resume into a new --out") from None
-            atomic_save(self.config_path, lambda f: f.write(text.encode()))
-            rows = read_trials_csv(self.csv)
-            done = rows[-1]["trial"] if rows else 0
-            learns = config.network.enabled or config.baseline.kind != "none"
-            if done and learns and not self.weights_path(done).exists():
-                raise ResultsError(f"--resume: {self.weights_path(done)} is missing")
-            self.initial_weights(done)  # whole, else ResultsError
-            return done
+            return self._resume(config, accept_changed)
         if self.csv.exists() and read_trials_csv(self.csv):
             raise ResultsError(
                 f"{self.csv} already holds trials: pass --resume to continue "
@@ -276,14 +283,74 @@ class ResultsDirectory:
             )
         try:
             self.root.mkdir(parents=True, exist_ok=True)
-            atomic_save(self.config_path, lambda f: f.write(text.encode()))
-            with self.csv.open("w", newline="") as handle:
-                csv.writer(handle).writerow(self.columns)
+            for path in leftovers(self.root):
+                refuse_links(self.root, path).unlink()
+            self.save_config(config, origin or "given from Python")
+            with open_for_writing(self.root, self.csv, "wb") as handle:
+                handle.write((",".join(self.columns) + "\r\n").encode())
         except OSError as error:
             raise ResultsError(
                 f"--out: cannot write {error.filename or self.root}: {error.strerror}"
             ) from None
         return 0
+
+    def _save_config(self, config: Config, section: dict) -> None:
+        text = provenance.to_yaml(section) + config.to_yaml()
+        atomic_save(self.config_path, lambda f: f.write(text.encode()), self.root)
+
+    def save_config(self, config: Config, origin: str = "given from Python") -> None:
+        """config.yaml (and description.yaml) as a fresh run of `config` writes them."""
+        section, copy = provenance.record(config, origin)
+        if copy is not None:
+            atomic_save(self.root / provenance.COPY_NAME, lambda f: f.write(copy), self.root)
+        self._save_config(config, section)
+
+    def _resume(self, config: Config, accept_changed: bool) -> int:
+        try:
+            saved, section = read_saved(self.config_path)
+        except ResultsError as error:
+            raise ResultsError(
+                f"--resume: {error}; cannot tell whether {self.csv.name} "
+                "is this config's: use a new --out directory"
+            ) from None
+        changes = check_resume(self.root, saved, section, config, accept_changed)
+        try:
+            repair_trials_csv(self.csv, self.columns, self.root)
+        except ResultsError as error:
+            raise ResultsError(f"--resume: {error}; resume into a new --out") from None
+        rows = read_trials_csv(self.csv)
+        done = rows[-1]["trial"] if rows else 0
+        if done > config.trials:
+            raise ResultsError(
+                f"--trials {config.trials}: the run in {self.root} already has {done} "
+                "finished trials; extend it with a larger --trials"
+            )
+        if changes:  # accepted: the record says what the trials from here were made from
+            section, copy = provenance.refresh(section, config)
+            if copy is not None:
+                atomic_save(self.root / provenance.COPY_NAME, lambda f: f.write(copy), self.root)
+        raw = read_yaml(self.config_path.read_text(), "the file")
+        self._save_config(dc.replace(config, system=raw["system"]), section)
+        learns = config.network.enabled or config.baseline.kind != "none"
+        if done and learns and not self.weights_path(done).exists():
+            raise ResultsError(f"--resume: {self.weights_path(done)} is missing")
+        self.initial_weights(done)  # whole, else ResultsError
+        self.last_row = rows[-1] if rows else None
+        return done
+
+    def check_weights(self, done: int, theta) -> None:
+        """weights/trial_NNNN.npy of the last finished trial is the one that trial wrote: its
+        norm is the row's weight_norm (bit for bit: the same numbers, the same sum)."""
+        row = getattr(self, "last_row", None)
+        if row is None or theta is None or row["trial"] != done:
+            return
+        norm = float(np.linalg.norm(theta))
+        if norm != row["weight_norm"]:
+            raise ResultsError(
+                f"--resume: {self.weights_path(done)} is not what trial {done} wrote: its norm "
+                f"{norm!r} is not the weight_norm {row['weight_norm']!r} of its row in "
+                f"{self.csv.name} (another trial's weights?); resume into a new --out"
+            )
 
     def initial_weights(self, done: int) -> np.ndarray | None:
         """What the compensator had learned after trial `done` (a 1-D array of finite numbers),
@@ -310,11 +377,11 @@ class ResultsDirectory:
         then its row: a row means the trial is complete."""
         trial = row["trial"]
         if theta is not None:
-            atomic_save(self.weights_path(trial), lambda f: np.save(f, theta))
+            atomic_save(self.weights_path(trial), lambda f: np.save(f, theta), self.root)
         if arrays is not None:
-            atomic_save(self.log_path(trial), lambda f: np.savez_compressed(f, **arrays))
+            atomic_save(self.log_path(trial), lambda f: np.savez_compressed(f, **arrays), self.root)
         try:
-            with self.csv.open("a", newline="") as handle:
+            with open_for_writing(self.root, self.csv, "a", newline="") as handle:
                 csv.writer(handle).writerow([_format(row[c]) for c in self.columns])
                 handle.flush()
                 os.fsync(handle.fileno())
@@ -324,13 +391,63 @@ class ResultsDirectory:
             raise
 
 
-def repair_trials_csv(path, columns=CSV_COLUMNS) -> bool:
+# What a run writes, as globs in a results directory: a fresh run clears these (`leftovers`).
+OWNED = (
+    "claims.md",
+    "*.partial",
+    "weights/trial_*.npy",
+    "weights/*.partial",
+    "logs/trial_*.npz",
+    "logs/diverged_trial_*.npz",
+    "logs/*.partial",
+    "figures/*.png",
+    "figures/*.svg",
+    "figures/*.gif",
+    "figures/*.html",
+    "figures/*.partial",
+)
+
+
+def leftovers(root) -> list[pathlib.Path]:
+    """What an earlier run left in a directory (files of the kinds a run writes, OWNED) that a
+    fresh run into it clears; config.yaml, trials.csv and description.yaml it writes anew."""
+    root = pathlib.Path(root)
+    if not root.is_dir():
+        return []
+    found = {path for pattern in OWNED for path in root.glob(pattern)}
+    return sorted(path for path in found if path.is_file() or path.is_symlink())
+
+
+def _differences(saved: Config, config: Config, section: dict) -> str:
+    """The first fields in which a saved config and the one given differ, as 'field: saved
+    here, given' phrases."""
+
+    def flat(value, prefix=""):
+        if isinstance(value, dict):
+            return {k: v for key in value for k, v in flat(value[key], f"{prefix}{key}.").items()}
+        return {prefix.rstrip("."): value}
+
+    here = flat(yaml.safe_load(saved.to_yaml()))
+    given = flat(yaml.safe_load(config.to_yaml()))
+    names = [name for name in {**here, **given} if here.get(name) != given.get(name)]
+    described = section.get("description")
+    if described and "system" in names:  # the copy stands for the description it was made of
+        here["system"] = described["source"]
+        if str(provenance.description_source(config)) == described["source"]:
+            here["system"] = given["system"] = "the description as it was at the start"
+            given["system"] = f"{described['source']} changed since"
+    shown = [f"{name}: {here.get(name)!r} here, {given.get(name)!r} given" for name in names[:3]]
+    return "; ".join(shown) + (f" (and {len(names) - 3} more)" if len(names) > 3 else "")
+
+
+def repair_trials_csv(path, columns=CSV_COLUMNS, root=None) -> bool:
     """Checks a trials.csv before a resume appends to it. A last write cut short (power loss, a
     full disk: the file does not end in a line break) is repaired: the file is cut back to its
     last whole line (the header rewritten if it was cut), so resume reruns that trial from the
     weights written before the last whole row. Other damage (a header of other columns, a row
     that is not the next trial's number and all numbers) raises ResultsError naming the line.
-    Returns whether it cut anything."""
+    Returns whether it cut anything (`root`: the results directory, where no link is
+    followed; default the file's folder)."""
     path = pathlib.Path(path)
     try:
         data = path.read_bytes()
@@ -339,7 +456,7 @@ def repair_trials_csv(path, columns=CSV_COLUMNS) -> bool:
     cut = not data.endswith(b"\n")
     if cut:
         keep = data.rfind(b"\n") + 1
-        with path.open("r+b") as handle:
+        with open_for_writing(path.parent if root is None else root, path, "r+b") as handle:
             handle.truncate(keep)
             if keep == 0:
                 handle.write((",".join(columns) + "\r\n").encode())
@@ -358,26 +475,40 @@ def _whole_line(number: int, values: list, columns) -> bool:
         numbers = [float(v) for v in values]
     except ValueError:
         return False
-    return len(numbers) == len(columns) and values[0] == str(number - 1)
+    return (
+        len(numbers) == len(columns)
+        and values[0] == str(number - 1)
+        and all(math.isfinite(x) for x, c in zip(numbers, columns) if c not in MAY_BE_INFINITE)
+    )
 
 
-def _same_run(saved: Config, config: Config) -> bool:
-    """Whether a saved config is this one, but for the number of trials (a run may be extended)."""
-    saved.trials = config.trials
-    return saved == config
+# The columns a row may hold inf or NaN in: the claims read them as a verdict (Theorem 1 fails
+# on a peak that is not finite, Corollary 3 on such a weight norm). The L2 norms (mu and the
+# errors) are finite for a trial that finished (the monitor stops one on NaN); a NaN there
+# would pass every comparison unseen (Theorem 2 "holds"), so it is damage.
+MAY_BE_INFINITE = (
+    "peak_position_error_deg",
+    "peak_force_error",
+    "peak_residual",
+    "weight_norm",
+    "max_weight_change",
+)
 
 
 def _format(value) -> str:
     return str(value) if isinstance(value, int) else repr(float(value))
 
 
-def atomic_save(path: pathlib.Path, write) -> None:
+def atomic_save(path: pathlib.Path, write, root=None) -> None:
     """Writes through a temporary file, synced and renamed (and the rename synced), so that the
-    file is whole and on disk before the trial's CSV row says it is."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    file is whole and on disk before the trial's CSV row says it is. No link is followed
+    inside `root` (the results directory; default the file's folder): ResultsError."""
+    root = path.parent if root is None else pathlib.Path(root)
+    make_folder(root, path.parent)
     temporary = path.with_name(path.name + ".partial")
+    refuse_links(root, path)
     try:
-        with temporary.open("wb") as handle:
+        with open_for_writing(root, temporary, "wb") as handle:
             write(handle)
             handle.flush()
             os.fsync(handle.fileno())
@@ -392,6 +523,51 @@ def atomic_save(path: pathlib.Path, write) -> None:
         os.fsync(directory)
     finally:
         os.close(directory)
+
+
+def check_resume(root, saved: Config, section: dict, config: Config, accept_changed: bool):
+    """A resume of the run in `root` (its saved config and provenance section) with `config`:
+    ResultsError when it is another config (but for `trials`), or when an input changed since
+    the run (the description, a model file, a custom compensator's factory source, the
+    mm_drake version) and not `accept_changed`. Returns the changes accepted."""
+    root = pathlib.Path(root)
+    saved = dc.replace(saved, trials=config.trials)
+    same_description = provenance.same_description(section, config)
+    if same_description or accept_changed:
+        saved.system = config.system
+    if saved != config:
+        raise ResultsError(
+            f"--resume: {root / 'config.yaml'} holds another config ({section['config']}): "
+            f"{_differences(saved, config, section)}; resume with that config (without "
+            "--config and --set, or only --trials N to extend it), or use a new --out"
+        )
+    changes = provenance.changed(section, root, config.compensator_kind() == "custom")
+    if not same_description:
+        changes.insert(0, f"the description {section['description']['source']}")
+    if changes and not accept_changed:
+        raise ResultsError(
+            f"--resume: {changes[0]} changed since the run"
+            + (f" (and {len(changes) - 1} more)" if len(changes) > 1 else "")
+            + "; its trials would mix two setups: pass --accept-changed to go on anyway, "
+            "or use a new --out"
+        )
+    return changes
+
+
+def check_inputs(out_dir, accept_changed: bool = False) -> None:
+    """Before a read (claims, figures, tables): the run's description copy and model files
+    are as they were (mm_drake.provenance); else ResultsError naming the first changed, unless
+    `accept_changed`."""
+    root = pathlib.Path(out_dir)
+    _check_root(root)
+    _, section = read_saved(root / "config.yaml")
+    changes = provenance.changed(section, root, factory=False, package=False)
+    if changes and not accept_changed:
+        raise ResultsError(
+            f"{root}: {changes[0]} changed since the run"
+            + (f" (and {len(changes) - 1} more)" if len(changes) > 1 else "")
+            + ": what is read would not be what ran; pass --accept-changed to read it anyway"
+        )
 
 
 def load_results(out_dir):

@@ -12,7 +12,7 @@ import numpy as np
 
 from .config import Config, as_config
 from .custom import with_compensator
-from .results import ResultsDirectory, ResultsError, atomic_save
+from .results import ResultsDirectory, ResultsError, atomic_save, writer
 from .runner import TrialDiverged, TrialLog, TrialRunner
 from .sensitivity import probe_preconditioner
 
@@ -34,6 +34,8 @@ def run_experiment(
     on_log=None,
     compensator=None,
     preconditioner=None,
+    origin: str = "",
+    accept_changed: bool = False,
 ) -> list[dict]:
     """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
     the trials run now. Each finished trial is on disk before the next starts; then
@@ -43,20 +45,32 @@ def run_experiment(
     measured by mm_drake.sensitivity.probe_preconditioner). The diagram is built before
     anything is written, so a config or a compensator that cannot be built leaves out_dir as
     it was. A trial that diverges raises
-    TrialDiverged after its log up to the stop is in logs/diverged_trial_NNNN.npz."""
+    TrialDiverged after its log up to the stop is in logs/diverged_trial_NNNN.npz. While it
+    writes, it holds out_dir's lock (mm_drake.out_dir.writer: one writer per directory);
+    `origin` (where the config came from) and the inputs' digests are recorded in config.yaml,
+    and a resume refuses inputs changed since unless `accept_changed` (mm_drake.provenance)."""
     config = with_compensator(as_config(config), compensator).validate()
     if preconditioner is None:  # what network.preconditioner asks for, measured (or None)
         preconditioner = probe_preconditioner(config)
     runner = TrialRunner(config, compensator=compensator, preconditioner=preconditioner)
-    results = ResultsDirectory(out_dir) if out_dir is not None else None
-    done = results.start(config, resume) if results else 0
-    if done and (theta := results.initial_weights(done)) is not None:
-        if np.shape(theta) != np.shape(runner.weights()):  # e.g. another version's
-            raise ResultsError(
-                f"--resume: the saved weights hold {np.size(theta)} values, this "
-                f"config's compensator {np.size(runner.weights())}"
-            )
-        runner.set_weights(theta)
+    if out_dir is None:
+        return _run_trials(config, runner, None, 0, progress, keep_last, on_log)
+    results = ResultsDirectory(out_dir)
+    with writer(out_dir):
+        done = results.start(config, resume, origin, accept_changed)
+        if done and (theta := results.initial_weights(done)) is not None:
+            if np.shape(theta) != np.shape(runner.weights()):  # e.g. another version's
+                raise ResultsError(
+                    f"--resume: the saved weights hold {np.size(theta)} values, this "
+                    f"config's compensator {np.size(runner.weights())}"
+                )
+            results.check_weights(done, theta)
+            runner.set_weights(theta)
+        return _run_trials(config, runner, results, done, progress, keep_last, on_log)
+
+
+def _run_trials(config, runner, results, done, progress, keep_last, on_log) -> list[dict]:
+    """run_experiment's trials from trial done + 1 (recorded in `results`, when given)."""
     keep = set(config.keep_logs) | ({config.trials} if keep_last else set())
     rows = []
     for trial in range(done + 1, config.trials + 1):
@@ -105,5 +119,5 @@ def _keep_diverged_log(results: ResultsDirectory, runner: TrialRunner, error: Tr
         return None
     arrays = {**log.arrays(), "stop_time": np.array(error.time), "reason": np.array(error.reason)}
     path = diverged_log_path(results, error.trial)
-    atomic_save(path, lambda f: np.savez_compressed(f, **arrays))
+    atomic_save(path, lambda f: np.savez_compressed(f, **arrays), results.root)
     return path

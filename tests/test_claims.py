@@ -40,7 +40,7 @@ def write_run(
     root.mkdir(parents=True, exist_ok=True)
     n = len(mu)
     config = dc.replace(config or paper_config(), trials=trials_asked or n)
-    (root / "config.yaml").write_text(config.to_yaml())
+    ResultsDirectory(root).save_config(config)  # config.yaml as a run writes it
     p = np.arange(1, n + 1, dtype=float)
     values = {
         "mu": list(mu),

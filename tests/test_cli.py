@@ -359,32 +359,32 @@ def test_a_full_disk_is_one_line_keeps_the_finished_trials_and_resumes(
     full, cut = tmp_path / "full", tmp_path / "cut"
     args = ["--config", "working", "--trials", "4", "--set", SHORT]
     assert run(*args, "--out", str(full)) == 0
-    real_save, real_open = results.atomic_save, results.pathlib.Path.open
+    real_save, real_open = results.atomic_save, results.open_for_writing
 
     def full_disk():
         return OSError(errno.ENOSPC, "No space left on device")
 
-    def atomic_save(path, write):
+    def atomic_save(path, write, *rest):
         if what == "weights" and path.name == "trial_0003.npy":
 
             def half(handle):
                 handle.write(b"\x93NUMPY")
                 raise full_disk()
 
-            return real_save(path, half)
-        return real_save(path, write)
+            return real_save(path, half, *rest)
+        return real_save(path, write, *rest)
 
-    def open_(self, mode="r", *a, **k):
-        handle = real_open(self, mode, *a, **k)
-        if what == "row" and self.name == "trials.csv" and mode == "a":
-            if len(read_trials_csv(self)) == 2:
+    def open_(root, path, mode="wb", *a, **k):
+        handle = real_open(root, path, mode, *a, **k)
+        if what == "row" and path.name == "trials.csv" and mode == "a":
+            if len(read_trials_csv(path)) == 2:
                 handle.write("3,7.0")  # a row cut short by the full disk
                 handle.flush()
                 raise full_disk()
         return handle
 
     monkeypatch.setattr(results, "atomic_save", atomic_save)
-    monkeypatch.setattr(results.pathlib.Path, "open", open_)
+    monkeypatch.setattr(results, "open_for_writing", open_)
     assert run(*args, "--out", str(cut)) == cli.EXIT_WRITE_FAILED
     err = capsys.readouterr().err.strip()
     name = "trial_0003.npy" if what == "weights" else "trials.csv"

@@ -296,14 +296,17 @@ def test_a_sweep_refuses_a_bad_compensator_before_running(tmp_path, capsys):
         "  - {name: bad, config: no-compensator, set: ['baseline.kind=custom', "
         f"'baseline.factory={LAWS}:wrong_size']}}\n"
     )
-    for extra in ([], ["--check"]):
-        code = cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), *extra])
-        assert code == cli.EXIT_BAD_INPUT
-        err = capsys.readouterr().err.strip()
-        assert len(err.splitlines()) == 1 and err.startswith(
-            "mm-drake: error: sweep task bad: compensator"
-        ), err
-        assert not (tmp_path / "o").exists()
+    code = cli.main(["sweep", str(spec), "--out", str(tmp_path / "o")])
+    assert code == cli.EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(
+        "mm-drake: error: sweep task bad: compensator"
+    ), err
+    assert not (tmp_path / "o").exists()
+    # --check imports no factory (its code would run: mm_drake/TRUST.md): the spelling and the
+    # file pass, the ports are the run's to check
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--check"]) == 0
+    assert not (tmp_path / "o").exists()
 
 
 def test_a_config_by_name_from_python():

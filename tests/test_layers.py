@@ -10,7 +10,7 @@ import pytest
 PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 
 LAYERS = {
-    0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits"},
+    0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits", "out_dir"},
     1: {
         "kinematics",
         "dynamics",
@@ -37,7 +37,17 @@ LAYERS = {
         "custom",
     },
     4: {"diagram", "open_loop"},
-    5: {"results", "runner", "trials", "sweep", "sensitivity", "numpy_loop", "descent", "seeds"},
+    5: {
+        "provenance",
+        "results",
+        "runner",
+        "trials",
+        "sweep",
+        "sensitivity",
+        "numpy_loop",
+        "descent",
+        "seeds",
+    },
     6: {
         "claims",
         "plotting",
