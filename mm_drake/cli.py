@@ -243,7 +243,7 @@ def _resume_plan(args):
 
 def _run(args) -> int:
     from .custom import stand_in
-    from .out_dir import writer
+    from .out_dir import refuse_links, refuse_links_in, writer
     from .results import atomic_save, leftovers, read_trials_csv
     from .trials import TrialDiverged, TrialRunner, run_experiment
 
@@ -273,16 +273,24 @@ def _run(args) -> int:
             + f"); nothing run, nothing written to {args.out}"
         )
         return 0
+    if args.out.is_dir():  # the files written after the trials, before any trial runs
+        refuse_links(args.out, args.out / "claims.md")
+        if not args.no_figures:
+            refuse_links_in(args.out, args.out / "figures")
     if args.quiet:
         _set_quiet_logging()
     say(first, flush=True)
     if not args.resume and not read_trials_csv(args.out / "trials.csv"):
         cleared = leftovers(args.out)
         if cleared:
-            names = sorted({str(p.relative_to(args.out).parent / "") for p in cleared})
+            where = {}
+            for path in cleared:
+                folder = path.parent.name + "/" if path.parent != args.out else path.name
+                where[folder] = where.get(folder, 0) + 1
             say(
-                f"mm-drake: a new run: clearing {len(cleared)} files an earlier run left in "
-                f"{args.out} ({', '.join(n.replace('./', 'top level') for n in names)})",
+                f"mm-drake: a new run into {args.out}: clearing what an earlier run left there ("
+                + ", ".join(f"{n} in {f}" if f.endswith("/") else f for f, n in where.items())
+                + ")",
                 flush=True,
             )
     stop = _StopAfterTrial()

@@ -80,7 +80,7 @@ def description_copy(source: pathlib.Path) -> bytes:
         model = arm.get("model")
         if isinstance(model, str) and "://" not in model and not pathlib.Path(model).is_absolute():
             arm["model"] = str((source.parent / model).resolve())
-    return yaml.safe_dump(data, sort_keys=False).encode()
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None).encode()
 
 
 def record(config: Config, origin: str) -> tuple[dict, bytes | None]:

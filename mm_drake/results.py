@@ -35,7 +35,14 @@ import yaml
 
 from . import provenance
 from .config import Config, ConfigError, apply_layer, field_types, read_yaml
-from .out_dir import ResultsError, make_folder, open_for_writing, refuse_links, writer
+from .out_dir import (
+    ResultsError,
+    make_folder,
+    open_for_writing,
+    refuse_links,
+    refuse_links_in,
+    writer,
+)
 
 __all__ = ["ResultsError", "writer"]  # defined in mm_drake.out_dir, used from here
 
@@ -274,6 +281,7 @@ class ResultsDirectory:
         self.columns = csv_columns(sizes.independent, sizes.constraints)
         if self.root.exists() and not self.root.is_dir():
             raise ResultsError(f"--out: {self.root} is a file, not a directory")
+        self.refuse_links()
         if resume and self.csv.exists():
             return self._resume(config, accept_changed)
         if self.csv.exists() and read_trials_csv(self.csv):
@@ -293,6 +301,17 @@ class ResultsDirectory:
                 f"--out: cannot write {error.filename or self.root}: {error.strerror}"
             ) from None
         return 0
+
+    def refuse_links(self) -> None:
+        """Before anything is run or written: no link where a run writes (ResultsError)."""
+        if not self.root.is_dir():
+            return
+        for name in ("config.yaml", "trials.csv", provenance.COPY_NAME, "weights", "logs"):
+            refuse_links(self.root, self.root / name)
+        for folder in ("weights", "logs"):
+            refuse_links_in(self.root, self.root / folder)
+        for path in sorted(self.root.glob("*.partial")):
+            refuse_links(self.root, path)
 
     def _save_config(self, config: Config, section: dict) -> None:
         text = provenance.to_yaml(section) + config.to_yaml()

@@ -308,8 +308,14 @@ def main() -> None:
             "--quiet",
         )
         team.write_text(team.read_text().replace("mass: 5.0", "mass: 6.0", 1))
+        DESC = ["run", "--config", "working", "--set", f"system={team}", *SHORT]
         say(
             "4 description changed, --resume",
+            mm(*DESC, "--resume", "--trials", "3", "--out", "desc", "--no-figures", "--quiet"),
+            f"trials {trials_of('desc')}",
+        )
+        say(
+            "4 ... and a plain --resume (new: the copy kept in the directory)",
             mm("run", "--resume", "--trials", "3", "--out", "desc", "--no-figures", "--quiet"),
             f"trials {trials_of('desc')}",
         )
@@ -318,7 +324,7 @@ def main() -> None:
         shutil.copy(d / "weights/trial_0002.npy", d / "weights/trial_0003.npy")
         say(
             "4 weights replaced by another trial's, --resume",
-            mm("run", "--resume", "--trials", "4", "--out", d, "--no-figures", "--quiet"),
+            mm("run", "--resume", "--trials", "4", *SHORT, "--out", d, "--no-figures", "--quiet"),
             f"trials {trials_of(d)}",
         )
         d = scratch / "leftovers"
@@ -331,6 +337,7 @@ def main() -> None:
         )
         d = scratch / "nan"
         shutil.copytree(base, d)
+        mm("run", "--resume", "--trials", "5", *SHORT, "--out", d, "--no-figures", "--quiet")
         lines = (d / "trials.csv").read_text().splitlines(True)
         values = lines[2].split(",")
         values[1] = "nan"
@@ -348,7 +355,7 @@ def main() -> None:
         mm(
             "run",
             "--config",
-            "working",
+            "spatial-pair",
             "--set",
             f"system={spatial}/teams/spatial-pair.yaml",
             "--trials",
@@ -367,6 +374,12 @@ def main() -> None:
             "4 model file (URDF) changed, --resume",
             mm(
                 "run",
+                "--config",
+                "spatial-pair",
+                "--set",
+                f"system={spatial}/teams/spatial-pair.yaml",
+                "--set",
+                "simulation.trial_duration=0.02",
                 "--resume",
                 "--trials",
                 "2",
@@ -377,6 +390,10 @@ def main() -> None:
                 timeout=600,
             ),
             f"trials {trials_of('sp')}",
+        )
+        say(
+            "4 ... claims",
+            mm("claims", "sp"),
         )
 
     # 7. resume means the same run
