@@ -60,6 +60,13 @@ How it gets into the loop:
   callable of the config (it then replaces whatever the config names, and the config saved
   with the results says ``baseline.kind: custom``).
 
+A factory is code: importing it runs it. It is imported in one place, when the diagram is
+built with it (mm_drake.factories.load_factory): `mm-drake run` and `mm-drake sweep` with a
+config that names it, and `mm-drake run --resume` of such a run only with ``--trust-factory``
+or the ``--config`` that names it (and not when its source changed since the run). `mm-drake
+config`, `run --check` (a zero compensator stands in), `sweep --check` and everything that
+reads a results directory check its spelling and file and import nothing (mm_drake/TRUST.md).
+
 Worked examples: mm_drake/examples/integral.py (v' = k Delta_v, with state) and
 mm_drake/examples/feedback.py (extra PD feedback, without state).
 """

@@ -123,7 +123,7 @@ def _check_lines(path, handle, columns, rows=None) -> None:
     want = (
         "the header " + ",".join(columns)
         if number == 1
-        else f"trial {number - 1} and {len(columns) - 1} more finite numbers"
+        else f"trial {number - 1} and {len(columns) - 1} more numbers (mu and the errors finite)"
     )
     raise ResultsError(
         f"{path} line {number} is damaged: want {want}, got {','.join(values)[:60]!r}"

@@ -9,6 +9,7 @@ It takes a few minutes (about 40 short runs of the command)."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import os
 import pathlib
@@ -39,6 +40,8 @@ def mm(*argv, cwd=None, timeout=120, first_line_only=False):
             command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )
         line = process.stdout.readline().strip()
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            process.wait(timeout=30)  # a command that ends by itself ends
         if process.poll() is None:
             process.send_signal(signal.SIGKILL)
             process.wait()
@@ -58,7 +61,9 @@ def trials_of(directory) -> list:
 
 def say(case, outcome, *notes):
     code, line = outcome
-    text = f"{case:52s} exit {code}: {line[:150]}"
+    text = f"{case:52s} exit {code}: {line[:150]}" + (
+        f" ... {line[-90:]}" if len(line) > 150 else ""
+    )
     print(text + "".join(f" [{n}]" for n in notes if n), flush=True)
 
 
