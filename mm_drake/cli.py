@@ -173,25 +173,26 @@ def _stated(args) -> bool:
 def _resume_plan(args):
     """(config, first line) of `run --resume`: the config the directory holds, --trials N
     extending it, unless the user states one (which must then be that config: the results
-    directory's check). Refuses a missing directory, and a factory the user does not trust."""
+    directory's check). Refuses a plain --resume of a missing directory (one with a config
+    stated starts that run), and a factory the user does not trust."""
     from .results import ResultsError, check_resume, read_saved, read_trials_csv
 
-    if not args.out.is_dir():
-        raise ResultsError(
-            f"--resume: {args.out}: no such directory; --resume continues the run in it "
-            "(without --resume a new run starts)"
-        )
     saved_path = args.out / "config.yaml"
     if not saved_path.exists() and not (args.out / "trials.csv").exists():
-        if not _stated(args):
+        if not _stated(args):  # nothing to resume, and no config to start one with
             raise ResultsError(
-                f"--resume: {args.out} holds no run (no config.yaml, no trials.csv); "
-                "start one without --resume"
+                f"--resume: {args.out}: "
+                + (
+                    "holds no run (no config.yaml, no trials.csv)"
+                    if args.out.is_dir()
+                    else "no such directory"
+                )
+                + "; --resume continues a run there: start one without --resume"
             )
-        config = _load(args)  # nothing to resume: it starts at trial 1
-        return (
-            config,
-            f"mm-drake: config {_what(args, config)}; {config.trials} trials -> {args.out}",
+        config = _load(args)  # the config stated: a run-or-continue (scripts/main.sh)
+        return config, (
+            f"mm-drake: config {_what(args, config)}; {config.trials} trials -> {args.out} "
+            "(--resume: no run there yet, it starts at trial 1)"
         )
     saved, section = read_saved(saved_path)
     rows = read_trials_csv(args.out / "trials.csv")

@@ -492,12 +492,17 @@ def test_resume_with_another_config_names_the_one_it_holds(tmp_path):
     assert len(read_trials_csv(out / "trials.csv")) == 3
 
 
-def test_resume_refuses_a_missing_directory(tmp_path):
-    """Before: a fresh 250-trial run started there."""
+def test_resume_refuses_a_missing_directory_unless_a_config_is_stated(tmp_path):
+    """A plain --resume of a missing or empty directory is refused (before: a fresh 250-trial
+    run of the default config started there, without a word); with a config stated it starts
+    that run (a run-or-continue, as scripts/main.sh does), and says so on its first line."""
     refused(call("run", "--resume", "--out", tmp_path / "none"), "no such directory")
     assert not (tmp_path / "none").exists()
     (tmp_path / "empty").mkdir()
     refused(call("run", "--resume", "--out", tmp_path / "empty"), "holds no run")
+    code, err, out = call("run", "--resume", *RUN, "--trials", 1, "--out", tmp_path / "none")
+    assert code == 0, err
+    assert "no run there yet, it starts at trial 1" in out.splitlines()[0]
 
 
 def test_the_weights_check_sees_a_small_change(three):
