@@ -179,8 +179,8 @@ def test_security_config_and_checks_import_no_factory_only_the_run_does(tmp_path
 def test_security_a_resume_imports_the_factory_only_when_trusted_and_unchanged(tmp_path):
     """--resume of a custom run: refused without --trust-factory; with it, the resumed run
     equals an undisturbed one; a factory source changed since is named and refused (unless
-    --accept-changed). Before: --trust-factory did not exist, a plain --resume refused the
-    run as another config, and a changed source was imported without a word."""
+    --accept-changed). Before: --trust-factory did not exist, a plain --resume imported the
+    factory and then refused the run as another config, and no digest of its source was kept."""
     factory, _ = _factory(tmp_path)
     mine = tmp_path / "mine.yaml"
     mine.write_text(
