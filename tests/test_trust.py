@@ -308,7 +308,7 @@ def test_a_killed_writer_s_lock_blocks_nothing(three, runs):
     holder.send_signal(signal.SIGKILL)
     holder.wait()
     assert (three / "run.lock").read_text().strip() == str(holder.pid)
-    code, err, _ = call("run", "--resume", "--trials", "4", "--out", three, "--quiet")
+    code, err, _ = call("run", "--resume", "--trials", "4", "--out", three, "--no-figures")
     assert code == 0, err
     assert rows(three) == rows(runs[1])
     assert (three / "run.lock").read_text().strip() == str(os.getpid())
@@ -333,7 +333,7 @@ def test_provenance_a_changed_description_is_refused_and_the_copy_resumes(tmp_pa
     working directory failed to find a relative description."""
     team = tmp_path / "team.yaml"
     shutil.copy(REPO / "mm_drake/teams/paper-generic.yaml", team)
-    planar = ["--config", "working", "--set", "system=team.yaml", *SHORT, "--quiet"]
+    planar = ["--config", "working", "--set", "system=team.yaml", *SHORT, "--no-figures"]
     monkeypatch.chdir(tmp_path)
     for name, trials in (("whole", 3), ("cut", 2)):
         code, err, _ = call("run", *planar, "--trials", trials, "--out", name)
@@ -343,7 +343,7 @@ def test_provenance_a_changed_description_is_refused_and_the_copy_resumes(tmp_pa
     team.write_text(team.read_text().replace("mass: 5.0", "mass: 6.0", 1))
     resume = ["--resume", "--trials", "3", "--out", "cut", "--no-figures"]
     refused(call("run", *planar, *resume), "description", str(team), "changed since")
-    assert call("run", *resume, "--quiet")[0] == 0
+    assert call("run", *resume)[0] == 0
     assert rows(tmp_path / "cut") == rows(tmp_path / "whole")
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
@@ -481,14 +481,15 @@ def test_resume_with_another_config_names_the_one_it_holds(tmp_path):
     mine = tmp_path / "my" / "mine.yaml"
     mine.write_text("base: working\nnetwork: {learning_rate: 1.0e-4}\n")
     out = tmp_path / "r"
-    assert call("run", "--config", mine, *SHORT, "--trials", 2, "--out", out, "--quiet")[0] == 0
+    first = call("run", "--config", mine, *SHORT, "--trials", 2, "--out", out, "--no-figures")
+    assert first[0] == 0, first[1]
     refused(
         call("run", "--resume", *RUN, "--trials", "3", "--out", out),
         "holds another config",
         str(mine),
         "network.learning_rate: 0.0001 here, 0.008 given",
     )
-    assert call("run", "--resume", "--trials", "3", "--out", out, "--quiet")[0] == 0
+    assert call("run", "--resume", "--trials", "3", "--out", out, "--no-figures")[0] == 0
     assert len(read_trials_csv(out / "trials.csv")) == 3
 
 
@@ -500,7 +501,9 @@ def test_resume_refuses_a_missing_directory_unless_a_config_is_stated(tmp_path):
     assert not (tmp_path / "none").exists()
     (tmp_path / "empty").mkdir()
     refused(call("run", "--resume", "--out", tmp_path / "empty"), "holds no run")
-    code, err, out = call("run", "--resume", *RUN, "--trials", 1, "--out", tmp_path / "none")
+    code, err, out = call(
+        "run", "--resume", *RUN, "--trials", 1, "--out", tmp_path / "none", "--no-figures"
+    )
     assert code == 0, err
     assert "no run there yet, it starts at trial 1" in out.splitlines()[0]
 
