@@ -60,6 +60,13 @@ How it gets into the loop:
   callable of the config (it then replaces whatever the config names, and the config saved
   with the results says ``baseline.kind: custom``).
 
+A factory is code: importing it runs it. It is imported in one place, when the diagram is
+built with it (mm_drake.factories.load_factory): `mm-drake run` and `mm-drake sweep` with a
+config that names it, and `mm-drake run --resume` of such a run only with ``--trust-factory``
+or the ``--config`` that names it (and not when its source changed since the run). `mm-drake
+config`, `run --check` (a zero compensator stands in), `sweep --check` and everything that
+reads a results directory check its spelling and file and import nothing (mm_drake/TRUST.md).
+
 Worked examples: mm_drake/examples/integral.py (v' = k Delta_v, with state) and
 mm_drake/examples/feedback.py (extra PD feedback, without state).
 """
@@ -213,3 +220,24 @@ def set_learned_state(system, context, values) -> None:
     for group, size in enumerate(sizes[1:]):
         context.SetDiscreteState(group, values[start : start + size])
         start += size
+
+
+# ---------------------------------------------------------------- --check's stand-in
+
+
+def stand_in(sizes):
+    """A system meeting the contract with v = 0 (no inputs, no state): what `run --check`
+    builds in the place of a factory's compensator, which it does not import (its code would
+    run; mm_drake/TRUST.md)."""
+    from pydrake.systems.framework import BasicVector, LeafSystem
+
+    class StandIn(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareVectorOutputPort(
+                "v", BasicVector(sizes.joints), lambda context, out: out.SetZero()
+            )
+
+    system = StandIn()
+    system.set_name("stand-in for the factory (not imported by --check)")
+    return system
