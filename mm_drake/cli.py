@@ -67,25 +67,31 @@ def _progress(row, total, kind: str = "network"):
 
 
 def _overrides(args) -> list[str]:
-    """The run's overrides: the named scenario's, then --set, then --trials and --seed."""
+    """The run's overrides: --set, then --trials and --seed (a named scenario's go before
+    them: _load)."""
     overrides = list(args.set)
     if getattr(args, "trials", None) is not None:
         overrides.append(f"trials={args.trials}")
     if getattr(args, "seed", None) is not None:
         overrides += [f"{key}={args.seed}" for key in SEEDS]
-    if getattr(args, "scenario", None):
-        from .config import load_config
-        from .named_scenarios import scenario_overrides
-
-        sizes = load_config(args.config, overrides).team().sizes
-        overrides = scenario_overrides(args.scenario, sizes) + overrides
     return overrides
 
 
 def _load(args):
+    """The config of --config, --scenario, --set, --trials and --seed, loaded and validated
+    once."""
     from .config import load_config
 
-    return load_config(args.config, _overrides(args))
+    scenario = getattr(args, "scenario", None)
+    if not scenario:
+        return load_config(args.config, _overrides(args))
+    from .named_scenarios import scenario_overrides
+
+    return load_config(
+        args.config,
+        _overrides(args),
+        sized_overrides=lambda sizes: scenario_overrides(scenario, sizes),
+    )
 
 
 def _what(args, config) -> str:
@@ -194,18 +200,21 @@ def _run(args) -> int:
     handled = (signal.SIGINT, signal.SIGTERM)
     previous = [signal.signal(number, stop) for number in handled]
     diverged = None
-    try:
+    try:  # the trials, then claims.md and the figures (also after a divergence)
         rows = run_experiment(
             config,
             args.out,
             resume=args.resume,
             progress=progress,
             on_log=live.offer if live else None,
+            figures=not args.no_figures,
+            animation=args.animation,
         )
+        report = rows.report
         if live:
             live.finish()
     except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
-        diverged, rows = error, []
+        diverged, rows, report = error, [], error.report
     finally:
         for number, handler in zip(handled, previous):
             signal.signal(number, handler)
@@ -214,32 +223,20 @@ def _run(args) -> int:
             f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
             f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
         )
-    from .results import read_trials_csv
-
-    if read_trials_csv(args.out / "trials.csv"):
-        from .claims import report
-
-        text = report(args.out)
-        (args.out / "claims.md").write_text(text + "\n")
-        say(text)
+    if report.claims is not None:
+        say(report.claims)
     if not args.no_figures:
-        _draw(args.out, args.animation, say)
+        folders = sorted({str(path.parent) for path in report.figures})
+        say(
+            f"mm-drake: wrote {len(report.figures)} figure files into "
+            f"{', '.join(folders) or args.out}"
+            + ("" if args.animation else " (animations: --animation)")
+        )
     if diverged is not None:
         raise diverged
     if live:
         live.wait()
     return 0
-
-
-def _draw(directory, animate: bool, say=print) -> None:
-    from .figures import make_figures
-
-    paths = make_figures(directory, animate=animate)
-    folders = sorted({str(path.parent) for path in paths})
-    say(
-        f"mm-drake: wrote {len(paths)} figure files into {', '.join(folders) or directory}"
-        + ("" if animate else " (animations: --animation)")
-    )
 
 
 def _figures(args) -> int:

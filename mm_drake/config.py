@@ -85,8 +85,35 @@ def setting(
 # ---------------------------------------------------------------- the sections
 
 
+class _Section:
+    """A config section that `Config.validate` freezes: assigning a field of a validated config
+    raises (it is what the diagram, the runner and the results were made from). A copy
+    (dataclasses.replace, copy.deepcopy, pickle) is a new config, not validated, to change."""
+
+    def __setattr__(self, name, value):
+        if self.__dict__.get("_frozen"):
+            raise dc.FrozenInstanceError(
+                f"cannot assign {type(self).__name__}.{name}: a validated config is frozen; "
+                "make a changed one with dataclasses.replace(...) or "
+                "load_config(NAME, ['KEY.PATH=VALUE'])"
+            )
+        object.__setattr__(self, name, value)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_frozen", None)
+        return state
+
+    def _freeze(self) -> None:
+        for field in dc.fields(self):
+            value = getattr(self, field.name)
+            if isinstance(value, _Section):
+                value._freeze()
+        object.__setattr__(self, "_frozen", True)
+
+
 @dc.dataclass
-class ParameterConfig:
+class ParameterConfig(_Section):
     """c1..c6 of the 3-link arm and c4..c6 of the 2-link arm (Table I)."""
 
     three_link: list[float] = setting(
@@ -106,7 +133,7 @@ def _estimated() -> ParameterConfig:
 
 
 @dc.dataclass
-class GainConfig:
+class GainConfig(_Section):
     """The gains of eq. (6)."""
 
     kp: list[float] = setting(
@@ -121,7 +148,7 @@ class GainConfig:
 
 
 @dc.dataclass
-class TrajectoryConfig:
+class TrajectoryConfig(_Section):
     """The desired task: third-order exponentials (section 6)."""
 
     alpha: float = setting(
@@ -152,7 +179,7 @@ class TrajectoryConfig:
 
 
 @dc.dataclass
-class EstimatorConfig:
+class EstimatorConfig(_Section):
     """The acceleration estimator (mm_drake.estimator)."""
 
     kind: str = setting(
@@ -173,7 +200,7 @@ class EstimatorConfig:
 
 
 @dc.dataclass
-class ForceSensorConfig:
+class ForceSensorConfig(_Section):
     """The force measurement."""
 
     time_constant: float = setting(
@@ -187,7 +214,7 @@ class ForceSensorConfig:
 
 
 @dc.dataclass
-class NetworkConfig:
+class NetworkConfig(_Section):
     """The compensator network (section 4): 6 inputs -> hidden_sizes -> 5 outputs, g = c tanh."""
 
     enabled: bool = setting(True, doc="the network in the compensator's place")
@@ -295,7 +322,7 @@ class NetworkConfig:
 
 
 @dc.dataclass
-class BaselineConfig:
+class BaselineConfig(_Section):
     """Another compensator in the network's place (needs network.enabled: false)."""
 
     kind: str = setting(
@@ -332,7 +359,7 @@ class BaselineConfig:
 
 
 @dc.dataclass
-class ScenarioConfig:
+class ScenarioConfig(_Section):
     """Robustness scenarios (mm_drake.scenarios): all zero is the paper's ideal plant."""
 
     noise_q: float = setting(
@@ -381,12 +408,11 @@ def _default_simulator() -> SimulatorConfig:
         integration_scheme="runge_kutta3",
         max_step_size=0.005,
         use_error_control=False,
-        publish_every_time_step=False,
     )
 
 
 @dc.dataclass(eq=False)
-class SimulationConfig:
+class SimulationConfig(_Section):
     """How each trial is simulated and when it is stopped."""
 
     trial_duration: float = setting(
@@ -438,10 +464,15 @@ class SimulationConfig:
 
 # Keys accepted in place of others: simulation.ALIAS -> simulation.simulator.FIELD.
 SIMULATION_ALIASES = {"step": "max_step_size", "integration_scheme": "integration_scheme"}
+# Fields of Drake's SimulatorConfig that a later drake removed -> the one value it still
+# means there: drake 1.58 dropped publish_every_time_step (drake 1.51, on Python 3.11, has it,
+# false by default). Where this drake lacks one, a config may still name it with that value
+# (as every config and results directory written with drake 1.51 does), and it is dropped.
+REMOVED_SIMULATOR_FIELDS = {"publish_every_time_step": False}
 
 
 @dc.dataclass
-class Config:
+class Config(_Section):
     system: str = setting(
         "paper",
         doc="the cooperative system: paper (the pair of section 6 in "
@@ -472,6 +503,13 @@ class Config:
     )
 
     def validate(self) -> "Config":
+        """The resolved config: every field checked against its `setting(...)` and the checks
+        of several fields (`_check_consistency`), lists of zeros (none, their default) sized
+        to the system, frozen. ConfigError names what is wrong. `self` is not changed: the
+        resolved config is `self` (frozen) unless a list was sized, then a new one. The
+        checks run once for a config: one validated before in this process (this one, or an
+        equal one of the same system, e.g. read back from a results directory) returns at
+        once."""
         if not 1 <= len(self.network.hidden_sizes) <= 4:
             raise ConfigError(
                 f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
@@ -479,18 +517,25 @@ class Config:
             )
         team = self.team()
         sizes = team.sizes
-        _check_fields(
-            self,
-            "",
-            {
-                "joints": sizes.joints,
-                "constraints": sizes.constraints,
-                "independent": sizes.independent,
-                "layers": len(self.network.hidden_sizes) + 1,
-            },
-        )
-        _check_consistency(self, team)
-        return self
+        sizes = {
+            "joints": sizes.joints,
+            "constraints": sizes.constraints,
+            "independent": sizes.independent,
+            "layers": len(self.network.hidden_sizes) + 1,
+        }
+        resolved = _sized(self, sizes)
+        key = (id(team), _snapshot(resolved))
+        if _VALIDATED.get(key) is not team:
+            _check_fields(resolved, "", sizes)
+            _check_consistency(resolved, team)
+            _remember(_VALIDATED, key, team)
+        resolved._freeze()
+        return resolved
+
+    @property
+    def validated(self) -> bool:
+        """Whether this is a resolved config (Config.validate's result, frozen)."""
+        return bool(self.__dict__.get("_frozen"))
 
     def compensator_kind(self) -> str:
         """What sits in the compensator's place: network, ilc, adaptive, custom or none."""
@@ -582,16 +627,31 @@ def config_origin(name_or_path: str) -> str:
     return " <- ".join(names)
 
 
-def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = ()) -> Config:
+def load_config(
+    name_or_path: str = "paper",
+    overrides: typing.Sequence[str] = (),
+    sized_overrides: typing.Callable | None = None,
+) -> Config:
     """A named config (see `named_configs()`) or a YAML file, then `key.path=value` overrides,
-    each a layer on the one before, validated. A file may name the config it builds on with
-    `base: NAME_OR_PATH` (a named config, or a YAML file relative to it); without one it starts
-    from the defaults, `Config()`, which are `paper`. Raises ConfigError."""
+    each a layer on the one before, validated (the resolved config: Config.validate). A file
+    may name the config it builds on with `base: NAME_OR_PATH` (a named config, or a YAML file
+    relative to it); without one it starts from the defaults, `Config()`, which are `paper`.
+    `sized_overrides(sizes)`: more overrides, for the system's sizes (those of the config
+    with `overrides`), applied before `overrides` (a named scenario's:
+    mm_drake.named_scenarios.scenario_overrides). Raises ConfigError."""
     layers = config_layers(name_or_path)
-    config = Config()
+    files = Config()
     for index, (path, data) in enumerate(layers):
         what = "" if index == len(layers) - 1 else f"base {str(path)!r}: "
-        config = apply_layer(config, _with_factory_near(data, path.parent), what)
+        files = apply_layer(files, _with_factory_near(data, path.parent), what)
+    config = _overridden(files, overrides)
+    if sized_overrides is not None:
+        config = _overridden(files, [*sized_overrides(config.team().sizes), *overrides])
+    return config.validate()
+
+
+def _overridden(config: Config, overrides: typing.Sequence[str]) -> Config:
+    """`config` with each `key.path=value` applied in turn."""
     for item in overrides:
         layer = override_layer(item)
         if "base" in layer:
@@ -600,7 +660,7 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
                 "NAME_OR_PATH) or by --config; --set changes fields"
             )
         config = apply_layer(config, _with_factory_near(layer, pathlib.Path.cwd()))
-    return config.validate()
+    return config
 
 
 def _with_factory_near(data: dict, folder: pathlib.Path) -> dict:
@@ -666,6 +726,7 @@ def _resolve_aliases(data: dict, what: str) -> dict:
     simulation = data.get("simulation") if isinstance(data, dict) else None
     if not isinstance(simulation, dict):
         return data
+    _drop_removed_fields(simulation.get("simulator"), what)
     for alias, field in SIMULATION_ALIASES.items():
         if alias in simulation:
             value = simulation.pop(alias)
@@ -681,6 +742,32 @@ def _resolve_aliases(data: dict, what: str) -> dict:
                 )
             simulator[field] = value
     return data
+
+
+def _drop_removed_fields(simulator, what: str) -> None:
+    """REMOVED_SIMULATOR_FIELDS that this drake lacks, at their one value, taken out of
+    `simulation.simulator` (any other value is refused)."""
+    if not isinstance(simulator, dict):
+        return
+    present = field_types(SimulatorConfig)
+    for name, value in REMOVED_SIMULATOR_FIELDS.items():
+        if name in simulator and name not in present:
+            given = simulator.pop(name)
+            if type(given) is not type(value) or given != value:
+                raise ConfigError(
+                    f"{what}simulation.simulator.{name}: this drake ({_drake_version()}) "
+                    f"has no such setting and always behaves as {name}: "
+                    f"{yaml.safe_dump(value).split()[0]}; allowed: that value, got {given!r}"
+                )
+
+
+def _drake_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"drake {version('drake')}"
+    except PackageNotFoundError:
+        return "a drake without package metadata"
 
 
 def _check_shape(schema, data, path: str, what: str) -> None:
@@ -755,6 +842,60 @@ def _check_scalar(kind, value, name, shown, what) -> None:
 # ---------------------------------------------------------------- validation
 
 
+# The configs validated in this process: (id of the team, snapshot) -> the team (kept alive, so
+# that its id stays its own). Config.validate checks a config once.
+_VALIDATED: dict = {}
+# The desired paths found in reach: (id of the team, q2 start, q2 end, alpha) -> the team.
+_PATHS_IN_REACH: dict = {}
+CACHE_SIZE = 4096
+
+
+def _remember(cache: dict, key, team) -> None:
+    if len(cache) >= CACHE_SIZE:
+        cache.clear()
+    cache[key] = team
+
+
+def _snapshot(value):
+    """Every field's value (and its type) as nested tuples: equal for configs that validate
+    alike, changed by any change of a field, a list entry or the SimulatorConfig."""
+    if isinstance(value, _Section):
+        return tuple(_snapshot(getattr(value, field.name)) for field in dc.fields(value))
+    if isinstance(value, SimulatorConfig):
+        return tuple(_snapshot(getattr(value, field.name)) for field in value.__fields__)
+    if isinstance(value, list):
+        return ("list", *(_snapshot(entry) for entry in value))
+    if isinstance(value, dict):
+        return ("dict", *((key, _snapshot(entry)) for key, entry in value.items()))
+    return (type(value), value)
+
+
+def _sized(section, sizes: dict):
+    """`section` with each list of zeros (none, the default) of another size than its
+    `setting(size=...)` as zeros of that size (a new section; `section` is not changed)."""
+    changes = {}
+    for field in dc.fields(section):
+        value = getattr(section, field.name)
+        if isinstance(value, _Section):
+            sized = _sized(value, sizes)
+            if sized is not value:
+                changes[field.name] = sized
+            continue
+        size = field.metadata.get("size")
+        size = sizes[size] if isinstance(size, str) else size
+        if (
+            isinstance(value, list)
+            and size is not None
+            and value
+            and len(value) != size
+            and not any(value)
+            and field.default_factory is not dc.MISSING
+            and not any(field.default_factory())
+        ):
+            changes[field.name] = [0.0] * size
+    return dc.replace(section, **changes) if changes else section
+
+
 def _check_fields(section, prefix: str, sizes: dict) -> None:
     """Each field against its `setting(...)` declaration; sections recursively."""
     for field in dc.fields(section):
@@ -772,14 +913,6 @@ def _check_fields(section, prefix: str, sizes: dict) -> None:
         if isinstance(value, list):
             size = meta.get("size")
             size = sizes[size] if isinstance(size, str) else size
-            if (
-                size is not None
-                and len(value) != size
-                and value
-                and not any(value)
-                and (field.default_factory is not dc.MISSING and not any(field.default_factory()))
-            ):
-                value[:] = [0.0] * size  # zeros ("none", the default) take the system's size
             if size is not None and len(value) != size:
                 raise ConfigError(f"{name}: must have {size} values, got {len(value)} ({value!r})")
             if bounds["low"] is not None or bounds["high"] is not None:
@@ -916,6 +1049,9 @@ def _check_path_reachable(t: TrajectoryConfig, team) -> None:
     from .kinematics import PoseError
     from .trajectory import third_order_exponential
 
+    key = (id(team), tuple(t.q2_initial_deg), tuple(t.q2_final_deg), t.alpha)
+    if _PATHS_IN_REACH.get(key) is team:
+        return
     start, end = np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg)
     path = [
         third_order_exponential(time, start, end, t.alpha)[0]
@@ -930,3 +1066,4 @@ def _check_path_reachable(t: TrajectoryConfig, team) -> None:
             f"{t.q2_final_deg} deg leaves the closed chain's workspace: "
             f"{error}"
         ) from None
+    _remember(_PATHS_IN_REACH, key, team)

@@ -104,12 +104,18 @@ def factory_name(compensator) -> str:
 
 def with_compensator(config: Config, compensator) -> Config:
     """The config that describes a run with `compensator` (given from Python) in the
-    compensator's place: the network off, baseline.kind custom, the factory recorded."""
+    compensator's place: the network off, baseline.kind custom, the factory recorded; `config`
+    itself when it says so already (or without a compensator). Not validated: the caller's
+    entry point validates the config it runs."""
     if compensator is None:
         return config
-    baseline = dc.replace(config.baseline, kind="custom", factory=factory_name(compensator))
+    factory = factory_name(compensator)
+    b = config.baseline
+    if b.kind == "custom" and b.factory == factory and not config.network.enabled:
+        return config
+    baseline = dc.replace(config.baseline, kind="custom", factory=factory)
     network = dc.replace(config.network, enabled=False)
-    return dc.replace(config, network=network, baseline=baseline).validate()
+    return dc.replace(config, network=network, baseline=baseline)
 
 
 def _is_system(value) -> bool:

@@ -1,5 +1,7 @@
 """The closed loop of Figure 1 as one Drake Diagram, built from a Config, and the Simulator
-that runs it."""
+that runs it. The diagram's default context is the task's start (trial 1's): the plant at rest
+at `initial_pose(config)`, so `Simulator(build_diagram(config)).AdvanceTo(t)` runs the first
+trial (mm_drake/PYTHON_API.md)."""
 
 from __future__ import annotations
 
@@ -216,17 +218,40 @@ def controller_parameters(config: Config) -> np.ndarray:
     return team.nominal_parameters
 
 
+def initial_pose(config: Config) -> np.ndarray:
+    """q (rad) at the start of every trial: the closed chain at q2^d(0) +
+    scenario.initial_offset_deg, at rest."""
+    t, sc = config.trajectory, config.scenario
+    return config.team().closed_chain_pose(
+        np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg))
+    )
+
+
+def trial_payload(config: Config, trial: int) -> float:
+    """The payload (kg) at the held object in trial `trial` (scenario.payload_trial on)."""
+    sc = config.scenario
+    return sc.payload_mass if sc.payload_trial and trial >= sc.payload_trial else 0.0
+
+
 def make_plant_and_controller(config: Config):
-    """(plant, controller): the closed chain of the config's system and eq. (6) on its model."""
+    """(plant, controller): the closed chain of the config's system and eq. (6) on its model;
+    the plant's default state is the task's start (trial 1's pose and payload)."""
     team = config.team()
     gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv), kf=tuple(config.gains.kf))
-    plant = CooperativePlant(team, plant_parameters(config), config.simulation.baumgarte)
+    start = initial_pose(config)
+    plant = CooperativePlant(
+        team,
+        plant_parameters(config, payload=trial_payload(config, 1)),
+        config.simulation.baumgarte,
+        start=start,
+    )
     controller = CooperativeController(
         team,
         gains,
         controller_parameters(config),
         implicit_force_loop=config.force_sensor.time_constant == 0,
     )
+    controller.reset_guess(start)
     return plant, controller
 
 
@@ -238,13 +263,17 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
     and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
     ``weights``). The compensator's inputs ``state``, ``acceleration``, ``delta_v`` and
     ``reference`` are connected where it declares them. `config` may be the name of a config
-    or a YAML file (mm_drake.config.load_config)."""
+    or a YAML file (mm_drake.config.load_config); it is validated here (once: a resolved config
+    is not checked again). The default context is the task's start: the plant at rest at
+    `initial_pose(config)` with trial 1's parameters, the estimator and the force sensor at 0,
+    the compensator's initial weights (the noise sources draw from Drake's default seed;
+    TrialRunner seeds them from scenario.noise_seed each trial)."""
     config = as_config(config)
     if compensator is not None:
         from .custom import with_compensator
 
         config = with_compensator(config, compensator)
-    config.validate()
+    config = config.validate()
     team = config.team()
     sizes = team.sizes
     builder = DiagramBuilder()

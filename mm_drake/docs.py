@@ -17,7 +17,13 @@ import typing
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from .checks import range_text
-from .config import CONFIG_DIR, SIMULATION_ALIASES, Config, named_configs
+from .config import (
+    CONFIG_DIR,
+    REMOVED_SIMULATOR_FIELDS,
+    SIMULATION_ALIASES,
+    Config,
+    named_configs,
+)
 from .layout import PAPER, network_input_layout, reference_layout
 
 REFERENCE_PATH = pathlib.Path(__file__).parent / "REFERENCE.md"
@@ -38,7 +44,12 @@ SIMULATOR_FIELDS = {
     "use_error_control": ("", "", "false: fixed steps of max_step_size"),
     "start_time": ("s", "0", "every trial starts at 0"),
     "target_realtime_rate": ("", ">= 0", "0: as fast as possible"),
-    "publish_every_time_step": ("", "", "Drake's forced publish at every step"),
+    "publish_every_time_step": (
+        "",
+        "false with drake 1.58 and later",
+        "Drake's forced publish at every step (drake 1.51; a later drake has none and "
+        "takes only false)",
+    ),
 }
 
 # logs/trial_NNNN.npz: key -> (shape, meaning); sizes n joints, m constraints, k independent.
@@ -172,11 +183,16 @@ def config_fields() -> str:
                     f"| {section}.{field.name} | Drake SimulatorConfig | | | | "
                     f"{_cell(field.metadata.get('doc', ''))} |"
                 )
-                for sub in SimulatorConfig.__fields__:
-                    unit, allowed, meaning = SIMULATOR_FIELDS[sub.name]
+                fields = {
+                    sub.name: (sub.type, getattr(entry, sub.name)) for sub in entry.__fields__
+                }
+                for name, only in REMOVED_SIMULATOR_FIELDS.items():  # the same on every drake
+                    fields.setdefault(name, (type(only), only))
+                for name, (kind, shown) in fields.items():
+                    unit, allowed, meaning = SIMULATOR_FIELDS[name]
                     lines.append(
-                        f"| {section}.{field.name}.{sub.name} | {sub.type.__name__} | "
-                        f"{unit} | {_yaml_value(getattr(entry, sub.name))} | "
+                        f"| {section}.{field.name}.{name} | {kind.__name__} | "
+                        f"{unit} | {_yaml_value(shown)} | "
                         f"{_cell(allowed)} | {_cell(meaning)} |"
                     )
                 continue

@@ -498,7 +498,7 @@ def run_numpy_loop(
         raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
     if scheme not in TABLEAUX:
         raise ValueError(f"scheme: must be one of {', '.join(TABLEAUX)}, got {scheme!r}")
-    config.validate()
+    config = config.validate()
     loop = ClosedLoop(config, normalization)
     n = config.network
     theta = np.zeros(0)

@@ -14,6 +14,7 @@ as written here; the one damage repaired is a last CSV line cut short (repair_tr
 from __future__ import annotations
 
 import csv
+import dataclasses as dc
 import io
 import os
 import pathlib
@@ -363,8 +364,7 @@ def _whole_line(number: int, values: list, columns) -> bool:
 
 def _same_run(saved: Config, config: Config) -> bool:
     """Whether a saved config is this one, but for the number of trials (a run may be extended)."""
-    saved.trials = config.trials
-    return saved == config
+    return dc.replace(saved, trials=config.trials) == config
 
 
 def _format(value) -> str:

@@ -16,7 +16,13 @@ from pydrake.systems.framework import EventStatus
 from . import scenarios
 from .config import Config, as_config
 from .custom import learned_state, set_learned_state, with_compensator
-from .diagram import build_diagram, make_simulator, plant_parameters
+from .diagram import (
+    build_diagram,
+    initial_pose,
+    make_simulator,
+    plant_parameters,
+    trial_payload,
+)
 from .layout import reference_layout
 from .metrics import trial_metrics
 from .team import Team
@@ -42,6 +48,7 @@ class TrialDiverged(RuntimeError):
         super().__init__(f"trial {trial} diverged at t = {time:.4f} s: {reason}")
         self.trial, self.time, self.reason = trial, time, reason
         self.log_path = None  # where run_experiment kept the trial's log up to the stop
+        self.report = None  # what run_experiment wrote of the finished trials (trials.Report)
 
 
 @dc.dataclass
@@ -104,7 +111,28 @@ class TrialLog:
 class TrialRunner:
     """One diagram, one Simulator, trials run one after the other. `compensator` (a system or
     a callable of the config) takes the compensator's place (mm_drake.custom); `self.config`
-    then says baseline.kind: custom."""
+    then says baseline.kind: custom. `initial_weights`: what the compensator starts from (as
+    `set_weights`).
+
+    Public attributes (read them; change the simulation through the methods):
+
+    - ``config``: the resolved Config (validated, frozen) the diagram was built from.
+    - ``team``: the cooperative system (``config.team()``): sizes, joint names, poses.
+    - ``diagram``: the closed loop (mm_drake.diagram.build_diagram); subsystems by name
+      (``plant``, ``controller``, ``compensator``, ``reference``, ``estimator``, the loggers).
+    - ``simulator``: the one Drake Simulator of every trial, with config.simulation.simulator
+      applied and the monitor that stops a diverging trial set.
+    - ``context``: the simulator's (root) context: after `run_trial` it holds the trial's
+      end, and the compensator's state in it carries over to the next trial.
+    - ``plant``, ``controller``: the CooperativePlant and CooperativeController subsystems;
+      ``compensator``: the system in the compensator's place, None without one.
+    - ``initial_pose``: q (rad) where each trial starts, at rest (mm_drake.diagram
+      .initial_pose: q2^d(0) plus scenario.initial_offset_deg, closed).
+
+    `run_trial(p)` resets time, the plant, the estimator and the force sensor, applies trial
+    p's scenario (friction, payload, noise draws), runs config.simulation.trial_duration and
+    returns the TrialLog; `collect()` the logs of the last trial; `weights()` /
+    `set_weights(theta)` what the compensator has learned."""
 
     def __init__(
         self,
@@ -113,8 +141,7 @@ class TrialRunner:
         compensator=None,
         preconditioner=None,
     ):
-        config = with_compensator(as_config(config), compensator)
-        self.config = config.validate()
+        self.config = config = with_compensator(as_config(config), compensator).validate()
         self.team = config.team()
         self.diagram = build_diagram(config, compensator, preconditioner)
         self.simulator = make_simulator(self.diagram, config.simulation.simulator)
@@ -133,10 +160,7 @@ class TrialRunner:
         }
         if initial_weights is not None:
             self.set_weights(initial_weights)
-        t, sc = config.trajectory, config.scenario
-        self.initial_pose = self.team.closed_chain_pose(
-            np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg))
-        )
+        self.initial_pose = initial_pose(config)
         self._trial = 0
         self._stop = None  # (time, reason) when the monitor stopped the trial
         self._residual_port = self.diagram.GetOutputPort("constraint_residual")
@@ -195,10 +219,9 @@ class TrialRunner:
                 np.multiply(k, sc.friction_coulomb),
             )
         if sc.payload_trial:
-            mass = sc.payload_mass if trial >= sc.payload_trial else 0.0
             self.plant.set_parameters(
                 self.plant.GetMyMutableContextFromRoot(self.context),
-                plant_parameters(self.config, payload=mass),
+                plant_parameters(self.config, payload=trial_payload(self.config, trial)),
             )
         for name in ("state_noise", "lambda_noise"):
             if self.diagram.HasSubsystemNamed(name):

@@ -320,14 +320,14 @@ def run_task(task: Task, out_dir: str) -> dict:
     another (up to distributed.scheduler.allowed-failures deaths). A rerun continues from the
     last trial on disk, so it gives the same rows as one undisturbed run."""
     from .results import read_trials_csv
-    from .trials import TrialDiverged, run_experiment
+    from .trial_loop import TrialDiverged, run_trials
 
     config = load_config(task.config, task.overrides)
     directory = pathlib.Path(out_dir) / "tasks" / task.name
     started = time.perf_counter()
     status, reason = "done", ""
     try:
-        run_experiment(config, directory, resume=True)
+        run_trials(config, directory, resume=True)
     except TrialDiverged as error:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
         reason = error.reason

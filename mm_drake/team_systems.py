@@ -44,7 +44,9 @@ class CooperativePlant(LeafSystem):
         - constraint_residual
         - tau_applied
 
-    State (2 n, continuous): q (rad), then qdot (rad/s). Numeric parameter 0: the true
+    State (2 n, continuous): q (rad), then qdot (rad/s); in the default context `start` (the
+    team's start pose when not given: mm_drake.diagram.build_diagram gives the task's) at
+    rest. Numeric parameter 0: the true
     parameters (the paper's lumped constants c1..c6, c4..c6; a team's link-pair coefficients
     and gravity, planar.pack_parameters), so a scenario changes them in the Context.
 
@@ -69,7 +71,7 @@ class CooperativePlant(LeafSystem):
     changed.
     """
 
-    def __init__(self, team: Team, params=None, stabilization: float = 20.0):
+    def __init__(self, team: Team, params=None, stabilization: float = 20.0, start=None):
         super().__init__()
         self._team = team
         sizes = team.sizes
@@ -84,7 +86,10 @@ class CooperativePlant(LeafSystem):
         self._params = NumericParameterIndex(
             self.DeclareNumericParameter(BasicVector(np.asarray(params, float)))
         )
-        state = self.DeclareContinuousState(n, n, 0)
+        start = np.asarray(team.start if start is None else start, float).reshape(n)
+        state = self.DeclareContinuousState(
+            BasicVector(np.concatenate([start, np.zeros(n)])), n, n, 0
+        )
         self._solution = self.DeclareCacheEntry(
             "solution",
             ValueProducer(

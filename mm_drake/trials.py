@@ -1,28 +1,66 @@
-"""Runs of repeated trials into a results directory: `run_experiment` writes each trial
-(mm_drake.results) as it finishes, so a run that stops keeps every finished trial and can resume;
-a trial that diverges leaves its log up to the stop in logs/diverged_trial_NNNN.npz. It takes
-`compensator=` (a system or a callable of the config) to put your own in the compensator's place
-(mm_drake.custom). The runner of the trials is mm_drake.runner.TrialRunner."""
+"""Runs of repeated trials into a results directory, as `mm-drake run` makes them:
+`run_experiment` writes each trial as it finishes (mm_drake.trial_loop.run_trials: a run that
+stops keeps every finished trial and can resume; a trial that diverges leaves its log up to the
+stop in logs/diverged_trial_NNNN.npz), then claims.md (mm_drake.claims) and, when asked, the
+figures (mm_drake.figures). It takes `compensator=` (a system or a callable of the config) to put
+your own in the compensator's place (mm_drake.custom). The runner of the trials is
+mm_drake.runner.TrialRunner (mm_drake/PYTHON_API.md)."""
 
 from __future__ import annotations
 
-import time
+import pathlib
+from typing import NamedTuple
 
-import numpy as np
-
-from .config import Config, as_config
-from .custom import with_compensator
-from .results import ResultsDirectory, ResultsError, atomic_save
+from .config import Config
+from .results import atomic_save
 from .runner import TrialDiverged, TrialLog, TrialRunner
-from .sensitivity import probe_preconditioner
+from .trial_loop import diverged_log_path, run_trials
 
 __all__ = [
+    "Report",
+    "Rows",
     "TrialDiverged",
     "TrialLog",
     "TrialRunner",
     "diverged_log_path",
     "run_experiment",
+    "write_report",
 ]
+
+
+class Report(NamedTuple):
+    """What a run writes after its trials: claims.md's text (None when no trial finished) and
+    the figure files written (empty without figures)."""
+
+    claims: str | None
+    figures: list[pathlib.Path]
+
+
+class Rows(list):
+    """The rows (dicts of trials.csv's columns) of the trials run now; `.report` is what was
+    written after them (a Report; None without a results directory)."""
+
+    report: Report | None = None
+
+
+def write_report(
+    out_dir, figures: bool = False, animation: bool = False, claims: bool = True
+) -> Report:
+    """What `mm-drake run` writes once its trials are on disk: claims.md (the claims measured,
+    mm_drake.claims.report; `claims` false where no trial finished) and, with `figures`, the
+    figures into out_dir/figures/ (mm_drake.figures.make_figures; `animation` adds the GIFs and
+    the Meshcat recordings)."""
+    from .claims import report
+
+    root = pathlib.Path(out_dir)
+    text = report(root) if claims else None
+    if text is not None:
+        atomic_save(root / "claims.md", lambda f: f.write((text + "\n").encode()))
+    if not figures:
+        return Report(text, [])
+    from .figures import make_figures  # matplotlib: only when drawing
+
+    return Report(text, make_figures(root, animate=animation))
 
 
 def run_experiment(
@@ -34,76 +72,33 @@ def run_experiment(
     on_log=None,
     compensator=None,
     preconditioner=None,
-) -> list[dict]:
+    figures: bool = False,
+    animation: bool = False,
+) -> Rows:
     """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
-    the trials run now. Each finished trial is on disk before the next starts; then
-    on_log(trial, log) (a TrialLog, kept or not) and progress(row, total) are called.
-    `compensator` (a system or a callable of the config) takes the compensator's place
-    (mm_drake.custom); `preconditioner` is the one network.preconditioner asks for (default:
-    measured by mm_drake.sensitivity.probe_preconditioner). The diagram is built before
-    anything is written, so a config or a compensator that cannot be built leaves out_dir as
-    it was. A trial that diverges raises
-    TrialDiverged after its log up to the stop is in logs/diverged_trial_NNNN.npz."""
-    config = with_compensator(as_config(config), compensator).validate()
-    if preconditioner is None:  # what network.preconditioner asks for, measured (or None)
-        preconditioner = probe_preconditioner(config)
-    runner = TrialRunner(config, compensator=compensator, preconditioner=preconditioner)
-    results = ResultsDirectory(out_dir) if out_dir is not None else None
-    done = results.start(config, resume) if results else 0
-    if done and (theta := results.initial_weights(done)) is not None:
-        if np.shape(theta) != np.shape(runner.weights()):  # e.g. another version's
-            raise ResultsError(
-                f"--resume: the saved weights hold {np.size(theta)} values, this "
-                f"config's compensator {np.size(runner.weights())}"
+    the trials run now (a list; `.report` says what was written after them). Each finished
+    trial is on disk before the next starts; then on_log(trial, log) (a TrialLog, kept or not)
+    and progress(row, total) are called. `compensator` (a system or a callable of the config)
+    takes the compensator's place (mm_drake.custom); `preconditioner` is the one
+    network.preconditioner asks for (default: measured by
+    mm_drake.sensitivity.probe_preconditioner). The diagram is built before anything is
+    written, so a config or a compensator that cannot be built leaves out_dir as it was.
+
+    With out_dir it ends as `mm-drake run` does (`write_report`): claims.md and, with
+    `figures`, the figures (`animation`: the GIFs and the Meshcat recordings too). A trial that
+    diverges raises TrialDiverged after its log up to the stop is in
+    logs/diverged_trial_NNNN.npz and the report of the trials before it is written
+    (error.report)."""
+    try:
+        rows = Rows(
+            run_trials(
+                config, out_dir, resume, progress, keep_last, on_log, compensator, preconditioner
             )
-        runner.set_weights(theta)
-    keep = set(config.keep_logs) | ({config.trials} if keep_last else set())
-    rows = []
-    for trial in range(done + 1, config.trials + 1):
-        start_weights = runner.weights()
-        started = time.perf_counter()
-        try:
-            log = runner.run_trial(trial)
-        except TrialDiverged as error:
-            if results:
-                error.log_path = _keep_diverged_log(results, runner, error)
-            raise
-        wall = time.perf_counter() - started
-        theta = runner.weights()
-        row = {
-            "trial": trial,
-            **log.metrics(),
-            "weight_norm": float(np.linalg.norm(theta)) if theta is not None else 0.0,
-            "max_weight_change": (
-                float(np.abs(theta - start_weights).max())
-                if theta is not None and theta.size
-                else 0.0
-            ),
-            "wall_time": wall,
-        }
-        if results:
-            results.record(row, theta, log.arrays() if trial in keep else None)
-        rows.append(row)
-        if on_log:
-            on_log(trial, log)
-        if progress:
-            progress(row, config.trials)
+        )
+    except TrialDiverged as error:  # trials 1 .. error.trial - 1 are on disk
+        if out_dir is not None:
+            error.report = write_report(out_dir, figures, animation, claims=error.trial > 1)
+        raise
+    if out_dir is not None:
+        rows.report = write_report(out_dir, figures, animation)
     return rows
-
-
-def diverged_log_path(results: ResultsDirectory, trial: int):
-    """logs/diverged_trial_NNNN.npz: a diverged trial's log up to the stop (not a kept log:
-    mm_drake.results reads only logs/trial_NNNN.npz, the finished trials)."""
-    return results.root / "logs" / f"diverged_trial_{trial:04d}.npz"
-
-
-def _keep_diverged_log(results: ResultsDirectory, runner: TrialRunner, error: TrialDiverged):
-    """Writes the diverging trial's log up to the stop (with stop_time and reason); returns
-    its path, None when nothing was logged."""
-    log = runner.collect()
-    if log.times.size == 0:
-        return None
-    arrays = {**log.arrays(), "stop_time": np.array(error.time), "reason": np.array(error.reason)}
-    path = diverged_log_path(results, error.trial)
-    atomic_save(path, lambda f: np.savez_compressed(f, **arrays))
-    return path

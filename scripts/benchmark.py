@@ -23,8 +23,9 @@ alone, stepping empty Python systems with the diagram's continuous-state sizes.
 --end-to-end N replaces the timings above with the whole run: the wall time of
 `mm-drake run --config working --trials N` (the venv's command as a subprocess, into a temporary
 --out), its phases measured in this process by calling the library functions in the order the
-CLI's `run` calls them (load_config, run_experiment, claims.report, figures.make_figures; inside
-run_experiment the build, the trials and the writing of results, timed by wrapping
+CLI's `run` calls them (load_config, then run_experiment's phases: trial_loop.run_trials,
+claims.report, figures.make_figures; inside run_trials the build, the trials and the writing of
+results, timed by wrapping
 TrialRunner.__init__, TrialRunner.run_trial and ResultsDirectory.start / record; the imports
 timed in a fresh interpreter), and next to them the plain numpy loop (mm_drake.numpy_loop: RK4
 at the same step, no Drake) for the same N trials, and the ratio. --set overrides apply to both
@@ -57,7 +58,8 @@ from mm_drake import compensator as compensator_module
 from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
 from mm_drake.results import ResultsDirectory
-from mm_drake.trials import TrialRunner, run_experiment
+from mm_drake.trial_loop import run_trials
+from mm_drake.trials import TrialRunner
 
 SYSTEMS = ("plant", "controller", "compensator", "estimator", "reference")
 
@@ -557,7 +559,7 @@ def end_to_end(overrides, trials: int) -> None:
         watch.wrap(ResultsDirectory, "record", "results")
         started = time.perf_counter()
         with watch:
-            rows = run_experiment(config, out_dir, progress=lambda row, total: None)
+            rows = run_trials(config, out_dir, progress=lambda row, total: None)
         experiment = time.perf_counter() - started
         figures_imported = "matplotlib" in sys.modules
         started = time.perf_counter()

@@ -1,4 +1,5 @@
-"""The package's imports flow one way, math -> systems -> diagram -> trials -> reports -> cli:
+"""The package's imports flow one way, math -> systems -> diagram -> the runner -> reports ->
+experiments (run_experiment: the trials, then their report) -> cli:
 every module imports only modules of its own layer or below (lazy imports inside functions
 included), no module imports a private name of another, and there is no import cycle."""
 
@@ -37,7 +38,16 @@ LAYERS = {
         "custom",
     },
     4: {"diagram", "open_loop"},
-    5: {"results", "runner", "trials", "sweep", "sensitivity", "numpy_loop", "descent", "seeds"},
+    5: {
+        "results",
+        "runner",
+        "trial_loop",
+        "sweep",
+        "sensitivity",
+        "numpy_loop",
+        "descent",
+        "seeds",
+    },
     6: {
         "claims",
         "plotting",
@@ -50,7 +60,9 @@ LAYERS = {
         "docs",
         "graphviz",
     },
-    7: {"cli"},
+    # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
+    7: {"trials"},
+    8: {"cli"},
 }
 LAYER = {name: layer for layer, names in LAYERS.items() for name in names}
 
