@@ -19,6 +19,7 @@ import io
 import os
 import pathlib
 import re
+import tokenize
 import zipfile
 import zlib
 
@@ -129,6 +130,11 @@ LOG_ARRAYS = (
 )
 
 
+# What numpy's .npy header parser raises on a damaged header besides ValueError: on Python 3.12
+# and later its tokenizer's TokenError (e.g. NUL bytes in the header) and SyntaxError.
+NPY_HEADER = (tokenize.TokenError, SyntaxError)
+
+
 def load_log(path, required=LOG_ARRAYS) -> dict:
     """The arrays of a logs/trial_NNNN.npz; ResultsError when it is not an archive of numeric
     arrays sampled at its `times`, or lacks one of `required`."""
@@ -138,7 +144,7 @@ def load_log(path, required=LOG_ARRAYS) -> dict:
             if not isinstance(data, np.lib.npyio.NpzFile):
                 raise ValueError("an .npy array, not an .npz archive")
             arrays = {name: data[name] for name in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error, *NPY_HEADER) as error:
         raise ResultsError(
             f"{path} is damaged: not a log written by mm-drake run "
             f"({' '.join(str(error).split())[:80]})"
@@ -294,7 +300,7 @@ class ResultsDirectory:
             return None
         try:
             theta = np.load(path, allow_pickle=False)
-        except (OSError, ValueError, EOFError) as error:
+        except (OSError, ValueError, EOFError, *NPY_HEADER) as error:
             raise ResultsError(
                 f"--resume: {path} is damaged: not a NumPy array "
                 f"({' '.join(str(error).split())[:80]})"

@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
 # Creates or reuses ./.venv and installs mm_drake with its test extra; installs Debian's graphviz
 # and chromium-headless-shell where they are missing and apt-get can. Idempotent: a second run
-# with an unchanged pyproject.toml installs nothing.
+# with an unchanged pyproject.toml installs nothing. PYTHON (default python3.11) and VENV
+# (default .venv) set up another lane, e.g. Python 3.12 with drake 1.58 (mm_drake/PYTHON_API.md):
+#   PYTHON=~/.pyenv/versions/3.12.1/bin/python VENV=.venv312 bash scripts/setup.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3.11}
+VENV=${VENV:-.venv}
 command -v "$PYTHON" >/dev/null || PYTHON=python3
-if [ ! -x .venv/bin/python ]; then
-    "$PYTHON" -m venv .venv
+if [ ! -x "$VENV/bin/python" ]; then
+    "$PYTHON" -m venv "$VENV"
 fi
-stamp=.venv/.mm_drake-installed
+stamp=$VENV/.mm_drake-installed
 want=$(sha256sum pyproject.toml | cut -d' ' -f1)
-if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! .venv/bin/python -c "import mm_drake" 2>/dev/null; then
-    .venv/bin/python -m pip install --quiet --upgrade pip
-    .venv/bin/python -m pip install --quiet -e ".[test]"
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ] || ! "$VENV/bin/python" -c "import mm_drake" 2>/dev/null; then
+    "$VENV/bin/python" -m pip install --quiet --upgrade pip
+    "$VENV/bin/python" -m pip install --quiet -e ".[test]"
     echo "$want" > "$stamp"
 fi
 # Debian packages: graphviz's dot renders the diagrams to SVG; chromium-headless-shell renders

@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Sets up ./.venv (scripts/setup.sh), checks lint and format with ruff and runs the test suite;
-# extra arguments go to pytest (e.g. -m "not slow" for the fast subset).
+# extra arguments go to pytest (e.g. -m "not slow" for the fast subset). PYTHON and VENV as in
+# scripts/setup.sh: PYTHON=~/.pyenv/versions/3.12.1/bin/python VENV=.venv312 bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export VENV=${VENV:-.venv}
 bash scripts/setup.sh
-.venv/bin/ruff check --quiet .            # lint (pyproject.toml's [tool.ruff]): a finding
-.venv/bin/ruff format --check --quiet .   # and the format, fail the run
-exec .venv/bin/python -m pytest "$@"
+# The project's own files only: a user's my_law.py beside their config is theirs to lint.
+OWN=(mm_drake scripts tests)
+"$VENV/bin/ruff" check --quiet "${OWN[@]}"            # lint (pyproject.toml's [tool.ruff]): a
+"$VENV/bin/ruff" format --check --quiet "${OWN[@]}"   # finding, and the format, fail the run
+exec "$VENV/bin/python" -m pytest "$@"

@@ -215,9 +215,19 @@ SPECS = [
 ]
 
 
+def needs_torch():
+    """torch, or the test skips: pyproject.toml installs it on Python 3.11 only (the CPU build on
+    disk; elsewhere a plain request pulls a multi-GB CUDA build)."""
+    return pytest.importorskip(
+        "torch",
+        reason="torch is not installed (a dependency on Python 3.11 only, pyproject.toml): "
+        "the comparison with torch's autograd runs in the 3.11 lane",
+    )
+
+
 def torch_reference(spec, theta, z, delta_v, learning_rate):
     """v and lambda_n (dv/dTheta)^T Delta_v by torch autograd on the torch network."""
-    import torch
+    torch = needs_torch()
 
     net = network.TorchNetwork(spec, theta)
     v = net(torch.as_tensor(z))
@@ -356,7 +366,7 @@ def test_compensator_outputs(rng, spec):
 @pytest.mark.parametrize("seed", [0, 1, 12345, 2**32 - 1])
 def test_initial_weights_are_torchs_draws(seed):
     """network.initial_weights draws without torch exactly what torch.rand draws."""
-    import torch
+    torch = needs_torch()
 
     spec = network.make_spec([20, 7], 1.0, [15.0] * 5, True)
     theta = network.initial_weights(spec, "glorot", [1.0, 0.5, 0.2], seed)

@@ -665,6 +665,14 @@ def _save(relative, write):
     return damage
 
 
+def _cut_before(text: str, key: str) -> str:
+    """The lines of `text` before the first that sets `key`: a file cut at a line end (drake
+    1.51 writes one simulator field more than 1.58, so a count of lines from the end would
+    name another field on each)."""
+    lines = text.splitlines(True)
+    return "".join(lines[: next(i for i, line in enumerate(lines) if line.strip().startswith(key))])
+
+
 def _replace_dir(relative):
     def damage(d):
         path = d / relative
@@ -763,11 +771,11 @@ DAMAGES = [
     ),
     (
         "config.yaml: cut at a line end",
-        _save("config.yaml", lambda p: p.write_text("".join(p.read_text().splitlines(True)[:-8]))),
+        _save("config.yaml", lambda p: p.write_text(_cut_before(p.read_text(), "start_time:"))),
         dict(
             all=[
                 "config.yaml is damaged",
-                "lacks the field simulation.simulator.target_realtime_rate",
+                "lacks the field simulation.simulator.start_time",
             ]
         ),
     ),
