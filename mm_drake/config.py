@@ -11,7 +11,10 @@ that a mistake is one line naming the field, the value and what is allowed. `yam
 assigns fields after constructing the defaults (a `__post_init__` sees only the defaults), so
 every config is validated after loading (`Config.validate`): the ranges and sizes are declared
 next to each field (`setting(...)`), the checks that involve several fields are in
-`_check_consistency`.
+`_check_consistency`. `validate` returns the resolved config, frozen: it is checked once, at
+the entry point (load_config, or build_diagram, TrialRunner and run_experiment for a Config
+made in Python), and what flows down is not checked again (an equal config validated before in
+the process returns at once; the desired path's 201 poses are checked once per path).
 
 The simulator's settings are Drake's own `SimulatorConfig` (`simulation.simulator`);
 `simulation.step` and `simulation.integration_scheme` are accepted as aliases of its
