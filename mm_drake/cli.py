@@ -70,27 +70,33 @@ def _progress(row, total, kind: str = "network"):
 
 
 def _overrides(args) -> list[str]:
-    """The run's overrides: the named scenario's, then --set, then --trials and --seed."""
+    """The run's overrides: --set, then --trials and --seed (a named scenario's go before
+    them: _load)."""
     overrides = list(args.set)
     if getattr(args, "trials", None) is not None:
         overrides.append(f"trials={args.trials}")
     if getattr(args, "seed", None) is not None:
         overrides += [f"{key}={args.seed}" for key in SEEDS]
-    if getattr(args, "scenario", None):
-        from .config import load_config
-        from .named_scenarios import scenario_overrides
-
-        sizes = load_config(args.config, overrides).team().sizes
-        overrides = scenario_overrides(args.scenario, sizes) + overrides
     return overrides
 
 
 def _load(args):
+    """The config of --config, --scenario, --set, --trials and --seed, loaded and validated
+    once."""
     from .config import load_config
 
     if args.config is None:  # run's --config: unstated, the default
         args.config = "working"
-    return load_config(args.config, _overrides(args))
+    scenario = getattr(args, "scenario", None)
+    if not scenario:
+        return load_config(args.config, _overrides(args))
+    from .named_scenarios import scenario_overrides
+
+    return load_config(
+        args.config,
+        _overrides(args),
+        sized_overrides=lambda sizes: scenario_overrides(scenario, sizes),
+    )
 
 
 def _what(args, config) -> str:
@@ -246,7 +252,7 @@ def _resume_plan(args):
 def _run(args) -> int:
     from .custom import stand_in
     from .out_dir import refuse_links, refuse_links_in, writer
-    from .results import atomic_save, leftovers, read_trials_csv
+    from .results import leftovers, read_trials_csv
     from .trials import TrialDiverged, TrialRunner, run_experiment
 
     _check_out(args.out)
@@ -314,7 +320,7 @@ def _run(args) -> int:
     handled = (signal.SIGINT, signal.SIGTERM)
     previous = [signal.signal(number, stop) for number in handled]
     diverged = None
-    try:
+    try:  # the trials, then claims.md and the figures (also after a divergence)
         try:
             rows = run_experiment(
                 config,
@@ -322,51 +328,40 @@ def _run(args) -> int:
                 resume=args.resume,
                 progress=progress,
                 on_log=live.offer if live else None,
+                figures=not args.no_figures,
+                animation=args.animation,
                 origin="" if args.config is None else _what(args, config).split("; comp")[0],
                 accept_changed=args.accept_changed,
             )
+            report = rows.report
             if live:
                 live.finish()
         except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
-            diverged, rows = error, []
+            diverged, rows, report = error, [], error.report
         finally:
             for number, handler in zip(handled, previous):
                 signal.signal(number, handler)
-        if args.out.is_dir():  # a new directory: made and released by run_experiment
-            lock.enter_context(writer(args.out))
-        if rows:
-            say(
-                f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
-                f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
-            )
-        # the trials on disk: those before the one that diverged, else all (resumed ones too)
-        finished = diverged.trial - 1 if diverged is not None else config.trials
-        if finished:
-            from .claims import report
-
-            text = report(args.out)
-            atomic_save(args.out / "claims.md", lambda f: f.write((text + "\n").encode()))
-            say(text)
-        if not args.no_figures:
-            _draw(args.out, args.animation, say)
     finally:
         lock.close()
+    if rows:
+        say(
+            f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
+            f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
+        )
+    if report.claims is not None:
+        say(report.claims)
+    if not args.no_figures:
+        folders = sorted({str(path.parent) for path in report.figures})
+        say(
+            f"mm-drake: wrote {len(report.figures)} figure files into "
+            f"{', '.join(folders) or args.out}"
+            + ("" if args.animation else " (animations: --animation)")
+        )
     if diverged is not None:
         raise diverged
     if live:
         live.wait()
     return 0
-
-
-def _draw(directory, animate: bool, say=print) -> None:
-    from .figures import make_figures
-
-    paths = make_figures(directory, animate=animate)
-    folders = sorted({str(path.parent) for path in paths})
-    say(
-        f"mm-drake: wrote {len(paths)} figure files into {', '.join(folders) or directory}"
-        + ("" if animate else " (animations: --animation)")
-    )
 
 
 def _figures(args) -> int:

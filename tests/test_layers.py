@@ -1,4 +1,5 @@
-"""The package's imports flow one way, math -> systems -> diagram -> trials -> reports -> cli:
+"""The package's imports flow one way, math -> systems -> diagram -> the runner -> reports ->
+experiments (run_experiment: the trials, then their report) -> cli:
 every module imports only modules of its own layer or below (lazy imports inside functions
 included), no module imports a private name of another, and there is no import cycle."""
 
@@ -41,7 +42,7 @@ LAYERS = {
         "provenance",
         "results",
         "runner",
-        "trials",
+        "trial_loop",
         "sweep",
         "sensitivity",
         "numpy_loop",
@@ -60,7 +61,9 @@ LAYERS = {
         "docs",
         "graphviz",
     },
-    7: {"cli"},
+    # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
+    7: {"trials"},
+    8: {"cli"},
 }
 LAYER = {name: layer for layer, names in LAYERS.items() for name in names}
 
