@@ -11,12 +11,59 @@ class ConfigError(ValueError):
     """A config that cannot be used; the message names the field, the value and what is allowed."""
 
 
+# Nodes a YAML text may expand to with its aliases followed: a config or a sweep file has a
+# few hundred; nested aliases (`b: &b [*a, *a, ...]`) grow exponentially and would make what
+# reads the data (a sweep's overrides, an error message) run for ever.
+YAML_NODES = 100_000
+
+
 def read_yaml(text: str, what: str):
-    """The data of a YAML text; ConfigError naming `what` when it is not valid YAML."""
+    """The data of a YAML text; ConfigError naming `what` when it is not valid YAML, when its
+    aliases expand to more than YAML_NODES nodes or refer to themselves."""
     try:
+        _check_expansion(yaml.compose(text, Loader=yaml.SafeLoader), what)
         return yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
+    except RecursionError:
+        raise ConfigError(f"{what}: nested too deep to be read as YAML") from None
+
+
+def _check_expansion(root, what: str) -> None:
+    """The node count of a composed YAML document with its aliases followed (each shared node
+    counted once per use), without expanding it; ConfigError over YAML_NODES or on a cycle."""
+    if root is None:
+        return
+    size, open_, stack = {}, set(), [(root, False)]
+    while stack:
+        node, children_done = stack.pop()
+        if id(node) in size:
+            continue
+        children = (
+            [part for pair in node.value for part in pair]
+            if isinstance(node, yaml.MappingNode)
+            else list(node.value)
+            if isinstance(node, yaml.SequenceNode)
+            else []
+        )
+        if children_done:
+            open_.discard(id(node))
+            size[id(node)] = 1 + sum(size[id(child)] for child in children)
+            if size[id(node)] > YAML_NODES:
+                raise ConfigError(
+                    f"{what}: its aliases expand to more than {YAML_NODES} values (nested "
+                    "aliases, each repeating the one before); write the values out"
+                )
+            continue
+        if id(node) in open_:
+            raise ConfigError(f"{what}: a YAML alias refers to the value that holds it")
+        open_.add(id(node))
+        stack.append((node, True))
+        for child in children:
+            if id(child) in open_:
+                raise ConfigError(f"{what}: a YAML alias refers to the value that holds it")
+            if id(child) not in size:
+                stack.append((child, False))
 
 
 def read_yaml_file(path, what: str, error=ConfigError):

@@ -255,6 +255,10 @@ def _sweep(args) -> int:
     from .sweep_figures import sweep_figures
 
     _check_out(args.out)
+    if args.scheduler:
+        from .cluster import check_address
+
+        check_address(args.scheduler)
     if args.check:
         tasks, spec = load_sweep(args.file)
         check_custom_compensators(tasks)
@@ -266,7 +270,12 @@ def _sweep(args) -> int:
         )
         return 0
     results, summary = run_sweep(
-        args.file, args.out, workers=args.workers, scheduler=args.scheduler
+        args.file,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        connect_timeout=args.connect_timeout,
+        worker_timeout=args.worker_timeout,
     )
     print(f"wrote {args.out / 'summary.csv'} and {args.out / 'sweep.csv'}")
     for path in sweep_figures(args.out, results, summary):
@@ -478,6 +487,7 @@ def parser() -> argparse.ArgumentParser:
         help="address of a running Dask scheduler to use "
         "instead of a local cluster, e.g. tcp://10.0.0.5:8786",
     )
+    _cluster_options(sweep)
     sweep.add_argument(
         "--check",
         action="store_true",
@@ -537,6 +547,27 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def _cluster_options(command) -> None:
+    """--connect-timeout and --worker-timeout of sweep and bench (mm_drake.cluster)."""
+    from .cluster import CONNECT_TIMEOUT, WORKER_TIMEOUT
+
+    command.add_argument(
+        "--connect-timeout",
+        type=_positive(float),
+        default=CONNECT_TIMEOUT,
+        metavar="SECONDS",
+        help=f"how long to wait for --scheduler to answer (default {CONNECT_TIMEOUT:g})",
+    )
+    command.add_argument(
+        "--worker-timeout",
+        type=_positive(float),
+        default=WORKER_TIMEOUT,
+        metavar="SECONDS",
+        help="how long to wait with no worker before the sweep stops, the finished tasks "
+        f"kept (default {WORKER_TIMEOUT:g})",
+    )
+
+
 def _config_options_without_config(command) -> None:
     from .named_scenarios import SCENARIOS
 
@@ -581,6 +612,7 @@ def main(argv=None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as stop:  # --help, --version, an option's error (one line, code 2)
         return stop.code if isinstance(stop.code, int) else 0
+    from .cluster import SweepError
     from .config import ConfigError
     from .results import ResultsError
     from .trials import TrialDiverged
@@ -591,6 +623,9 @@ def main(argv=None) -> int:
     except (ConfigError, ResultsError, FileNotFoundError) as error:
         print(f"mm-drake: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except SweepError as error:  # the cluster: its own exit codes (mm_drake.exits)
+        print(f"mm-drake: error: {error}", file=sys.stderr)
+        return error.code
     except TrialDiverged as error:
         kept = f"; its log up to the stop: {error.log_path}" if error.log_path else ""
         print(

@@ -54,7 +54,9 @@ How it gets into the loop:
 - from a config: ``network.enabled: false``, ``baseline.kind: custom``, ``baseline.factory:
   "package.module:callable"`` (or ``"path/to/file.py:callable"``, relative to the config file)
   and optional numbers ``baseline.parameters: {gain: 5.0}``; the callable is called with the
-  Config and returns the system, so `mm-drake run` and `mm-drake sweep` use it;
+  Config as the controller knows it (mm_drake.nominal: the nominal model, never the plant's
+  true parameters or the scenario's disturbances) and returns the system, so `mm-drake run`
+  and `mm-drake sweep` use it;
 - from Python: ``build_diagram(config, compensator=...)``, ``TrialRunner(config,
   compensator=...)`` or ``run_experiment(config, out_dir, compensator=...)`` with a system or a
   callable of the config (it then replaces whatever the config names, and the config saved
@@ -73,6 +75,7 @@ import numpy as np
 from .checks import ConfigError
 from .config import Config
 from .factories import FROM_PYTHON, error_line, load_factory
+from .nominal import nominal_config
 
 # The inputs the loop provides, by name: name -> size from the system's Sizes.
 INPUTS = {
@@ -136,7 +139,7 @@ def make_custom(config: Config, compensator=None):
     system = compensator
     if not _is_system(system):
         try:
-            system = compensator(config)
+            system = compensator(nominal_config(config))  # never the true parameters
         except Exception as error:
             raise ConfigError(f"baseline.factory: {what} raised {error_line(error)}") from None
         if not _is_system(system):

@@ -38,6 +38,7 @@ LOGS = {
     "residual_log": ("plant", "constraint_residual"),
     "delta_v_log": ("controller", "delta_v"),
     "reference_log": ("reference", "reference"),
+    "tau_log": ("controller", "tau"),  # the controller's torques (mm-drake bench's peak torque)
 }
 
 

@@ -28,6 +28,7 @@ LOGGERS = {
     "reference": "reference_log",
     "delta_v": "delta_v_log",
     "residual": "residual_log",
+    "tau": "tau_log",
     "v": "v_log",
     "weights": "weights_log",
 }
@@ -57,6 +58,7 @@ class TrialLog:
     residual: np.ndarray
     v: np.ndarray | None = None
     weights: np.ndarray | None = None
+    tau: np.ndarray | None = None  # the controller's joint torques (not in the saved logs)
 
     @property
     def q2_desired(self) -> np.ndarray:

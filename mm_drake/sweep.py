@@ -48,7 +48,18 @@ import time
 import numpy as np
 
 from .checks import read_yaml_file
+from .cluster import (
+    CONNECT_TIMEOUT,
+    WORKER_TIMEOUT,
+    SweepError,
+    WorkersLost,
+    check_address,
+    client_for,
+    completed,
+    positive_seconds,
+)
 from .config import ConfigError, load_config
+from .exits import EXIT_WORKERS_LOST
 from .metrics import mu_rises, trials_to_half
 from .named_scenarios import scenario_names, scenario_overrides
 
@@ -103,6 +114,8 @@ def load_sweep(path) -> tuple[list[Task], dict]:
             )
         _known_keys(scenario, SCENARIO_KEYS, f"sweep.scenarios[{index}]")
         _check_entry(scenario, f"sweep.scenarios[{index}]", ("name", "scenario"))
+        if scenario["name"]:
+            check_name(scenario["name"], f"sweep.scenarios[{index}].name")
         scenario["set"] = _overrides(scenario.get("set"))
         if "scenario" in scenario:
             _check_scenario_name(scenario["scenario"], f"sweep.scenarios[{index}].scenario")
@@ -117,6 +130,7 @@ def load_sweep(path) -> tuple[list[Task], dict]:
         _known_keys(variant, VARIANT_KEYS, f"sweep.variants[{index}]")
         _check_entry(variant, f"sweep.variants[{index}]", ("name", "config"))
         name = str(variant.get("name", variant["config"]))
+        check_name(name, f"sweep.variants[{index}].name")
         config = str(variant["config"])
         if config.endswith((".yaml", ".yml")) and not pathlib.Path(config).is_absolute():
             config = str(base_dir / config)
@@ -143,6 +157,7 @@ def load_sweep(path) -> tuple[list[Task], dict]:
             )
             head = f"{name}@{scenario['name']}" if scenario["name"] else name
             label = "__".join([head] + [f"{k.split('.')[-1]}={yaml_scalar(v)}" for k, v in swept])
+            check_name(label, f"sweep task {label[:60]!r}")
             try:
                 load_config(config, task_overrides)
             except ConfigError as error:
@@ -164,6 +179,24 @@ def load_sweep(path) -> tuple[list[Task], dict]:
 
 
 VARIANT_KEYS = ("name", "config", "set", "grid", "scenario")
+NAME_BYTES = 200  # a task's name is a folder's name (OUT/tasks/NAME): at most 255 bytes
+
+
+def check_name(name: str, where: str) -> None:
+    """A variant's, a scenario's or a task's name: the name of the task's folder
+    (OUT/tasks/NAME, with '/' and spaces taken out), so printable text without control
+    characters, not '.' or '..', at most NAME_BYTES bytes. ConfigError otherwise."""
+    bad = next((c for c in name if not c.isprintable() or c == "\\"), None)
+    if bad is not None:
+        raise ConfigError(
+            f"{where}: {name!r} holds {bad!r}; a name is printable text (it names the task's "
+            "folder), without control characters or backslashes"
+        )
+    if not name.strip() or name.strip(".") == "" or len(name.encode()) > NAME_BYTES:
+        raise ConfigError(
+            f"{where}: {name!r} cannot name a folder; a name is printable text of 1 to "
+            f"{NAME_BYTES} bytes, not '.' or '..'"
+        )
 
 
 def _check_scenario_name(name, where: str) -> None:
@@ -313,7 +346,7 @@ def check_custom_compensators(tasks) -> None:
                 raise ConfigError(f"sweep task {task.name}: {error}") from None
 
 
-def run_task(task: Task, out_dir: str) -> dict:
+def run_task(task: Task, out_dir: str, on_log=None) -> dict:
     """Runs one task into out_dir/tasks/NAME (resuming what is there); returns its rows.
 
     Dask runs a task at least once: when a worker dies, the scheduler gives its tasks to
@@ -327,7 +360,7 @@ def run_task(task: Task, out_dir: str) -> dict:
     started = time.perf_counter()
     status, reason = "done", ""
     try:
-        run_experiment(config, directory, resume=True)
+        run_experiment(config, directory, resume=True, on_log=on_log)
     except TrialDiverged as error:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
         reason = error.reason
@@ -379,38 +412,68 @@ def summarise(result: dict) -> dict:
 
 
 def run_sweep(
-    path, out_dir, workers: int | None = None, scheduler: str | None = None, progress=print
+    path,
+    out_dir,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress=print,
+    connect_timeout: float = CONNECT_TIMEOUT,
+    worker_timeout: float = WORKER_TIMEOUT,
 ) -> list[dict]:
     """Runs every task of the sweep file on Dask (a local cluster of `workers` processes, or
     the scheduler at `scheduler`) and writes the tables; returns (results, summary). A task
-    whose workers all died is in the tables as failed, with the trials it finished."""
-    from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
-
+    whose workers all died is in the tables as failed, with the trials it finished. The
+    scheduler's address is checked before the file is read (ConfigError); SweepError
+    (mm_drake.cluster) when the cluster cannot be used or every worker is lost."""
+    if scheduler:
+        check_address(scheduler)
     tasks, spec = load_sweep(path)
     check_custom_compensators(tasks)
+    return run_tasks(
+        tasks,
+        out_dir,
+        workers=int(workers or spec.get("workers") or 2),
+        scheduler=scheduler,
+        progress=progress,
+        connect_timeout=connect_timeout,
+        worker_timeout=worker_timeout,
+    )
+
+
+def run_tasks(
+    tasks,
+    out_dir,
+    workers: int = 2,
+    scheduler: str | None = None,
+    progress=print,
+    connect_timeout: float = CONNECT_TIMEOUT,
+    worker_timeout: float = WORKER_TIMEOUT,
+    function=None,
+) -> list[dict]:
+    """Runs `tasks` with `function` (default run_task; a module-level function of (task,
+    out_dir) returning run_task's dict) on Dask and writes OUT's tables; returns (results,
+    summary). With no worker left for `worker_timeout` s the sweep stops: the tables hold the
+    finished tasks and, as failed, the others with the trials they left on disk; then
+    SweepError (EXIT_WORKERS_LOST)."""
+    from dask.distributed import KilledWorker
+
+    if scheduler:
+        check_address(scheduler)
+    connect_timeout = positive_seconds(connect_timeout, "--connect-timeout")
+    worker_timeout = positive_seconds(worker_timeout, "--worker-timeout")
+    function = function or run_task
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    workers = int(workers or spec.get("workers") or 2)
-    if scheduler:
-        client, cluster = Client(scheduler), None
-    else:
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
-        )
-        client = Client(cluster)
     started = time.perf_counter()
-    try:
+    results, lost = [], None
+    with client_for(scheduler, workers, connect_timeout) as client:
         futures = [
-            client.submit(run_task, task, str(out), key=f"task-{task.name}", pure=False)
+            client.submit(function, task, str(out), key=f"task-{task.name}", pure=False)
             for task in tasks
         ]
         task_of = {future.key: task for future, task in zip(futures, tasks)}
-        results = []
-        for future in as_completed(futures):
-            try:
-                result = future.result()
-            except KilledWorker as error:
-                result = lost_task(task_of[future.key], out, error)
+
+        def report(result):
             results.append(result)
             if progress:
                 progress(
@@ -418,16 +481,32 @@ def run_sweep(
                     f"{len(result['rows'])} trials, {result['wall_time']:.1f} s "
                     f"({len(results)}/{len(tasks)})"
                 )
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+
+        try:
+            for future in completed(client, futures, worker_timeout):
+                try:
+                    result = future.result()
+                except KilledWorker as error:
+                    result = lost_task(task_of[future.key], out, error)
+                report(result)
+        except WorkersLost as error:
+            lost = error
+            client.cancel(list(error.pending))
+            for future in sorted(error.pending, key=lambda f: f.key):
+                report(stranded_task(task_of[future.key], out, error.waited))
     order = {task.name: index for index, task in enumerate(tasks)}
     results.sort(key=lambda r: order[r["task"].name])
     summary = [summarise(r) for r in results]
     _write_tables(out, results, summary)
+    where = f"the scheduler at {scheduler}" if scheduler else f"{workers} workers"
+    if lost is not None:
+        raise SweepError(
+            f"sweep: no worker for {lost.waited:.0f} s (--worker-timeout) on {where}: stopped "
+            f"with {len(tasks) - len(lost.pending)} of {len(tasks)} tasks finished; the tables "
+            f"in {out} hold them; run the same sweep again to resume the rest",
+            EXIT_WORKERS_LOST,
+        )
     if progress:
-        where = f"the scheduler at {scheduler}" if scheduler else f"{workers} workers"
         progress(
             f"sweep: {len(tasks)} tasks on {where} in "
             f"{time.perf_counter() - started:.1f} s -> {out}"
@@ -439,6 +518,21 @@ def run_sweep(
                 "again to resume them"
             )
     return results, summary
+
+
+def stranded_task(task: Task, out_dir, waited: float) -> dict:
+    """The result of a task left pending when every worker was lost: the trials it left on
+    disk; running the sweep again resumes it."""
+    from .results import read_trials_csv
+
+    rows = read_trials_csv(pathlib.Path(out_dir) / "tasks" / task.name / "trials.csv")
+    return {
+        "task": task,
+        "rows": rows,
+        "wall_time": math.nan,
+        "status": f"failed: no worker for {waited:.0f} s",
+        "reason": "every worker was lost (run the sweep again to resume it)",
+    }
 
 
 def _write_tables(out: pathlib.Path, results, summary) -> None:
