@@ -283,6 +283,52 @@ def _sweep(args) -> int:
     return 0
 
 
+def _bench(args) -> int:
+    """mm-drake bench (mm_drake.bench): every law on a fixed suite, ranked."""
+    from .bench import plan, read_bench, run_bench
+    from .bench_board import compare
+    from .results import ResultsError
+
+    if args.compare:
+        print(compare(*(read_bench(path) for path in args.compare), *args.compare), end="")
+        return 0
+    if args.out is None:
+        raise ResultsError("--out: required (the bench's directory), unless --compare A B")
+    _check_out(args.out)
+    if args.scheduler:
+        from .cluster import check_address
+
+        check_address(args.scheduler)
+    if args.check:
+        from .bench import check_laws
+
+        suite, laws, tasks = plan(args.laws, args.suite)
+        check_laws(tasks)
+        names = ", ".join(law.name for law in laws)
+        print(
+            f"mm-drake: check: suite {suite.version}: {len(laws)} laws ({names}), {len(tasks)} "
+            f"runs, every config valid; nothing run, nothing written to {args.out}"
+        )
+        return 0
+    data = run_bench(
+        args.laws,
+        args.suite,
+        args.out,
+        workers=args.workers or 2,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        connect_timeout=args.connect_timeout,
+        worker_timeout=args.worker_timeout,
+    )
+    from .bench_board import ranking
+
+    for rank, name, entry in ranking(data):
+        score = f"{entry['score']:.3g}" if entry["ranked"] else "not ranked"
+        print(f"bench: {rank or '-'} {name}: {score}")
+    print(f"wrote {args.out / 'leaderboard.md'}, leaderboard.html and bench.json")
+    return 0
+
+
 def _table(args) -> int:
     from .tables import TABLES
 
@@ -494,6 +540,38 @@ def parser() -> argparse.ArgumentParser:
         help="load the sweep file and validate every task's config, then stop",
     )
     sweep.set_defaults(func=_sweep)
+    bench = sub.add_parser(
+        "bench",
+        help="rank learning laws on a fixed suite (mm_drake/BENCHMARK.md): leaderboard.md, "
+        "leaderboard.html, bench.json",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    bench.add_argument(
+        "laws",
+        nargs="*",
+        metavar="LAW",
+        help="a named config, a config file or a factory 'module:callable' (the project's "
+        "laws are always on the board)",
+    )
+    bench.add_argument("--suite", default="quick", help="quick, standard or full (default quick)")
+    bench.add_argument("--out", type=pathlib.Path, help="the bench's directory")
+    where = bench.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive(int), help="local worker processes (default 2)")
+    where.add_argument("--scheduler", help="address of a Dask scheduler, tcp://HOST:PORT")
+    _cluster_options(bench)
+    bench.add_argument("--resume", action="store_true", help="continue the bench in --out")
+    bench.add_argument(
+        "--check", action="store_true", help="check the laws and every run's config, then stop"
+    )
+    bench.add_argument(
+        "--compare",
+        nargs=2,
+        type=pathlib.Path,
+        metavar=("A.json", "B.json"),
+        help="what changed between two bench.json",
+    )
+    bench.set_defaults(func=_bench)
     table = sub.add_parser("table", help="print a README table (markdown) from results directories")
     table.add_argument(
         "kind",

@@ -1,0 +1,16 @@
+# mm-drake bench's full suite: for a Dask cluster (`--scheduler tcp://HOST:PORT`). The standard
+# teams at the paper's 250 trials (the spatial pair and three arms at their configs' 30), every
+# named scenario, ten seeds. Changing anything here is a new version.
+suite: full-1
+teams:
+  - {name: paper, config: working, trials: 250}
+  - {name: three-arms, config: three-arms, trials: 30}
+  - {name: spatial-pair, config: spatial-pair, trials: 30}
+  # the real-robot teams go here too (see standard.yaml)
+scenarios:
+  - ideal
+  - noise
+  - wear
+  - {name: payload, scenario: payload, set: ["scenario.payload_trial={middle}"]}
+  - start-pose
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
