@@ -289,6 +289,9 @@ def _bench(args) -> int:
     from .bench_board import compare
     from .results import ResultsError
 
+    if args.compare and args.check:
+        print(f"mm-drake: check: --compare {' '.join(map(str, args.compare))}: nothing read")
+        return 0
     if args.compare:
         print(compare(*(read_bench(path) for path in args.compare), *args.compare), end="")
         return 0
