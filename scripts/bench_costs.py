@@ -5,8 +5,10 @@ than the wall clock), and the suite's total estimated for an idle machine of N c
     .venv/bin/python scripts/bench_costs.py --suite standard --cores 2 [--trials 2]
 
 Each (team, law) is measured on seed 0 of its first scenario (`ideal`); the estimate is
-sum over the suite's runs of (start-up + trials x per-trial CPU), divided by the cores (the
-tasks are independent, one per worker process). Prints figures; asserts nothing.
+sum over the suite's runs of (build + trials x per-trial CPU), divided by the cores (the
+tasks are independent, one per worker process). CPU time on a machine shared with other work
+is still inflated (caches, hyper-threads): compare one team's figure with the idle one in the
+README. Prints figures; asserts nothing.
 """
 
 from __future__ import annotations
@@ -56,8 +58,9 @@ def main() -> None:
             f"{trials_of[config]} trials x {len(group)} runs = {cost:7.1f} s"
         )
     print(
-        f"total {total:.0f} CPU s; on {args.cores} idle cores ~ {total / args.cores / 60:.1f} "
-        "min (plus the cluster's start, ~10 s)"
+        f"total {total:.0f} CPU s at these costs; on {args.cores} cores ~ "
+        f"{total / args.cores / 60:.1f} min (plus the cluster's start, ~10 s, and each task's "
+        "own: reading its config, writing its directory)"
     )
 
 

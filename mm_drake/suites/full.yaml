@@ -1,11 +1,11 @@
 # mm-drake bench's full suite: for a Dask cluster (`--scheduler tcp://HOST:PORT`). The standard
-# teams at the paper's 250 trials (the spatial pair and three arms at their configs' 30), every
+# teams at the paper's 250 trials (three arms at 120, the spatial pair at 60), every
 # named scenario, ten seeds. Changing anything here is a new version.
 suite: full-1
 teams:
   - {name: paper, config: working, trials: 250}
-  - {name: three-arms, config: three-arms, trials: 30}
-  - {name: spatial-pair, config: spatial-pair, trials: 30}
+  - {name: three-arms, config: three-arms, trials: 120}
+  - {name: spatial-pair, config: spatial-pair, trials: 60}
   # the real-robot teams go here too (see standard.yaml)
 scenarios:
   - ideal
