@@ -33,6 +33,7 @@ import time
 import numpy as np
 
 from .bench_suite import (
+    MEASURES,
     UNCOMPENSATED,
     config_digests,
     load_suite,
@@ -46,14 +47,6 @@ from .sweep import check_custom_compensators, run_task, run_tasks
 
 BENCH_FORMAT = 1  # bench.json's layout
 DIVERGED_SCORE = 10.0  # a diverged run: ten times the errors of the uncompensated loop
-MEASURES = (
-    "mu_ratio",
-    "rises",
-    "position_ratio",
-    "force_ratio",
-    "peak_torque",
-    "wall_per_trial",
-)
 PEAKS = "peak_torque.csv"  # in each task's folder: trial, max |tau| (written as trials finish)
 
 

@@ -11,7 +11,7 @@ import io
 import math
 import pathlib
 
-from .bench import MEASURES
+from .bench_suite import MEASURES
 
 HEADINGS = {
     "mu_ratio": "mu_last/mu_1",

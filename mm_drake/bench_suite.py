@@ -49,6 +49,8 @@ PROJECT_LAWS = {
     UNCOMPENSATED: ("v = 0: the nominal controller alone (`no-compensator`)", UNCOMPENSATED),
     "exact-model": ("v = 0, the controller given the plant's own model", "exact"),
 }
+# What a run is measured by (mm_drake.bench): the columns of every cell
+MEASURES = ("mu_ratio", "rises", "position_ratio", "force_ratio", "peak_torque", "wall_per_trial")
 SUITE_KEYS = ("suite", "teams", "scenarios", "seeds")
 TEAM_KEYS = ("name", "config", "trials", "set")
 SCENARIO_KEYS = ("name", "scenario", "set")

@@ -3,6 +3,7 @@ model a law's factory is given, bad input; and (slow) a tiny suite end to end wi
 from mm_drake/examples/, resumed and compared."""
 
 import dataclasses as dc
+import pathlib
 import json
 import math
 
@@ -298,3 +299,22 @@ def test_a_tiny_suite_end_to_end_with_a_custom_law(tiny, tmp_path, capsys):
     assert "laws differs" in capsys.readouterr().err
     assert cli.main(["bench", "--compare", str(out / "bench.json"), str(out / "bench.json")]) == 0
     assert "No cell's median changed" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_the_benchmark_page_s_commands_are_valid(monkeypatch, capsys):
+    """Every `mm-drake bench` command in mm_drake/BENCHMARK.md's code blocks passes --check."""
+    import re
+    import shlex
+
+    root = pathlib.Path(__file__).parents[1]
+    monkeypatch.chdir(root)
+    text = (root / "mm_drake" / "BENCHMARK.md").read_text()
+    blocks = re.findall(r"^```\n(.*?)^```", text, flags=re.M | re.S)
+    commands = [
+        line for block in blocks for line in block.splitlines() if line.startswith("mm-drake")
+    ]
+    assert len(commands) >= 4
+    for command in commands:
+        code = cli.main(shlex.split(command)[1:] + ["--check"])
+        assert code == 0, f"{command}: {capsys.readouterr().err}"
