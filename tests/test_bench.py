@@ -3,9 +3,9 @@ model a law's factory is given, bad input; and (slow) a tiny suite end to end wi
 from mm_drake/examples/, resumed and compared."""
 
 import dataclasses as dc
-import pathlib
 import json
 import math
+import pathlib
 
 import numpy as np
 import pytest
