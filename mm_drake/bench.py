@@ -41,6 +41,7 @@ from .bench_suite import (
     resolve_law,
     suite_tasks,
 )
+from .cluster import SweepError
 from .config import ConfigError
 from .results import ResultsError
 from .sweep import check_custom_compensators, run_task, run_tasks
@@ -137,21 +138,29 @@ def run_bench(
     out = pathlib.Path(out_dir)
     _check_plan(out, the_suite, chosen, digests, resume)
     started = time.perf_counter()
-    results, _ = run_tasks(
-        tasks,
-        out,
-        workers=workers,
-        scheduler=scheduler,
-        progress=progress,
-        connect_timeout=connect_timeout,
-        worker_timeout=worker_timeout,
-        function=run_bench_task,
-    )
+    stopped = None
+    try:
+        results, _ = run_tasks(
+            tasks,
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            progress=progress,
+            connect_timeout=connect_timeout,
+            worker_timeout=worker_timeout,
+            function=run_bench_task,
+        )
+    except SweepError as error:  # every worker lost: the board of what finished, unranked
+        if not hasattr(error, "results"):
+            raise
+        stopped, results = error, error.results
     data = measure(the_suite, chosen, tasks, results, digests, out)
     data["wall_time"] = round(time.perf_counter() - started, 1)
     _write_json(out / "bench.json", data)
     write_csv_cells(data, out / "cells.csv")
     write_boards(data, out)
+    if stopped is not None:
+        raise stopped
     return data
 
 

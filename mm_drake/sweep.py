@@ -500,12 +500,14 @@ def run_tasks(
     _write_tables(out, results, summary)
     where = f"the scheduler at {scheduler}" if scheduler else f"{workers} workers"
     if lost is not None:
-        raise SweepError(
+        error = SweepError(
             f"sweep: no worker for {lost.waited:.0f} s (--worker-timeout) on {where}: stopped "
             f"with {len(tasks) - len(lost.pending)} of {len(tasks)} tasks finished; the tables "
             f"in {out} hold them; run the same sweep again to resume the rest",
             EXIT_WORKERS_LOST,
         )
+        error.results = results  # what finished, and the stranded tasks as failed
+        raise error
     if progress:
         progress(
             f"sweep: {len(tasks)} tasks on {where} in "

@@ -318,3 +318,31 @@ def test_the_benchmark_page_s_commands_are_valid(monkeypatch, capsys):
     for command in commands:
         code = cli.main(shlex.split(command)[1:] + ["--check"])
         assert code == 0, f"{command}: {capsys.readouterr().err}"
+
+
+def test_a_bench_that_loses_every_worker_writes_its_board_unranked(tiny, tmp_path, monkeypatch):
+    """run_tasks stops (every worker lost) with half the runs done: the board is written,
+    the laws with a missing run unranked and their cells marked partial, then exit 7."""
+    from mm_drake.cluster import SweepError
+    from mm_drake.exits import EXIT_WORKERS_LOST
+
+    def half_done(tasks, out, **kwargs):
+        results = []
+        for index, task in enumerate(tasks):
+            status = "done" if index % 2 == 0 or task.variant == "no-compensator" else "failed: x"
+            made = result(task.name, [3, 2, 1], [1, 0.5, 0.4], [2, 1, 1], status)
+            made["task"] = task
+            results.append(made)
+        error = SweepError("sweep: no worker for 60 s", EXIT_WORKERS_LOST)
+        error.results = results
+        raise error
+
+    monkeypatch.setattr(bench, "run_tasks", half_done)
+    monkeypatch.setattr(bench, "check_laws", lambda tasks: {})
+    out = tmp_path / "b"
+    with pytest.raises(SweepError):
+        bench.run_bench([], tiny, out, progress=None)
+    data = json.loads((out / "bench.json").read_text())
+    assert data["scores"]["no-compensator"]["ranked"]
+    assert not data["scores"]["ilc"]["ranked"] and data["scores"]["ilc"]["score"] is None
+    assert "(partial: 1 unfinished)" in (out / "leaderboard.md").read_text()
