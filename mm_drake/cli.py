@@ -379,6 +379,10 @@ def _sweep(args) -> int:
     from .sweep_figures import sweep_figures
 
     _check_out(args.out)
+    if args.scheduler:
+        from .cluster import check_address
+
+        check_address(args.scheduler)
     if args.check:  # every task's config loaded: a factory's spelling and file, not imported
         tasks, spec = load_sweep(args.file)
         for task in tasks:
@@ -389,11 +393,65 @@ def _sweep(args) -> int:
         )
         return 0
     results, summary = run_sweep(
-        args.file, args.out, workers=args.workers, scheduler=args.scheduler
+        args.file,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        connect_timeout=args.connect_timeout,
+        worker_timeout=args.worker_timeout,
     )
     print(f"wrote {args.out / 'summary.csv'} and {args.out / 'sweep.csv'}")
     for path in sweep_figures(args.out, results, summary):
         print(f"wrote {path}")
+    return 0
+
+
+def _bench(args) -> int:
+    """mm-drake bench (mm_drake.bench): every law on a fixed suite, ranked."""
+    from .bench import plan, read_bench, run_bench
+    from .bench_board import compare
+    from .results import ResultsError
+
+    if args.compare and args.check:
+        print(f"mm-drake: check: --compare {' '.join(map(str, args.compare))}: nothing read")
+        return 0
+    if args.compare:
+        print(compare(*(read_bench(path) for path in args.compare), *args.compare), end="")
+        return 0
+    if args.out is None:
+        raise ResultsError("--out: required (the bench's directory), unless --compare A B")
+    _check_out(args.out)
+    if args.scheduler:
+        from .cluster import check_address
+
+        check_address(args.scheduler)
+    if args.check:
+        from .bench import check_laws
+
+        suite, laws, tasks = plan(args.laws, args.suite)
+        check_laws(tasks)
+        names = ", ".join(law.name for law in laws)
+        print(
+            f"mm-drake: check: suite {suite.version}: {len(laws)} laws ({names}), {len(tasks)} "
+            f"runs, every config valid; nothing run, nothing written to {args.out}"
+        )
+        return 0
+    data = run_bench(
+        args.laws,
+        args.suite,
+        args.out,
+        workers=args.workers or 2,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        connect_timeout=args.connect_timeout,
+        worker_timeout=args.worker_timeout,
+    )
+    from .bench_board import ranking
+
+    for rank, name, entry in ranking(data):
+        score = f"{entry['score']:.3g}" if entry["ranked"] else "not ranked"
+        print(f"bench: {rank or '-'} {name}: {score}")
+    print(f"wrote {args.out / 'leaderboard.md'}, leaderboard.html and bench.json")
     return 0
 
 
@@ -622,12 +680,45 @@ def parser() -> argparse.ArgumentParser:
         help="address of a running Dask scheduler to use "
         "instead of a local cluster, e.g. tcp://10.0.0.5:8786",
     )
+    _cluster_options(sweep)
     sweep.add_argument(
         "--check",
         action="store_true",
         help="load the sweep file and validate every task's config, then stop",
     )
     sweep.set_defaults(func=_sweep)
+    bench = sub.add_parser(
+        "bench",
+        help="rank learning laws on a fixed suite (mm_drake/BENCHMARK.md): leaderboard.md, "
+        "leaderboard.html, bench.json",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    bench.add_argument(
+        "laws",
+        nargs="*",
+        metavar="LAW",
+        help="a named config, a config file or a factory 'module:callable' (the project's "
+        "laws are always on the board)",
+    )
+    bench.add_argument("--suite", default="quick", help="quick, standard or full (default quick)")
+    bench.add_argument("--out", type=pathlib.Path, help="the bench's directory")
+    where = bench.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive(int), help="local worker processes (default 2)")
+    where.add_argument("--scheduler", help="address of a Dask scheduler, tcp://HOST:PORT")
+    _cluster_options(bench)
+    bench.add_argument("--resume", action="store_true", help="continue the bench in --out")
+    bench.add_argument(
+        "--check", action="store_true", help="check the laws and every run's config, then stop"
+    )
+    bench.add_argument(
+        "--compare",
+        nargs=2,
+        type=pathlib.Path,
+        metavar=("A.json", "B.json"),
+        help="what changed between two bench.json",
+    )
+    bench.set_defaults(func=_bench)
     table = sub.add_parser("table", help="print a README table (markdown) from results directories")
     table.add_argument(
         "kind",
@@ -691,6 +782,27 @@ def _accept_changed(command) -> None:
     )
 
 
+def _cluster_options(command) -> None:
+    """--connect-timeout and --worker-timeout of sweep and bench (mm_drake.cluster)."""
+    from .cluster import CONNECT_TIMEOUT, WORKER_TIMEOUT
+
+    command.add_argument(
+        "--connect-timeout",
+        type=_positive(float),
+        default=CONNECT_TIMEOUT,
+        metavar="SECONDS",
+        help=f"how long to wait for --scheduler to answer (default {CONNECT_TIMEOUT:g})",
+    )
+    command.add_argument(
+        "--worker-timeout",
+        type=_positive(float),
+        default=WORKER_TIMEOUT,
+        metavar="SECONDS",
+        help="how long to wait with no worker before the sweep stops, the finished tasks "
+        f"kept (default {WORKER_TIMEOUT:g})",
+    )
+
+
 def _config_options_without_config(command) -> None:
     from .named_scenarios import SCENARIOS
 
@@ -729,6 +841,7 @@ def main(argv=None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as stop:  # --help, --version, an option's error (one line, code 2)
         return stop.code if isinstance(stop.code, int) else 0
+    from .cluster import SweepError
     from .config import ConfigError
     from .results import ResultsError
     from .trials import TrialDiverged
@@ -739,6 +852,9 @@ def main(argv=None) -> int:
     except (ConfigError, ResultsError, FileNotFoundError) as error:
         print(f"mm-drake: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except SweepError as error:  # the cluster: its own exit codes (mm_drake.exits)
+        print(f"mm-drake: error: {error}", file=sys.stderr)
+        return error.code
     except TrialDiverged as error:
         kept = f"; its log up to the stop: {error.log_path}" if error.log_path else ""
         print(

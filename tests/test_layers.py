@@ -36,6 +36,7 @@ LAYERS = {
         "ilc",
         "adaptive",
         "custom",
+        "nominal",
     },
     4: {"diagram", "open_loop"},
     5: {
@@ -44,10 +45,12 @@ LAYERS = {
         "runner",
         "trial_loop",
         "sweep",
+        "cluster",
         "sensitivity",
         "numpy_loop",
         "descent",
         "seeds",
+        "bench_suite",
     },
     6: {
         "claims",
@@ -60,6 +63,8 @@ LAYERS = {
         "spatial_scene",
         "docs",
         "graphviz",
+        "bench",
+        "bench_board",
     },
     # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
     7: {"trials"},
