@@ -50,6 +50,9 @@ MENTIONS = {
     "mm-drake claims",
     "mm-drake table",
     "mm-drake config",
+    "mm-drake run --check",
+    "mm-drake config FILE",
+    "mm-drake sweep FILE --check",
 }
 
 
@@ -86,6 +89,8 @@ def test_every_readme_command_is_valid(doc, command, monkeypatch):
     except SystemExit as stop:  # --help, --version
         assert stop.code == 0 and argv[0].startswith("--"), command
         return
+    if args.command == "run" and args.resume:  # it continues a results directory: parsed
+        return
     if args.command in ("run", "sweep"):
         code, err = _quiet(argv + ["--check"])
         assert code == 0, f"{doc}: {command}: {err}"
@@ -94,7 +99,8 @@ def test_every_readme_command_is_valid(doc, command, monkeypatch):
         assert code == 0, f"{doc}: {command}: {err}"
     elif args.command in ("diagram", "sensitivity"):
         load_config(args.config)
-    # figures, claims, table: they read results directories a clone does not have; parsed
+    # figures, claims, table (and run --resume): they read results directories a clone does not
+    # have; parsed
 
 
 @pytest.mark.parametrize("doc", DOCS)
