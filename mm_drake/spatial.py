@@ -47,8 +47,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 from pydrake.geometry import Box
-from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.multibody.parsing import Parser
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
@@ -59,11 +58,11 @@ from pydrake.multibody.tree import (
 )
 
 from . import closed_chain
+from .arm_models import add_arms, transform
 from .description import DescriptionError, description_path
 from .kinematics import PoseError
 from .layout import Sizes, solution_layout
 from .spatial_description import (
-    MAX_JOINTS,
     SpatialDescription,
     load_spatial_description,
 )
@@ -74,11 +73,6 @@ GRASP_ROWS = 6  # per holding arm: position (3), orientation (3)
 OBJECT_RGBA = np.array([0.35, 0.35, 0.35, 1.0])
 _KV = JacobianWrtVariable.kV
 _ZERO = np.zeros(3)
-
-
-def transform(pose) -> RigidTransform:
-    """A description's pose (xyz in m, rpy_deg) as a RigidTransform."""
-    return RigidTransform(RollPitchYaw(np.radians(pose.rpy_deg)), np.asarray(pose.xyz, float))
 
 
 @numba.njit(cache=True)
@@ -133,16 +127,6 @@ def grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T, a_G, jdq, row):
 # ---------------------------------------------------------------- the plant
 
 
-class ArmModel(NamedTuple):
-    """One arm in a team's MultibodyPlant."""
-
-    instance: object
-    joints: tuple  # its revolute joints, root to tip
-    last_link: object  # the last joint's child body
-    grasp: object  # the grasp frame G on the last link
-    links: tuple  # (body, link index) of every body that moves: joint k's child is link k
-
-
 class TeamModel(NamedTuple):
     """A team's MultibodyPlant (finalized) and where the team's pieces are in it."""
 
@@ -156,58 +140,6 @@ class TeamModel(NamedTuple):
     q_index: np.ndarray  # the plant position of each team joint
 
 
-def _chain(plant, instance, field: str):
-    """(root body, revolute joints root to tip, [(body, link index)]) of a parsed model."""
-    joints = [plant.get_joint(j) for j in plant.GetJointIndices(instance)]
-    world = plant.world_body().index()
-    parent_of = {}
-    for joint in joints:
-        if joint.parent_body().index() == world:
-            raise DescriptionError(
-                f"{field}: the model joins the world itself (joint "
-                f"{joint.name()!r}); remove that joint: the description's "
-                "base pose places its root link"
-            )
-        if joint.type_name() not in ("revolute", "weld"):
-            raise DescriptionError(
-                f"{field}: joint {joint.name()!r} is {joint.type_name()}; "
-                "allowed: revolute (or continuous) and fixed joints"
-            )
-        parent_of[joint.child_body().index()] = joint
-    bodies = [plant.get_body(b) for b in plant.GetBodyIndices(instance)]
-    roots = [b.name() for b in bodies if b.index() not in parent_of]
-    if len(roots) != 1:
-        raise DescriptionError(
-            f"{field}: the model must be one tree of links from one root "
-            f"link, got the roots {roots}"
-        )
-
-    def revolute_path(body):
-        path = []
-        while body.index() in parent_of:
-            joint = parent_of[body.index()]
-            if joint.type_name() == "revolute":
-                path.append(joint)
-            body = joint.parent_body()
-        return path[::-1]
-
-    revolute = [j for j in joints if j.type_name() == "revolute"]
-    chain = max((revolute_path(j.child_body()) for j in revolute), key=len, default=[])
-    if not 1 <= len(revolute) <= MAX_JOINTS:
-        raise DescriptionError(
-            f"{field}: must have 1 to {MAX_JOINTS} revolute joints, got {len(revolute)}"
-        )
-    off = [j.name() for j in revolute if j not in chain]
-    if off:
-        raise DescriptionError(
-            f"{field}: the revolute joints must form one serial chain; "
-            f"{off} branch off the chain {[j.name() for j in chain]}"
-        )
-    root = plant.get_body(next(b.index() for b in bodies if b.index() not in parent_of))
-    links = [(b, len(revolute_path(b)) - 1) for b in bodies if revolute_path(b)]
-    return root, tuple(chain), tuple(links)
-
-
 def build_model(
     d: SpatialDescription, time_step: float = 0.0, scene_graph=None, weld_grasps: bool = False
 ) -> TeamModel:
@@ -219,34 +151,14 @@ def build_model(
         plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
     if scene_graph is not None:
         plant.RegisterAsSourceForSceneGraph(scene_graph)
-    arms = []
-    for index, arm in enumerate(d.arms):
-        field = f"arms[{index}].model"
-        try:
-            instances = Parser(plant, scene_graph, arm.name).AddModels(str(d.model_path(arm)))
-        except RuntimeError as error:  # Drake's parser reports every problem so
-            raise DescriptionError(
-                f"{field}: Drake's Parser could not read {arm.model!r}: "
-                f"{' '.join(str(error).split())}"
-            ) from None
-        if len(instances) != 1:
-            raise DescriptionError(f"{field}: must hold one model, got {len(instances)}")
-        root, chain, links = _chain(plant, instances[0], field)
-        plant.WeldFrames(plant.world_frame(), root.body_frame(), transform(arm.base))
-        last = chain[-1].child_body()
-        grasp = plant.AddFrame(
-            FixedOffsetFrame(f"{arm.name}_grasp", last.body_frame(), transform(arm.grasp))
-        )
-        arms.append(ArmModel(instances[0], chain, last, grasp, links))
+    arms = add_arms(plant, scene_graph, d)
     o = d.object
     names = [a.name for a in d.arms]
     carrier = names.index(o.grasps[0].arm)
     holders = tuple(names.index(g.arm) for g in o.grasps[1:])
     instance = plant.AddModelInstance(o.name)
     body = plant.AddRigidBody(o.name, instance, object_inertia(o))
-    X_OG0 = transform(o.grasps[0])
-    X_LO = transform(d.arms[carrier].grasp) @ X_OG0.inverse()
-    plant.WeldFrames(arms[carrier].last_link.body_frame(), body.body_frame(), X_LO)
+    plant.WeldFrames(arms[carrier].grasp, body.body_frame(), transform(o.grasps[0]).inverse())
     targets = tuple(
         plant.AddFrame(FixedOffsetFrame(f"{o.name}_grasp{i}", body.body_frame(), transform(g)))
         for i, g in enumerate(o.grasps)
@@ -254,9 +166,8 @@ def build_model(
     )
     if weld_grasps:
         for g, h in zip(o.grasps[1:], holders):
-            plant.AddWeldConstraint(
-                body, transform(g), arms[h].last_link, transform(d.arms[h].grasp)
-            )
+            G = arms[h].grasp
+            plant.AddWeldConstraint(body, transform(g), G.body(), G.GetFixedPoseInBodyFrame())
     if scene_graph is not None:
         plant.RegisterVisualGeometry(body, RigidTransform(), Box(*o.size), o.name, OBJECT_RGBA)
     plant.mutable_gravity_field().set_gravity_vector(np.asarray(d.gravity, float))
@@ -267,8 +178,46 @@ def build_model(
             f"arms: the plant has {plant.num_positions()} positions, the "
             f"arms' revolute joints {len(q_index)}"
         )
-    bodies = tuple(b for arm in arms for b, _ in arm.links) + (body,)
+    check_inertias(d, arms)
+    bodies = tuple(b for arm in arms for b, _ in massive(arm.links)) + (body,)
     return TeamModel(plant, tuple(arms), body, targets, carrier, holders, bodies, q_index)
+
+
+def massive(links) -> list:
+    """The (body, link index) of `links` with mass: the bodies of the parameter vector
+    (massless frames welded to a link add nothing to the dynamics)."""
+    return [(b, k) for b, k in links if b.default_mass() > 0]
+
+
+def check_inertias(d: SpatialDescription, arms) -> None:
+    """Every moving link's mass >= 0 and inertia physically valid; no joint that moves only
+    massless links (its row of the mass matrix would be zero). The object's mass rides on the
+    carrying arm."""
+    for index, arm in enumerate(arms):
+        for body, _ in arm.links:
+            M = body.default_spatial_inertia()
+            if not M.get_mass() >= 0 or (M.get_mass() > 0 and not M.IsPhysicallyValid()):
+                raise DescriptionError(
+                    f"arms[{index}].model: link {body.name()!r} has mass {M.get_mass():g} kg "
+                    f"and rotational inertia {_inertia_text(M)} about its origin: not a "
+                    "physical body (a mass >= 0 and an inertia whose principal moments are "
+                    ">= 0 and obey the triangle inequality)"
+                )
+        carried = d.object.mass if d.arms[index].name == d.object.grasps[0].arm else 0.0
+        for k, joint in enumerate(arm.joints):
+            outboard = carried + sum(b.default_mass() for b, link in arm.links if link >= k)
+            if outboard <= 0:
+                raise DescriptionError(
+                    f"arms[{index}].model: joint {joint.name()!r} moves only massless links "
+                    f"({', '.join(b.name() for b, link in arm.links if link >= k)}); a joint "
+                    "must move some mass (give its links their inertial values)"
+                )
+
+
+def _inertia_text(M: SpatialInertia) -> str:
+    inertia = M.CalcRotationalInertia()
+    values = (*inertia.get_moments(), *inertia.get_products())
+    return "(" + ", ".join(f"{x:g}" for x in values) + ") kg m^2"
 
 
 def object_inertia(o) -> SpatialInertia:
@@ -344,6 +293,7 @@ class SpatialTeam(NewtonTeam):
         )
         self.true_parameters = self.default_parameters.copy()
         self.nominal_parameters = self._nominal_parameters()
+        self._check_parameters()
 
     @staticmethod
     def _check_arms(d: SpatialDescription, joints) -> None:
@@ -372,7 +322,7 @@ class SpatialTeam(NewtonTeam):
         d, values = self.description, self.true_parameters.reshape(-1, INERTIAL_SIZE).copy()
         factors = []
         for arm, arm_model in zip(d.arms, self.model.arms):
-            for _, link in arm_model.links:
+            for _, link in massive(arm_model.links):
                 f = arm.nominal.links[link] if arm.nominal.links else arm.nominal
                 factors.append((f.mass_factor, f.inertia_factor))
         factors.append((d.object.nominal.mass_factor, d.object.nominal.inertia_factor))
@@ -380,6 +330,25 @@ class SpatialTeam(NewtonTeam):
             row[0] *= mass
             row[4:] *= inertia
         return values.ravel()
+
+    def _check_parameters(self) -> None:
+        """The true and the nominal model's every body physical (SpatialInertia's
+        IsPhysicallyValid, mass > 0)."""
+        names = [b.name() for b in self.model.bodies]
+        for which, params in (("true", self.true_parameters), ("nominal", self.nominal_parameters)):
+            for name, values in zip(names, params.reshape(-1, INERTIAL_SIZE)):
+                try:
+                    valid = values[0] > 0 and spatial_inertia(values).IsPhysicallyValid()
+                except RuntimeError:
+                    valid = False
+                if not valid:
+                    shown = ", ".join(f"{x:.4g}" for x in values)
+                    raise DescriptionError(
+                        f"{'object' if name == self.model.object_body.name() else 'arms'}: "
+                        f"the {which} model's body {name!r} is not physical (mass, com, "
+                        f"central inertia: {shown}); a mass > 0 and an inertia whose principal "
+                        "moments are >= 0 and obey the triangle inequality"
+                    )
 
     def parameters(self, payload: float = 0.0) -> np.ndarray:
         """The true parameters with a point mass `payload` (kg) at the object frame's origin."""
@@ -567,7 +536,10 @@ class SpatialTeam(NewtonTeam):
         for _ in range(NEWTON_ITERATIONS):
             if size <= NEWTON_TOLERANCE:
                 return q
-            delta = np.linalg.solve(J[:, dependent], phi)
+            try:
+                delta = np.linalg.solve(J[:, dependent], phi)
+            except np.linalg.LinAlgError:
+                raise self.singular(q2, q) from None
             scale = 1.0
             for _ in range(30):
                 trial = q.copy()
@@ -581,6 +553,16 @@ class SpatialTeam(NewtonTeam):
         if size <= NEWTON_TOLERANCE and np.isfinite(q).all():
             return q
         raise self.not_closed(q2, size)
+
+    def singular(self, q2, q) -> PoseError:
+        """The error of a pose whose dependent block J1 is singular (e.g. all-zero angles of a
+        straight arm, zero-length links)."""
+        return PoseError(
+            f"q2 = ({shown_degrees(q2)}) deg: the dependent joints' block J1 of the constraint "
+            f"Jacobian is singular at q = ({shown_degrees(q)}) deg (a straight or degenerate "
+            "pose): Newton's method cannot close the chain from there; start elsewhere "
+            "(mm-drake pose finds a start)"
+        )
 
     def check_pose(self, q2, guess=None) -> np.ndarray:
         """Q(0, q2) within the models' joint limits and away from singular poses."""

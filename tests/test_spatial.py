@@ -374,7 +374,7 @@ BAD_DESCRIPTIONS = [
     (lambda d, p: d["arms"][1].update(model="missing.urdf"), "arms[1].model: no such file"),
     (
         lambda d, p: d["arms"][1].update(model=prismatic_model(p)),
-        "arms[1].model: joint 'joint3' is prismatic",
+        "arms[1]: joint 'joint3' on the arm's chain is prismatic",
     ),
     (
         lambda d, p: d["arms"][0].update(start_deg=[0.0, 10.0]),

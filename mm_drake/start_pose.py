@@ -1,0 +1,141 @@
+"""Joint angles where a spatial team's chain closes with the held object at a stated pose
+(`mm-drake pose DESCRIPTION`): Drake's InverseKinematics on the team's MultibodyPlant, within
+the models' joint limits, from many starts; of the poses it finds, the one farthest from a
+singular pose (the largest smallest singular value of J1, the dependent joints' block of the
+constraint Jacobian) is polished by Newton's method (Omega, to 1e-13) and returned.
+
+The constraints: the object's frame at the stated pose in the world (it rides on grasp 0's arm),
+each holding arm's grasp frame G_i on its target T_i on the object (position and orientation),
+and every moving link's origin no lower than the lowest base (the arms stand on a floor).
+Angles are moved by whole turns into [-180, 180) deg where the limits allow. With more joints than constraints (a redundant team), the starts explore the
+self-motion and the best of them is kept: a search, not a proof of the maximum.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.solvers import Solve
+
+from .kinematics import PoseError
+from .spatial import SpatialTeam, transform
+
+STARTS = 40
+TOLERANCE = 1e-6  # m, rad: the solver's; Newton then closes the chain to NEWTON_TOLERANCE
+
+
+class StartPose:
+    """What `find_pose` found: q (team order, rad), its smallest singular value of J1, and
+    how many of the starts reached a closed pose."""
+
+    def __init__(self, team: SpatialTeam, q, sigma: float, closed: int, starts: int):
+        self.team, self.q, self.sigma, self.closed, self.starts = team, q, sigma, closed, starts
+
+    def q2(self) -> np.ndarray:
+        return self.q[list(self.team.independent)]
+
+    def yaml(self, header: str = "") -> str:
+        """The lines to paste: each arm's start_deg (the description) and q2 in degrees (the
+        config's trajectory.q2_initial_deg or q2_final_deg)."""
+        team, lines = self.team, []
+        if header:
+            lines.append(f"# {header}")
+        lines.append(
+            f"# smallest singular value of J1: {self.sigma:.3g} (best of {self.closed} closed "
+            f"poses from {self.starts} starts)"
+        )
+        lines.append("arms:  # each arm's start_deg, for the description")
+        offset = 0
+        for arm, model in zip(team.description.arms, team.model.arms):
+            count = len(model.joints)
+            angles = _degrees(self.q[offset : offset + count])
+            lines.append(f"  - {{name: {arm.name}, start_deg: {angles}}}")
+            offset += count
+        lines.append(f"q2_deg: {_degrees(self.q2())}  # for the config's trajectory")
+        return "\n".join(lines) + "\n"
+
+
+def _degrees(values) -> str:
+    return "[" + ", ".join(f"{math.degrees(x):.3f}" for x in values) + "]"
+
+
+def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> StartPose:
+    """The closed pose with the object's frame at `pose` (xyz m, rpy_deg) farthest from a
+    singular one, of `starts` InverseKinematics solves from random joint angles within the
+    limits; PoseError when none closes."""
+    plant, model = team.model.plant, team.model
+    X_WO = transform(pose)
+    lower = np.maximum(plant.GetPositionLowerLimits(), -math.pi)
+    upper = np.minimum(plant.GetPositionUpperLimits(), math.pi)
+    rng = np.random.default_rng(seed)
+    ik = InverseKinematics(plant, with_joint_limits=True)
+    frame = model.object_body.body_frame()
+    ik.AddPositionConstraint(
+        frame, np.zeros(3), plant.world_frame(), X_WO.translation(), X_WO.translation()
+    )
+    ik.AddOrientationConstraint(
+        plant.world_frame(), X_WO.rotation(), frame, RotationMatrix(), 0.0
+    )
+    floor = min(arm.base.xyz[2] for arm in team.description.arms)
+    for arm in model.arms:  # every moving link's origin above the lowest base
+        for body, _ in arm.links:
+            ik.AddPositionConstraint(
+                body.body_frame(),
+                np.zeros(3),
+                plant.world_frame(),
+                [-np.inf, -np.inf, floor],
+                [np.inf, np.inf, np.inf],
+            )
+    for target, holder in zip(model.targets, model.holders):
+        grasp = model.arms[holder].grasp
+        ik.AddPositionConstraint(grasp, np.zeros(3), target, np.zeros(3), np.zeros(3))
+        ik.AddOrientationConstraint(target, RotationMatrix(), grasp, RotationMatrix(), 0.0)
+    best, closed = None, 0
+    for _ in range(starts):
+        guess = rng.uniform(lower, upper)
+        ik.get_mutable_prog().SetInitialGuess(ik.q(), guess)
+        result = Solve(ik.prog())
+        if not result.is_success():
+            continue
+        q = wrapped(result.GetSolution(ik.q())[model.q_index], team)  # team order
+        try:
+            q = team.solve_closure(q[list(team.independent)], q)
+        except PoseError:
+            continue
+        if not _at(team, q, X_WO):
+            continue
+        closed += 1
+        _, J = team.residual_and_jacobian(q)
+        sigma = np.linalg.svd(J[:, list(team.dependent)], compute_uv=False).min()
+        if best is None or sigma > best[1]:
+            best = (q, sigma)
+    if best is None:
+        raise PoseError(
+            f"object pose xyz {list(pose.xyz)} m, rpy_deg {list(pose.rpy_deg)}: no closed pose "
+            f"within the joint limits from {starts} starts (out of reach?)"
+        )
+    return StartPose(team, best[0], float(best[1]), closed, starts)
+
+
+def wrapped(q, team: SpatialTeam) -> np.ndarray:
+    """q with each angle moved by whole turns into [-180, 180) deg where its limits allow."""
+    q = np.array(q, float)
+    turned = (q + math.pi) % (2 * math.pi) - math.pi
+    inside = (turned >= team._lower) & (turned <= team._upper)
+    q[inside] = turned[inside]
+    return q
+
+
+def _at(team: SpatialTeam, q, X_WO: RigidTransform) -> bool:
+    """Whether the object's frame is at X_WO (to the solver's tolerance, 10x)."""
+    context = team.model.plant.CreateDefaultContext()
+    team.model.plant.SetPositions(context, np.asarray(q, float)[np.argsort(team.model.q_index)])
+    X = team.model.object_body.body_frame().CalcPoseInWorld(context)
+    return bool(
+        np.abs(X.translation() - X_WO.translation()).max() < 10 * TOLERANCE + 1e-5
+        and np.abs(X.rotation().matrix() - X_WO.rotation().matrix()).max() < 1e-4
+    )
+
