@@ -18,6 +18,7 @@ import xml.etree.ElementTree as ET
 from typing import NamedTuple
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.tree import FixedOffsetFrame
@@ -55,8 +56,13 @@ def add_arms(plant, scene_graph, d: SpatialDescription) -> tuple[ArmModel, ...]:
     for first, indices in groups.items():
         field = f"arms[{first}].model"
         path = d.model_path(d.arms[first])
+        before = set(plant.GetConstraintIds())
         instance = _parse(plant, scene_graph, d, d.arms[first], path, field, indices)
-        arms.update(_place_and_hold(plant, d, instance, indices))
+        # the parser's coupler constraints (URDF mimic tags): only between held joints, which
+        # become welds; the plant must have none left to remove a joint
+        for constraint in set(plant.GetConstraintIds()) - before:
+            plant.RemoveConstraint(constraint)
+        arms.update(_place_and_hold(plant, d, instance, indices, mimics(path)))
     return tuple(arms[index] for index in range(len(d.arms)))
 
 
@@ -99,6 +105,17 @@ def illustration_only(path: pathlib.Path) -> tuple[str, str]:
     return ET.tostring(tree.getroot(), encoding="unicode"), kind
 
 
+def mimics(path: pathlib.Path) -> list[tuple[str, str]]:
+    """(joint, the joint it mimics) of every URDF mimic tag in the model file."""
+    if path.suffix.lower() != ".urdf":
+        return []
+    pairs = []
+    for joint in ET.parse(path).getroot().iter("joint"):
+        for mimic in joint.iter("mimic"):
+            pairs.append((joint.get("name", ""), mimic.get("joint", "")))
+    return pairs
+
+
 def _absolute(uri: str, folder: pathlib.Path) -> str:
     if not uri or "://" in uri or pathlib.Path(uri).is_absolute():
         return uri
@@ -108,7 +125,7 @@ def _absolute(uri: str, folder: pathlib.Path) -> str:
 # ---------------------------------------------------------------- the chains
 
 
-def _place_and_hold(plant, d, instance, indices):
+def _place_and_hold(plant, d, instance, indices, mimicked=()):
     """{arm index: ArmModel} of the arms of one parsed model."""
     first = d.arms[indices[0]]
     field = f"arms[{indices[0]}].model"
@@ -183,6 +200,12 @@ def _place_and_hold(plant, d, instance, indices):
                 )
         chains[index], grasp_frames[index] = chain, frame
     in_chains = {j.name() for chain in chains.values() for j in chain}
+    for follower, leader in mimicked:
+        if {follower, leader} & in_chains:
+            raise DescriptionError(
+                f"{field}: joint {follower!r} mimics {leader!r} (a URDF mimic tag), which "
+                "couples a joint of an arm's chain; allowed: mimic tags between held joints"
+            )
     free = [j for j in joints if j.type_name() != "weld" and j.name() not in in_chains]
     for name, (where, _) in held.items():
         if name in in_chains or name not in {j.name() for j in joints}:
@@ -251,8 +274,10 @@ def _hold(plant, joint, where: str, position: float) -> None:
             f"{where}.position: {position:g} {unit} is outside joint {joint.name()!r}'s limits "
             f"[{scale(lower):g}, {scale(upper):g}] {unit}"
         )
-    joint.set_default_positions([value])
-    X_FM = joint.GetDefaultPose()
+    if joint.type_name() == "revolute":
+        X_FM = RigidTransform(AngleAxis(value, joint.revolute_axis()), np.zeros(3))
+    else:
+        X_FM = RigidTransform(value * np.asarray(joint.translation_axis(), float))
     F, M = joint.frame_on_parent(), joint.frame_on_child()
     for actuator in [
         plant.get_joint_actuator(a)

@@ -24,6 +24,7 @@ from .kinematics import PoseError
 from .spatial import SpatialTeam, transform
 
 STARTS = 40
+LIMIT_MARGIN = math.radians(10.0)  # kept from each joint limit (at most 10% of the range)
 TOLERANCE = 1e-6  # m, rad: the solver's; Newton then closes the chain to NEWTON_TOLERANCE
 
 
@@ -68,10 +69,13 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> S
     limits; PoseError when none closes."""
     plant, model = team.model.plant, team.model
     X_WO = transform(pose)
-    lower = np.maximum(plant.GetPositionLowerLimits(), -math.pi)
-    upper = np.minimum(plant.GetPositionUpperLimits(), math.pi)
+    low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    margin = np.minimum(LIMIT_MARGIN, 0.1 * (high - low))
+    low, high = low + margin, high - margin
+    lower, upper = np.maximum(low, -math.pi), np.minimum(high, math.pi)
     rng = np.random.default_rng(seed)
-    ik = InverseKinematics(plant, with_joint_limits=True)
+    ik = InverseKinematics(plant, with_joint_limits=False)
+    ik.get_mutable_prog().AddBoundingBoxConstraint(low, high, ik.q())
     frame = model.object_body.body_frame()
     ik.AddPositionConstraint(
         frame, np.zeros(3), plant.world_frame(), X_WO.translation(), X_WO.translation()
@@ -94,8 +98,12 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> S
         ik.AddPositionConstraint(grasp, np.zeros(3), target, np.zeros(3), np.zeros(3))
         ik.AddOrientationConstraint(target, RotationMatrix(), grasp, RotationMatrix(), 0.0)
     best, closed = None, 0
-    for _ in range(starts):
+    same = _same_models(team)
+    for start in range(starts):
         guess = rng.uniform(lower, upper)
+        if start % 2 == 0:  # every arm of one model file at the first one's angles
+            for first, other in same:
+                guess[other] = guess[first]
         ik.get_mutable_prog().SetInitialGuess(ik.q(), guess)
         result = Solve(ik.prog())
         if not result.is_success():
@@ -118,6 +126,19 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> S
             f"within the joint limits from {starts} starts (out of reach?)"
         )
     return StartPose(team, best[0], float(best[1]), closed, starts)
+
+
+def _same_models(team: SpatialTeam) -> list:
+    """(plant positions of an arm, the same joints of a later arm of the same model file)."""
+    d, model, pairs = team.description, team.model, []
+    for i, arm in enumerate(d.arms):
+        for j in range(i + 1, len(d.arms)):
+            if not arm.shares and d.model_path(d.arms[j]) == d.model_path(arm):
+                first = [joint.position_start() for joint in model.arms[i].joints]
+                other = [joint.position_start() for joint in model.arms[j].joints]
+                if len(first) == len(other):
+                    pairs.append((first, other))
+    return pairs
 
 
 def wrapped(q, team: SpatialTeam) -> np.ndarray:

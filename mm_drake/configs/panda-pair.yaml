@@ -1,0 +1,23 @@
+# Two Franka Pandas holding a box in 3D under gravity (mm_drake/teams/panda-pair.yaml,
+# example-robot-data's URDF unmodified, the fingers held open): a redundant team, 14 joints,
+# 6 grasp constraints and 8 independent joints (the left arm's 7 and the right arm's flange
+# roll). The box moves and turns while the squeeze along the box rises to 10 N.
+system: panda-pair
+gains:
+  kp: [50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0]
+  kv: [15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0]
+  kf: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
+trajectory:
+  q2_initial_deg: [77.345, -48.77, -68.507, -130.671, -156.0, 146.729, -21.297, 152.665]
+  q2_final_deg: [85.345, -40.77, -60.507, -122.671, -148.0, 140.729, -15.297, 146.665]
+  lambda_initial: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  lambda_final: [10.0, 0.0, -4.9, 0.0, 0.0, 0.0]
+network:
+  enabled: true
+  output_scale: [5.0, 20.0, 5.0, 15.0, 3.0, 3.0, 1.0, 5.0, 20.0, 5.0, 15.0, 3.0, 3.0, 1.0]
+  init: glorot
+  init_scale: [1.0, 1.0, 0.0]
+  biases: true
+  normalize_inputs: true
+  learning_rate: 2.0e-3
+trials: 30
