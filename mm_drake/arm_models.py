@@ -12,6 +12,7 @@ convex hull of (.stl, .dae)."""
 
 from __future__ import annotations
 
+import logging
 import math
 import pathlib
 import xml.etree.ElementTree as ET
@@ -72,6 +73,7 @@ def add_arms(plant, scene_graph, d: SpatialDescription) -> tuple[ArmModel, ...]:
 def _parse(plant, scene_graph, d, arm: SpatialArm, path, field, indices):
     prefix = "_".join(d.arms[i].name for i in indices)
     parser = Parser(plant, scene_graph, prefix)
+    warnings = _ParserWarnings()
     try:
         parser.package_map().AddMap(d.package_map())
         if scene_graph is None:
@@ -79,13 +81,45 @@ def _parse(plant, scene_graph, d, arm: SpatialArm, path, field, indices):
         else:
             text, kind = illustration_only(path)
             instances = parser.AddModelsFromString(text, kind)
-    except (RuntimeError, ET.ParseError) as error:  # Drake's parser reports every problem so
+    except (RuntimeError, ValueError, ET.ParseError) as error:  # the parser's errors
         raise DescriptionError(
             f"{field}: Drake's Parser could not read {arm.model!r}: {' '.join(str(error).split())}"
         ) from None
+    finally:
+        warnings.close()
+    if warnings.problems:  # e.g. a negative mass, which the parser replaces by another
+        raise DescriptionError(
+            f"{field}: Drake's Parser warns of {arm.model!r}: {warnings.problems[0]}"
+        )
     if len(instances) != 1:
         raise DescriptionError(f"{field}: must hold one model, got {len(instances)}")
     return instances[0]
+
+
+class _ParserWarnings(logging.Handler):
+    """Drake's warnings while parsing, kept (not printed): those of tags it ignores (e.g. a
+    URDF's safety_controller) dropped, every other one a problem of the file (Drake replaces an
+    unphysical inertia by another and only warns)."""
+
+    IGNORED = ("is currently unsupported and will be ignored", "is ignored")
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.problems: list[str] = []
+        self._logger = logging.getLogger("drake")
+        self._propagate = self._logger.propagate
+        self._logger.addHandler(self)
+        self._logger.propagate = False
+
+    def emit(self, record) -> None:
+        text = " ".join(record.getMessage().split())
+        if not any(phrase in text for phrase in self.IGNORED):
+            self.problems.append(text)
+
+    def close(self) -> None:
+        self._logger.removeHandler(self)
+        self._logger.propagate = self._propagate
+        super().close()
 
 
 def illustration_only(path: pathlib.Path) -> tuple[str, str]:

@@ -309,6 +309,63 @@ def _config(args) -> int:
     return 0
 
 
+# ---- mm-drake pose (mm_drake.start_pose)
+
+
+def _pose(args) -> int:
+    from .description import DescriptionError
+    from .kinematics import PoseError
+    from .spatial_description import PoseDescription, is_spatial
+    from .start_pose import find_pose
+    from .team import load_team
+
+    if not is_spatial(args.description):
+        raise DescriptionError(
+            f"pose: {args.description!r} is not a spatial description (kind: spatial); "
+            "the pose search is for arms from model files"
+        )
+    team = load_team(args.description)
+    pose = PoseDescription(xyz=list(args.xyz), rpy_deg=list(args.rpy_deg))
+    try:
+        found = find_pose(team, pose, starts=args.starts, seed=args.seed)
+    except PoseError as error:
+        raise DescriptionError(f"pose: {error}") from None
+    header = (
+        f"mm-drake pose {args.description} --xyz {' '.join(f'{x:g}' for x in args.xyz)} "
+        f"--rpy-deg {' '.join(f'{x:g}' for x in args.rpy_deg)}"
+    )
+    print(found.yaml(header), end="")
+    return 0
+
+
+def _pose_parser(sub) -> None:
+    pose = sub.add_parser(
+        "pose",
+        help="find joint angles closing a spatial team's chain with the object at a pose "
+        "(Drake's InverseKinematics), printed as YAML to paste",
+    )
+    pose.add_argument("description", metavar="DESCRIPTION", help="a spatial description")
+    pose.add_argument(
+        "--xyz",
+        type=float,
+        nargs=3,
+        default=[0.0, 0.0, 0.5],
+        metavar="M",
+        help="the object frame's origin in the world (m; default 0 0 0.5)",
+    )
+    pose.add_argument(
+        "--rpy-deg",
+        type=float,
+        nargs=3,
+        default=[0.0, 0.0, 0.0],
+        metavar="DEG",
+        help="its roll, pitch, yaw about the world's x, y, z (deg; default 0 0 0)",
+    )
+    pose.add_argument("--starts", type=_positive(int), default=40, help="solves (default 40)")
+    pose.add_argument("--seed", type=int, default=0, help="of the random starts (default 0)")
+    pose.set_defaults(func=_pose)
+
+
 def _docs(args) -> int:
     from .docs import reference
 
@@ -534,6 +591,7 @@ def parser() -> argparse.ArgumentParser:
         "mm_drake/REFERENCE.md",
     )
     docs.set_defaults(func=_docs)
+    _pose_parser(sub)
     return p
 
 

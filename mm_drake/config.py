@@ -591,7 +591,8 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
     config = Config()
     for index, (path, data) in enumerate(layers):
         what = "" if index == len(layers) - 1 else f"base {str(path)!r}: "
-        config = apply_layer(config, _with_factory_near(data, path.parent), what)
+        data = _with_system_near(_with_factory_near(data, path.parent), path.parent)
+        config = apply_layer(config, data, what)
     for item in overrides:
         layer = override_layer(item)
         if "base" in layer:
@@ -601,6 +602,18 @@ def load_config(name_or_path: str = "paper", overrides: typing.Sequence[str] = (
             )
         config = apply_layer(config, _with_factory_near(layer, pathlib.Path.cwd()))
     return config.validate()
+
+
+def _with_system_near(data: dict, folder: pathlib.Path) -> dict:
+    """`system: a/description.yaml` (a relative path, not a shipped name) made absolute,
+    relative to `folder` (the config file's, as its `base:`), so that it is found from any
+    working directory."""
+    system = data.get("system") if isinstance(data, dict) else None
+    if not isinstance(system, str) or pathlib.Path(system).suffix not in (".yaml", ".yml"):
+        return data
+    if pathlib.Path(system).is_absolute():
+        return data
+    return {**data, "system": str((folder / system).resolve())}
 
 
 def _with_factory_near(data: dict, folder: pathlib.Path) -> dict:

@@ -157,7 +157,15 @@ def build_model(
     carrier = names.index(o.grasps[0].arm)
     holders = tuple(names.index(g.arm) for g in o.grasps[1:])
     instance = plant.AddModelInstance(o.name)
-    body = plant.AddRigidBody(o.name, instance, object_inertia(o))
+    try:
+        inertia = object_inertia(o)
+    except RuntimeError as error:  # Drake's own check of a spatial inertia
+        raise DescriptionError(
+            f"object.inertia: {list(o.inertia)} kg m^2 is not a physical inertia "
+            f"({' '.join(str(error).split())[:160]}); the principal moments must be >= 0 and "
+            "obey the triangle inequality"
+        ) from None
+    body = plant.AddRigidBody(o.name, instance, inertia)
     plant.WeldFrames(arms[carrier].grasp, body.body_frame(), transform(o.grasps[0]).inverse())
     targets = tuple(
         plant.AddFrame(FixedOffsetFrame(f"{o.name}_grasp{i}", body.body_frame(), transform(g)))

@@ -1,14 +1,17 @@
 """Joint angles where a spatial team's chain closes with the held object at a stated pose
-(`mm-drake pose DESCRIPTION`): Drake's InverseKinematics on the team's MultibodyPlant, within
-the models' joint limits, from many starts; of the poses it finds, the one farthest from a
-singular pose (the largest smallest singular value of J1, the dependent joints' block of the
-constraint Jacobian) is polished by Newton's method (Omega, to 1e-13) and returned.
+(`mm-drake pose DESCRIPTION`): Drake's InverseKinematics on the team's MultibodyPlant, within the
+models' joint limits less a margin (10 deg, or a tenth of a shorter range), from many random
+starts (every other start with the arms of one model file at the same angles: a layout mirrored
+about the object closes there). Each pose found is polished by Newton's method (Omega, to 1e-13);
+of them, the one farthest from a singular pose (the largest smallest singular value of J1, the
+dependent joints' block of the constraint Jacobian) is returned.
 
 The constraints: the object's frame at the stated pose in the world (it rides on grasp 0's arm),
 each holding arm's grasp frame G_i on its target T_i on the object (position and orientation),
-and every moving link's origin no lower than the lowest base (the arms stand on a floor).
-Angles are moved by whole turns into [-180, 180) deg where the limits allow. With more joints than constraints (a redundant team), the starts explore the
-self-motion and the best of them is kept: a search, not a proof of the maximum.
+and every moving link's origin no lower than the lowest base (the arms stand on a floor). Angles
+are moved by whole turns into [-180, 180) deg where the limits allow. With more joints than
+constraints (a redundant team), the starts explore the self-motion and the best of them is kept:
+a search, not a proof of the maximum.
 """
 
 from __future__ import annotations
@@ -80,9 +83,7 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> S
     ik.AddPositionConstraint(
         frame, np.zeros(3), plant.world_frame(), X_WO.translation(), X_WO.translation()
     )
-    ik.AddOrientationConstraint(
-        plant.world_frame(), X_WO.rotation(), frame, RotationMatrix(), 0.0
-    )
+    ik.AddOrientationConstraint(plant.world_frame(), X_WO.rotation(), frame, RotationMatrix(), 0.0)
     floor = min(arm.base.xyz[2] for arm in team.description.arms)
     for arm in model.arms:  # every moving link's origin above the lowest base
         for body, _ in arm.links:
@@ -159,4 +160,3 @@ def _at(team: SpatialTeam, q, X_WO: RigidTransform) -> bool:
         np.abs(X.translation() - X_WO.translation()).max() < 10 * TOLERANCE + 1e-5
         and np.abs(X.rotation().matrix() - X_WO.rotation().matrix()).max() < 1e-4
     )
-
