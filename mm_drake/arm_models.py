@@ -315,7 +315,7 @@ def _hold(plant, joint, where: str, position: float) -> None:
     F, M = joint.frame_on_parent(), joint.frame_on_child()
     for actuator in [
         plant.get_joint_actuator(a)
-        for a in plant.GetJointActuatorIndices(joint.model_instance())
+        for a in plant.GetJointActuatorIndices()
         if plant.get_joint_actuator(a).joint().index() == joint.index()
     ]:
         plant.RemoveJointActuator(actuator)

@@ -38,7 +38,7 @@ import pathlib
 import numpy as np
 
 from .metrics import NOISE, mu_rises
-from .results import ResultsDirectory, ResultsError, load_log, load_results
+from .results import Results, ResultsDirectory, ResultsError, load_log, load_results
 
 # Proposition 1: "<<" read as at least one order of magnitude smaller (a convention: the paper
 # gives no number); below LESS the difference is at least smaller than the change itself.
@@ -248,7 +248,20 @@ def report(results_dir) -> str:
         "mu_p: " + ", ".join(f"{p}: {v:.4f}" for p, v in m["mu"].items()),
     ]
     lines += [f"- {claim}: {verdict} ({measured})" for claim, measured, verdict in verdicts(m)]
+    lines += _joint_limits(results_dir)
     return "\n".join(lines)
+
+
+def _joint_limits(results_dir) -> list[str]:
+    """A team of arms from model files: its peak joint speeds and torques against the files'
+    limits (mm_drake.joint_limits), over the kept logs."""
+    from .joint_limits import limits_lines
+
+    results = Results(results_dir)
+    team = results.config.team()
+    if not getattr(team, "spatial", False) or not results.logged_trials:
+        return []
+    return limits_lines(team, {t: results.log(t) for t in results.logged_trials})
 
 
 def claims_table(results_dirs) -> str:

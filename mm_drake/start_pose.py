@@ -41,6 +41,29 @@ class StartPose:
     def q2(self) -> np.ndarray:
         return self.q[list(self.team.independent)]
 
+    def choices(self) -> list[str]:
+        """For each independent joint of a holding arm (a redundant team's), the smallest
+        singular value of J1 at q were it swapped with each dependent joint of its arm."""
+        team, lines = self.team, []
+        _, J = team.residual_and_jacobian(self.q)
+        arm_of = [name.split(".")[0] for name in team.joint_names]
+        carrier = team.description.object.grasps[0].arm
+        for i in team.independent:
+            if arm_of[i] == carrier:
+                continue
+            values = []
+            for j in team.dependent:
+                if arm_of[j] != arm_of[i]:
+                    continue
+                dependent = [i if d == j else d for d in team.dependent]
+                sigma = np.linalg.svd(J[:, dependent], compute_uv=False).min()
+                values.append(f"{team.joint_names[j]} {sigma:.3g}")
+            lines.append(
+                f"{team.joint_names[i]} independent: {self.sigma:.3g}; instead of it, "
+                + ", ".join(values)
+            )
+        return lines
+
     def yaml(self, header: str = "") -> str:
         """The lines to paste: each arm's start_deg (the description) and q2 in degrees (the
         config's trajectory.q2_initial_deg or q2_final_deg)."""
@@ -51,6 +74,7 @@ class StartPose:
             f"# smallest singular value of J1: {self.sigma:.3g} (best of {self.closed} closed "
             f"poses from {self.starts} starts)"
         )
+        lines.extend(f"# {line}" for line in self.choices())
         lines.append("arms:  # each arm's start_deg, for the description")
         offset = 0
         for arm, model in zip(team.description.arms, team.model.arms):

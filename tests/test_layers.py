@@ -23,7 +23,9 @@ LAYERS = {
         "team",
         "learning_law",
         "spatial_description",
+        "arm_models",
         "spatial",
+        "start_pose",
     },
     2: {"config", "named_scenarios"},
     3: {
@@ -49,6 +51,7 @@ LAYERS = {
         "spatial_scene",
         "docs",
         "graphviz",
+        "joint_limits",
     },
     7: {"cli"},
 }

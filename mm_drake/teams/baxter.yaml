@@ -1,0 +1,55 @@
+# Rethink Robotics' Baxter (example-robot-data's baxter.urdf, unmodified): both 7-joint arms from
+# the one model, on its torso welded to the world, holding a box (1 kg, 0.16 x 0.3 x 0.16 m) in
+# front of the robot between the two grippers' tips (left_gripper, right_gripper), under
+# gravity. The head's pan joint and the four finger joints (prismatic, two of them mimic tags)
+# are held at 0. 14 joints, 6 grasp constraints, 8 independent joints: the left arm's 7 and the
+# right arm's flange roll (right.6), as for panda-pair. The start pose is
+# `mm-drake pose baxter --xyz 0.8 0 0.3 --starts 60`'s. The nominal model scales each link's mass and
+# rotational inertia by 0.6 to 1.5.
+kind: spatial
+name: baxter
+gravity: [0.0, 0.0, -9.81]
+arms:
+  - name: left
+    model: package://example-robot-data/robots/baxter_description/urdf/baxter.urdf
+    base: {xyz: [0.0, 0.0, 0.0], rpy_deg: [0.0, 0.0, 0.0]}
+    grasp: {frame: left_gripper}
+    start_deg: [-7.026, -5.496, -53.735, 34.087, -31.429, 99.821, -165.262]
+    hold:
+      - {joint: head_pan, position: 0.0}
+      - {joint: l_gripper_l_finger_joint, position: 0.0}
+      - {joint: l_gripper_r_finger_joint, position: 0.0}
+      - {joint: r_gripper_l_finger_joint, position: 0.0}
+      - {joint: r_gripper_r_finger_joint, position: 0.0}
+    nominal:
+      links:
+        - {mass_factor: 1.3, inertia_factor: 0.6}
+        - {mass_factor: 0.7, inertia_factor: 1.4}
+        - {mass_factor: 1.25, inertia_factor: 0.75}
+        - {mass_factor: 0.8, inertia_factor: 1.5}
+        - {mass_factor: 1.4, inertia_factor: 0.7}
+        - {mass_factor: 0.6, inertia_factor: 1.3}
+        - {mass_factor: 1.2, inertia_factor: 0.8}
+  - name: right
+    shares: left
+    grasp: {frame: right_gripper}
+    start_deg: [7.021, -5.487, 53.761, 34.085, 31.403, 99.819, 165.268]
+    nominal:
+      links:
+        - {mass_factor: 0.75, inertia_factor: 1.3}
+        - {mass_factor: 1.35, inertia_factor: 0.65}
+        - {mass_factor: 0.7, inertia_factor: 1.25}
+        - {mass_factor: 1.2, inertia_factor: 0.8}
+        - {mass_factor: 0.65, inertia_factor: 1.4}
+        - {mass_factor: 1.5, inertia_factor: 0.7}
+        - {mass_factor: 0.8, inertia_factor: 1.2}
+object:
+  name: box
+  size: [0.16, 0.3, 0.16]
+  mass: 1.0
+  com: [0.0, 0.0, 0.0]
+  grasps:
+    - {arm: left, xyz: [0.0, 0.15, 0.0], rpy_deg: [90.0, 0.0, 0.0]}
+    - {arm: right, xyz: [0.0, -0.15, 0.0], rpy_deg: [-90.0, 0.0, 0.0]}
+  nominal: {mass_factor: 0.5, inertia_factor: 0.6}
+independent: [left.0, left.1, left.2, left.3, left.4, left.5, left.6, right.6]
