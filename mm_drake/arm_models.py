@@ -234,6 +234,16 @@ def _place_and_hold(plant, d, instance, indices, mimicked=()):
                 )
         chains[index], grasp_frames[index] = chain, frame
     in_chains = {j.name() for chain in chains.values() for j in chain}
+    # each arm's moving links, before the held joints are removed (their Python objects then
+    # refer to nothing)
+    links = {}
+    for index, chain in chains.items():
+        names = [j.name() for j in chain]
+        links[index] = tuple(
+            (body, max(names.index(j.name()) for j in path_of(body) if j.name() in names))
+            for body in bodies
+            if any(j.name() in names for j in path_of(body))
+        )
     for follower, leader in mimicked:
         if {follower, leader} & in_chains:
             raise DescriptionError(
@@ -263,12 +273,7 @@ def _place_and_hold(plant, d, instance, indices, mimicked=()):
         last = chain[-1].child_body()
         on = grasp_frames[index] if grasp_frames[index] is not None else last.body_frame()
         grasp = plant.AddFrame(FixedOffsetFrame(f"{arm.name}_grasp", on, transform(arm.grasp)))
-        links = []
-        for body in bodies:
-            moved = [j for j in path_of(body) if j in chain]
-            if moved:
-                links.append((body, chain.index(moved[-1])))
-        out[index] = ArmModel(instance, tuple(chain), last, grasp, tuple(links))
+        out[index] = ArmModel(instance, tuple(chain), last, grasp, links[index])
     return out
 
 

@@ -90,10 +90,13 @@ def _degrees(values) -> str:
     return "[" + ", ".join(f"{math.degrees(x):.3f}" for x in values) + "]"
 
 
-def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> StartPose:
+def find_pose(
+    team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near=None
+) -> StartPose:
     """The closed pose with the object's frame at `pose` (xyz m, rpy_deg) farthest from a
     singular one, of `starts` InverseKinematics solves from random joint angles within the
-    limits; PoseError when none closes."""
+    limits (with `near`, q in team order, the one start: the closed pose nearest that branch);
+    PoseError when none closes."""
     plant, model = team.model.plant, team.model
     X_WO = transform(pose)
     low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
@@ -126,7 +129,9 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0) -> S
     same = _same_models(team)
     for start in range(starts):
         guess = rng.uniform(lower, upper)
-        if start % 2 == 0:  # every arm of one model file at the first one's angles
+        if near is not None:
+            guess = np.clip(np.asarray(near, float)[np.argsort(model.q_index)], low, high)
+        elif start % 2 == 0:  # every arm of one model file at the first one's angles
             for first, other in same:
                 guess[other] = guess[first]
         ik.get_mutable_prog().SetInitialGuess(ik.q(), guess)

@@ -1,7 +1,10 @@
 # Two Franka Pandas holding a box in 3D under gravity (mm_drake/teams/panda-pair.yaml,
 # example-robot-data's URDF unmodified, the fingers held open): a redundant team, 14 joints,
 # 6 grasp constraints and 8 independent joints (the left arm's 7 and the right arm's flange
-# roll). The box moves and turns while the squeeze along the box rises to 10 N.
+# roll). The box moves and turns while the squeeze along the box rises to 10 N. The network's
+# output_scale is in x order (the 6 dependent joints right.0-5 first, then q2): the dependent
+# entries are large because Delta_v's force part, M~^-1 (I + Kf) J1^T (lambda^d - lambda), is
+# large for the Panda's light links (RMS 8 to 53 rad/s^2 in a first trial).
 system: panda-pair
 gains:
   kp: [50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0]
@@ -14,10 +17,10 @@ trajectory:
   lambda_final: [10.0, 0.0, -4.9, 0.0, 0.0, 0.0]
 network:
   enabled: true
-  output_scale: [5.0, 20.0, 5.0, 15.0, 3.0, 3.0, 1.0, 5.0, 20.0, 5.0, 15.0, 3.0, 3.0, 1.0]
+  output_scale: [20.0, 40.0, 10.0, 20.0, 50.0, 25.0, 1.0, 2.0, 3.0, 1.0, 10.0, 8.0, 5.0, 8.0]
   init: glorot
   init_scale: [1.0, 1.0, 0.0]
   biases: true
   normalize_inputs: true
-  learning_rate: 2.0e-3
+  learning_rate: 2.0e-4
 trials: 30

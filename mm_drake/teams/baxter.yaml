@@ -3,7 +3,9 @@
 # front of the robot between the two grippers' tips (left_gripper, right_gripper), under
 # gravity. The head's pan joint and the four finger joints (prismatic, two of them mimic tags)
 # are held at 0. 14 joints, 6 grasp constraints, 8 independent joints: the left arm's 7 and the
-# right arm's flange roll (right.6), as for panda-pair. The start pose is
+# right arm's upper-arm roll (right.2, Baxter's e0): `mm-drake pose` prints the smallest singular
+# value of J1 for each choice of the right arm's independent joint, and right.2 (0.067) and
+# right.4 are the best at the start (right.6 0.034, right.3 0.004). The start pose is
 # `mm-drake pose baxter --xyz 0.8 0 0.3 --starts 60`'s. The nominal model scales each link's mass and
 # rotational inertia by 0.6 to 1.5.
 kind: spatial
@@ -52,4 +54,4 @@ object:
     - {arm: left, xyz: [0.0, 0.15, 0.0], rpy_deg: [90.0, 0.0, 0.0]}
     - {arm: right, xyz: [0.0, -0.15, 0.0], rpy_deg: [-90.0, 0.0, 0.0]}
   nominal: {mass_factor: 0.5, inertia_factor: 0.6}
-independent: [left.0, left.1, left.2, left.3, left.4, left.5, left.6, right.6]
+independent: [left.0, left.1, left.2, left.3, left.4, left.5, left.6, right.2]
