@@ -90,9 +90,7 @@ def _degrees(values) -> str:
     return "[" + ", ".join(f"{math.degrees(x):.3f}" for x in values) + "]"
 
 
-def find_pose(
-    team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near=None
-) -> StartPose:
+def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near=None) -> StartPose:
     """The closed pose with the object's frame at `pose` (xyz m, rpy_deg) farthest from a
     singular one, of `starts` InverseKinematics solves from random joint angles within the
     limits (with `near`, q in team order, the one start: the closed pose nearest that branch);

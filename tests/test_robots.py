@@ -11,7 +11,7 @@ import pathlib
 import numpy as np
 import pytest
 import yaml
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import Simulator, SimulatorConfig
 
 from mm_drake.config import ConfigError, load_config
 from mm_drake.description import TEAM_DIR
@@ -385,3 +385,47 @@ def test_real_team_against_a_sap_weld_simulation_and_the_energy_balance(name):
     assert differences[1e-4] < 0.3 * differences[1e-3]
     assert kinetic > 0.1
     assert abs(work - change) < 1e-6 * max(abs(work), kinetic)
+
+
+def test_peak_torques_are_the_applied_ones_reconstructed_from_a_log():
+    """The plant alone under constant torques for 0.3 s, logged every 5 ms: the motor torques
+    rebuilt from the log (M qddot + h + J^T lambda, qddot by finite differences) are the applied
+    ones to 1 %, and the peak speeds the logged qdot's."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+    from mm_drake.diagram import make_simulator
+    from mm_drake.joint_limits import joint_limits, limits_lines, log_peaks
+    from mm_drake.team_systems import CooperativePlant
+
+    team = load_team("ur5-pair")
+    n = team.sizes.joints
+    q0 = team.closed_chain_pose(team.start[list(team.independent)])
+    tau = team.terms(q0, np.zeros(n), team.true_parameters)[1] + REAL_TEAMS["ur5-pair"]
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(CooperativePlant(team))
+    source = builder.AddSystem(ConstantVectorSource(tau))
+    builder.Connect(source.get_output_port(), plant.GetInputPort("tau"))
+    loggers = [LogVectorOutput(plant.GetOutputPort(p), builder, 0.005) for p in ("state", "lambda")]
+    diagram = builder.Build()
+    simulator = make_simulator(
+        diagram,
+        SimulatorConfig(
+            integration_scheme="runge_kutta3",
+            accuracy=1e-8,
+            max_step_size=0.005,
+            use_error_control=True,
+        ),
+    )
+    plant.SetPose(plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()), q0)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.3)
+    logs = [logger.FindLog(simulator.get_context()) for logger in loggers]
+    log = {"times": logs[0].sample_times(), "state": logs[0].data(), "lambda": logs[1].data()}
+    speed, torque = log_peaks(team, log)
+    np.testing.assert_allclose(torque, np.abs(tau), rtol=1e-2, atol=1e-2)
+    assert np.allclose(speed, np.abs(log["state"][n:]).max(axis=1))
+    speed_limit, torque_limit = joint_limits(team)
+    assert speed_limit[0] == 3.15 and torque_limit[0] == 150.0 and torque_limit[3] == 28.0
+    lines = limits_lines(team, {1: log})
+    assert lines[0].startswith("- Joint limits (the model files' velocity and effort): within")
