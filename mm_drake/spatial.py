@@ -152,6 +152,13 @@ def build_model(
     if scene_graph is not None:
         plant.RegisterAsSourceForSceneGraph(scene_graph)
     arms = add_arms(plant, scene_graph, d)
+    for joint in (j for arm in arms for j in arm.joints):
+        # the team's equations have no joint damping (a file's <dynamics damping> is not
+        # modelled) and no limit forces (the path check keeps a task within the limits): the
+        # discrete reference plant gets neither
+        joint.set_default_damping(0.0)
+        if weld_grasps:
+            joint.set_position_limits([-np.inf], [np.inf])
     o = d.object
     names = [a.name for a in d.arms]
     carrier = names.index(o.grasps[0].arm)
