@@ -43,6 +43,7 @@ from .meshcat_scene import (
     rgba,
     size_arrow,
 )
+from .page_compression import packed_page
 from .spatial import build_model
 
 FORCE_SCALE = 0.02  # m of arrow per N: a 10 N squeeze is a 0.2 m arrow
@@ -192,7 +193,7 @@ def write_recordings(results_dir, team, desired_path=None, trials=None) -> list[
         path = recording_path(results_dir, trial)
         path.parent.mkdir(parents=True, exist_ok=True)
         temporary = path.with_name(path.name + ".partial")
-        temporary.write_text(html)
+        temporary.write_text(packed_page(html))  # mesh robots' pages packed (<= 10 MB)
         temporary.replace(path)
         paths.append(path)
     return paths

@@ -52,6 +52,7 @@ LAYERS = {
         "docs",
         "graphviz",
         "joint_limits",
+        "page_compression",
     },
     7: {"cli"},
 }
