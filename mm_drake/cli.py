@@ -326,6 +326,13 @@ def _pose(args) -> int:
         )
     team = load_team(args.description)
     pose = PoseDescription(xyz=list(args.xyz), rpy_deg=list(args.rpy_deg))
+    if args.check:
+        print(
+            f"mm-drake: check: {args.description}: {team.sizes.joints} joints, "
+            f"{team.sizes.constraints} constraints, {team.sizes.independent} independent; "
+            "valid; nothing searched"
+        )
+        return 0
     try:
         found = find_pose(team, pose, starts=args.starts, seed=args.seed)
     except PoseError as error:
@@ -363,6 +370,7 @@ def _pose_parser(sub) -> None:
     )
     pose.add_argument("--starts", type=_positive(int), default=40, help="solves (default 40)")
     pose.add_argument("--seed", type=int, default=0, help="of the random starts (default 0)")
+    pose.add_argument("--check", action="store_true", help="check the description only")
     pose.set_defaults(func=_pose)
 
 

@@ -434,3 +434,73 @@ def test_peak_torques_are_the_applied_ones_reconstructed_from_a_log():
     assert speed_limit[0] == 3.15 and torque_limit[0] == 150.0 and torque_limit[3] == 28.0
     lines = limits_lines(team, {1: log})
     assert lines[0].startswith("- Joint limits (the model files' velocity and effort): within")
+
+
+# ---------------------------------------------------------------- recordings
+
+
+def mesh_recording(tmp_path, name="ur5-pair"):
+    """figures/trial_0001.html of a short log of the team moving from its start."""
+    from mm_drake.spatial_scene import write_recordings
+
+    team = load_team(name)
+    n = team.sizes.joints
+    q0 = team.closed_chain_pose(team.start[list(team.independent)])
+    times = np.linspace(0.0, 0.2, 41)
+    state = np.vstack([np.outer(q0, np.ones_like(times)), np.zeros((n, 41))])
+    force = np.zeros((team.sizes.constraints, 41))
+    (tmp_path / "logs").mkdir()
+    np.savez_compressed(
+        tmp_path / "logs" / "trial_0001.npz",
+        times=times,
+        state=state,
+        **{"lambda": force, "lambda_desired": force},
+    )
+    (page,) = write_recordings(tmp_path, team)
+    return page
+
+
+@pytest.mark.slow
+def test_a_mesh_recording_keeps_each_mesh_once_and_every_command(tmp_path):
+    """Two UR5s: Drake's page (about 20 MB: each arm's COLLADA meshes in full) packed to at most
+    10 MB, replaying the very same Meshcat commands in the same order."""
+    from mm_drake import spatial_scene
+    from mm_drake.page_compression import commands
+
+    page = mesh_recording(tmp_path)
+    packed = page.read_text()
+    team = load_team("ur5-pair")
+    with np.load(tmp_path / "logs" / "trial_0001.npz") as data:
+        plain = spatial_scene.recording_html(team, {k: data[k] for k in data.files})
+    print(f"\nur5-pair recording: {len(plain) / 1e6:.1f} MB -> {len(packed) / 1e6:.1f} MB")
+    assert len(plain) > 15e6 and len(packed) <= 10e6
+    assert commands(packed) == commands(plain)
+    assert b"/drake/arms/left/ur5/upper_arm_link" in b"".join(commands(packed))
+
+
+@pytest.mark.slow
+def test_headless_chromium_draws_the_ur5_meshes(tmp_path):
+    """The packed recording in headless Chromium: its picture differs from the same page with
+    the mesh commands left out in thousands of pixels (the arms)."""
+    import json
+    import re
+
+    from PIL import Image
+
+    from mm_drake.meshcat_scene import find_browser, screenshot
+
+    if find_browser() is None:
+        pytest.skip("no headless Chromium on PATH")
+    page = mesh_recording(tmp_path)
+    text = page.read_text()
+    found = re.search(r"const mmCommands = (\[.*?\]);\n", text, re.S)
+    kept = [c for c in json.loads(found.group(1)) if not any(isinstance(p, int) for p in c)]
+    bare = tmp_path / "bare.html"
+    bare.write_text(text[: found.start(1)] + json.dumps(kept) + text[found.end(1) :])
+    pictures = [
+        np.asarray(Image.open(screenshot(p, tmp_path / f"{p.stem}.png")).convert("RGB"), int)
+        for p in (page, bare)
+    ]
+    changed = (np.abs(pictures[0] - pictures[1]).sum(axis=2) > 30).sum()
+    print(f"\npixels the meshes change: {changed}")
+    assert changed > 5000
