@@ -21,5 +21,5 @@ network:
   init_scale: [1.0, 1.0, 0.0]
   biases: true
   normalize_inputs: true
-  learning_rate: 1.0e-4
+  learning_rate: 5.0e-4
 trials: 30
