@@ -3,11 +3,11 @@
 # held open at 4 cm) facing each other across 1.5 m, holding a box (1 kg, 0.3 x 0.16 x 0.16 m)
 # at their tool centre points (panda_hand_tcp), under gravity. 14 joints, 6 grasp constraints:
 # 8 independent joints, the left arm's 7 (they set the box's pose and the left arm's elbow) and
-# the right arm's joint 7 (right.6, its flange's roll). Of the right arm's 7 joints, leaving joint
-# 7 to q2 keeps the dependent block J1 of the constraint Jacobian well conditioned at the start
-# (`mm-drake pose panda-pair --xyz 0 0 0.5` prints each choice's smallest singular value; joint 2
-# is as good there, joints 3 to 5 four to ten times worse). The start pose is that command's. The nominal model scales each link's mass and
-# rotational inertia by 0.6 to 1.5.
+# the right arm's joint 7 (right.6, its flange's roll). `mm-drake pose panda-pair --xyz 0 0 0.5
+# --starts 60` gives the start pose and, for each choice of the right arm's independent joint,
+# the smallest singular value of J1 there: right.6 0.195, right.1 0.217, right.5 0.097, right.0
+# 0.071, right.2 to right.4 0.02 to 0.03 (near singular). The nominal model scales each link's
+# mass and rotational inertia by 0.6 to 1.5.
 kind: spatial
 name: panda-pair
 gravity: [0.0, 0.0, -9.81]

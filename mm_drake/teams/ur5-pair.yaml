@@ -4,8 +4,10 @@
 # flanges (tool0), under gravity. The box rides on the left arm (grasp 0), whose 6 joints are
 # independent: they set the box's pose. The right arm's 6 joints close the chain (6 constraints).
 # The pose is symmetric under a half turn about the vertical through the box, so both arms start
-# at the same joint angles (found by `mm-drake pose ur5-pair --xyz 0 0 0.45`, rounded). The nominal model
-# scales each link's mass and rotational inertia by 0.6 to 1.5.
+# at the same joint angles: the left arm's are `mm-drake pose ur5-pair --xyz 0 0 0.45`'s
+# (smallest singular value of J1 0.225; the right arm it prints is another branch of the same
+# value, the mirror image of the left arm is used here). The nominal model scales each link's
+# mass and rotational inertia by 0.6 to 1.5.
 kind: spatial
 name: ur5-pair
 gravity: [0.0, 0.0, -9.81]
