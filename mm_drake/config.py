@@ -649,7 +649,8 @@ def load_config(
     files = Config()
     for index, (path, data) in enumerate(layers):
         what = "" if index == len(layers) - 1 else f"base {str(path)!r}: "
-        files = apply_layer(files, _with_factory_near(data, path.parent), what)
+        data = _with_system_near(_with_factory_near(data, path.parent), path.parent)
+        files = apply_layer(files, data, what)
     config = _overridden(files, overrides)
     if sized_overrides is not None:
         config = _overridden(files, [*sized_overrides(config.team().sizes), *overrides])
@@ -670,6 +671,18 @@ def _overridden(config: Config, overrides: typing.Sequence[str]) -> Config:
             )
         config = apply_layer(config, _with_factory_near(layer, pathlib.Path.cwd()))
     return config
+
+
+def _with_system_near(data: dict, folder: pathlib.Path) -> dict:
+    """`system: a/description.yaml` (a relative path, not a shipped name) made absolute,
+    relative to `folder` (the config file's, as its `base:`), so that it is found from any
+    working directory."""
+    system = data.get("system") if isinstance(data, dict) else None
+    if not isinstance(system, str) or pathlib.Path(system).suffix not in (".yaml", ".yml"):
+        return data
+    if pathlib.Path(system).is_absolute():
+        return data
+    return {**data, "system": str((folder / system).resolve())}
 
 
 def _with_factory_near(data: dict, folder: pathlib.Path) -> dict:
