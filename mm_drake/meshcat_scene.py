@@ -54,6 +54,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from . import results, spatial_scene
+from .page_compression import packed_page
 from .runner import TrialLog
 from .team import PAPER_TEAM
 from .team_base import OBJECT_WIDTH, Team
@@ -518,7 +519,7 @@ def write_recording(
     path = recording_path(results_dir, trial)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(path.name + ".partial")
-    temporary.write_text(html)
+    temporary.write_text(packed_page(html))  # mesh robots' pages packed (<= 10 MB)
     temporary.replace(path)
     return path
 

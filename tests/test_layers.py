@@ -24,7 +24,9 @@ LAYERS = {
         "team",
         "learning_law",
         "spatial_description",
+        "arm_models",
         "spatial",
+        "start_pose",
     },
     2: {"config", "named_scenarios"},
     3: {
@@ -65,6 +67,8 @@ LAYERS = {
         "graphviz",
         "bench",
         "bench_board",
+        "joint_limits",
+        "page_compression",
     },
     # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
     7: {"trials"},
