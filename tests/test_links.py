@@ -16,7 +16,6 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "mm_drake").glob("*.md"))]
 PENDING = {
     "mm_drake/PERFORMANCE_COLD.md",
     "mm_drake/PERFORMANCE_3D.md",
-    "mm_drake/ROBOTS.md",
 }
 
 
