@@ -52,7 +52,6 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
-    JacobianWrtVariable,
     RotationalInertia,
     SpatialInertia,
     UnitInertia,
@@ -67,12 +66,24 @@ from .spatial_description import (
     SpatialDescription,
     load_spatial_description,
 )
+from .spatial_kernel import (
+    TreeError,
+    bias_term,
+    frame_bias,
+    frame_jacobian,
+    frame_pose,
+    inertial_values,
+    inertias,
+    kinematics,
+    mass_matrix,
+    rates,
+    read_tree,
+)
 from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, NewtonTeam, shown_degrees
 
 INERTIAL_SIZE = 10  # per body: mass, com (3), central inertia (6)
 GRASP_ROWS = 6  # per holding arm: position (3), orientation (3)
 OBJECT_RGBA = np.array([0.35, 0.35, 0.35, 1.0])
-_KV = JacobianWrtVariable.kV
 _ZERO = np.zeros(3)
 
 
@@ -128,6 +139,139 @@ def grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T, a_G, jdq, row):
     w_dot = R_WG.T @ (a_T[:3] - a_G[:3] - np.cross(omega_G, relative))
     jdq[row : row + 3] = a_T[3:] - a_G[3:]
     jdq[row + 3 : row + 6] = E_dot @ w + E @ w_dot
+
+
+# ---------------------------------------------------------------- compiled on the tree
+# The team's evaluations on its mm_drake.spatial_kernel.Tree, one compiled call each. Frames
+# 2 i and 2 i + 1 of the tree are holder i's T_i and G_i.
+
+
+@numba.njit(cache=True)
+def _grasps(tree, R, p, S, m):
+    """(phi, J, R_WT, R_WG, p_WT, p_WG, J_T, J_G) at the nodes' poses (per holder: 6 rows)."""
+    n = tree.parent.shape[0]
+    holders = m // GRASP_ROWS
+    phi, J = np.empty(m), np.empty((m, n))
+    R_T, R_G = np.empty((holders, 3, 3)), np.empty((holders, 3, 3))
+    p_T, p_G = np.empty((holders, 3)), np.empty((holders, 3))
+    J_T, J_G = np.empty((holders, 6, n)), np.empty((holders, 6, n))
+    for i in range(holders):
+        R_T[i], p_T[i] = frame_pose(tree, R, p, 2 * i)
+        R_G[i], p_G[i] = frame_pose(tree, R, p, 2 * i + 1)
+        J_T[i] = frame_jacobian(tree, S, p_T[i], 2 * i)
+        J_G[i] = frame_jacobian(tree, S, p_G[i], 2 * i + 1)
+        grasp_rows(R_T[i], R_G[i], p_T[i], p_G[i], J_T[i], J_G[i], phi, J, GRASP_ROWS * i)
+    return phi, J, R_T, R_G, p_T, p_G, J_T, J_G
+
+
+@numba.njit(cache=True)
+def _grasp_bias(tree, v, a, qdot, R_T, R_G, p_T, p_G, J_T, J_G):
+    """Jdot qdot (m) from the nodes' velocities and bias accelerations."""
+    holders = R_T.shape[0]
+    jdq = np.empty(GRASP_ROWS * holders)
+    for i in range(holders):
+        a_T = frame_bias(tree, v, a, p_T[i], 2 * i)
+        a_G = frame_bias(tree, v, a, p_G[i], 2 * i + 1)
+        grasp_bias_rows(R_T[i], R_G[i], J_T[i], J_G[i], qdot, a_T, a_G, jdq, GRASP_ROWS * i)
+    return jdq
+
+
+@numba.njit(cache=True)
+def _terms(tree, q, qdot, params, m):
+    """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
+    R, p, S = kinematics(tree, q)
+    v, a = rates(tree, S, qdot)
+    Y = inertias(tree, R, p, params)
+    phi, J, R_T, R_G, p_T, p_G, J_T, J_G = _grasps(tree, R, p, S, m)
+    jdq = _grasp_bias(tree, v, a, qdot, R_T, R_G, p_T, p_G, J_T, J_G)
+    return mass_matrix(tree, S, Y), bias_term(tree, S, v, a, Y), phi, J, jdq
+
+
+@numba.njit(cache=True)
+def _plant_outputs(tree, x, tau, G, params, a):
+    n = x.shape[0] // 2
+    M, h, phi, J, jdq = _terms(tree, x[:n], x[n:], params, G.shape[1])
+    return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, a)
+
+
+@numba.njit(cache=True)
+def _residual_and_jacobian(tree, q, m):
+    R, p, S = kinematics(tree, q)
+    phi, J, _, _, _, _, _, _ = _grasps(tree, R, p, S, m)
+    return phi, J
+
+
+@numba.njit(cache=True)
+def _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations):
+    """(q, largest |phi|, converged) of Newton's method from `guess`, each step halved until
+    |phi| falls (SpatialTeam.solve_closure)."""
+    m = dependent.shape[0]
+    q = guess.copy()
+    for c in range(independent.shape[0]):
+        q[independent[c]] = q2[c]
+    phi, J = _residual_and_jacobian(tree, q, m)
+    size = np.abs(phi).max()
+    J1 = np.empty((m, m))
+    for _ in range(iterations):
+        if size <= tolerance:
+            return q, size, True
+        for r in range(m):
+            for c in range(m):
+                J1[r, c] = J[r, dependent[c]]
+        delta = closed_chain.solve(J1, phi)
+        scale = 1.0
+        trial, phi_t, J_t, size_t = q, phi, J, size
+        for _ in range(30):
+            trial = q.copy()
+            for c in range(m):
+                trial[dependent[c]] -= scale * delta[c]
+            phi_t, J_t = _residual_and_jacobian(tree, trial, m)
+            size_t = np.abs(phi_t).max()
+            if size_t < size or size_t <= tolerance:
+                break
+            scale *= 0.5
+        q, phi, J, size = trial, phi_t, J_t, size_t
+    return q, size, size <= tolerance and np.isfinite(q).all()
+
+
+@numba.njit(cache=True)
+def _manifold_model(tree, q, q2dot, params, dependent, independent):
+    """(M~, h~, D, J1) of eq. (3) at a closed pose q."""
+    R, p, S = kinematics(tree, q)
+    _, J, R_T, R_G, p_T, p_G, J_T, J_G = _grasps(tree, R, p, S, dependent.shape[0])
+    qdot, D, J1 = closed_chain.manifold_velocity(J, q2dot, dependent, independent)
+    v, a = rates(tree, S, qdot)
+    Y = inertias(tree, R, p, params)
+    jdq = _grasp_bias(tree, v, a, qdot, R_T, R_G, p_T, p_G, J_T, J_G)
+    Mr, hr = closed_chain.reduced_model(
+        mass_matrix(tree, S, Y), bias_term(tree, S, v, a, Y), jdq, D, J1, dependent, independent
+    )
+    return Mr, hr, D, J1
+
+
+@numba.njit(cache=True)
+def _controller_model(
+    tree, x, r, v, guess, params, kp, kv, kf, dependent, independent, tolerance, iterations
+):
+    """(q, tau_ff, G, M~, J1, largest |phi|, converged) of SpatialTeam.controller_model."""
+    n, m = x.shape[0] // 2, dependent.shape[0]
+    q2, q2dot = x[independent], x[n + independent]
+    q, size, closed = _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations)
+    if not closed:
+        return q, np.zeros(n), np.zeros((n, m)), np.zeros((n, n)), np.zeros((m, m)), size, False
+    Mr, hr, D, J1 = _manifold_model(tree, q, q2dot, params, dependent, independent)
+    tau, G = closed_chain.controller_outputs(
+        Mr, hr, D, J1, dependent, independent, kp, kv, kf, x, r, v
+    )
+    return q, tau, G, Mr, J1, size, True
+
+
+def _vector(a) -> np.ndarray:
+    """a as the compiled calls take it (float64, C order: one specialisation)."""
+    return np.ascontiguousarray(a, dtype=float)
+
+
+_matrix = _vector
 
 
 # ---------------------------------------------------------------- the plant
@@ -281,13 +425,6 @@ def object_inertia(o) -> SpatialInertia:
     return SpatialInertia.MakeFromCentralInertia(o.mass, np.asarray(o.com, float), central)
 
 
-def inertial_values(M: SpatialInertia) -> np.ndarray:
-    """(mass, com (3), central Ixx Iyy Izz Ixy Ixz Iyz) of a spatial inertia about Bo."""
-    com = M.get_com()
-    central = M.Shift(com).CalcRotationalInertia()
-    return np.concatenate([[M.get_mass()], com, central.get_moments(), central.get_products()])
-
-
 def spatial_inertia(values) -> SpatialInertia:
     mass, com, moments, products = values[0], values[1:4], values[4:7], values[7:10]
     return SpatialInertia.MakeFromCentralInertia(
@@ -334,6 +471,13 @@ class SpatialTeam(NewtonTeam):
         self._order = model.q_index
         self._identity = bool(np.array_equal(model.q_index, np.arange(n)))
         self._grasps = tuple(model.arms[h].grasp for h in model.holders)
+        columns = {int(position): j for j, position in enumerate(model.q_index)}
+        frames = [f for pair in zip(model.targets, self._grasps) for f in pair]
+        try:
+            self._tree = read_tree(model.plant, model.bodies, frames, columns)
+        except TreeError as error:
+            raise DescriptionError(f"arms: {error}") from None
+        self._tolerance, self._iterations = float(NEWTON_TOLERANCE), int(NEWTON_ITERATIONS)
         self.start = np.radians(np.concatenate([a.start_deg for a in d.arms]))
         self._lower = model.plant.GetPositionLowerLimits()[self._order]
         self._upper = model.plant.GetPositionUpperLimits()[self._order]
@@ -418,62 +562,12 @@ class SpatialTeam(NewtonTeam):
                 context, np.concatenate([q, np.asarray(qdot, float)[order]])
             )
 
-    def _columns(self, A):
-        return np.ascontiguousarray(A if self._identity else A[..., self._order])
-
-    # ---- the grasps
-    def _grasp_kinematics(self, context):
-        """(phi (m), J (m x n, team order), per holder (R_WT, R_WG, J_T, J_G))."""
-        plant, world = self._plant, self._world
-        m, n = self.sizes.constraints, self.sizes.joints
-        phi, J, parts = np.empty(m), np.empty((m, n)), []
-        for i, (T, G) in enumerate(zip(self.model.targets, self._grasps)):
-            X_WT, X_WG = T.CalcPoseInWorld(context), G.CalcPoseInWorld(context)
-            R_WT, R_WG = X_WT.rotation().matrix(), X_WG.rotation().matrix()
-            J_T = self._columns(
-                plant.CalcJacobianSpatialVelocity(context, _KV, T, _ZERO, world, world)
-            )
-            J_G = self._columns(
-                plant.CalcJacobianSpatialVelocity(context, _KV, G, _ZERO, world, world)
-            )
-            grasp_rows(
-                R_WT, R_WG, X_WT.translation(), X_WG.translation(), J_T, J_G, phi, J, GRASP_ROWS * i
-            )
-            parts.append((R_WT, R_WG, J_T, J_G))
-        return phi, J, parts
-
-    def _grasp_bias(self, context, qdot, parts) -> np.ndarray:
-        """Jdot qdot (m) at the context's state (see the module's docstring)."""
-        plant, world = self._plant, self._world
-        jdq = np.empty(self.sizes.constraints)
-        for i, (T, G, (R_WT, R_WG, J_T, J_G)) in enumerate(
-            zip(self.model.targets, self._grasps, parts)
-        ):
-            a_T = plant.CalcBiasSpatialAcceleration(context, _KV, T, _ZERO, world, world)
-            a_G = plant.CalcBiasSpatialAcceleration(context, _KV, G, _ZERO, world, world)
-            grasp_bias_rows(
-                R_WT, R_WG, J_T, J_G, qdot, a_T.get_coeffs(), a_G.get_coeffs(), jdq, GRASP_ROWS * i
-            )
-        return jdq
-
-    def _dynamics(self, context):
-        """(M, h) in team order at the context's state."""
-        plant = self._plant
-        M = np.ascontiguousarray(plant.CalcMassMatrix(context))
-        h = plant.CalcBiasTerm(context) - plant.CalcGravityGeneralizedForces(context)
-        if self._identity:
-            return M, h
-        return M[np.ix_(self._order, self._order)], h[self._order]
-
     # ---- what the systems evaluate
     def terms(self, q, qdot, params):
         """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
-        context = self.context(params)
-        qdot = np.asarray(qdot, float)
-        self._set(context, q, qdot)
-        phi, J, parts = self._grasp_kinematics(context)
-        M, h = self._dynamics(context)
-        return M, h, phi, J, self._grasp_bias(context, qdot, parts)
+        return _terms(
+            self._tree, _vector(q), _vector(qdot), _vector(params), self.sizes.constraints
+        )
 
     def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
         """(qddot, lambda) of the constrained dynamics (closed_chain.kkt_solution)."""
@@ -493,60 +587,37 @@ class SpatialTeam(NewtonTeam):
     def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
         """The plant's cached solution at the state x (layout.solution_layout): qddot, lambda,
         the applied torque tau - G lambda, then the state derivative (qdot, qddot)."""
-        n = self.sizes.joints
-        x, tau, G = (np.asarray(a, float) for a in (x, tau, G))
-        M, h, phi, J, jdq = self.terms(x[:n], x[n:], params)
-        return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, float(stabilization))
+        return _plant_outputs(
+            self._tree, _vector(x), _vector(tau), _matrix(G), _vector(params), float(stabilization)
+        )
 
     def controller_model(self, x, r, v, guess, params, gains):
         """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x and the reference r
         (layout.reference_layout), by Newton from `guess`; PoseError when the chain cannot
         close. gains: (kp, kv, kf)."""
-        n = self.sizes.joints
-        kp, kv, kf = (np.asarray(g, float) for g in gains)
-        x, r = np.asarray(x, float), np.asarray(r, float)
-        q2, q2dot = x[self._independent], x[n + self._independent]
-        q = self.solve_closure(q2, guess)
-        Mr, hr, D, J1 = self.manifold_model(q, q2dot, params)
-        tau, G = closed_chain.controller_outputs(
-            Mr,
-            hr,
-            D,
-            J1,
-            self._dependent,
-            self._independent,
-            kp,
-            kv,
-            kf,
-            x,
-            r,
-            np.asarray(v, float),
-        )
+        kp, kv, kf = (_vector(g) for g in gains)
+        x = _vector(x)
+        q, tau, G, Mr, J1, size, closed = _controller_model(
+            self._tree, x, _vector(r), _vector(v), _vector(guess), _vector(params), kp, kv, kf,
+            self._dependent, self._independent, self._tolerance, self._iterations,
+        )  # fmt: skip
+        if not closed:
+            raise self.not_closed(x[self._independent], size)
         return q, tau, G, Mr, J1
 
     def residual_and_jacobian(self, q):
         """(phi, J) at q."""
-        context = self._kinematic_context
-        self._set(context, q)
-        phi, J, _ = self._grasp_kinematics(context)
-        return phi, J
+        return _residual_and_jacobian(self._tree, _vector(q), self.sizes.constraints)
 
     def residual(self, q) -> np.ndarray:
         return self.residual_and_jacobian(q)[0]
 
     def manifold_model(self, q, q2dot, params):
         """(M~, h~, D, J1) of eq. (3) at a closed pose q (closed_chain.reduced_model)."""
-        context = self.context(params)
-        self._set(context, q)
-        _, J, parts = self._grasp_kinematics(context)
-        qdot, D, J1 = closed_chain.manifold_velocity(
-            J, np.asarray(q2dot, float), self._dependent, self._independent
-        )
-        self._set(context, q, qdot)
-        M, h = self._dynamics(context)
-        jdq = self._grasp_bias(context, qdot, parts)
-        Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, self._dependent, self._independent)
-        return Mr, hr, D, J1
+        return _manifold_model(
+            self._tree, _vector(q), _vector(q2dot), _vector(params), self._dependent,
+            self._independent,
+        )  # fmt: skip
 
     # ---- energy (the tests' balance)
     def energy(self, q, qdot, params=None) -> tuple[float, float]:
@@ -559,26 +630,11 @@ class SpatialTeam(NewtonTeam):
     def solve_closure(self, q2, guess) -> np.ndarray:
         """Q(0, q2) by Newton's method from `guess` (n), each step halved until |phi| falls;
         PoseError when it does not converge."""
-        q = np.array(guess, float)
-        q[self._independent] = q2
-        dependent = self._dependent
-        phi, J = self.residual_and_jacobian(q)
-        size = np.abs(phi).max()
-        for _ in range(NEWTON_ITERATIONS):
-            if size <= NEWTON_TOLERANCE:
-                return q
-            delta = np.linalg.solve(J[:, dependent], phi)
-            scale = 1.0
-            for _ in range(30):
-                trial = q.copy()
-                trial[dependent] -= scale * delta
-                phi_t, J_t = self.residual_and_jacobian(trial)
-                size_t = np.abs(phi_t).max()
-                if size_t < size or size_t <= NEWTON_TOLERANCE:
-                    break
-                scale *= 0.5
-            q, phi, J, size = trial, phi_t, J_t, size_t
-        if size <= NEWTON_TOLERANCE and np.isfinite(q).all():
+        q, size, closed = _solve_closure(
+            self._tree, _vector(q2), _vector(guess), self._dependent, self._independent,
+            self._tolerance, self._iterations,
+        )  # fmt: skip
+        if closed:
             return q
         raise self.not_closed(q2, size)
 
