@@ -76,8 +76,10 @@ from .spatial_kernel import (
     inertias,
     kinematics,
     mass_matrix,
+    pack,
     rates,
     read_tree,
+    unpack,
 )
 from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, NewtonTeam, shown_degrees
 
@@ -108,37 +110,74 @@ def orientation_rate_matrix(R) -> np.ndarray:
     return E
 
 
-@numba.njit(cache=True)
-def _skew(w) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+@numba.njit(cache=True, inline="always")
+def _relative_rotation(R_WT, R_WG, R_GT, E):
+    """Writes R_GT = R_WG^T R_WT and E(R_GT) (loops: numba's @ on 3x3 goes through BLAS)."""
+    for r in range(3):
+        for c in range(3):
+            R_GT[r, c] = R_WG[0, r] * R_WT[0, c] + R_WG[1, r] * R_WT[1, c] + R_WG[2, r] * R_WT[2, c]
+    half_trace = 0.5 * (R_GT[0, 0] + R_GT[1, 1] + R_GT[2, 2])
+    for r in range(3):
+        for c in range(3):
+            E[r, c] = (half_trace if r == c else 0.0) - 0.5 * R_GT[r, c]
 
 
 @numba.njit(cache=True)
 def grasp_rows(R_WT, R_WG, p_WT, p_WG, J_T, J_G, phi, J, row):
     """Writes one holder's phi (6) and J (6 x n) into phi[row:], J[row:] from the poses and
-    the spatial velocity Jacobians (rows: angular, then translational) of T and G."""
-    R_GT = R_WG.T @ R_WT
-    E = orientation_rate_matrix(R_GT)
-    phi[row : row + 3] = p_WT - p_WG
-    phi[row + 3 : row + 6] = orientation_error(R_GT)
-    J[row : row + 3] = J_T[3:] - J_G[3:]
-    J[row + 3 : row + 6] = E @ (R_WG.T @ (J_T[:3] - J_G[:3]))
+    the spatial velocity Jacobians (rows: angular, then translational) of T and G:
+    J_p = Jv_T - Jv_G, J_o = E R_WG^T (Jw_T - Jw_G)."""
+    R_GT, E, B = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+    _relative_rotation(R_WT, R_WG, R_GT, E)
+    phi[row + 3] = 0.5 * (R_GT[2, 1] - R_GT[1, 2])  # e(R_GT)
+    phi[row + 4] = 0.5 * (R_GT[0, 2] - R_GT[2, 0])
+    phi[row + 5] = 0.5 * (R_GT[1, 0] - R_GT[0, 1])
+    for r in range(3):
+        phi[row + r] = p_WT[r] - p_WG[r]
+        for k in range(3):  # B = E R_WG^T
+            B[r, k] = E[r, 0] * R_WG[k, 0] + E[r, 1] * R_WG[k, 1] + E[r, 2] * R_WG[k, 2]
+    for c in range(J.shape[1]):
+        d0, d1, d2 = J_T[0, c] - J_G[0, c], J_T[1, c] - J_G[1, c], J_T[2, c] - J_G[2, c]
+        for r in range(3):
+            J[row + r, c] = J_T[3 + r, c] - J_G[3 + r, c]
+            J[row + 3 + r, c] = B[r, 0] * d0 + B[r, 1] * d1 + B[r, 2] * d2
 
 
 @numba.njit(cache=True)
 def grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T, a_G, jdq, row):
     """Writes one holder's Jdot qdot (6) into jdq[row:], from the spatial bias accelerations
-    a_T, a_G (angular, then translational) of T and G."""
-    R_GT = R_WG.T @ R_WT
-    E = orientation_rate_matrix(R_GT)
-    omega_T = J_T[:3] @ qdot
-    omega_G = J_G[:3] @ qdot
-    relative = omega_T - omega_G
-    w = R_WG.T @ relative
-    E_dot = orientation_rate_matrix(_skew(w) @ R_GT)
-    w_dot = R_WG.T @ (a_T[:3] - a_G[:3] - np.cross(omega_G, relative))
-    jdq[row : row + 3] = a_T[3:] - a_G[3:]
-    jdq[row + 3 : row + 6] = E_dot @ w + E @ w_dot
+    a_T, a_G (angular, then translational) of T and G: p: a_T - a_G; o: E' w + E w', with
+    w = R_WG^T (omega_T - omega_G), w' = R_WG^T (alpha_T - alpha_G - omega_G x (omega_T -
+    omega_G)), E' = E([w x] R_GT) (the module's docstring)."""
+    R_GT, E, Rdot = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+    _relative_rotation(R_WT, R_WG, R_GT, E)
+    oT0 = oT1 = oT2 = oG0 = oG1 = oG2 = 0.0
+    for c in range(qdot.shape[0]):
+        oT0 += J_T[0, c] * qdot[c]
+        oT1 += J_T[1, c] * qdot[c]
+        oT2 += J_T[2, c] * qdot[c]
+        oG0 += J_G[0, c] * qdot[c]
+        oG1 += J_G[1, c] * qdot[c]
+        oG2 += J_G[2, c] * qdot[c]
+    r0, r1, r2 = oT0 - oG0, oT1 - oG1, oT2 - oG2  # omega_T - omega_G
+    t0 = a_T[0] - a_G[0] - (oG1 * r2 - oG2 * r1)
+    t1 = a_T[1] - a_G[1] - (oG2 * r0 - oG0 * r2)
+    t2 = a_T[2] - a_G[2] - (oG0 * r1 - oG1 * r0)
+    w, w_dot = np.empty(3), np.empty(3)
+    for k in range(3):
+        w[k] = R_WG[0, k] * r0 + R_WG[1, k] * r1 + R_WG[2, k] * r2
+        w_dot[k] = R_WG[0, k] * t0 + R_WG[1, k] * t1 + R_WG[2, k] * t2
+    for c in range(3):  # R' = [w x] R_GT
+        Rdot[0, c] = w[1] * R_GT[2, c] - w[2] * R_GT[1, c]
+        Rdot[1, c] = w[2] * R_GT[0, c] - w[0] * R_GT[2, c]
+        Rdot[2, c] = w[0] * R_GT[1, c] - w[1] * R_GT[0, c]
+    half_trace = 0.5 * (Rdot[0, 0] + Rdot[1, 1] + Rdot[2, 2])
+    for r in range(3):
+        total = half_trace * w[r]
+        for k in range(3):
+            total += -0.5 * Rdot[r, k] * w[k] + E[r, k] * w_dot[k]
+        jdq[row + r] = a_T[3 + r] - a_G[3 + r]
+        jdq[row + 3 + r] = total
 
 
 # ---------------------------------------------------------------- compiled on the tree
@@ -149,7 +188,7 @@ def grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T, a_G, jdq, row):
 @numba.njit(cache=True)
 def _grasps(tree, R, p, S, m):
     """(phi, J, R_WT, R_WG, p_WT, p_WG, J_T, J_G) at the nodes' poses (per holder: 6 rows)."""
-    n = tree.parent.shape[0]
+    n = S.shape[0]
     holders = m // GRASP_ROWS
     phi, J = np.empty(m), np.empty((m, n))
     R_T, R_G = np.empty((holders, 3, 3)), np.empty((holders, 3, 3))
@@ -188,7 +227,8 @@ def _terms(tree, q, qdot, params, m):
 
 
 @numba.njit(cache=True)
-def _plant_outputs(tree, x, tau, G, params, a):
+def _plant_outputs(packed, x, tau, G, params, a):
+    tree = unpack(packed[0], packed[1])
     n = x.shape[0] // 2
     M, h, phi, J, jdq = _terms(tree, x[:n], x[n:], params, G.shape[1])
     return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, a)
@@ -251,9 +291,10 @@ def _manifold_model(tree, q, q2dot, params, dependent, independent):
 
 @numba.njit(cache=True)
 def _controller_model(
-    tree, x, r, v, guess, params, kp, kv, kf, dependent, independent, tolerance, iterations
+    packed, x, r, v, guess, params, kp, kv, kf, dependent, independent, tolerance, iterations
 ):
     """(q, tau_ff, G, M~, J1, largest |phi|, converged) of SpatialTeam.controller_model."""
+    tree = unpack(packed[0], packed[1])
     n, m = x.shape[0] // 2, dependent.shape[0]
     q2, q2dot = x[independent], x[n + independent]
     q, size, closed = _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations)
@@ -272,6 +313,27 @@ def _vector(a) -> np.ndarray:
 
 
 _matrix = _vector
+
+
+@numba.njit(cache=True)
+def _call_terms(packed, q, qdot, params, m):
+    return _terms(unpack(packed[0], packed[1]), q, qdot, params, m)
+
+
+@numba.njit(cache=True)
+def _call_residual_and_jacobian(packed, q, m):
+    return _residual_and_jacobian(unpack(packed[0], packed[1]), q, m)
+
+
+@numba.njit(cache=True)
+def _call_solve_closure(packed, q2, guess, dependent, independent, tolerance, iterations):
+    tree = unpack(packed[0], packed[1])
+    return _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations)
+
+
+@numba.njit(cache=True)
+def _call_manifold_model(packed, q, q2dot, params, dependent, independent):
+    return _manifold_model(unpack(packed[0], packed[1]), q, q2dot, params, dependent, independent)
 
 
 # ---------------------------------------------------------------- the plant
@@ -474,7 +536,7 @@ class SpatialTeam(NewtonTeam):
         columns = {int(position): j for j, position in enumerate(model.q_index)}
         frames = [f for pair in zip(model.targets, self._grasps) for f in pair]
         try:
-            self._tree = read_tree(model.plant, model.bodies, frames, columns)
+            self._tree = pack(read_tree(model.plant, model.bodies, frames, columns))
         except TreeError as error:
             raise DescriptionError(f"arms: {error}") from None
         self._tolerance, self._iterations = float(NEWTON_TOLERANCE), int(NEWTON_ITERATIONS)
@@ -565,7 +627,7 @@ class SpatialTeam(NewtonTeam):
     # ---- what the systems evaluate
     def terms(self, q, qdot, params):
         """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
-        return _terms(
+        return _call_terms(
             self._tree, _vector(q), _vector(qdot), _vector(params), self.sizes.constraints
         )
 
@@ -607,14 +669,14 @@ class SpatialTeam(NewtonTeam):
 
     def residual_and_jacobian(self, q):
         """(phi, J) at q."""
-        return _residual_and_jacobian(self._tree, _vector(q), self.sizes.constraints)
+        return _call_residual_and_jacobian(self._tree, _vector(q), self.sizes.constraints)
 
     def residual(self, q) -> np.ndarray:
         return self.residual_and_jacobian(q)[0]
 
     def manifold_model(self, q, q2dot, params):
         """(M~, h~, D, J1) of eq. (3) at a closed pose q (closed_chain.reduced_model)."""
-        return _manifold_model(
+        return _call_manifold_model(
             self._tree, _vector(q), _vector(q2dot), _vector(params), self._dependent,
             self._independent,
         )  # fmt: skip
@@ -630,7 +692,7 @@ class SpatialTeam(NewtonTeam):
     def solve_closure(self, q2, guess) -> np.ndarray:
         """Q(0, q2) by Newton's method from `guess` (n), each step halved until |phi| falls;
         PoseError when it does not converge."""
-        q, size, closed = _solve_closure(
+        q, size, closed = _call_solve_closure(
             self._tree, _vector(q2), _vector(guess), self._dependent, self._independent,
             self._tolerance, self._iterations,
         )  # fmt: skip

@@ -10,7 +10,8 @@ first), with its frame at the joint's child frame M. Node i's pose in its parent
 and the welds between), X_FM a rotation about, or a translation along, the joint's axis (unit,
 in F = M at q = 0). Branches, bodies welded anywhere, massless bodies and frames on any body are
 all the same to it; bodies welded to the world do not move and do not count. Every array lies in
-`Tree` (a tuple: numba compiles each kernel once, for these types).
+`Tree`; the compiled calls take it packed into two arrays (`pack`, `unpack`), so that numba
+compiles each kernel once, for these types, whatever the team.
 
 Spatial vectors are Plucker coordinates in the world frame about the world origin: a motion
 (omega, v_O), a force (n_O, f). A joint's motion subspace S = (a, p x a) (revolute, axis a
@@ -158,35 +159,231 @@ def read_tree(plant, bodies, frames, columns) -> Tree:
     )
 
 
-# ---------------------------------------------------------------- small 3-vectors and 3x3s
-# (loops: numba's @ on 3x3 arrays goes through BLAS, whose call costs more than the product)
+# ---------------------------------------------------------------- the algorithms
+# The compiled calls take a Tree packed into two arrays (`pack`: numba reads the type of each
+# argument at every call, ~0.3 µs an array) and unpack it into a tuple of views, indexed by
+# these constants. Written as scalar loops into arrays allocated once per call: numba's @ on
+# 3x3 arrays goes through BLAS, and small temporary arrays cost more than the arithmetic. A
+# node's spatial inertia Y is kept as (mass, h = mass c, I_O) about the world origin:
+# Y (omega, v_O) = (I_O omega + h x v_O, mass v_O - h x omega).
+
+_PARENT, _KIND, _COLUMN, _R_PF, _P_PF, _AXIS = 0, 1, 2, 3, 4, 5
+_BODY_NODE, _R_NB, _P_NB, _FIXED, _FRAME_NODE, _R_NF, _P_NF, _GRAVITY = 6, 7, 8, 9, 10, 11, 12, 13
+
+
+def pack(tree: Tree) -> tuple[np.ndarray, np.ndarray]:
+    """(ints, floats): the Tree as the compiled calls take it (`unpack`)."""
+    N, B, F, E = (len(tree.parent), len(tree.body_node), len(tree.frame_node), len(tree.fixed))
+    ints = np.concatenate(
+        [[N, B, F, E], tree.parent, tree.kind, tree.column, tree.body_node, tree.frame_node]
+    ).astype(np.int64)
+    parts = (tree.R_PF, tree.p_PF, tree.axis, tree.R_NB, tree.p_NB, tree.fixed, tree.R_NF,
+             tree.p_NF, tree.gravity)  # fmt: skip
+    floats = np.concatenate([np.ravel(a) for a in parts]).astype(float)
+    return np.ascontiguousarray(ints), np.ascontiguousarray(floats)
+
+
+@numba.njit(cache=True)
+def unpack(ints, floats):
+    """The Tree's arrays (a tuple of views into ints and floats, in Tree's order)."""
+    N, B, F, E = ints[0], ints[1], ints[2], ints[3]
+    i = 4
+    parent, kind, column = ints[i : i + N], ints[i + N : i + 2 * N], ints[i + 2 * N : i + 3 * N]
+    i += 3 * N
+    body_node, frame_node = ints[i : i + B], ints[i + B : i + B + F]
+    f = 0
+    R_PF = floats[f : f + 9 * N].reshape((N, 3, 3))
+    f += 9 * N
+    p_PF = floats[f : f + 3 * N].reshape((N, 3))
+    f += 3 * N
+    axis = floats[f : f + 3 * N].reshape((N, 3))
+    f += 3 * N
+    R_NB = floats[f : f + 9 * B].reshape((B, 3, 3))
+    f += 9 * B
+    p_NB = floats[f : f + 3 * B].reshape((B, 3))
+    f += 3 * B
+    fixed = floats[f : f + INERTIAL_SIZE * E].reshape((E, INERTIAL_SIZE))
+    f += INERTIAL_SIZE * E
+    R_NF = floats[f : f + 9 * F].reshape((F, 3, 3))
+    f += 9 * F
+    p_NF = floats[f : f + 3 * F].reshape((F, 3))
+    f += 3 * F
+    gravity = floats[f : f + 3]
+    return (
+        parent, kind, column, R_PF, p_PF, axis, body_node, R_NB, p_NB, fixed, frame_node, R_NF,
+        p_NF, gravity,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def kinematics(tree, q):
+    """(R_WN (N, 3, 3), p_WN (N, 3), S (N, 6)) of every node at q (team order)."""
+    parent, kind, column = tree[_PARENT], tree[_KIND], tree[_COLUMN]
+    R_PF, p_PF, axis = tree[_R_PF], tree[_P_PF], tree[_AXIS]
+    N = parent.shape[0]
+    R = np.empty((N, 3, 3))
+    p = np.empty((N, 3))
+    S = np.zeros((N, 6))
+    R_FM = np.empty((3, 3))
+    R_PN = np.empty((3, 3))
+    p_PN = np.empty(3)
+    for i in range(N):
+        x = q[column[i]]
+        a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
+        if kind[i] == REVOLUTE:  # Rodrigues: R_FM = I + sin x [a]x + (1 - cos x) [a]x^2
+            c, s = np.cos(x), np.sin(x)
+            t = 1.0 - c
+            R_FM[0, 0], R_FM[0, 1], R_FM[0, 2] = (
+                c + a0 * a0 * t,
+                a0 * a1 * t - a2 * s,
+                a0 * a2 * t + a1 * s,
+            )
+            R_FM[1, 0], R_FM[1, 1], R_FM[1, 2] = (
+                a1 * a0 * t + a2 * s,
+                c + a1 * a1 * t,
+                a1 * a2 * t - a0 * s,
+            )
+            R_FM[2, 0], R_FM[2, 1], R_FM[2, 2] = (
+                a2 * a0 * t - a1 * s,
+                a2 * a1 * t + a0 * s,
+                c + a2 * a2 * t,
+            )
+            for r in range(3):
+                p_PN[r] = p_PF[i, r]
+                for k in range(3):
+                    R_PN[r, k] = (
+                        R_PF[i, r, 0] * R_FM[0, k]
+                        + R_PF[i, r, 1] * R_FM[1, k]
+                        + R_PF[i, r, 2] * R_FM[2, k]
+                    )
+        else:
+            for r in range(3):
+                p_PN[r] = (
+                    p_PF[i, r] + (R_PF[i, r, 0] * a0 + R_PF[i, r, 1] * a1 + R_PF[i, r, 2] * a2) * x
+                )
+                for k in range(3):
+                    R_PN[r, k] = R_PF[i, r, k]
+        j = parent[i]
+        if j < 0:
+            R[i] = R_PN
+            p[i] = p_PN
+        else:
+            for r in range(3):
+                p[i, r] = (
+                    p[j, r] + R[j, r, 0] * p_PN[0] + R[j, r, 1] * p_PN[1] + R[j, r, 2] * p_PN[2]
+                )
+                for k in range(3):
+                    R[i, r, k] = (
+                        R[j, r, 0] * R_PN[0, k] + R[j, r, 1] * R_PN[1, k] + R[j, r, 2] * R_PN[2, k]
+                    )
+        w0 = R[i, 0, 0] * a0 + R[i, 0, 1] * a1 + R[i, 0, 2] * a2
+        w1 = R[i, 1, 0] * a0 + R[i, 1, 1] * a1 + R[i, 1, 2] * a2
+        w2 = R[i, 2, 0] * a0 + R[i, 2, 1] * a1 + R[i, 2, 2] * a2
+        if kind[i] == REVOLUTE:  # (a, p x a)
+            S[i, 0], S[i, 1], S[i, 2] = w0, w1, w2
+            S[i, 3] = p[i, 1] * w2 - p[i, 2] * w1
+            S[i, 4] = p[i, 2] * w0 - p[i, 0] * w2
+            S[i, 5] = p[i, 0] * w1 - p[i, 1] * w0
+        else:
+            S[i, 3], S[i, 4], S[i, 5] = w0, w1, w2
+    return R, p, S
 
 
 @numba.njit(cache=True, inline="always")
-def _mm(A, B):
-    C = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
-    return C
+def _cross_motion_add(v, m, scale, out):
+    """out += (v x m) scale, for motion vectors v, m (omega, v_O)."""
+    out[0] += (v[1] * m[2] - v[2] * m[1]) * scale
+    out[1] += (v[2] * m[0] - v[0] * m[2]) * scale
+    out[2] += (v[0] * m[1] - v[1] * m[0]) * scale
+    out[3] += (v[1] * m[5] - v[2] * m[4] + v[4] * m[2] - v[5] * m[1]) * scale
+    out[4] += (v[2] * m[3] - v[0] * m[5] + v[5] * m[0] - v[3] * m[2]) * scale
+    out[5] += (v[0] * m[4] - v[1] * m[3] + v[3] * m[1] - v[4] * m[0]) * scale
+
+
+@numba.njit(cache=True)
+def rates(tree, S, qdot):
+    """(v (N, 6), a (N, 6)): each node's spatial velocity and its bias acceleration (qddot = 0,
+    no gravity): v_i = v_p + S_i qdot_i, a_i = a_p + (v_i x S_i) qdot_i."""
+    parent, column = tree[_PARENT], tree[_COLUMN]
+    N = parent.shape[0]
+    v = np.zeros((N, 6))
+    a = np.zeros((N, 6))
+    for i in range(N):
+        j = parent[i]
+        rate = qdot[column[i]]
+        for r in range(6):
+            v[i, r] = (v[j, r] if j >= 0 else 0.0) + S[i, r] * rate
+            if j >= 0:
+                a[i, r] = a[j, r]
+        _cross_motion_add(v[i], S[i], rate, a[i])
+    return v, a
+
+
+@numba.njit(cache=True)
+def inertias(tree, R, p, params):
+    """(mass (N), h (N, 3), I_O (N, 3, 3)): each node's spatial inertia (its bodies', world
+    frame, about the origin) for the inertial values `params` (10 per listed body) and the
+    fixed ones."""
+    N = tree[_PARENT].shape[0]
+    body_node, R_NB, p_NB, fixed = tree[_BODY_NODE], tree[_R_NB], tree[_P_NB], tree[_FIXED]
+    listed = params.shape[0] // INERTIAL_SIZE
+    mass = np.zeros(N)
+    h = np.zeros((N, 3))
+    I_O = np.zeros((N, 3, 3))
+    R_WB = np.empty((3, 3))
+    I_B = np.empty((3, 3))
+    RI = np.empty((3, 3))
+    c = np.empty(3)
+    for b in range(body_node.shape[0]):
+        node = body_node[b]
+        if node < 0:
+            continue
+        row = (
+            params[b * INERTIAL_SIZE : (b + 1) * INERTIAL_SIZE] if b < listed else fixed[b - listed]
+        )
+        m = row[0]
+        I_B[0, 0], I_B[1, 1], I_B[2, 2] = row[4], row[5], row[6]
+        I_B[0, 1] = I_B[1, 0] = row[7]
+        I_B[0, 2] = I_B[2, 0] = row[8]
+        I_B[1, 2] = I_B[2, 1] = row[9]
+        for r in range(3):
+            for k in range(3):
+                R_WB[r, k] = (
+                    R[node, r, 0] * R_NB[b, 0, k]
+                    + R[node, r, 1] * R_NB[b, 1, k]
+                    + R[node, r, 2] * R_NB[b, 2, k]
+                )
+        for r in range(3):
+            c[r] = p[node, r] + (
+                R[node, r, 0] * p_NB[b, 0] + R[node, r, 1] * p_NB[b, 1] + R[node, r, 2] * p_NB[b, 2]
+            )
+            c[r] += R_WB[r, 0] * row[1] + R_WB[r, 1] * row[2] + R_WB[r, 2] * row[3]
+            for k in range(3):
+                RI[r, k] = R_WB[r, 0] * I_B[0, k] + R_WB[r, 1] * I_B[1, k] + R_WB[r, 2] * I_B[2, k]
+        cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+        mass[node] += m
+        for r in range(3):
+            h[node, r] += m * c[r]
+            for k in range(3):  # I_c (world) + m (|c|^2 1 - c c^T)
+                I_O[node, r, k] += (
+                    RI[r, 0] * R_WB[k, 0] + RI[r, 1] * R_WB[k, 1] + RI[r, 2] * R_WB[k, 2]
+                    - m * c[r] * c[k]
+                )  # fmt: skip
+            I_O[node, r, r] += m * cc
+    return mass, h, I_O
 
 
 @numba.njit(cache=True, inline="always")
-def _mv(A, x):
-    return np.array(
-        [
-            A[0, 0] * x[0] + A[0, 1] * x[1] + A[0, 2] * x[2],
-            A[1, 0] * x[0] + A[1, 1] * x[1] + A[1, 2] * x[2],
-            A[2, 0] * x[0] + A[2, 1] * x[1] + A[2, 2] * x[2],
-        ]
-    )
-
-
-@numba.njit(cache=True, inline="always")
-def _cross(a, b):
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
+def _apply_inertia(mass, h, I_O, v, out):
+    """out = Y v for Y = (mass, h, I_O) and a motion vector v (omega, v_O)."""
+    for r in range(3):
+        out[r] = I_O[r, 0] * v[0] + I_O[r, 1] * v[1] + I_O[r, 2] * v[2]
+    out[0] += h[1] * v[5] - h[2] * v[4]
+    out[1] += h[2] * v[3] - h[0] * v[5]
+    out[2] += h[0] * v[4] - h[1] * v[3]
+    out[3] = mass * v[3] - (h[1] * v[2] - h[2] * v[1])
+    out[4] = mass * v[4] - (h[2] * v[0] - h[0] * v[2])
+    out[5] = mass * v[5] - (h[0] * v[1] - h[1] * v[0])
 
 
 @numba.njit(cache=True, inline="always")
@@ -194,143 +391,22 @@ def _dot6(a, b) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 
 
-@numba.njit(cache=True, inline="always")
-def _cross_motion(v, m):
-    """v x m of two motion vectors (omega, v_O)."""
-    out = np.empty(6)
-    out[:3] = _cross(v[:3], m[:3])
-    out[3:] = _cross(v[:3], m[3:]) + _cross(v[3:], m[:3])
-    return out
-
-
-@numba.njit(cache=True, inline="always")
-def _cross_force(v, f):
-    """v x* f of a motion vector (omega, v_O) and a force (n_O, f)."""
-    out = np.empty(6)
-    out[:3] = _cross(v[:3], f[:3]) + _cross(v[3:], f[3:])
-    out[3:] = _cross(v[:3], f[3:])
-    return out
-
-
-@numba.njit(cache=True, inline="always")
-def _mv6(A, x):
-    out = np.zeros(6)
-    for i in range(6):
-        total = 0.0
-        for j in range(6):
-            total += A[i, j] * x[j]
-        out[i] = total
-    return out
-
-
-# ---------------------------------------------------------------- the algorithms
-
-
-@numba.njit(cache=True)
-def kinematics(tree, q):
-    """(R_WN (N, 3, 3), p_WN (N, 3), S (N, 6)) of every node at q (team order)."""
-    parent, kind, column, R_PF, p_PF, axis = (
-        tree.parent, tree.kind, tree.column, tree.R_PF, tree.p_PF, tree.axis
-    )  # fmt: skip
-    N = parent.shape[0]
-    R = np.empty((N, 3, 3))
-    p = np.empty((N, 3))
-    S = np.zeros((N, 6))
-    for i in range(N):
-        x = q[column[i]]
-        a = axis[i]
-        if kind[i] == REVOLUTE:  # Rodrigues: R_FM = I + sin x [a]x + (1 - cos x) [a]x^2
-            c, s = np.cos(x), np.sin(x)
-            t = 1.0 - c
-            R_FM = np.array(
-                [
-                    [c + a[0] * a[0] * t, a[0] * a[1] * t - a[2] * s, a[0] * a[2] * t + a[1] * s],
-                    [a[1] * a[0] * t + a[2] * s, c + a[1] * a[1] * t, a[1] * a[2] * t - a[0] * s],
-                    [a[2] * a[0] * t - a[1] * s, a[2] * a[1] * t + a[0] * s, c + a[2] * a[2] * t],
-                ]
-            )
-            R_PN = _mm(R_PF[i], R_FM)
-            p_PN = p_PF[i].copy()
-        else:
-            R_PN = R_PF[i].copy()
-            p_PN = p_PF[i] + _mv(R_PF[i], a * x)
-        k = parent[i]
-        if k < 0:
-            R[i] = R_PN
-            p[i] = p_PN
-        else:
-            R[i] = _mm(R[k], R_PN)
-            p[i] = p[k] + _mv(R[k], p_PN)
-        a_W = _mv(R[i], a)
-        if kind[i] == REVOLUTE:
-            S[i, :3] = a_W
-            S[i, 3:] = _cross(p[i], a_W)
-        else:
-            S[i, 3:] = a_W
-    return R, p, S
-
-
-@numba.njit(cache=True)
-def rates(tree, S, qdot):
-    """(v (N, 6), a (N, 6)): each node's spatial velocity and its bias acceleration (qddot = 0,
-    no gravity)."""
-    parent, column = tree.parent, tree.column
-    N = parent.shape[0]
-    v = np.zeros((N, 6))
-    a = np.zeros((N, 6))
-    for i in range(N):
-        k = parent[i]
-        rate = qdot[column[i]]
-        if k >= 0:
-            v[i] = v[k]
-            a[i] = a[k]
-        v[i] += S[i] * rate
-        a[i] += _cross_motion(v[i], S[i]) * rate
-    return v, a
-
-
-@numba.njit(cache=True)
-def inertias(tree, R, p, params):
-    """Y (N, 6, 6): each node's spatial inertia (its bodies', world frame, about the origin) for
-    the inertial values `params` (10 per listed body) and the fixed ones."""
-    N = tree.parent.shape[0]
-    values = np.concatenate((params.reshape((-1, INERTIAL_SIZE)), tree.fixed))
-    Y = np.zeros((N, 6, 6))
-    for b in range(values.shape[0]):
-        node = tree.body_node[b]
-        if node < 0:
-            continue
-        row = values[b]
-        mass = row[0]
-        R_WB = _mm(R[node], tree.R_NB[b])
-        c = p[node] + _mv(R[node], tree.p_NB[b]) + _mv(R_WB, row[1:4])
-        I_B = np.array(
-            [[row[4], row[7], row[8]], [row[7], row[5], row[9]], [row[8], row[9], row[6]]]
-        )
-        I_W = _mm(_mm(R_WB, I_B), R_WB.T)
-        C = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-        CCt = _mm(C, C.T)
-        for r in range(3):
-            for s in range(3):
-                Y[node, r, s] += I_W[r, s] + mass * CCt[r, s]
-                Y[node, r, 3 + s] += mass * C[r, s]
-                Y[node, 3 + r, s] += mass * C[s, r]
-            Y[node, 3 + r, 3 + r] += mass
-    return Y
-
-
 @numba.njit(cache=True)
 def mass_matrix(tree, S, Y):
     """M (n x n, team order) by the composite-rigid-body algorithm."""
-    parent, column = tree.parent, tree.column
+    parent, column = tree[_PARENT], tree[_COLUMN]
     N = parent.shape[0]
-    composite = Y.copy()
+    mass, h, I_O = Y[0].copy(), Y[1].copy(), Y[2].copy()
     for i in range(N - 1, -1, -1):
-        if parent[i] >= 0:
-            composite[parent[i]] += composite[i]
+        j = parent[i]
+        if j >= 0:
+            mass[j] += mass[i]
+            h[j] += h[i]
+            I_O[j] += I_O[i]
     M = np.zeros((N, N))
+    F = np.empty(6)
     for i in range(N):
-        F = _mv6(composite[i], S[i])
+        _apply_inertia(mass[i], h[i], I_O[i], S[i], F)
         M[column[i], column[i]] = _dot6(S[i], F)
         j = parent[i]
         while j >= 0:
@@ -343,54 +419,99 @@ def mass_matrix(tree, S, Y):
 
 @numba.njit(cache=True)
 def bias_term(tree, S, v, a, Y):
-    """h = C(q, qdot) qdot - tau_g (n, team order) by recursive Newton-Euler at qddot = 0."""
-    parent, column = tree.parent, tree.column
+    """h = C(q, qdot) qdot - tau_g (n, team order) by recursive Newton-Euler at qddot = 0:
+    f_i = Y_i (a_i - g) + v_i x* Y_i v_i, summed from the leaves."""
+    parent, column, gravity = tree[_PARENT], tree[_COLUMN], tree[_GRAVITY]
+    mass, h_, I_O = Y
     N = parent.shape[0]
-    lift = np.zeros(6)
-    lift[3:] = -tree.gravity  # the base accelerated upwards stands for gravity
     f = np.empty((N, 6))
+    lifted = np.empty(6)
+    momentum = np.empty(6)
     for i in range(N):
-        f[i] = _mv6(Y[i], a[i] + lift) + _cross_force(v[i], _mv6(Y[i], v[i]))
-    h = np.empty(N)
+        for r in range(3):
+            lifted[r] = a[i, r]
+            lifted[3 + r] = a[i, 3 + r] - gravity[r]  # the base accelerated by -g
+        _apply_inertia(mass[i], h_[i], I_O[i], lifted, f[i])
+        _apply_inertia(mass[i], h_[i], I_O[i], v[i], momentum)
+        w0, w1, w2, u0, u1, u2 = v[i, 0], v[i, 1], v[i, 2], v[i, 3], v[i, 4], v[i, 5]
+        n0, n1, n2, l0, l1, l2 = (
+            momentum[0],
+            momentum[1],
+            momentum[2],
+            momentum[3],
+            momentum[4],
+            momentum[5],
+        )
+        f[i, 0] += w1 * n2 - w2 * n1 + u1 * l2 - u2 * l1
+        f[i, 1] += w2 * n0 - w0 * n2 + u2 * l0 - u0 * l2
+        f[i, 2] += w0 * n1 - w1 * n0 + u0 * l1 - u1 * l0
+        f[i, 3] += w1 * l2 - w2 * l1
+        f[i, 4] += w2 * l0 - w0 * l2
+        f[i, 5] += w0 * l1 - w1 * l0
+    tau = np.empty(N)
     for i in range(N - 1, -1, -1):
-        h[column[i]] = _dot6(S[i], f[i])
-        if parent[i] >= 0:
-            f[parent[i]] += f[i]
-    return h
+        tau[column[i]] = _dot6(S[i], f[i])
+        j = parent[i]
+        if j >= 0:
+            for r in range(6):
+                f[j, r] += f[i, r]
+    return tau
 
 
 @numba.njit(cache=True)
 def frame_pose(tree, R, p, k):
     """(R_WF, p_WF) of frame k."""
-    node = tree.frame_node[k]
+    node, R_NF, p_NF = tree[_FRAME_NODE][k], tree[_R_NF], tree[_P_NF]
     if node < 0:
-        return tree.R_NF[k].copy(), tree.p_NF[k].copy()
-    return _mm(R[node], tree.R_NF[k]), p[node] + _mv(R[node], tree.p_NF[k])
+        return R_NF[k].copy(), p_NF[k].copy()
+    R_WF = np.empty((3, 3))
+    p_WF = np.empty(3)
+    for r in range(3):
+        p_WF[r] = (
+            p[node, r]
+            + R[node, r, 0] * p_NF[k, 0]
+            + R[node, r, 1] * p_NF[k, 1]
+            + R[node, r, 2] * p_NF[k, 2]
+        )
+        for c in range(3):
+            R_WF[r, c] = (
+                R[node, r, 0] * R_NF[k, 0, c]
+                + R[node, r, 1] * R_NF[k, 1, c]
+                + R[node, r, 2] * R_NF[k, 2, c]
+            )
+    return R_WF, p_WF
 
 
 @numba.njit(cache=True)
 def frame_jacobian(tree, S, p_WF, k):
     """(6 x n): frame k's spatial velocity Jacobian (angular; its origin's velocity), world."""
-    N = tree.parent.shape[0]
-    J = np.zeros((6, N))
-    j = tree.frame_node[k]
+    parent, column = tree[_PARENT], tree[_COLUMN]
+    J = np.zeros((6, parent.shape[0]))
+    j = tree[_FRAME_NODE][k]
     while j >= 0:
-        c = tree.column[j]
-        J[:3, c] = S[j, :3]
-        J[3:, c] = S[j, 3:] + _cross(S[j, :3], p_WF)
-        j = tree.parent[j]
+        c = column[j]
+        J[0, c], J[1, c], J[2, c] = S[j, 0], S[j, 1], S[j, 2]
+        J[3, c] = S[j, 3] + S[j, 1] * p_WF[2] - S[j, 2] * p_WF[1]
+        J[4, c] = S[j, 4] + S[j, 2] * p_WF[0] - S[j, 0] * p_WF[2]
+        J[5, c] = S[j, 5] + S[j, 0] * p_WF[1] - S[j, 1] * p_WF[0]
+        j = parent[j]
     return J
 
 
 @numba.njit(cache=True)
 def frame_bias(tree, v, a, p_WF, k):
-    """(6): frame k's bias spatial acceleration (angular; its origin's acceleration), world."""
+    """(6): frame k's bias spatial acceleration (angular; its origin's acceleration), world:
+    (alpha, a_O + alpha x p + omega x v_F), v_F = v_O + omega x p."""
     out = np.zeros(6)
-    node = tree.frame_node[k]
+    node = tree[_FRAME_NODE][k]
     if node < 0:
         return out
-    omega, alpha = v[node, :3], a[node, :3]
-    v_F = v[node, 3:] + _cross(omega, p_WF)
-    out[:3] = alpha
-    out[3:] = a[node, 3:] + _cross(alpha, p_WF) + _cross(omega, v_F)
+    w, al, p_ = v[node, :3], a[node, :3], p_WF
+    vf0 = v[node, 3] + w[1] * p_[2] - w[2] * p_[1]
+    vf1 = v[node, 4] + w[2] * p_[0] - w[0] * p_[2]
+    vf2 = v[node, 5] + w[0] * p_[1] - w[1] * p_[0]
+    out[0], out[1], out[2] = al[0], al[1], al[2]
+    out[3] = a[node, 3] + al[1] * p_[2] - al[2] * p_[1] + w[1] * vf2 - w[2] * vf1
+    out[4] = a[node, 4] + al[2] * p_[0] - al[0] * p_[2] + w[2] * vf0 - w[0] * vf2
+    out[5] = a[node, 5] + al[0] * p_[1] - al[1] * p_[0] + w[0] * vf1 - w[1] * vf0
     return out
