@@ -8,7 +8,8 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --floor         # + what the framework alone costs
     .venv/bin/python scripts/benchmark.py --accuracy 20   # + mu against a 10x smaller step
     .venv/bin/python scripts/benchmark.py --end-to-end 20 # only: the whole run vs plain numpy
-    .venv/bin/python scripts/benchmark.py --spatial 5     # only: two 6-joint arms in 3D
+    .venv/bin/python scripts/benchmark.py --spatial 5     # only: two 6-joint arms in 3D,
+                                                          # before and compiled, three-arms
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -52,11 +53,12 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from mm_drake import closed_chain
+from mm_drake import closed_chain, spatial
 from mm_drake import compensator as compensator_module
 from mm_drake.compensator import NeuralCompensator
 from mm_drake.config import load_config
 from mm_drake.results import ResultsDirectory
+from mm_drake.spatial_calculator import CalculatorTeam
 from mm_drake.trials import TrialRunner, run_experiment
 
 SYSTEMS = ("plant", "controller", "compensator", "estimator", "reference")
@@ -386,19 +388,12 @@ def benchmark(
 # ---------------------------------------------------------------- --spatial
 
 
-def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
-    """The spatial-pair config (two 6-joint arms from arm6.urdf holding a box, mm_drake.spatial):
-    µs per evaluation of the team's calculations and of each system, s per trial."""
-    config = load_config("spatial-pair", overrides)
-    team = config.team()
-    runner = TrialRunner(config)
-    s = config.simulation
-    print(f"--- spatial-pair {' '.join(overrides)}".rstrip())
-    print(
-        f"    {team.sizes.joints} joints, {team.sizes.constraints} constraints, network "
-        f"{config.network.hidden_sizes}, {s.integration_scheme} at {1e3 * s.step:g} ms, "
-        f"trial {s.trial_duration:g} s"
-    )
+def _spatial_path(config, team, label: str, trials: int, repetitions: int):
+    """Times one spatial team (a path) in the config's diagram: its calculations, each system
+    per evaluation, `trials` trials. Returns (µs per derivative evaluation, s per trial, the
+    trials' mu)."""
+    with mock.patch.object(spatial, "load_spatial_team", lambda name: team):
+        runner = TrialRunner(config)
     first = time.perf_counter()
     runner.run_trial(1)
     first = time.perf_counter() - first
@@ -412,15 +407,16 @@ def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
     guess = q + 1e-4  # Newton from a pose one step away, as the controller's warm start
     q2 = q[list(team.independent)]
     kernels = {
-        "plant_solution (M, h, J, Jdot v, KKT)": lambda: team.plant_solution(
-            q, qdot, tau, G, true, 20.0
-        ),
+        "terms (M, h, phi, J, Jdot v)": lambda: team.terms(q, qdot, true),
+        "plant_solution (+ KKT)": lambda: team.plant_solution(q, qdot, tau, G, true, 20.0),
         "manifold_model (eq. 3)": lambda: team.manifold_model(q, q2dot, nominal),
         "solve_closure (Newton, warm)": lambda: team.solve_closure(q2, guess),
         "residual_and_jacobian": lambda: team.residual_and_jacobian(q),
     }
-    for name, body in kernels.items():
-        print(f"    {name}: {1e6 * _best_per_call(lambda _, b=body: b(), repetitions):.1f} µs")
+    timed = ", ".join(
+        f"{name} {1e6 * _best_per_call(lambda _, b=body: b(), repetitions):.1f}"
+        for name, body in kernels.items()
+    )
     costs = {"diagram": diagram_cost(runner, repetitions)}
     for name in SYSTEMS:
         costs[name] = system_cost(runner, name, repetitions)
@@ -429,14 +425,64 @@ def spatial_benchmark(overrides, trials: int, repetitions: int) -> None:
         for name, cost in costs.items()
         if cost is not None and name != "diagram"
     )
-    print(f"    µs per derivative evaluation: diagram {costs['diagram']:.1f} ({parts})")
-    walls, cpu, evaluations, residual = trial_times(runner, trials)
+    walls, cpu, mus, evaluations = [], time.process_time(), [], 0
+    integrator = runner.simulator.get_integrator()
+    for p in range(1, trials + 1):
+        started = time.perf_counter()
+        log = runner.run_trial(p)
+        walls.append(time.perf_counter() - started)
+        evaluations = integrator.get_num_derivative_evaluations()
+        mus.append(log.metrics()["mu"])
+    cpu = time.process_time() - cpu
+    walls = np.array(walls)
+    print(f"    {label}:")
+    print(f"      µs per call: {timed}")
+    print(f"      µs per derivative evaluation: diagram {costs['diagram']:.1f} ({parts})")
     print(
-        f"    first trial {first:.3f} s; {trials} trials: {walls.sum():.2f} s wall "
-        f"({cpu:.2f} s CPU), {np.median(walls):.3f} s per trial (median; min "
-        f"{walls.min():.3f}), {evaluations[0]} derivative evaluations per trial, real-time "
-        f"factor {trials * s.trial_duration / walls.sum():.2f}; peak residual "
-        f"{residual:.2e}"
+        f"      first trial {first:.3f} s (compiles on a cold cache); {trials} trials: "
+        f"{walls.sum():.2f} s wall ({cpu:.2f} s CPU), {np.median(walls):.3f} s per trial "
+        f"(median; min {walls.min():.3f}), {evaluations} derivative evaluations per trial"
+    )
+    return costs["diagram"], float(np.median(walls)), np.array(mus)
+
+
+def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spatial-pair"):
+    """A spatial config (default spatial-pair: two 6-joint arms from arm6.urdf holding a box)
+    on both paths in one run: its team as it was (mm_drake.spatial_calculator: MultibodyPlant
+    from Python at each evaluation) and compiled (mm_drake.spatial_kernel), then three-arms'
+    derivative evaluation for scale. Both paths run the same trials (a warm-up trial 1, then
+    trials 1..N from the weights it learned): their mu agree as far as the problem's
+    conditioning keeps rounding differences small."""
+    config = load_config(name, overrides)
+    compiled = config.team()
+    calculator = CalculatorTeam(compiled.description)
+    s = config.simulation
+    print(f"--- {name} {' '.join(overrides)}".rstrip())
+    print(
+        f"    {compiled.sizes.joints} joints, {compiled.sizes.constraints} constraints, network "
+        f"{config.network.hidden_sizes}, {s.integration_scheme} at {1e3 * s.step:g} ms, "
+        f"trial {s.trial_duration:g} s; load average "
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores"
+    )
+    before = _spatial_path(
+        config, calculator, "MultibodyPlant from Python (before)", trials, repetitions
+    )
+    after = _spatial_path(config, compiled, "compiled (spatial_kernel)", trials, repetitions)
+    three = TrialRunner(load_config("three-arms", overrides))
+    three.run_trial(1)
+    three_cost = diagram_cost(three, repetitions)
+    three_trial = float(np.median(trial_times(three, max(trials, 1))[0]))
+    relative = np.abs(after[2] - before[2]) / np.abs(before[2]) if trials else np.zeros(1)
+    print(
+        f"    three-arms: diagram {three_cost:.1f} µs per derivative evaluation, "
+        f"{three_trial:.3f} s per trial (median)"
+    )
+    print(
+        f"    compiled / before: diagram {after[0] / before[0]:.3f}, per trial "
+        f"{after[1] / before[1]:.3f}; compiled / three-arms: diagram "
+        f"{after[0] / three_cost:.2f}; mu of {trials} trials: largest relative difference "
+        f"{relative.max():.2e} (per trial: "
+        f"{' '.join(f'{x:.1e}' for x in relative)})"
     )
 
 

@@ -23,7 +23,9 @@ LAYERS = {
         "team",
         "learning_law",
         "spatial_description",
+        "spatial_kernel",
         "spatial",
+        "spatial_calculator",
     },
     2: {"config", "named_scenarios"},
     3: {
