@@ -1,15 +1,19 @@
 """Teams of arms in 3D from URDF or SDF model files (mm_drake.spatial_description): a
-MultibodyPlant used as a calculator, the grasps' 6 constraints per holding arm, and the paper's
-equations of mm_drake.closed_chain on the arrays it gives.
+MultibodyPlant that describes them, the grasps' 6 constraints per holding arm, and the paper's
+equations of mm_drake.closed_chain, all compiled on the plant's kinematic tree.
 
-The calculator. One continuous MultibodyPlant, never simulated, holds the arms (each model
-parsed with its arm's name as prefix, its root link welded to the world at the base pose), a
-grasp frame G on each arm's last link, and the object: a body welded to the carrying arm's last
-link (grasp 0's arm, so its mass rides on that arm) with a frame T_i at each other grasp i. At
-(q, qdot), with gravity g:
+The model. One continuous MultibodyPlant, never simulated, holds the arms (each model parsed
+with its arm's name as prefix, its root link welded to the world at the base pose), a grasp
+frame G on each arm's last link, and the object: a body welded to the carrying arm's last link
+(grasp 0's arm, so its mass rides on that arm) with a frame T_i at each other grasp i. When the
+team is built, its kinematic tree, joint axes, fixed offsets and frames are read from the plant
+once (mm_drake.spatial_kernel.read_tree); every evaluation is then one compiled call on them (no
+MultibodyPlant call): at (q, qdot), with gravity g,
 
-    M = CalcMassMatrix,  h = CalcBiasTerm - CalcGravityGeneralizedForces
-    (M qddot + h = tau - J^T lambda)
+    M (composite-rigid-body algorithm), h = C(q, qdot) qdot - tau_g (recursive Newton-Euler)
+    (M qddot + h = tau - J^T lambda; MultibodyPlant's CalcMassMatrix and
+     CalcBiasTerm - CalcGravityGeneralizedForces, the oracle in tests/test_spatial_kernel.py,
+     where mm_drake.spatial_calculator keeps the team that calls them)
 
 Constraints: holder i's grasp frame G_i must coincide with T_i (6 per holder, position then
 orientation),
@@ -26,17 +30,18 @@ With w = R_WG^T (omega_T - omega_G), the relative angular velocity in G (R_GT' =
             E' = 1/2 (tr(R') I - R'), R' = [w x] R_GT
 
 (Jv, Jw the translational and angular velocity Jacobians of the frames' origins, a and alpha
-their bias accelerations: CalcJacobianSpatialVelocity, CalcBiasSpatialAcceleration). So the
-multipliers are what the object applies to each holding arm at its grasp: a force (N, world
-frame) and a moment (N m, in G) where the constraint holds. Baumgarte's stabilisation drives
+their bias accelerations: MultibodyPlant's CalcJacobianSpatialVelocity and
+CalcBiasSpatialAcceleration, computed by mm_drake.spatial_kernel). So the multipliers are
+what the object applies to each holding arm at its grasp: a force (N, world frame) and a
+moment (N m, in G) where the constraint holds. Baumgarte's stabilisation drives
 phi_o to zero like phi_p (tests/test_spatial.py).
 
 Parameters. The plant's numeric parameter (and the controller's model) is a flat vector of 10
 values per body whose inertia matters (each arm's links, then the object): mass (kg), centre of
 mass (3, body frame, m), rotational inertia about it (Ixx, Iyy, Izz, Ixy, Ixz, Iyz, body frame,
 kg m^2). The nominal model is the true one with the description's per-link mass and inertia
-factors; `parameters(payload)` adds a point mass at the object frame's origin. The team applies
-a vector with SetSpatialInertiaInBodyFrame on one calculator Context per distinct vector.
+factors; `parameters(payload)` adds a point mass at the object frame's origin. The compiled
+calls take the vector as it is; `context(params)` gives a plant Context holding it (energy).
 """
 
 from __future__ import annotations
