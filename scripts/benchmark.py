@@ -10,6 +10,7 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --end-to-end 20 # only: the whole run vs plain numpy
     .venv/bin/python scripts/benchmark.py --spatial 5     # only: two 6-joint arms in 3D,
                                                           # before and compiled, three-arms
+    .venv/bin/python scripts/benchmark.py --rounding 5    # only: spatial-pair's mu, rounding
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -486,6 +487,26 @@ def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spa
     )
 
 
+def rounding_sensitivity(overrides, trials: int, name: str = "spatial-pair") -> None:
+    """How far a spatial config's mu moves when only rounding changes: the MultibodyPlant path
+    (spatial_calculator) as it is, and with its true inertial values scaled by (1 + 1e-15),
+    the same `trials` trials from the same initial weights."""
+    config = load_config(name, [*overrides, f"trials={trials}"])
+    description = config.team().description
+    runs = []
+    for scale in (1.0, 1.0 + 1e-15):
+        team = CalculatorTeam(description)
+        team.true_parameters = team.true_parameters * scale
+        with mock.patch.object(spatial, "load_spatial_team", lambda name, t=team: t):
+            runs.append(np.array([row["mu"] for row in run_experiment(config)]))
+    relative = np.abs(runs[1] - runs[0]) / np.abs(runs[0])
+    print(f"--- rounding: {name} {' '.join(overrides)}".rstrip())
+    print(
+        f"    mu of trials 1..{trials}, the true inertial values x (1 + 1e-15) against as they "
+        f"are (MultibodyPlant path), relative: {' '.join(f'{x:.1e}' for x in relative)}"
+    )
+
+
 # ---------------------------------------------------------------- --end-to-end
 
 
@@ -720,7 +741,18 @@ def main(argv=None) -> None:
         help="instead: the spatial-pair config (two 6-joint arms in 3D): the "
         "team's calculations and each system per evaluation, N trials",
     )
+    parser.add_argument(
+        "--rounding",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: how far spatial-pair's mu over N trials moves when only rounding "
+        "changes (true inertias x (1 + 1e-15), MultibodyPlant path)",
+    )
     args = parser.parse_args(argv)
+    if args.rounding:
+        rounding_sensitivity(args.overrides, args.rounding)
+        return
     if args.spatial:
         spatial_benchmark(args.overrides, args.spatial, args.repetitions)
         return
