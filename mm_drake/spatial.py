@@ -313,8 +313,10 @@ def _controller_model(
 
 
 def _vector(a) -> np.ndarray:
-    """a as the compiled calls take it (float64, C order: one specialisation)."""
-    return np.ascontiguousarray(a, dtype=float)
+    """a as the compiled calls take it (float64, C order, writeable: one specialisation; numba
+    types a read-only array, e.g. a Drake context's state, apart)."""
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
 
 
 _matrix = _vector

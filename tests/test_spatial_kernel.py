@@ -303,13 +303,17 @@ def test_newton_failure_is_the_same_pose_error(pair):
 
 
 def test_one_compiled_specialisation_per_kernel(pair, rng):
-    """The shipped team's evaluations compile each kernel once (the types never vary)."""
+    """The shipped team's evaluations compile each kernel once (the types never vary: a list,
+    a read-only array as a Drake context's state is, all become the same)."""
     team, _ = pair
     q = team.closed_chain_pose(np.radians([10.0, 20.0, 88.0, 8.0, -12.0, 6.0]))
     x = np.concatenate([q, np.zeros(12)])
     gains = (np.full(6, 50.0), np.full(6, 15.0), np.full(6, 10.0))
     team.controller_model(x, np.zeros(30), np.zeros(12), q, team.nominal_parameters, gains)
     team.plant_outputs(x, np.zeros(12), np.zeros((12, 6)), team.true_parameters, 20.0)
+    read_only = x.copy()
+    read_only.flags.writeable = False
+    team.plant_outputs(read_only, np.zeros(12), np.zeros((12, 6)), team.true_parameters, 20.0)
     team.terms(q, np.zeros(12), list(team.true_parameters))  # a list: converted, same types
     counts = {}
     for module in (spatial_kernel, spatial):
@@ -322,4 +326,5 @@ def test_one_compiled_specialisation_per_kernel(pair, rng):
         "mm_drake.spatial._controller_model" in used
         and "mm_drake.spatial_kernel.kinematics" in used
     )
-    assert all(c == 1 for c in used.values()), used
+    twice = {k: c for k, c in used.items() if c > 1}
+    assert not twice, twice
