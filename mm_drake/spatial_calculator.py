@@ -27,12 +27,18 @@ _KV = JacobianWrtVariable.kV
 _ZERO = np.zeros(3)
 
 
+def _array(a) -> np.ndarray:
+    """A copy as the compiled path passes its arrays (float64, C order, writeable): the grasp
+    rows it shares with that path then compile once."""
+    return np.array(a, dtype=float, order="C")
+
+
 class CalculatorTeam(SpatialTeam):
     """SpatialTeam with M, h, the grasp frames' poses, Jacobians and bias accelerations from
     MultibodyPlant at every evaluation (see the module's docstring)."""
 
     def _columns(self, A):
-        return np.ascontiguousarray(A if self._identity else A[..., self._order])
+        return _array(A if self._identity else A[..., self._order])
 
     def _grasp_kinematics(self, context):
         """(phi (m), J (m x n, team order), per holder (R_WT, R_WG, J_T, J_G))."""
@@ -41,16 +47,15 @@ class CalculatorTeam(SpatialTeam):
         phi, J, parts = np.empty(m), np.empty((m, n)), []
         for i, (T, G) in enumerate(zip(self.model.targets, self._grasps)):
             X_WT, X_WG = T.CalcPoseInWorld(context), G.CalcPoseInWorld(context)
-            R_WT, R_WG = X_WT.rotation().matrix(), X_WG.rotation().matrix()
+            R_WT, R_WG = _array(X_WT.rotation().matrix()), _array(X_WG.rotation().matrix())
             J_T = self._columns(
                 plant.CalcJacobianSpatialVelocity(context, _KV, T, _ZERO, world, world)
             )
             J_G = self._columns(
                 plant.CalcJacobianSpatialVelocity(context, _KV, G, _ZERO, world, world)
             )
-            grasp_rows(
-                R_WT, R_WG, X_WT.translation(), X_WG.translation(), J_T, J_G, phi, J, GRASP_ROWS * i
-            )
+            p_WT, p_WG = _array(X_WT.translation()), _array(X_WG.translation())
+            grasp_rows(R_WT, R_WG, p_WT, p_WG, J_T, J_G, phi, J, GRASP_ROWS * i)
             parts.append((R_WT, R_WG, J_T, J_G))
         return phi, J, parts
 
@@ -63,9 +68,8 @@ class CalculatorTeam(SpatialTeam):
         ):
             a_T = plant.CalcBiasSpatialAcceleration(context, _KV, T, _ZERO, world, world)
             a_G = plant.CalcBiasSpatialAcceleration(context, _KV, G, _ZERO, world, world)
-            grasp_bias_rows(
-                R_WT, R_WG, J_T, J_G, qdot, a_T.get_coeffs(), a_G.get_coeffs(), jdq, GRASP_ROWS * i
-            )
+            a_T, a_G = _array(a_T.get_coeffs()), _array(a_G.get_coeffs())
+            grasp_bias_rows(R_WT, R_WG, J_T, J_G, _array(qdot), a_T, a_G, jdq, GRASP_ROWS * i)
         return jdq
 
     def _dynamics(self, context):
