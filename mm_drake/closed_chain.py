@@ -70,6 +70,18 @@ def solve(A, b):
 
 
 @numba.njit(cache=True)
+def dependent_step(J, phi, dependent):
+    """Newton's step delta with J1 delta = phi, J1 = J[:, dependent] (solve): the `solve` of
+    team_base.newton_method for the compiled teams."""
+    m = dependent.shape[0]
+    J1 = np.empty((m, m))
+    for r in range(m):
+        for c in range(m):
+            J1[r, c] = J[r, dependent[c]]
+    return solve(J1, phi)
+
+
+@numba.njit(cache=True)
 def kkt_solution(M, h, J, jdq, phi, qdot, tau, G, a):
     """(qddot, lambda) of the constrained dynamics with the force law tau_ff - G lambda folded
     in and Baumgarte stabilisation at the rate a (1/s), as one vector (n + m)."""

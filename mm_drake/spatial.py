@@ -1,15 +1,19 @@
 """Teams of arms in 3D from URDF or SDF model files (mm_drake.spatial_description): a
-MultibodyPlant used as a calculator, the grasps' 6 constraints per holding arm, and the paper's
-equations of mm_drake.closed_chain on the arrays it gives.
+MultibodyPlant that describes them, the grasps' 6 constraints per holding arm, and the paper's
+equations of mm_drake.closed_chain, all compiled on the plant's kinematic tree.
 
-The calculator. One continuous MultibodyPlant, never simulated, holds the arms (each model
-parsed with its arm's name as prefix, its root link welded to the world at the base pose), a
-grasp frame G on each arm's last link, and the object: a body welded to the carrying arm's last
-link (grasp 0's arm, so its mass rides on that arm) with a frame T_i at each other grasp i. At
-(q, qdot), with gravity g:
+The model. One continuous MultibodyPlant, never simulated, holds the arms (each model parsed
+with its arm's name as prefix, its root link welded to the world at the base pose), a grasp
+frame G on each arm's last link, and the object: a body welded to the carrying arm's last link
+(grasp 0's arm, so its mass rides on that arm) with a frame T_i at each other grasp i. When the
+team is built, its kinematic tree, joint axes, fixed offsets and frames are read from the plant
+once (mm_drake.spatial_kernel.read_tree); every evaluation is then one compiled call on them (no
+MultibodyPlant call): at (q, qdot), with gravity g,
 
-    M = CalcMassMatrix,  h = CalcBiasTerm - CalcGravityGeneralizedForces
-    (M qddot + h = tau - J^T lambda)
+    M (composite-rigid-body algorithm), h = C(q, qdot) qdot - tau_g (recursive Newton-Euler)
+    (M qddot + h = tau - J^T lambda; MultibodyPlant's CalcMassMatrix and
+     CalcBiasTerm - CalcGravityGeneralizedForces, the oracle in tests/test_spatial_kernel.py,
+     where mm_drake.spatial_calculator keeps the team that calls them)
 
 Constraints: holder i's grasp frame G_i must coincide with T_i (6 per holder, position then
 orientation),
@@ -26,17 +30,18 @@ With w = R_WG^T (omega_T - omega_G), the relative angular velocity in G (R_GT' =
             E' = 1/2 (tr(R') I - R'), R' = [w x] R_GT
 
 (Jv, Jw the translational and angular velocity Jacobians of the frames' origins, a and alpha
-their bias accelerations: CalcJacobianSpatialVelocity, CalcBiasSpatialAcceleration). So the
-multipliers are what the object applies to each holding arm at its grasp: a force (N, world
-frame) and a moment (N m, in G) where the constraint holds. Baumgarte's stabilisation drives
+their bias accelerations: MultibodyPlant's CalcJacobianSpatialVelocity and
+CalcBiasSpatialAcceleration, computed by mm_drake.spatial_kernel). So the multipliers are
+what the object applies to each holding arm at its grasp: a force (N, world frame) and a
+moment (N m, in G) where the constraint holds. Baumgarte's stabilisation drives
 phi_o to zero like phi_p (tests/test_spatial.py).
 
 Parameters. The plant's numeric parameter (and the controller's model) is a flat vector of 10
 values per body whose inertia matters (each arm's links, then the object): mass (kg), centre of
 mass (3, body frame, m), rotational inertia about it (Ixx, Iyy, Izz, Ixy, Ixz, Iyz, body frame,
 kg m^2). The nominal model is the true one with the description's per-link mass and inertia
-factors; `parameters(payload)` adds a point mass at the object frame's origin. The team applies
-a vector with SetSpatialInertiaInBodyFrame on one calculator Context per distinct vector.
+factors; `parameters(payload)` adds a point mass at the object frame's origin. The compiled
+calls take the vector as it is; `context(params)` gives a plant Context holding it (energy).
 """
 
 from __future__ import annotations
@@ -51,7 +56,6 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
-    JacobianWrtVariable,
     RotationalInertia,
     SpatialInertia,
     UnitInertia,
@@ -66,12 +70,26 @@ from .spatial_description import (
     SpatialDescription,
     load_spatial_description,
 )
-from .team_base import NewtonTeam, newton_method, shown_degrees
+from .spatial_kernel import (
+    TreeError,
+    bias_term,
+    frame_bias,
+    frame_jacobian,
+    frame_pose,
+    inertial_values,
+    inertias,
+    kinematics,
+    mass_matrix,
+    pack,
+    rates,
+    read_tree,
+    unpack,
+)
+from .team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, NewtonTeam, newton_method, shown_degrees
 
 INERTIAL_SIZE = 10  # per body: mass, com (3), central inertia (6)
 GRASP_ROWS = 6  # per holding arm: position (3), orientation (3)
 OBJECT_RGBA = np.array([0.35, 0.35, 0.35, 1.0])
-_KV = JacobianWrtVariable.kV
 _ZERO = np.zeros(3)
 
 
@@ -91,37 +109,224 @@ def orientation_rate_matrix(R) -> np.ndarray:
     return E
 
 
-@numba.njit(cache=True)
-def _skew(w) -> np.ndarray:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+@numba.njit(cache=True, inline="always")
+def _relative_rotation(R_WT, R_WG, R_GT, E):
+    """Writes R_GT = R_WG^T R_WT and E(R_GT) (loops: numba's @ on 3x3 goes through BLAS)."""
+    for r in range(3):
+        for c in range(3):
+            R_GT[r, c] = R_WG[0, r] * R_WT[0, c] + R_WG[1, r] * R_WT[1, c] + R_WG[2, r] * R_WT[2, c]
+    half_trace = 0.5 * (R_GT[0, 0] + R_GT[1, 1] + R_GT[2, 2])
+    for r in range(3):
+        for c in range(3):
+            E[r, c] = (half_trace if r == c else 0.0) - 0.5 * R_GT[r, c]
 
 
 @numba.njit(cache=True)
 def grasp_rows(R_WT, R_WG, p_WT, p_WG, J_T, J_G, phi, J, row):
     """Writes one holder's phi (6) and J (6 x n) into phi[row:], J[row:] from the poses and
-    the spatial velocity Jacobians (rows: angular, then translational) of T and G."""
-    R_GT = R_WG.T @ R_WT
-    E = orientation_rate_matrix(R_GT)
-    phi[row : row + 3] = p_WT - p_WG
-    phi[row + 3 : row + 6] = orientation_error(R_GT)
-    J[row : row + 3] = J_T[3:] - J_G[3:]
-    J[row + 3 : row + 6] = E @ (R_WG.T @ (J_T[:3] - J_G[:3]))
+    the spatial velocity Jacobians (rows: angular, then translational) of T and G:
+    J_p = Jv_T - Jv_G, J_o = E R_WG^T (Jw_T - Jw_G)."""
+    R_GT, E, B = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+    _relative_rotation(R_WT, R_WG, R_GT, E)
+    phi[row + 3] = 0.5 * (R_GT[2, 1] - R_GT[1, 2])  # e(R_GT)
+    phi[row + 4] = 0.5 * (R_GT[0, 2] - R_GT[2, 0])
+    phi[row + 5] = 0.5 * (R_GT[1, 0] - R_GT[0, 1])
+    for r in range(3):
+        phi[row + r] = p_WT[r] - p_WG[r]
+        for k in range(3):  # B = E R_WG^T
+            B[r, k] = E[r, 0] * R_WG[k, 0] + E[r, 1] * R_WG[k, 1] + E[r, 2] * R_WG[k, 2]
+    for c in range(J.shape[1]):
+        d0, d1, d2 = J_T[0, c] - J_G[0, c], J_T[1, c] - J_G[1, c], J_T[2, c] - J_G[2, c]
+        for r in range(3):
+            J[row + r, c] = J_T[3 + r, c] - J_G[3 + r, c]
+            J[row + 3 + r, c] = B[r, 0] * d0 + B[r, 1] * d1 + B[r, 2] * d2
 
 
 @numba.njit(cache=True)
 def grasp_bias_rows(R_WT, R_WG, J_T, J_G, qdot, a_T, a_G, jdq, row):
     """Writes one holder's Jdot qdot (6) into jdq[row:], from the spatial bias accelerations
-    a_T, a_G (angular, then translational) of T and G."""
-    R_GT = R_WG.T @ R_WT
-    E = orientation_rate_matrix(R_GT)
-    omega_T = J_T[:3] @ qdot
-    omega_G = J_G[:3] @ qdot
-    relative = omega_T - omega_G
-    w = R_WG.T @ relative
-    E_dot = orientation_rate_matrix(_skew(w) @ R_GT)
-    w_dot = R_WG.T @ (a_T[:3] - a_G[:3] - np.cross(omega_G, relative))
-    jdq[row : row + 3] = a_T[3:] - a_G[3:]
-    jdq[row + 3 : row + 6] = E_dot @ w + E @ w_dot
+    a_T, a_G (angular, then translational) of T and G: p: a_T - a_G; o: E' w + E w', with
+    w = R_WG^T (omega_T - omega_G), w' = R_WG^T (alpha_T - alpha_G - omega_G x (omega_T -
+    omega_G)), E' = E([w x] R_GT) (the module's docstring)."""
+    R_GT, E, Rdot = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+    _relative_rotation(R_WT, R_WG, R_GT, E)
+    oT0 = oT1 = oT2 = oG0 = oG1 = oG2 = 0.0
+    for c in range(qdot.shape[0]):
+        oT0 += J_T[0, c] * qdot[c]
+        oT1 += J_T[1, c] * qdot[c]
+        oT2 += J_T[2, c] * qdot[c]
+        oG0 += J_G[0, c] * qdot[c]
+        oG1 += J_G[1, c] * qdot[c]
+        oG2 += J_G[2, c] * qdot[c]
+    r0, r1, r2 = oT0 - oG0, oT1 - oG1, oT2 - oG2  # omega_T - omega_G
+    t0 = a_T[0] - a_G[0] - (oG1 * r2 - oG2 * r1)
+    t1 = a_T[1] - a_G[1] - (oG2 * r0 - oG0 * r2)
+    t2 = a_T[2] - a_G[2] - (oG0 * r1 - oG1 * r0)
+    w, w_dot = np.empty(3), np.empty(3)
+    for k in range(3):
+        w[k] = R_WG[0, k] * r0 + R_WG[1, k] * r1 + R_WG[2, k] * r2
+        w_dot[k] = R_WG[0, k] * t0 + R_WG[1, k] * t1 + R_WG[2, k] * t2
+    for c in range(3):  # R' = [w x] R_GT
+        Rdot[0, c] = w[1] * R_GT[2, c] - w[2] * R_GT[1, c]
+        Rdot[1, c] = w[2] * R_GT[0, c] - w[0] * R_GT[2, c]
+        Rdot[2, c] = w[0] * R_GT[1, c] - w[1] * R_GT[0, c]
+    half_trace = 0.5 * (Rdot[0, 0] + Rdot[1, 1] + Rdot[2, 2])
+    for r in range(3):
+        total = half_trace * w[r]
+        for k in range(3):
+            total += -0.5 * Rdot[r, k] * w[k] + E[r, k] * w_dot[k]
+        jdq[row + r] = a_T[3 + r] - a_G[3 + r]
+        jdq[row + 3 + r] = total
+
+
+# ---------------------------------------------------------------- compiled on the tree
+# The team's evaluations on its mm_drake.spatial_kernel.Tree, one compiled call each. Frames
+# 2 i and 2 i + 1 of the tree are holder i's T_i and G_i.
+
+
+@numba.njit(cache=True)
+def _grasps(tree, R, p, S, m):
+    """(phi, J, R_WT, R_WG, p_WT, p_WG, J_T, J_G) at the nodes' poses (per holder: 6 rows)."""
+    n = S.shape[0]
+    holders = m // GRASP_ROWS
+    phi, J = np.empty(m), np.empty((m, n))
+    R_T, R_G = np.empty((holders, 3, 3)), np.empty((holders, 3, 3))
+    p_T, p_G = np.empty((holders, 3)), np.empty((holders, 3))
+    J_T, J_G = np.empty((holders, 6, n)), np.empty((holders, 6, n))
+    for i in range(holders):
+        R_T[i], p_T[i] = frame_pose(tree, R, p, 2 * i)
+        R_G[i], p_G[i] = frame_pose(tree, R, p, 2 * i + 1)
+        J_T[i] = frame_jacobian(tree, S, p_T[i], 2 * i)
+        J_G[i] = frame_jacobian(tree, S, p_G[i], 2 * i + 1)
+        grasp_rows(R_T[i], R_G[i], p_T[i], p_G[i], J_T[i], J_G[i], phi, J, GRASP_ROWS * i)
+    return phi, J, R_T, R_G, p_T, p_G, J_T, J_G
+
+
+@numba.njit(cache=True)
+def _grasp_bias(tree, v, a, qdot, R_T, R_G, p_T, p_G, J_T, J_G):
+    """Jdot qdot (m) from the nodes' velocities and bias accelerations."""
+    holders = R_T.shape[0]
+    jdq = np.empty(GRASP_ROWS * holders)
+    for i in range(holders):
+        a_T = frame_bias(tree, v, a, p_T[i], 2 * i)
+        a_G = frame_bias(tree, v, a, p_G[i], 2 * i + 1)
+        grasp_bias_rows(R_T[i], R_G[i], J_T[i], J_G[i], qdot, a_T, a_G, jdq, GRASP_ROWS * i)
+    return jdq
+
+
+@numba.njit(cache=True)
+def _terms(tree, q, qdot, params, m):
+    """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
+    R, p, S = kinematics(tree, q)
+    v, a = rates(tree, S, qdot)
+    Y = inertias(tree, R, p, params)
+    phi, J, R_T, R_G, p_T, p_G, J_T, J_G = _grasps(tree, R, p, S, m)
+    jdq = _grasp_bias(tree, v, a, qdot, R_T, R_G, p_T, p_G, J_T, J_G)
+    return mass_matrix(tree, S, Y), bias_term(tree, S, v, a, Y), phi, J, jdq
+
+
+@numba.njit(cache=True)
+def _plant_outputs(packed, x, tau, G, params, a):
+    tree = unpack(packed[0], packed[1])
+    n = x.shape[0] // 2
+    M, h, phi, J, jdq = _terms(tree, x[:n], x[n:], params, G.shape[1])
+    return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, a)
+
+
+@numba.njit(cache=True)
+def _residual_and_jacobian(tree, q, m):
+    R, p, S = kinematics(tree, q)
+    phi, J, _, _, _, _, _, _ = _grasps(tree, R, p, S, m)
+    return phi, J
+
+
+@numba.njit(cache=True)
+def _closure(q, data):
+    """(phi, J) at q: Newton's terms (team_base.newton_method); data = (tree, m)."""
+    tree, m = data
+    return _residual_and_jacobian(tree, q, m)
+
+
+_spatial_newton = newton_method(_closure, closed_chain.dependent_step)
+
+
+@numba.njit(cache=True)
+def _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations):
+    """(q, largest |phi| where it did not converge, converged) of Newton's method
+    (team_base.newton_method) from `guess` (SpatialTeam.solve_closure)."""
+    m = dependent.shape[0]
+    data = (tree, m)
+    q, used = _spatial_newton(q2, guess, dependent, independent, data, tolerance, iterations)
+    closed = used >= 0 and np.isfinite(q).all()
+    size = 0.0
+    if not closed:
+        phi, _ = _residual_and_jacobian(tree, q, m)
+        size = np.abs(phi).max()
+    return q, size, closed
+
+
+@numba.njit(cache=True)
+def _manifold_model(tree, q, q2dot, params, dependent, independent):
+    """(M~, h~, D, J1) of eq. (3) at a closed pose q."""
+    R, p, S = kinematics(tree, q)
+    _, J, R_T, R_G, p_T, p_G, J_T, J_G = _grasps(tree, R, p, S, dependent.shape[0])
+    qdot, D, J1 = closed_chain.manifold_velocity(J, q2dot, dependent, independent)
+    v, a = rates(tree, S, qdot)
+    Y = inertias(tree, R, p, params)
+    jdq = _grasp_bias(tree, v, a, qdot, R_T, R_G, p_T, p_G, J_T, J_G)
+    Mr, hr = closed_chain.reduced_model(
+        mass_matrix(tree, S, Y), bias_term(tree, S, v, a, Y), jdq, D, J1, dependent, independent
+    )
+    return Mr, hr, D, J1
+
+
+@numba.njit(cache=True)
+def _controller_model(
+    packed, x, r, v, guess, params, kp, kv, kf, dependent, independent, tolerance, iterations
+):
+    """(q, tau_ff, G, M~, J1, largest |phi|, converged) of SpatialTeam.controller_model."""
+    tree = unpack(packed[0], packed[1])
+    n, m = x.shape[0] // 2, dependent.shape[0]
+    q2, q2dot = x[independent], x[n + independent]
+    q, size, closed = _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations)
+    if not closed:
+        return q, np.zeros(n), np.zeros((n, m)), np.zeros((n, n)), np.zeros((m, m)), size, False
+    Mr, hr, D, J1 = _manifold_model(tree, q, q2dot, params, dependent, independent)
+    tau, G = closed_chain.controller_outputs(
+        Mr, hr, D, J1, dependent, independent, kp, kv, kf, x, r, v
+    )
+    return q, tau, G, Mr, J1, size, True
+
+
+def _vector(a) -> np.ndarray:
+    """a as the compiled calls take it (float64, C order, writeable: one specialisation; numba
+    types a read-only array, e.g. a Drake context's state, apart)."""
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
+
+
+_matrix = _vector
+
+
+@numba.njit(cache=True)
+def _call_terms(packed, q, qdot, params, m):
+    return _terms(unpack(packed[0], packed[1]), q, qdot, params, m)
+
+
+@numba.njit(cache=True)
+def _call_residual_and_jacobian(packed, q, m):
+    return _residual_and_jacobian(unpack(packed[0], packed[1]), q, m)
+
+
+@numba.njit(cache=True)
+def _call_solve_closure(packed, q2, guess, dependent, independent, tolerance, iterations):
+    tree = unpack(packed[0], packed[1])
+    return _solve_closure(tree, q2, guess, dependent, independent, tolerance, iterations)
+
+
+@numba.njit(cache=True)
+def _call_manifold_model(packed, q, q2dot, params, dependent, independent):
+    return _manifold_model(unpack(packed[0], packed[1]), q, q2dot, params, dependent, independent)
 
 
 # ---------------------------------------------------------------- the plant
@@ -245,13 +450,6 @@ def object_inertia(o) -> SpatialInertia:
     return SpatialInertia.MakeFromCentralInertia(o.mass, np.asarray(o.com, float), central)
 
 
-def inertial_values(M: SpatialInertia) -> np.ndarray:
-    """(mass, com (3), central Ixx Iyy Izz Ixy Ixz Iyz) of a spatial inertia about Bo."""
-    com = M.get_com()
-    central = M.Shift(com).CalcRotationalInertia()
-    return np.concatenate([[M.get_mass()], com, central.get_moments(), central.get_products()])
-
-
 def spatial_inertia(values) -> SpatialInertia:
     mass, com, moments, products = values[0], values[1:4], values[4:7], values[7:10]
     return SpatialInertia.MakeFromCentralInertia(
@@ -262,23 +460,12 @@ def spatial_inertia(values) -> SpatialInertia:
 # ---------------------------------------------------------------- the team
 
 
-def _closure(q, team) -> tuple:
-    """(phi, J) of `team` (a SpatialTeam) at q: Newton's kernel (team_base.newton_method)."""
-    return team.residual_and_jacobian(q)
-
-
-def _dependent_step(J, phi, dependent) -> np.ndarray:
-    """delta with J[:, dependent] delta = phi (LAPACK)."""
-    return np.linalg.solve(J[:, dependent], phi)
-
-
 class SpatialTeam(NewtonTeam):
     """A team of arms in 3D from model files: the methods PlanarTeam offers the systems
     (mm_drake.team_systems), on a MultibodyPlant calculator (see the module's docstring)."""
 
     dimension = 3
     object_label = "box"
-    _newton = staticmethod(newton_method(_closure, _dependent_step))
 
     def __init__(self, description: SpatialDescription):
         d = description
@@ -306,10 +493,16 @@ class SpatialTeam(NewtonTeam):
         self.solution_layout = solution_layout(self.sizes)
         self._independent = np.array(self.independent, np.int64)
         self._dependent = np.array(self.dependent, np.int64)
-        self._newton_data = self
         self._order = model.q_index
         self._identity = bool(np.array_equal(model.q_index, np.arange(n)))
         self._grasps = tuple(model.arms[h].grasp for h in model.holders)
+        columns = {int(position): j for j, position in enumerate(model.q_index)}
+        frames = [f for pair in zip(model.targets, self._grasps) for f in pair]
+        try:
+            self._tree = pack(read_tree(model.plant, model.bodies, frames, columns))
+        except TreeError as error:
+            raise DescriptionError(f"arms: {error}") from None
+        self._tolerance, self._iterations = float(NEWTON_TOLERANCE), int(NEWTON_ITERATIONS)
         self.start = np.radians(np.concatenate([a.start_deg for a in d.arms]))
         self._lower = model.plant.GetPositionLowerLimits()[self._order]
         self._upper = model.plant.GetPositionUpperLimits()[self._order]
@@ -414,62 +607,12 @@ class SpatialTeam(NewtonTeam):
                 context, np.concatenate([q, np.asarray(qdot, float)[order]])
             )
 
-    def _columns(self, A):
-        return np.ascontiguousarray(A if self._identity else A[..., self._order])
-
-    # ---- the grasps
-    def _grasp_kinematics(self, context):
-        """(phi (m), J (m x n, team order), per holder (R_WT, R_WG, J_T, J_G))."""
-        plant, world = self._plant, self._world
-        m, n = self.sizes.constraints, self.sizes.joints
-        phi, J, parts = np.empty(m), np.empty((m, n)), []
-        for i, (T, G) in enumerate(zip(self.model.targets, self._grasps)):
-            X_WT, X_WG = T.CalcPoseInWorld(context), G.CalcPoseInWorld(context)
-            R_WT, R_WG = X_WT.rotation().matrix(), X_WG.rotation().matrix()
-            J_T = self._columns(
-                plant.CalcJacobianSpatialVelocity(context, _KV, T, _ZERO, world, world)
-            )
-            J_G = self._columns(
-                plant.CalcJacobianSpatialVelocity(context, _KV, G, _ZERO, world, world)
-            )
-            grasp_rows(
-                R_WT, R_WG, X_WT.translation(), X_WG.translation(), J_T, J_G, phi, J, GRASP_ROWS * i
-            )
-            parts.append((R_WT, R_WG, J_T, J_G))
-        return phi, J, parts
-
-    def _grasp_bias(self, context, qdot, parts) -> np.ndarray:
-        """Jdot qdot (m) at the context's state (see the module's docstring)."""
-        plant, world = self._plant, self._world
-        jdq = np.empty(self.sizes.constraints)
-        for i, (T, G, (R_WT, R_WG, J_T, J_G)) in enumerate(
-            zip(self.model.targets, self._grasps, parts)
-        ):
-            a_T = plant.CalcBiasSpatialAcceleration(context, _KV, T, _ZERO, world, world)
-            a_G = plant.CalcBiasSpatialAcceleration(context, _KV, G, _ZERO, world, world)
-            grasp_bias_rows(
-                R_WT, R_WG, J_T, J_G, qdot, a_T.get_coeffs(), a_G.get_coeffs(), jdq, GRASP_ROWS * i
-            )
-        return jdq
-
-    def _dynamics(self, context):
-        """(M, h) in team order at the context's state."""
-        plant = self._plant
-        M = np.ascontiguousarray(plant.CalcMassMatrix(context))
-        h = plant.CalcBiasTerm(context) - plant.CalcGravityGeneralizedForces(context)
-        if self._identity:
-            return M, h
-        return M[np.ix_(self._order, self._order)], h[self._order]
-
     # ---- what the systems evaluate
     def terms(self, q, qdot, params):
         """(M, h, phi, J, Jdot qdot) at (q, qdot)."""
-        context = self.context(params)
-        qdot = np.asarray(qdot, float)
-        self._set(context, q, qdot)
-        phi, J, parts = self._grasp_kinematics(context)
-        M, h = self._dynamics(context)
-        return M, h, phi, J, self._grasp_bias(context, qdot, parts)
+        return _call_terms(
+            self._tree, _vector(q), _vector(qdot), _vector(params), self.sizes.constraints
+        )
 
     def plant_solution(self, q, qdot, tau, G, params, stabilization: float) -> np.ndarray:
         """(qddot, lambda) of the constrained dynamics (closed_chain.kkt_solution)."""
@@ -489,60 +632,37 @@ class SpatialTeam(NewtonTeam):
     def plant_outputs(self, x, tau, G, params, stabilization: float) -> np.ndarray:
         """The plant's cached solution at the state x (layout.solution_layout): qddot, lambda,
         the applied torque tau - G lambda, then the state derivative (qdot, qddot)."""
-        n = self.sizes.joints
-        x, tau, G = (np.asarray(a, float) for a in (x, tau, G))
-        M, h, phi, J, jdq = self.terms(x[:n], x[n:], params)
-        return closed_chain.plant_outputs(M, h, J, jdq, phi, x, tau, G, float(stabilization))
+        return _plant_outputs(
+            self._tree, _vector(x), _vector(tau), _matrix(G), _vector(params), float(stabilization)
+        )
 
     def controller_model(self, x, r, v, guess, params, gains):
         """(q = Q(0, q2), tau_ff, G, M~, J1) of eq. (6) at the state x and the reference r
         (layout.reference_layout), by Newton from `guess`; PoseError when the chain cannot
         close. gains: (kp, kv, kf)."""
-        n = self.sizes.joints
-        kp, kv, kf = (np.asarray(g, float) for g in gains)
-        x, r = np.asarray(x, float), np.asarray(r, float)
-        q2, q2dot = x[self._independent], x[n + self._independent]
-        q = self.solve_closure(q2, guess)
-        Mr, hr, D, J1 = self.manifold_model(q, q2dot, params)
-        tau, G = closed_chain.controller_outputs(
-            Mr,
-            hr,
-            D,
-            J1,
-            self._dependent,
-            self._independent,
-            kp,
-            kv,
-            kf,
-            x,
-            r,
-            np.asarray(v, float),
-        )
+        kp, kv, kf = (_vector(g) for g in gains)
+        x = _vector(x)
+        q, tau, G, Mr, J1, size, closed = _controller_model(
+            self._tree, x, _vector(r), _vector(v), _vector(guess), _vector(params), kp, kv, kf,
+            self._dependent, self._independent, self._tolerance, self._iterations,
+        )  # fmt: skip
+        if not closed:
+            raise self.not_closed(x[self._independent], size)
         return q, tau, G, Mr, J1
 
     def residual_and_jacobian(self, q):
         """(phi, J) at q."""
-        context = self._kinematic_context
-        self._set(context, q)
-        phi, J, _ = self._grasp_kinematics(context)
-        return phi, J
+        return _call_residual_and_jacobian(self._tree, _vector(q), self.sizes.constraints)
 
     def residual(self, q) -> np.ndarray:
         return self.residual_and_jacobian(q)[0]
 
     def manifold_model(self, q, q2dot, params):
         """(M~, h~, D, J1) of eq. (3) at a closed pose q (closed_chain.reduced_model)."""
-        context = self.context(params)
-        self._set(context, q)
-        _, J, parts = self._grasp_kinematics(context)
-        qdot, D, J1 = closed_chain.manifold_velocity(
-            J, np.asarray(q2dot, float), self._dependent, self._independent
-        )
-        self._set(context, q, qdot)
-        M, h = self._dynamics(context)
-        jdq = self._grasp_bias(context, qdot, parts)
-        Mr, hr = closed_chain.reduced_model(M, h, jdq, D, J1, self._dependent, self._independent)
-        return Mr, hr, D, J1
+        return _call_manifold_model(
+            self._tree, _vector(q), _vector(q2dot), _vector(params), self._dependent,
+            self._independent,
+        )  # fmt: skip
 
     # ---- energy (the tests' balance)
     def energy(self, q, qdot, params=None) -> tuple[float, float]:
@@ -553,14 +673,23 @@ class SpatialTeam(NewtonTeam):
 
     # ---- closing the chain
     def solve_closure(self, q2, guess=None) -> np.ndarray:
-        """NewtonTeam's Newton, with a singular dependent block J1 on the way (LinAlgError)
-        said as the pose it starts from (self.singular)."""
-        try:
-            return super().solve_closure(q2, guess)
-        except np.linalg.LinAlgError:
-            q = np.array(self.start if guess is None else guess, float)
-            q[self._independent] = q2
-            raise self.singular(q2, q) from None
+        """Q(0, q2) by Newton's method (team_base.newton_method, compiled on the tree) from
+        `guess` (n; default the start pose), each step halved until |phi| falls; PoseError when
+        it does not converge (naming a singular dependent block J1 where the start has one)."""
+        guess = self.start if guess is None else guess
+        q, size, closed = _call_solve_closure(
+            self._tree, _vector(q2), _vector(guess), self._dependent, self._independent,
+            self._tolerance, self._iterations,
+        )  # fmt: skip
+        if closed:
+            return q
+        start = np.array(guess, float)
+        start[self._independent] = q2
+        _, J = self.residual_and_jacobian(start)
+        J1 = J[:, self._dependent]
+        if not np.isfinite(J1).all() or np.linalg.matrix_rank(J1) < J1.shape[0]:
+            raise self.singular(q2, start)
+        raise self.not_closed(q2, size)
 
     def singular(self, q2, q) -> PoseError:
         """The error of a pose whose dependent block J1 is singular (e.g. all-zero angles of a
