@@ -14,6 +14,7 @@ import numpy as np
 
 from . import closed_chain
 from .dynamics import bias_entries, mass_entries
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
 from .kinematics import constraint_terms, omega_core
 
 DEPENDENT = np.array([0, 1, 2], dtype=np.int64)

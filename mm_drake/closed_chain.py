@@ -23,6 +23,8 @@ import dataclasses as dc
 import numba
 import numpy as np
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
+
 
 @dc.dataclass(frozen=True)
 class Gains:

@@ -13,6 +13,7 @@ import math
 import numba
 import numpy as np
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
 from .parameters import ModelParameters
 
 

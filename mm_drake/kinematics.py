@@ -12,6 +12,7 @@ import math
 import numba
 import numpy as np
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
 from .parameters import BASE_POSITIONS, LINK_LENGTHS
 
 _L1, _L2 = LINK_LENGTHS

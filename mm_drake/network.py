@@ -16,6 +16,8 @@ import math
 import numba
 import numpy as np
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
+
 
 @dc.dataclass(frozen=True)
 class NetworkSpec:

@@ -43,6 +43,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
+
 # The dynamic parameters of a team, flattened (the plant's numeric parameter): A (n x n, block
 # diagonal), B (n x n), Gamma (n x 2), then gravity g (2).
 

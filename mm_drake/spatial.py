@@ -60,6 +60,7 @@ from pydrake.multibody.tree import (
 
 from . import closed_chain
 from .description import DescriptionError, description_path
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
 from .kinematics import PoseError
 from .layout import Sizes, solution_layout
 from .spatial_description import (

@@ -17,6 +17,7 @@ import numpy as np
 from . import appendix_g, closed_chain, kinematics, planar
 from .description import TeamDescription, load_description
 from .dynamics import parameter_constants
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
 from .layout import PAPER, Sizes
 from .parameters import BASE_POSITIONS, TABLE_I_ESTIMATED, TABLE_I_TRUE
 from .team_base import (  # noqa: F401 (re-exported)

@@ -10,7 +10,16 @@ import pytest
 PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 
 LAYERS = {
-    0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits"},
+    0: {
+        "checks",
+        "layout",
+        "parameters",
+        "trajectory",
+        "metrics",
+        "factories",
+        "exits",
+        "kernel_cache",
+    },
     1: {
         "kinematics",
         "dynamics",
