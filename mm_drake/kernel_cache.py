@@ -66,9 +66,22 @@ def _stamped(locator: type) -> type:
     return Stamped
 
 
-def _install() -> None:
+def _locator_classes() -> list:
     impl = getattr(_caching, "CacheImpl", None) or _caching._CacheImpl  # numba < 0.61
-    classes = impl._locator_classes
+    return impl._locator_classes
+
+
+def cache_directory() -> pathlib.Path:
+    """Where numba keeps the package's kernels (every kernel module lies in one directory)."""
+    for locator in _locator_classes():
+        found = locator.from_function(kernel_digest, __file__)
+        if found is not None:
+            return pathlib.Path(found.get_cache_path())
+    raise RuntimeError(f"numba has no writable cache directory for {PACKAGE}")
+
+
+def _install() -> None:
+    classes = _locator_classes()
     if any(getattr(c, "mm_drake", False) for c in classes):
         return
     stamped = [_stamped(c) for c in classes]

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Creates or reuses ./.venv and installs mm_drake with its test extra; installs Debian's graphviz
-# and chromium-headless-shell where they are missing and apt-get can. Idempotent: a second run
-# with an unchanged pyproject.toml installs nothing.
+# and chromium-headless-shell where they are missing and apt-get can; compiles the kernels into
+# numba's cache (python -m mm_drake.precompile). Idempotent: a second run with an unchanged
+# pyproject.toml installs nothing, and with unchanged kernel modules compiles nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3.11}
@@ -32,3 +33,6 @@ if [ ${#missing[@]} -gt 0 ]; then
              "diagrams are skipped, without a browser the browser tests" >&2
     fi
 fi
+# numba's on-disk cache of the kernels the shipped teams' runs use, so that the first run loads
+# them instead of compiling them (~75 s of CPU once; returns at once while the cache is fresh)
+.venv/bin/python -m mm_drake.precompile

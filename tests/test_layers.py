@@ -58,6 +58,7 @@ LAYERS = {
         "spatial_scene",
         "docs",
         "graphviz",
+        "precompile",
     },
     7: {"cli"},
 }
