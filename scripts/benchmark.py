@@ -9,6 +9,8 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --accuracy 20   # + mu against a 10x smaller step
     .venv/bin/python scripts/benchmark.py --end-to-end 20 # only: the whole run vs plain numpy
     .venv/bin/python scripts/benchmark.py --spatial 5     # only: two 6-joint arms in 3D
+    .venv/bin/python scripts/benchmark.py --cold          # only: numba's cold start per team kind
+    .venv/bin/python scripts/benchmark.py --scale 3       # only: cost against joints and width
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -29,6 +31,14 @@ TrialRunner.__init__, TrialRunner.run_trial and ResultsDirectory.start / record;
 timed in a fresh interpreter), and next to them the plain numpy loop (mm_drake.numpy_loop: RK4
 at the same step, no Drake) for the same N trials, and the ratio. --set overrides apply to both
 loops; --widths is not used.
+
+--cold runs `mm-drake run --trials 1 --no-figures` for each team kind in a fresh interpreter
+with an empty numba cache (NUMBA_CACHE_DIR in a temporary directory), then again with the cache
+that run filled, counting the kernels numba compiles and their CPU time (its compile events);
+then `python -m mm_drake.precompile` (what scripts/setup.sh runs) into an empty cache and the
+first `mm-drake run --trials 3` after it. --scale N times N trials of generated planar pairs
+(4 to 14 joints), the shipped teams and the working config at widths 10 to 200, then a sweep of
+4 tasks with --workers 1 and 2 (mm_drake/PERFORMANCE_COLD.md shows the figures).
 """
 
 from __future__ import annotations
@@ -37,6 +47,8 @@ import argparse
 import copy
 import cProfile
 import io
+import json
+import math
 import os
 import pathlib
 import pstats
@@ -482,13 +494,13 @@ def _children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def _timed_subprocess(command, repeat: int = 1) -> tuple[float, float, str]:
+def _timed_subprocess(command, repeat: int = 1, env=None) -> tuple[float, float, str]:
     """(the smallest wall time over `repeat` runs in s, the CPU time of that run in s, the last
     run's stdout); raises on a non-zero exit with the command's stderr."""
     best, best_cpu, out = float("inf"), 0.0, ""
     for _ in range(repeat):
         started, cpu = time.perf_counter(), _children_cpu()
-        done = subprocess.run(command, check=False, capture_output=True, text=True)
+        done = subprocess.run(command, check=False, capture_output=True, text=True, env=env)
         wall = time.perf_counter() - started
         if wall < best:
             best, best_cpu = wall, _children_cpu() - cpu
@@ -613,6 +625,306 @@ def end_to_end(overrides, trials: int) -> None:
     )
 
 
+# ---------------------------------------------------------------- --cold
+
+COLD_CONFIGS = ("working", "three-arms", "spatial-pair")
+
+# Runs `mm-drake ARGS` (mm_drake.cli.main) in this fresh interpreter with a listener on numba's
+# compile events, then writes to argv[1] (JSON): the CPU time of the top-level compiles, the
+# kernels compiled (every nested compile counted), the own compile CPU of the costliest ones and
+# the command's exit code.
+_COLD_PROBE = """
+import json, sys, time
+from numba.core import event
+stack, own, count = [], {}, 0
+class Listener(event.Listener):
+    def on_start(self, ev):
+        f = ev.data["dispatcher"].py_func
+        stack.append([f"{f.__module__}.{f.__qualname__}", time.process_time(), 0.0])
+    def on_end(self, ev):
+        global count
+        name, started, nested = stack.pop()
+        spent = time.process_time() - started
+        own[name] = own.get(name, 0.0) + spent - nested
+        count += 1
+        if stack:
+            stack[-1][2] += spent
+event.register("numba:compile", Listener())
+from mm_drake.cli import main
+code = main(sys.argv[2:])
+top = sorted(own.items(), key=lambda item: -item[1])
+with open(sys.argv[1], "w") as out:
+    json.dump({"compile_cpu": sum(own.values()), "compiled": count, "top": top[:6],
+               "code": code}, out)
+"""
+
+
+def _probe_run(args, cache: str, tmp: pathlib.Path, label: str) -> dict:
+    """`mm-drake ARGS` in a fresh interpreter with NUMBA_CACHE_DIR=cache: wall and CPU time
+    (s), trial 1's own time (as the command prints it) and _COLD_PROBE's figures."""
+    report = tmp / f"{label}.json"
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    started, cpu = time.perf_counter(), _children_cpu()
+    done = subprocess.run(
+        [sys.executable, "-c", _COLD_PROBE, str(report), *map(str, args)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    wall, cpu = time.perf_counter() - started, _children_cpu() - cpu
+    if done.returncode or not report.exists():
+        raise SystemExit(f"benchmark: mm-drake {' '.join(map(str, args))}: {done.stderr.strip()}")
+    figures = json.loads(report.read_text())
+    first = re.search(r"trial +1/\d+ .*\(([\d.]+) s\)", done.stdout)
+    return {**figures, "wall": wall, "cpu": cpu, "first": float(first.group(1)) if first else 0}
+
+
+def _cold_row(label: str, run: dict) -> str:
+    top = ", ".join(f"{name.split('.', 1)[1]} {spent:.1f}" for name, spent in run["top"][:4])
+    return (
+        f"    {label}: {run['wall']:.1f} s wall, {run['cpu']:.1f} s CPU (trial 1 "
+        f"{run['first']:.2f} s); {run['compiled']} kernels compiled in "
+        f"{run['compile_cpu']:.1f} s CPU" + (f" (most: {top})" if top else "")
+    )
+
+
+def _import_costs() -> str:
+    """The start-up pieces, each the best of 2 fresh interpreters: s of wall time."""
+    pieces = {
+        "python": "pass",
+        "numba": "import numba",
+        "pydrake (systems, multibody)": "import pydrake.systems.framework, pydrake.multibody.plant",
+        "torch (not imported by a run)": "import torch",
+        "mm_drake's run path": _IMPORTS.split("; ", 1)[1].rsplit("; print", 1)[0],
+    }
+    costs = []
+    for name, code in pieces.items():
+        wall = _timed_subprocess([sys.executable, "-c", code], repeat=2)[0]
+        costs.append(f"{name} {wall:.2f}")
+    return ", ".join(costs)
+
+
+def cold_start(configs) -> None:
+    """Per team kind: `mm-drake run --trials 1 --no-figures` with an empty numba cache, then
+    again with the cache it filled; then what scripts/setup.sh does (python -m
+    mm_drake.precompile into an empty cache) and the first `mm-drake run --trials 3` after
+    it."""
+    print(
+        f"--- cold start: load average (1, 5, 15 min) "
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores (a shared "
+        "machine: CPU time is the steadier figure)"
+    )
+    print(f"    start-up imports, s wall: {_import_costs()}")
+    with tempfile.TemporaryDirectory(prefix="mm_drake_cold_") as tmp:
+        tmp = pathlib.Path(tmp)
+        for name in configs:
+            cache = tempfile.mkdtemp(dir=tmp, prefix="numba_")
+            args = ["run", "--config", name, "--trials", "1", "--no-figures", "--quiet"]
+            print(f"--- {name}: mm-drake {' '.join(args)} --out DIR")
+            cold = _probe_run([*args, "--out", tmp / f"{name}-cold"], cache, tmp, f"{name}-c")
+            print(_cold_row("empty numba cache", cold))
+            warm = _probe_run([*args, "--out", tmp / f"{name}-warm"], cache, tmp, f"{name}-w")
+            print(_cold_row("again, with that cache", warm))
+        cache = tempfile.mkdtemp(dir=tmp, prefix="numba_")
+        print("--- after the set-up: python -m mm_drake.precompile into an empty cache, then")
+        print("    mm-drake run --trials 3 --out DIR")
+        wall, cpu, out = _timed_subprocess(
+            [sys.executable, "-m", "mm_drake.precompile"],
+            env={**os.environ, "NUMBA_CACHE_DIR": cache},
+        )
+        print(f"    precompile: {wall:.1f} s wall, {cpu:.1f} s CPU")
+        for line in out.splitlines():
+            print(f"      {line}")
+        first = _probe_run(["run", "--trials", "3", "--out", tmp / "first"], cache, tmp, "first")
+        print(_cold_row("the first run", first))
+
+
+# ---------------------------------------------------------------- --scale
+
+
+def _chain_angles(links: int) -> list[float]:
+    """A bent start pose whose joint angles sum to 90 deg (the tip points up)."""
+    angles = [60.0] + [35.0 * (-1) ** j for j in range(links - 1)]
+    angles[-1] += 90.0 - sum(angles)
+    return angles
+
+
+def _tip(base, angles, length):
+    x, y, theta = base[0], base[1], 0.0
+    for angle in angles:
+        theta += math.radians(angle)
+        x, y = x + length * math.cos(theta), y + length * math.sin(theta)
+    return x, y
+
+
+def planar_pair(links_left: int, links_right: int) -> dict:
+    """A planar description of two arms (links_left + links_right joints, each arm 1.2 m long)
+    holding a 0.6 m bar at right angles, closed at its start pose; the first n - 3 joints are
+    independent."""
+    half = 0.3
+    arms = []
+    left_base = [-0.6, 0.0]
+    for name, links, base in (("left", links_left, left_base), ("right", links_right, None)):
+        angles, length = _chain_angles(links), 1.2 / links
+        if base is None:  # its tip at the bar's right end: 2 * half right of the left tip
+            tip = _tip(left_base, _chain_angles(links_left), 1.2 / links_left)
+            reach = _tip([0.0, 0.0], angles, length)
+            base = [tip[0] + 2 * half - reach[0], tip[1] - reach[1]]
+        link = {"length": length, "mass": 2.0 / links, "com": [length / 2, 0.0]}
+        arms.append(
+            {
+                "name": name,
+                "base": base,
+                "start_deg": angles,
+                "links": [{**link, "inertia": link["mass"] * length**2 / 12}] * links,
+            }
+        )
+    n = links_left + links_right
+    joints = [f"left.{j}" for j in range(links_left)] + [f"right.{j}" for j in range(links_right)]
+    return {
+        "name": f"pair-{links_left}+{links_right}",
+        "arms": arms,
+        "object": {
+            "mass": 0.5,
+            "inertia": 0.015,
+            "grasps": [
+                {"arm": "left", "position": [-half, 0.0], "angle_deg": 90.0},
+                {"arm": "right", "position": [half, 0.0], "angle_deg": 90.0},
+            ],
+        },
+        "independent": joints[: n - 3],
+    }
+
+
+def _pair_config(description: dict, path: pathlib.Path) -> pathlib.Path:
+    """A config for the description (saved beside it): three-arms' settings sized to it, the
+    first two independent joints moving by 5 and -5 deg in the trial."""
+    import yaml
+
+    team = path.with_suffix(".team.yaml")
+    team.write_text(yaml.safe_dump(description))
+    start = [a for arm in description["arms"] for a in arm["start_deg"]]
+    k, n = len(description["independent"]), len(start)
+    config = {
+        "base": "three-arms",
+        "system": str(team),
+        "gains": {"kp": [50.0] * k, "kv": [15.0] * k, "kf": [10.0] * 3},
+        "trajectory": {
+            "q2_initial_deg": start[:k],
+            "q2_final_deg": [a + (5.0, -5.0)[j] if j < 2 else a for j, a in enumerate(start[:k])],
+            "lambda_initial": [0.0] * 3,
+            "lambda_final": [5.0, 0.0, 0.0],
+        },
+        "network": {"output_scale": [5.0] * n},
+    }
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def _trial_cost(config, trials: int, repetitions: int) -> tuple:
+    """(joints n, constraints m, independent k, weights, µs per derivative evaluation, median
+    s per trial) after a warm-up trial."""
+    runner = TrialRunner(config)
+    runner.run_trial(1)
+    cost = diagram_cost(runner, repetitions)
+    walls = trial_times(runner, trials)[0]
+    sizes = runner.team.sizes
+    weights = runner.weights().size if isinstance(runner.compensator, NeuralCompensator) else 0
+    return sizes.joints, sizes.constraints, sizes.independent, weights, cost, np.median(walls)
+
+
+def _scale_row(label, figures) -> str:
+    n, m, k, weights, cost, per_trial = figures
+    return (
+        f"    {label:<28} n {n:2d}, m {m:2d}, k {k:2d}, {weights:5d} weights: "
+        f"{cost:6.1f} µs per derivative evaluation, {per_trial:.3f} s per trial"
+    )
+
+
+def _sweep_speedup(trials: int, tmp: pathlib.Path) -> None:
+    sweep = tmp / "sweep.yaml"
+    sweep.write_text(
+        f"trials: {trials}\n"
+        "variants:\n  - {name: working, config: working}\n"
+        "grid:\n  network.learning_rate: [0.002, 0.004, 0.008, 0.016]\n"
+    )
+    command = pathlib.Path(sys.executable).with_name("mm-drake")
+    print(f"--- sweeps: 4 tasks of {trials} trials of working (a grid of learning rates)")
+    walls = {}
+    for workers in (1, 2):
+        wall, cpu, _ = _timed_subprocess(
+            [command, "sweep", sweep, "--out", tmp / f"w{workers}", "--workers", str(workers)]
+        )
+        walls[workers] = wall
+        print(
+            f"    mm-drake sweep FILE --out DIR --workers {workers}: {wall:.1f} s wall "
+            f"({cpu:.1f} s CPU of its processes); load average {os.getloadavg()[0]:.2f}"
+        )
+    print(f"    speed-up from 1 to 2 workers: {walls[1] / walls[2]:.2f}")
+
+
+SCALE_PAIRS = ((2, 2), (3, 2), (5, 4), (6, 6), (7, 7))
+SCALE_WIDTHS = (10, 20, 50, 100, 200)
+
+
+def scale(overrides, trials: int, repetitions: int, sweep: bool = True) -> None:
+    """Cost of one trial against the joint count (generated two-arm planar teams, the spatial
+    pair) and against the network's width (working), then a small sweep with 1 and 2 workers."""
+    print(
+        f"--- scale: median of {trials} trials after a warm-up trial; load average "
+        f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+    )
+    with tempfile.TemporaryDirectory(prefix="mm_drake_scale_") as tmp:
+        tmp = pathlib.Path(tmp)
+        print("    joints (planar pairs from generated descriptions; the spatial pair):")
+        for left, right in SCALE_PAIRS:
+            path = _pair_config(planar_pair(left, right), tmp / f"pair-{left}-{right}.yaml")
+            config = load_config(str(path), overrides)
+            print(
+                _scale_row(f"planar pair {left}+{right}", _trial_cost(config, trials, repetitions))
+            )
+        for name in ("working", "three-arms", "spatial-pair"):
+            config = load_config(name, overrides)
+            print(_scale_row(name, _trial_cost(config, trials, repetitions)))
+        print("    width (working, network.hidden_sizes=[w, w]):")
+        for width in SCALE_WIDTHS:
+            config = load_config(
+                "working", [*overrides, f"network.hidden_sizes=[{width}, {width}]"]
+            )
+            print(_scale_row(f"w = {width}", _trial_cost(config, trials, repetitions)))
+        if sweep:
+            _sweep_speedup(trials, tmp)
+
+
+def add_cold_and_scale_arguments(parser) -> None:
+    parser.add_argument(
+        "--cold",
+        action="store_true",
+        help="instead: per team kind (--config, default working, three-arms, spatial-pair) "
+        "`mm-drake run --trials 1` from an empty numba cache and again from the cache it "
+        "filled; then the set-up's precompile and the first `mm-drake run --trials 3` after it",
+    )
+    parser.add_argument(
+        "--scale",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: s per trial (median of N) against the joint count and the network's "
+        "width, and a small sweep with 1 and 2 workers",
+    )
+    parser.add_argument("--no-sweep", action="store_true", help="--scale without the sweep")
+
+
+def cold_and_scale(args) -> bool:
+    """Runs --cold or --scale when asked; True when it did."""
+    if args.cold:
+        cold_start(args.config or COLD_CONFIGS)
+    elif args.scale:
+        scale(args.overrides, args.scale, args.repetitions, sweep=not args.no_sweep)
+    return bool(args.cold or args.scale)
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -674,7 +986,10 @@ def main(argv=None) -> None:
         help="instead: the spatial-pair config (two 6-joint arms in 3D): the "
         "team's calculations and each system per evaluation, N trials",
     )
+    add_cold_and_scale_arguments(parser)
     args = parser.parse_args(argv)
+    if cold_and_scale(args):
+        return
     if args.spatial:
         spatial_benchmark(args.overrides, args.spatial, args.repetitions)
         return
