@@ -660,10 +660,10 @@ with open(sys.argv[1], "w") as out:
 
 
 def _probe_run(args, cache: str, tmp: pathlib.Path, label: str) -> dict:
-    """`mm-drake ARGS` in a fresh interpreter with NUMBA_CACHE_DIR=cache: wall and CPU time
+    """`mm-drake ARGS` in a fresh interpreter (NUMBA_CACHE_DIR=cache if given): wall and CPU time
     (s), trial 1's own time (as the command prints it) and _COLD_PROBE's figures."""
     report = tmp / f"{label}.json"
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    env = {**os.environ, **({"NUMBA_CACHE_DIR": cache} if cache else {})}
     started, cpu = time.perf_counter(), _children_cpu()
     done = subprocess.run(
         [sys.executable, "-c", _COLD_PROBE, str(report), *map(str, args)],

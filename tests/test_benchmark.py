@@ -6,6 +6,7 @@ import pathlib
 import re
 import runpy
 
+import numpy as np
 import pytest
 
 SCRIPT = pathlib.Path(__file__).parents[1] / "scripts" / "benchmark.py"
@@ -31,3 +32,21 @@ def test_the_spatial_benchmark_runs(benchmark, capsys):
     benchmark["main"](["--spatial", "1", "--repetitions", "2"])
     out = capsys.readouterr().out
     assert "manifold_model (eq. 3)" in out and "per derivative evaluation" in out, out
+
+
+def test_the_scale_teams_are_valid_closed_planar_pairs(benchmark, tmp_path):
+    """--scale's generated descriptions: n = left + right joints, 3 constraints, closed at the
+    start pose, accepted by the config's checks (a reachable path)."""
+    for left, right in benchmark["SCALE_PAIRS"]:
+        description = benchmark["planar_pair"](left, right)
+        path = benchmark["_pair_config"](description, tmp_path / f"pair-{left}-{right}.yaml")
+        team = benchmark["load_config"](str(path), []).team()
+        assert (team.sizes.joints, team.sizes.constraints) == (left + right, 3)
+        assert np.abs(team.residual(team.start)).max() < 1e-12
+
+
+def test_the_cold_probe_reports_a_command(benchmark, tmp_path):
+    """--cold's probe runs the command in a fresh interpreter and reads numba's compile events
+    (nothing is compiled for --version)."""
+    run = benchmark["_probe_run"](["--version"], None, tmp_path, "version")
+    assert run["code"] == 0 and run["compiled"] == 0 and run["wall"] > 0, run
