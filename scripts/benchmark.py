@@ -690,13 +690,14 @@ def _cold_row(label: str, run: dict) -> str:
 
 
 def _import_costs() -> str:
-    """The start-up pieces, each the best of 2 fresh interpreters: s of wall time."""
+    """The start-up pieces, each the best of 2 fresh interpreters (its start included): s of
+    wall time."""
     pieces = {
         "python": "pass",
         "numba": "import numba",
         "pydrake (systems, multibody)": "import pydrake.systems.framework, pydrake.multibody.plant",
         "torch (not imported by a run)": "import torch",
-        "mm_drake's run path": _IMPORTS.split("; ", 1)[1].rsplit("; print", 1)[0],
+        "mm_drake's run path": "import mm_drake.cli, mm_drake.config, mm_drake.trials",
     }
     costs = []
     for name, code in pieces.items():
