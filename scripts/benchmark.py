@@ -661,7 +661,7 @@ with open(sys.argv[1], "w") as out:
 
 def _probe_run(args, cache: str, tmp: pathlib.Path, label: str) -> dict:
     """`mm-drake ARGS` in a fresh interpreter (NUMBA_CACHE_DIR=cache if given): wall and CPU time
-    (s), trial 1's own time (as the command prints it) and _COLD_PROBE's figures."""
+    (s) and _COLD_PROBE's figures."""
     report = tmp / f"{label}.json"
     env = {**os.environ, **({"NUMBA_CACHE_DIR": cache} if cache else {})}
     started, cpu = time.perf_counter(), _children_cpu()
@@ -675,16 +675,14 @@ def _probe_run(args, cache: str, tmp: pathlib.Path, label: str) -> dict:
     wall, cpu = time.perf_counter() - started, _children_cpu() - cpu
     if done.returncode or not report.exists():
         raise SystemExit(f"benchmark: mm-drake {' '.join(map(str, args))}: {done.stderr.strip()}")
-    figures = json.loads(report.read_text())
-    first = re.search(r"trial +1/\d+ .*\(([\d.]+) s\)", done.stdout)
-    return {**figures, "wall": wall, "cpu": cpu, "first": float(first.group(1)) if first else 0}
+    return {**json.loads(report.read_text()), "wall": wall, "cpu": cpu}
 
 
 def _cold_row(label: str, run: dict) -> str:
     top = ", ".join(f"{name.split('.', 1)[1]} {spent:.1f}" for name, spent in run["top"][:4])
     return (
-        f"    {label}: {run['wall']:.1f} s wall, {run['cpu']:.1f} s CPU (trial 1 "
-        f"{run['first']:.2f} s); {run['compiled']} kernels compiled in "
+        f"    {label}: {run['wall']:.1f} s wall, {run['cpu']:.1f} s CPU; "
+        f"{run['compiled']} kernels compiled in "
         f"{run['compile_cpu']:.1f} s CPU" + (f" (most: {top})" if top else "")
     )
 
