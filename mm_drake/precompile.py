@@ -22,8 +22,7 @@ import platform
 import sys
 import tempfile
 import time
-
-import numba
+from importlib.metadata import version
 
 from .kernel_cache import KERNEL_DIGEST, cache_directory
 
@@ -38,7 +37,7 @@ def stamp() -> dict:
     """What the cache must have been filled for."""
     return {
         "kernel_digest": KERNEL_DIGEST,
-        "numba": numba.__version__,
+        "numba": version("numba"),
         "python": platform.python_version(),
         "configs": list(WARM_CONFIGS),
     }
