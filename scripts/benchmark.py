@@ -11,6 +11,7 @@ trial, and N trials with their real-time factor, for the `working` config and wi
     .venv/bin/python scripts/benchmark.py --spatial 5     # only: two 6-joint arms in 3D
     .venv/bin/python scripts/benchmark.py --cold          # only: numba's cold start per team kind
     .venv/bin/python scripts/benchmark.py --scale 3       # only: cost against joints and width
+    .venv/bin/python scripts/benchmark.py --sweep 20      # only: a sweep with 1 and 2 workers
 
 It prints figures and asserts nothing. Per-system costs are measured on a stand-alone context of
 each system whose inputs are fixed to the values they have in the diagram at the end of a trial;
@@ -913,6 +914,13 @@ def add_cold_and_scale_arguments(parser) -> None:
         "width, and a small sweep with 1 and 2 workers",
     )
     parser.add_argument("--no-sweep", action="store_true", help="--scale without the sweep")
+    parser.add_argument(
+        "--sweep",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: only --scale's sweep (4 tasks of N trials) with 1 and 2 workers",
+    )
 
 
 def cold_and_scale(args) -> bool:
@@ -921,7 +929,10 @@ def cold_and_scale(args) -> bool:
         cold_start(args.config or COLD_CONFIGS)
     elif args.scale:
         scale(args.overrides, args.scale, args.repetitions, sweep=not args.no_sweep)
-    return bool(args.cold or args.scale)
+    elif args.sweep:
+        with tempfile.TemporaryDirectory(prefix="mm_drake_sweep_") as tmp:
+            _sweep_speedup(args.sweep, pathlib.Path(tmp))
+    return bool(args.cold or args.scale or args.sweep)
 
 
 def main(argv=None) -> None:
