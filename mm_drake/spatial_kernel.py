@@ -38,6 +38,8 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import BodyIndex
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
+
 REVOLUTE, PRISMATIC = 0, 1
 INERTIAL_SIZE = 10
 

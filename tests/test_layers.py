@@ -11,7 +11,17 @@ import pytest
 PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 
 LAYERS = {
-    0: {"checks", "layout", "parameters", "trajectory", "metrics", "factories", "exits", "out_dir"},
+    0: {
+        "checks",
+        "layout",
+        "parameters",
+        "trajectory",
+        "metrics",
+        "factories",
+        "exits",
+        "kernel_cache",
+        "out_dir",
+    },
     1: {
         "kinematics",
         "dynamics",
@@ -71,6 +81,7 @@ LAYERS = {
         "bench_board",
         "joint_limits",
         "page_compression",
+        "precompile",
     },
     # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
     7: {"trials"},
