@@ -13,10 +13,7 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "mm_drake").glob("*.md"))]
 
 # Pages written on parallel branches that the README links to before they are merged. Once such a
 # page exists, test_pending_pages_are_still_missing fails: take it off this list.
-PENDING = {
-    "mm_drake/PERFORMANCE_COLD.md",
-    "mm_drake/PERFORMANCE_3D.md",
-}
+PENDING: set[str] = set()
 
 
 def prose(text: str) -> str:
