@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 from numba.extending import register_jitable
 
+from .kernel_cache import KERNEL_DIGEST  # noqa: F401  (first: the kernels' cache stamp)
 from .kinematics import PoseError
 from .layout import Sizes
 

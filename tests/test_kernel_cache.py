@@ -54,7 +54,9 @@ def test_every_cached_kernel_is_stamped_with_the_digest(name):
         if isinstance(value, numba.core.registry.CPUDispatcher)
         and value.py_func.__module__ == module.__name__
     ]
-    assert kernels
+    # a module of register_jitable text only (team_base.newton_method) has no kernel of its
+    # own: its text is in the digest, which is what recompiles the kernels that inline it
+    assert kernels or "njit" not in pathlib.Path(module.__file__).read_text()
     for kernel in kernels:
         locator = kernel._cache._impl._locator
         assert getattr(locator, "mm_drake", False), (kernel, type(locator))

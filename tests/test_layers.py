@@ -81,10 +81,9 @@ LAYERS = {
         "bench_board",
         "joint_limits",
         "page_compression",
-        "precompile",
     },
     # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
-    7: {"trials"},
+    7: {"trials", "precompile"},
     8: {"cli"},
 }
 LAYER = {name: layer for layer, names in LAYERS.items() for name in names}

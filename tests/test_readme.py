@@ -53,6 +53,11 @@ MENTIONS = {
     "mm-drake run --check",
     "mm-drake config FILE",
     "mm-drake sweep FILE --check",
+    "mm-drake run --resume",
+    "mm-drake run --trials 3",
+    "mm-drake run --trials 1 --no-figures",
+    "mm-drake pose",
+    "mm-drake bench",
 }
 
 
