@@ -1,7 +1,7 @@
 """The `mm-drake` command: run the repeated-trial experiment, draw its figures, measure the
 paper's claims, run sweeps, print the README's tables and diagrams, list and resolve configs.
 
-Exit codes (mm_drake.exits.EXIT_CODES): 0 done; 2 bad input (config, option, sweep file,
+Exit codes (mm_drake.core.exits.EXIT_CODES): 0 done; 2 bad input (config, option, sweep file,
 results directory); 3 a trial diverged; 4 the results could not be written (a full disk, no
 permission); 130 interrupted (Ctrl-C or SIGTERM: a run stops once the current trial is on disk,
 at once on a second signal). Finished trials are always on disk.
@@ -17,7 +17,7 @@ import pathlib
 import signal
 import sys
 
-from .exits import (  # noqa: F401
+from .core.exits import (
     EXIT_BAD_INPUT,
     EXIT_CODES,
     EXIT_DIVERGED,
@@ -83,14 +83,14 @@ def _overrides(args) -> list[str]:
 def _load(args):
     """The config of --config, --scenario, --set, --trials and --seed, loaded and validated
     once."""
-    from .config import load_config
+    from .config.schema import load_config
 
     if args.config is None:  # run's --config: unstated, the default
         args.config = "working"
     scenario = getattr(args, "scenario", None)
     if not scenario:
         return load_config(args.config, _overrides(args))
-    from .named_scenarios import scenario_overrides
+    from .config.scenarios import scenario_overrides
 
     return load_config(
         args.config,
@@ -101,7 +101,7 @@ def _load(args):
 
 def _what(args, config) -> str:
     """The first line's account of the config: where it starts, the scenario, the overrides."""
-    from .config import config_origin
+    from .config.schema import config_origin
 
     text = config_origin(args.config)
     if getattr(args, "scenario", None):
@@ -150,7 +150,7 @@ def _positive(kind):
 
 def _check_out(path: pathlib.Path) -> None:
     """--out must be a directory or a path where one can be made: not a file, not under one."""
-    from .results import ResultsError
+    from .experiment.results import ResultsError
 
     for where in (path, *path.parents):
         if where.exists():
@@ -182,7 +182,7 @@ def _resume_plan(args):
     extending it, unless the user states one (which must then be that config: the results
     directory's check). Refuses a plain --resume of a missing directory (one with a config
     stated starts that run), and a factory the user does not trust."""
-    from .results import ResultsError, check_resume, read_saved, read_trials_csv
+    from .experiment.results import ResultsError, check_resume, read_saved, read_trials_csv
 
     saved_path = args.out / "config.yaml"
     if not saved_path.exists() and not (args.out / "trials.csv").exists():
@@ -210,7 +210,7 @@ def _resume_plan(args):
     else:
         config = saved
         if args.trials is not None:
-            from .checks import check_number
+            from .core.checks import check_number
 
             check_number("--trials", args.trials, 1, 100000)
             config = dataclasses.replace(saved, trials=args.trials)
@@ -250,10 +250,10 @@ def _resume_plan(args):
 
 
 def _run(args) -> int:
-    from .custom import stand_in
-    from .out_dir import refuse_links, refuse_links_in, writer
-    from .results import leftovers, read_trials_csv
-    from .trials import TrialDiverged, TrialRunner, run_experiment
+    from .core.out_dir import refuse_links, refuse_links_in, writer
+    from .experiment.results import leftovers, read_trials_csv
+    from .studies.run import TrialDiverged, TrialRunner, run_experiment
+    from .systems.custom import stand_in
 
     _check_out(args.out)
     if args.resume:
@@ -365,8 +365,8 @@ def _run(args) -> int:
 
 
 def _figures(args) -> int:
-    from .figures import make_figures
-    from .results import check_inputs
+    from .experiment.results import check_inputs
+    from .report.figures import make_figures
 
     check_inputs(args.dir, args.accept_changed)
     for path in make_figures(args.dir, animate=args.animation):
@@ -375,12 +375,12 @@ def _figures(args) -> int:
 
 
 def _sweep(args) -> int:
-    from .sweep import load_sweep, run_sweep
-    from .sweep_figures import sweep_figures
+    from .experiment.sweep import load_sweep, run_sweep
+    from .report.sweep_figures import sweep_figures
 
     _check_out(args.out)
     if args.scheduler:
-        from .cluster import check_address
+        from .experiment.cluster import check_address
 
         check_address(args.scheduler)
     if args.check:  # every task's config loaded: a factory's spelling and file, not imported
@@ -407,10 +407,10 @@ def _sweep(args) -> int:
 
 
 def _bench(args) -> int:
-    """mm-drake bench (mm_drake.bench): every law on a fixed suite, ranked."""
-    from .bench import plan, read_bench, run_bench
-    from .bench_board import compare
-    from .results import ResultsError
+    """mm-drake bench (mm_drake.studies.bench): every law on a fixed suite, ranked."""
+    from .experiment.results import ResultsError
+    from .report.bench_board import compare
+    from .studies.bench import plan, read_bench, run_bench
 
     if args.compare and args.check:
         print(f"mm-drake: check: --compare {' '.join(map(str, args.compare))}: nothing read")
@@ -422,11 +422,11 @@ def _bench(args) -> int:
         raise ResultsError("--out: required (the bench's directory), unless --compare A B")
     _check_out(args.out)
     if args.scheduler:
-        from .cluster import check_address
+        from .experiment.cluster import check_address
 
         check_address(args.scheduler)
     if args.check:
-        from .bench import check_laws
+        from .studies.bench import check_laws
 
         suite, laws, tasks = plan(args.laws, args.suite)
         check_laws(tasks)
@@ -446,7 +446,7 @@ def _bench(args) -> int:
         connect_timeout=args.connect_timeout,
         worker_timeout=args.worker_timeout,
     )
-    from .bench_board import ranking
+    from .report.bench_board import ranking
 
     for rank, name, entry in ranking(data):
         score = f"{entry['score']:.3g}" if entry["ranked"] else "not ranked"
@@ -456,8 +456,8 @@ def _bench(args) -> int:
 
 
 def _table(args) -> int:
-    from .results import check_inputs
-    from .tables import TABLES
+    from .experiment.results import check_inputs
+    from .report.tables import TABLES
 
     if args.kind == "claims":
         for directory in args.dirs:
@@ -467,9 +467,9 @@ def _table(args) -> int:
 
 
 def _configs(args) -> int:
-    from .config import named_configs
-    from .docs import config_summary
-    from .named_scenarios import SCENARIOS
+    from .config.scenarios import SCENARIOS
+    from .config.schema import named_configs
+    from .report.docs import config_summary
 
     width = max(len(name) for name in named_configs()) + 2
     for name in named_configs():
@@ -494,15 +494,15 @@ def _config(args) -> int:
     return 0
 
 
-# ---- mm-drake pose (mm_drake.start_pose)
+# ---- mm-drake pose (mm_drake.teams.start_pose)
 
 
 def _pose(args) -> int:
-    from .description import DescriptionError
-    from .kinematics import PoseError
-    from .spatial_description import PoseDescription, is_spatial
-    from .start_pose import find_pose
-    from .team import load_team
+    from .paper.kinematics import PoseError
+    from .teams.description import DescriptionError
+    from .teams.planar import load_team
+    from .teams.spatial_description import PoseDescription, is_spatial
+    from .teams.start_pose import find_pose
 
     if not is_spatial(args.description):
         raise DescriptionError(
@@ -560,17 +560,17 @@ def _pose_parser(sub) -> None:
 
 
 def _docs(args) -> int:
-    from .docs import reference
+    from .report.docs import reference
 
     print(reference(), end="")
     return 0
 
 
 def _diagram(args) -> int:
-    from .config import load_config
-    from .diagram import build_diagram
-    from .graphviz import write_graphviz
-    from .open_loop import build_open_loop_diagram
+    from .config.schema import load_config
+    from .experiment.diagram import build_diagram
+    from .experiment.open_loop import build_open_loop_diagram
+    from .report.graphviz import write_graphviz
 
     _check_out(args.out)
     config = load_config(args.config)
@@ -584,8 +584,8 @@ def _diagram(args) -> int:
 def _sensitivity(args) -> int:
     import numpy as np
 
-    from .config import load_config
-    from .sensitivity import control_error_sensitivity
+    from .config.schema import load_config
+    from .experiment.sensitivity import control_error_sensitivity
 
     D, _, _ = control_error_sensitivity(load_config(args.config), args.eps)
     np.set_printoptions(precision=3, suppress=True)
@@ -597,8 +597,8 @@ def _sensitivity(args) -> int:
 
 
 def _claims(args) -> int:
-    from .claims import report
-    from .results import check_inputs
+    from .experiment.results import check_inputs
+    from .report.claims import report
 
     check_inputs(args.dir, args.accept_changed)
     print(report(args.dir))
@@ -622,8 +622,8 @@ def _version() -> str:
 
 
 def _config_options(command, default: str, seed: bool = True) -> None:
-    from .config import named_configs
-    from .named_scenarios import SCENARIOS
+    from .config.scenarios import SCENARIOS
+    from .config.schema import named_configs
 
     command.add_argument(
         "--config",
@@ -849,8 +849,8 @@ def _accept_changed(command) -> None:
 
 
 def _cluster_options(command) -> None:
-    """--connect-timeout and --worker-timeout of sweep and bench (mm_drake.cluster)."""
-    from .cluster import CONNECT_TIMEOUT, WORKER_TIMEOUT
+    """--connect-timeout and --worker-timeout of sweep and bench (mm_drake.experiment.cluster)."""
+    from .experiment.cluster import CONNECT_TIMEOUT, WORKER_TIMEOUT
 
     command.add_argument(
         "--connect-timeout",
@@ -870,7 +870,7 @@ def _cluster_options(command) -> None:
 
 
 def _config_options_without_config(command) -> None:
-    from .named_scenarios import SCENARIOS
+    from .config.scenarios import SCENARIOS
 
     command.add_argument(
         "--scenario",
@@ -892,8 +892,8 @@ def _config_options_without_config(command) -> None:
 def _live_view(config):
     """`--meshcat`'s view of the config's team (in 2D or 3D, as in the recordings); the desired
     object path drawn from the reference."""
-    from .meshcat_scene import LiveView
-    from .plotting import desired_task
+    from .report.plotting import desired_task
+    from .viewer.meshcat_scene import LiveView
 
     def desired_path(times):
         return desired_task(config, times)["tip"]
@@ -907,10 +907,10 @@ def main(argv=None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as stop:  # --help, --version, an option's error (one line, code 2)
         return stop.code if isinstance(stop.code, int) else 0
-    from .cluster import SweepError
-    from .config import ConfigError
-    from .results import ResultsError
-    from .trials import TrialDiverged
+    from .config.schema import ConfigError
+    from .experiment.cluster import SweepError
+    from .experiment.results import ResultsError
+    from .studies.run import TrialDiverged
 
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
@@ -918,7 +918,7 @@ def main(argv=None) -> int:
     except (ConfigError, ResultsError, FileNotFoundError) as error:
         print(f"mm-drake: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except SweepError as error:  # the cluster: its own exit codes (mm_drake.exits)
+    except SweepError as error:  # the cluster: its own exit codes (mm_drake.core.exits)
         print(f"mm-drake: error: {error}", file=sys.stderr)
         return error.code
     except TrialDiverged as error:

@@ -1,118 +1,17 @@
-"""Runs of repeated trials into a results directory, as `mm-drake run` makes them:
-`run_experiment` writes each trial as it finishes (mm_drake.trial_loop.run_trials: a run that
-stops keeps every finished trial and can resume; a trial that diverges leaves its log up to the
-stop in logs/diverged_trial_NNNN.npz), then claims.md (mm_drake.claims) and, when asked, the
-figures (mm_drake.figures). It takes `compensator=` (a system or a callable of the config) to put
-your own in the compensator's place (mm_drake.custom). The runner of the trials is
-mm_drake.runner.TrialRunner (mm_drake/PYTHON_API.md)."""
+"""Deprecated: mm_drake.trials moved to mm_drake.studies.run.
 
-from __future__ import annotations
+This shim re-exports TrialRunner and run_experiment for code written before the move.
+"""
 
-import pathlib
-from typing import NamedTuple
+import warnings
 
-from .config import Config
-from .results import atomic_save, writer
-from .runner import TrialDiverged, TrialLog, TrialRunner
-from .trial_loop import diverged_log_path, run_trials
+from mm_drake.studies.run import TrialRunner, run_experiment
 
-__all__ = [
-    "Report",
-    "Rows",
-    "TrialDiverged",
-    "TrialLog",
-    "TrialRunner",
-    "diverged_log_path",
-    "run_experiment",
-    "write_report",
-]
+__all__ = ["TrialRunner", "run_experiment"]
 
-
-class Report(NamedTuple):
-    """What a run writes after its trials: claims.md's text (None when no trial finished) and
-    the figure files written (empty without figures)."""
-
-    claims: str | None
-    figures: list[pathlib.Path]
-
-
-class Rows(list):
-    """The rows (dicts of trials.csv's columns) of the trials run now; `.report` is what was
-    written after them (a Report; None without a results directory)."""
-
-    report: Report | None = None
-
-
-def write_report(
-    out_dir, figures: bool = False, animation: bool = False, claims: bool = True
-) -> Report:
-    """What `mm-drake run` writes once its trials are on disk: claims.md (the claims measured,
-    mm_drake.claims.report; `claims` false where no trial finished) and, with `figures`, the
-    figures into out_dir/figures/ (mm_drake.figures.make_figures; `animation` adds the GIFs and
-    the Meshcat recordings)."""
-    from .claims import report
-
-    root = pathlib.Path(out_dir)
-    with writer(root):  # the directory's lock (re-entrant: `mm-drake run` holds it too)
-        text = report(root) if claims else None
-        if text is not None:
-            atomic_save(root / "claims.md", lambda f: f.write((text + "\n").encode()), root)
-        if not figures:
-            return Report(text, [])
-        from .figures import make_figures  # matplotlib: only when drawing
-
-        return Report(text, make_figures(root, animate=animation))
-
-
-def run_experiment(
-    config: Config,
-    out_dir=None,
-    resume: bool = False,
-    progress=None,
-    keep_last: bool = True,
-    on_log=None,
-    compensator=None,
-    preconditioner=None,
-    figures: bool = False,
-    animation: bool = False,
-    origin: str = "",
-    accept_changed: bool = False,
-) -> Rows:
-    """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
-    the trials run now (a list; `.report` says what was written after them). Each finished
-    trial is on disk before the next starts; then on_log(trial, log) (a TrialLog, kept or not)
-    and progress(row, total) are called. `compensator` (a system or a callable of the config)
-    takes the compensator's place (mm_drake.custom); `preconditioner` is the one
-    network.preconditioner asks for (default: measured by
-    mm_drake.sensitivity.probe_preconditioner). The diagram is built before anything is
-    written, so a config or a compensator that cannot be built leaves out_dir as it was.
-
-    With out_dir it ends as `mm-drake run` does (`write_report`): claims.md and, with
-    `figures`, the figures (`animation`: the GIFs and the Meshcat recordings too). A trial that
-    diverges raises TrialDiverged after its log up to the stop is in
-    logs/diverged_trial_NNNN.npz and the report of the trials before it is written
-    (error.report). While it writes, it holds out_dir's lock (one writer per directory);
-    `origin` (where the config came from) and the inputs' digests are recorded in config.yaml,
-    and a resume refuses inputs changed since unless `accept_changed` (mm_drake.provenance)."""
-    try:
-        rows = Rows(
-            run_trials(
-                config,
-                out_dir,
-                resume,
-                progress,
-                keep_last,
-                on_log,
-                compensator,
-                preconditioner,
-                origin,
-                accept_changed,
-            )
-        )
-    except TrialDiverged as error:  # trials 1 .. error.trial - 1 are on disk
-        if out_dir is not None:
-            error.report = write_report(out_dir, figures, animation, claims=error.trial > 1)
-        raise
-    if out_dir is not None:
-        rows.report = write_report(out_dir, figures, animation)
-    return rows
+warnings.warn(
+    "mm_drake.trials is deprecated: import TrialRunner and run_experiment "
+    "from mm_drake.studies.run",
+    DeprecationWarning,
+    stacklevel=2,
+)

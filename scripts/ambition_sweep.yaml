@@ -1,7 +1,7 @@
 # The search for a setting in which Theorem 2 visibly holds (mm_drake/AMBITION.md):
 # `mm-drake sweep scripts/ambition_sweep.yaml --out results/ambition`, then `mm-drake table
 # ambition results/ambition`. First, each over 5 seeds of the initial weights: `working`
-# itself, `working` with each robust modification of eq. (16) (mm_drake.learning_law), and
+# itself, `working` with each robust modification of eq. (16) (mm_drake.chain.learning_law), and
 # `robust`. Then the first search (one seed each): output scales of the two motion outputs
 # crossed with the learning rate, on top of `working` (equal scales 15 at lr 5e-4 was the first
 # working setting).

@@ -17,9 +17,9 @@ import argparse
 import statistics
 import time
 
-from mm_drake.bench import plan
 from mm_drake.config import load_config
-from mm_drake.trials import TrialRunner
+from mm_drake.studies.bench import plan
+from mm_drake.studies.run import TrialRunner
 
 
 def measure(task, trials: int) -> tuple[float, float]:

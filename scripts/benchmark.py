@@ -32,14 +32,16 @@ CLI's `run` calls them (load_config, then run_experiment's phases: trial_loop.ru
 claims.report, figures.make_figures; inside run_trials the build, the trials and the writing of
 results, timed by wrapping
 TrialRunner.__init__, TrialRunner.run_trial and ResultsDirectory.start / record; the imports
-timed in a fresh interpreter), and next to them the plain numpy loop (mm_drake.numpy_loop: RK4
+timed in a fresh interpreter), and next to them the plain numpy loop (mm_drake.testing.numpy_loop:
+RK4
 at the same step, no Drake) for the same N trials, and the ratio. --set overrides apply to both
 loops; --widths is not used.
 
 --cold runs `mm-drake run --trials 1 --no-figures` for each team kind in a fresh interpreter
 with an empty numba cache (NUMBA_CACHE_DIR in a temporary directory), then again with the cache
 that run filled, counting the kernels numba compiles and their CPU time (its compile events);
-then `python -m mm_drake.precompile` (what scripts/setup.sh runs) into an empty cache and the
+then `python -m mm_drake.studies.precompile` (what scripts/setup.sh runs) into an empty cache and
+the
 first `mm-drake run --trials 3` after it. --scale N times N trials of generated planar pairs
 (4 to 14 joints), the shipped teams and the working config at widths 10 to 200, then a sweep of
 4 tasks with --workers 1 and 2 (mm_drake/PERFORMANCE_COLD.md shows the figures).
@@ -68,14 +70,15 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from mm_drake import closed_chain, spatial
-from mm_drake import compensator as compensator_module
-from mm_drake.compensator import NeuralCompensator
+from mm_drake.chain import closed_chain
 from mm_drake.config import load_config
-from mm_drake.results import ResultsDirectory
-from mm_drake.spatial_calculator import CalculatorTeam
-from mm_drake.trial_loop import run_trials
-from mm_drake.trials import TrialRunner
+from mm_drake.experiment.results import ResultsDirectory
+from mm_drake.experiment.trial_loop import run_trials
+from mm_drake.studies.run import TrialRunner
+from mm_drake.systems import compensator as compensator_module
+from mm_drake.systems.compensator import NeuralCompensator
+from mm_drake.teams import spatial
+from mm_drake.teams.spatial_calculator import CalculatorTeam
 
 SYSTEMS = ("plant", "controller", "compensator", "estimator", "reference")
 
@@ -464,8 +467,8 @@ def _spatial_path(config, team, label: str, trials: int, repetitions: int):
 
 def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spatial-pair"):
     """A spatial config (default spatial-pair: two 6-joint arms from arm6.urdf holding a box)
-    on both paths in one run: its team as it was (mm_drake.spatial_calculator: MultibodyPlant
-    from Python at each evaluation) and compiled (mm_drake.spatial_kernel), then three-arms'
+    on both paths in one run: its team as it was (mm_drake.teams.spatial_calculator: MultibodyPlant
+    from Python at each evaluation) and compiled (mm_drake.chain.spatial_kernel), then three-arms'
     derivative evaluation for scale. Both paths run the same trials (a warm-up trial 1, then
     trials 1..N from the weights it learned): their mu agree as far as the problem's
     conditioning keeps rounding differences small."""
@@ -587,13 +590,14 @@ def _timed_subprocess(command, repeat: int = 1, env=None) -> tuple[float, float,
 # trials), timed inside a fresh interpreter.
 _IMPORTS = (
     "import time; t = time.perf_counter(); import mm_drake.cli; "
-    "from mm_drake.config import load_config; from mm_drake.trials import run_experiment; "
+    "from mm_drake.config.schema import load_config; from mm_drake.studies.run import "
+    "run_experiment; "
     "print(time.perf_counter() - t)"
 )
 
 
 def end_to_end(overrides, trials: int) -> None:
-    from mm_drake.numpy_loop import run_numpy_loop
+    from mm_drake.testing.numpy_loop import run_numpy_loop
 
     python = sys.executable
     command = pathlib.Path(python).with_name("mm-drake")
@@ -643,13 +647,13 @@ def end_to_end(overrides, trials: int) -> None:
         experiment = time.perf_counter() - started
         figures_imported = "matplotlib" in sys.modules
         started = time.perf_counter()
-        from mm_drake.claims import report
+        from mm_drake.report.claims import report
 
         (out_dir / "claims.md").write_text(report(out_dir) + "\n")
         claims = time.perf_counter() - started
         started = time.perf_counter()
-        from mm_drake import animation
-        from mm_drake.figures import make_figures
+        from mm_drake.report import animation
+        from mm_drake.report.figures import make_figures
 
         drawing = _Stopwatch()  # make_figures imports animate_trial when it animates
         drawing.wrap(animation, "animate_trial", "animations")
@@ -765,7 +769,7 @@ def _import_costs() -> str:
         "numba": "import numba",
         "pydrake (systems, multibody)": "import pydrake.systems.framework, pydrake.multibody.plant",
         "torch (not imported by a run)": "import torch",
-        "mm_drake's run path": "import mm_drake.cli, mm_drake.config, mm_drake.trials",
+        "mm_drake's run path": "import mm_drake.cli, mm_drake.config.schema, mm_drake.studies.run",
     }
     costs = []
     for name, code in pieces.items():
@@ -777,7 +781,7 @@ def _import_costs() -> str:
 def cold_start(configs) -> None:
     """Per team kind: `mm-drake run --trials 1 --no-figures` with an empty numba cache, then
     again with the cache it filled; then what scripts/setup.sh does (python -m
-    mm_drake.precompile into an empty cache) and the first `mm-drake run --trials 3` after
+    mm_drake.studies.precompile into an empty cache) and the first `mm-drake run --trials 3` after
     it."""
     print(
         f"--- cold start: load average (1, 5, 15 min) "
@@ -796,10 +800,12 @@ def cold_start(configs) -> None:
             warm = _probe_run([*args, "--out", tmp / f"{name}-warm"], cache, tmp, f"{name}-w")
             print(_cold_row("again, with that cache", warm))
         cache = tempfile.mkdtemp(dir=tmp, prefix="numba_")
-        print("--- after the set-up: python -m mm_drake.precompile into an empty cache, then")
+        print(
+            "--- after the set-up: python -m mm_drake.studies.precompile into an empty cache, then"
+        )
         print("    mm-drake run --trials 3 --out DIR")
         wall, cpu, out = _timed_subprocess(
-            [sys.executable, "-m", "mm_drake.precompile"],
+            [sys.executable, "-m", "mm_drake.studies.precompile"],
             env={**os.environ, "NUMBA_CACHE_DIR": cache},
         )
         print(f"    precompile: {wall:.1f} s wall, {cpu:.1f} s CPU")

@@ -16,11 +16,12 @@ import statistics
 import tempfile
 import time
 
-from mm_drake import meshcat_scene as ms
 from mm_drake.config import load_config
-from mm_drake.results import read_log
-from mm_drake.team import PAPER_TEAM
-from mm_drake.trials import run_experiment
+from mm_drake.experiment.results import read_log
+from mm_drake.studies.run import run_experiment
+from mm_drake.teams.planar import PAPER_TEAM
+from mm_drake.testing import browser
+from mm_drake.viewer import meshcat_scene as ms
 
 
 def _median_time(work, repetitions: int) -> float:
@@ -63,9 +64,9 @@ def main(argv=None) -> None:
         live = ms.LiveView()
         seconds = _median_time(lambda: live.show(1, log), args.repetitions)
         print(f"live view: {1e3 * seconds:.1f} ms to replay one trial there")
-        if ms.find_browser():
+        if browser.find_browser():
             seconds = _median_time(
-                lambda: ms.screenshot(page, pathlib.Path(tmp) / "shot.png"),
+                lambda: browser.screenshot(page, pathlib.Path(tmp) / "shot.png"),
                 max(1, args.repetitions // 2),
             )
             print(f"headless Chromium screenshot of the recording: {seconds:.2f} s")

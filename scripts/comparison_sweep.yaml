@@ -3,7 +3,7 @@
 # results/comparison` prints the table (median [min, max] over the seeds where a variant has
 # several; OUT/seeds.csv holds the same aggregate). none, exact and ilc have no random draw;
 # the networks run with 5 seeds of their initial weights. The scenarios are the named ones of
-# mm_drake/named_scenarios.py (`mm-drake run --scenario NAME` runs one alone).
+# mm_drake/config/scenarios.py (`mm-drake run --scenario NAME` runs one alone).
 trials: 250
 workers: 2
 variants:

@@ -25,7 +25,7 @@ if [ -n "${4:-}" ]; then  # two arms in 3D
 fi
 # Meshcat screenshots (headless Chromium, where scripts/setup.sh could install it)
 if command -v chromium-headless-shell >/dev/null || command -v chromium >/dev/null; then
-    shoot() { .venv/bin/python -c "import sys; from mm_drake.meshcat_scene import screenshot; \
+    shoot() { .venv/bin/python -c "import sys; from mm_drake.testing.browser import screenshot; \
 screenshot(sys.argv[1], sys.argv[2])" "$1" "$2"; }
     shoot "$src/figures/trial_0001.html" diagrams/figures/meshcat_trial.png
     if [ -n "${4:-}" ]; then

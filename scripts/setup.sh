@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Creates or reuses ./.venv and installs mm_drake with its test extra; installs Debian's graphviz
 # and chromium-headless-shell where they are missing and apt-get can; compiles the kernels into
-# numba's cache (python -m mm_drake.precompile). Idempotent: a second run with an unchanged
+# numba's cache (python -m mm_drake.studies.precompile). Idempotent: a second run with an unchanged
 # pyproject.toml installs nothing, and with unchanged kernel modules compiles nothing. PYTHON
 # (default python3.11) and VENV (default .venv) set up another lane, e.g. Python 3.12 with
 # drake 1.58 (mm_drake/PYTHON_API.md):
@@ -39,4 +39,4 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 # numba's on-disk cache of the kernels the shipped teams' runs use, so that the first run loads
 # them instead of compiling them (~75 s of CPU once; returns at once while the cache is fresh)
-"$VENV/bin/python" -m mm_drake.precompile
+"$VENV/bin/python" -m mm_drake.studies.precompile

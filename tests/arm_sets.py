@@ -1,9 +1,9 @@
 """Physical arm sets for the dynamics tests, and their lumped constants (not a test module).
 
-`lumped_parameters` applies the formulas of mm_drake/parameters.py's docstring (Appendix G) to a
+`lumped_parameters` applies the formulas of mm_drake/paper/table_i.py's docstring (Appendix G) to a
 physical set; robot 2 uses the same formulas with no third link.
 
-PAPER_ARMS is mm_drake.parameters' set that reproduces Table I "True". It is degenerate as a
+PAPER_ARMS is mm_drake.paper.table_i' set that reproduces Table I "True". It is degenerate as a
 test: l1 = l2 makes c2 = c3 for any masses, and robot 1's c1, c2, c4 equal robot 2's c4, c5, c6,
 so a formula that swaps those constants still passes on it. DISTINCT_ARMS has l1 != l2 and
 distinct masses, COM offsets and inertias: its nine lumped constants differ pairwise by at
@@ -13,7 +13,7 @@ swapped constant or a lost term shows.
 
 from __future__ import annotations
 
-from mm_drake.parameters import BASE_POSITIONS, LINK_LENGTHS, PHYSICAL_ARMS, ModelParameters
+from mm_drake.paper.table_i import BASE_POSITIONS, LINK_LENGTHS, PHYSICAL_ARMS, ModelParameters
 
 PAPER_ARMS = {"lengths": LINK_LENGTHS, "bases": BASE_POSITIONS, **PHYSICAL_ARMS}
 

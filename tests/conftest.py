@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mm_drake import kinematics
+from mm_drake.paper import kinematics
 
 INITIAL_Q2 = np.radians([90.0, 30.0])
 FINAL_Q2 = np.radians([70.0, 60.0])

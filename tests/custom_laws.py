@@ -1,4 +1,4 @@
-"""Compensators for the tests of mm_drake.custom, named by `baseline.factory` as
+"""Compensators for the tests of mm_drake.systems.custom, named by `baseline.factory` as
 'tests/custom_laws.py:NAME' (a file path) or given from Python."""
 
 import dataclasses as dc
@@ -6,8 +6,8 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from mm_drake.config import BaselineConfig, load_config
-from mm_drake.diagram import make_compensator
+from mm_drake.config.schema import BaselineConfig, load_config
+from mm_drake.experiment.diagram import make_compensator
 
 
 def working_network(config):

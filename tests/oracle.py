@@ -10,10 +10,10 @@ import math
 
 import numpy as np
 
-from mm_drake import kinematics
-from mm_drake.closed_chain import Gains
-from mm_drake.dynamics import bias_term, mass_matrix
-from mm_drake.parameters import ModelParameters
+from mm_drake.chain.closed_chain import Gains
+from mm_drake.paper import kinematics
+from mm_drake.paper.dynamics import bias_term, mass_matrix
+from mm_drake.paper.table_i import ModelParameters
 
 # ---------------------------------------------------------------- dynamics (eq. 17)
 

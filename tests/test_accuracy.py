@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from mm_drake.config import load_config
-from mm_drake.trials import TrialRunner
+from mm_drake.studies.run import TrialRunner
 
 REFERENCE = ("simulation.integration_scheme=runge_kutta3", "simulation.step=0.0005")
 FAST = {"shipped": ()}

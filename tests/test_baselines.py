@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from mm_drake.config import ConfigError, load_config
-from mm_drake.ilc import ilc_update
-from mm_drake.trials import run_experiment
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.studies.run import run_experiment
+from mm_drake.systems.ilc import ilc_update
 
 
 def test_ilc_reduces_the_error_of_a_repeated_trial():

@@ -11,9 +11,12 @@ import numpy as np
 import pytest
 import yaml
 
-from mm_drake import bench, bench_board, bench_suite, cli
-from mm_drake.config import ConfigError, load_config
-from mm_drake.sweep import Task
+from mm_drake import cli
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.experiment import bench_suite
+from mm_drake.experiment.sweep import Task
+from mm_drake.report import bench_board
+from mm_drake.studies import bench
 
 TINY = """suite: tiny-1
 teams:
@@ -245,7 +248,7 @@ def recording_law(config):
 
 @pytest.mark.parametrize("system", ["working", "three-arms"])
 def test_a_law_is_given_the_nominal_model_only(system):
-    from mm_drake.diagram import build_diagram, plant_parameters
+    from mm_drake.experiment.diagram import build_diagram, plant_parameters
 
     overrides = ["scenario.payload_mass=1.5", "scenario.friction_growth=0.02"]
     config = load_config(system, overrides)
@@ -323,8 +326,8 @@ def test_the_benchmark_page_s_commands_are_valid(monkeypatch, capsys):
 def test_a_bench_that_loses_every_worker_writes_its_board_unranked(tiny, tmp_path, monkeypatch):
     """run_tasks stops (every worker lost) with half the runs done: the board is written,
     the laws with a missing run unranked and their cells marked partial, then exit 7."""
-    from mm_drake.cluster import SweepError
-    from mm_drake.exits import EXIT_WORKERS_LOST
+    from mm_drake.core.exits import EXIT_WORKERS_LOST
+    from mm_drake.experiment.cluster import SweepError
 
     def half_done(tasks, out, **kwargs):
         results = []

@@ -1,4 +1,4 @@
-"""mm_drake.claims on synthetic results directories whose answers are known by construction:
+"""mm_drake.report.claims on synthetic results directories whose answers are known by construction:
 each verdict both ways (and 'partly' / 'n/a' where they exist), thresholds from the config."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from mm_drake import claims
-from mm_drake.config import Config
-from mm_drake.results import CSV_COLUMNS, ResultsDirectory
+from mm_drake.config.schema import Config
+from mm_drake.experiment.results import CSV_COLUMNS, ResultsDirectory
+from mm_drake.report import claims
 
 CLAIMS = ("Theorem 1", "Corollary 3", "Proposition 1", "Theorem 2", "Conjecture")
 

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
-from mm_drake.config import CONFIG_DIR, Config, load_config
-from mm_drake.metrics import mu_rises
-from mm_drake.results import CSV_COLUMNS, ResultsDirectory, read_trials_csv
-from mm_drake.team_systems import CooperativePlant
-from mm_drake.trials import TrialRunner
+from mm_drake.config.schema import CONFIG_DIR, Config, load_config
+from mm_drake.core.metrics import mu_rises
+from mm_drake.experiment.results import CSV_COLUMNS, ResultsDirectory, read_trials_csv
+from mm_drake.studies.run import TrialRunner
+from mm_drake.systems.cooperative import CooperativePlant
 
 SHORT = "simulation.trial_duration=0.5"
 
@@ -354,7 +354,7 @@ def test_a_full_disk_is_one_line_keeps_the_finished_trials_and_resumes(
     uninterrupted run."""
     import errno
 
-    import mm_drake.results as results
+    import mm_drake.experiment.results as results
 
     full, cut = tmp_path / "full", tmp_path / "cut"
     args = ["--config", "working", "--trials", "4", "--set", SHORT]

@@ -10,11 +10,11 @@ import pytest
 import yaml
 
 from mm_drake import cli
-from mm_drake.config import config_from_yaml, load_config, named_configs
-from mm_drake.named_scenarios import scenario_overrides
-from mm_drake.results import CSV_COLUMNS, read_trials_csv
-from mm_drake.sweep import load_sweep
-from mm_drake.trials import TrialDiverged, TrialRunner
+from mm_drake.config.scenarios import scenario_overrides
+from mm_drake.config.schema import config_from_yaml, load_config, named_configs
+from mm_drake.experiment.results import CSV_COLUMNS, read_trials_csv
+from mm_drake.experiment.sweep import load_sweep
+from mm_drake.studies.run import TrialDiverged, TrialRunner
 
 SHORT = "simulation.trial_duration=0.5"
 SCRIPTS = pathlib.Path(__file__).parents[1] / "scripts"
@@ -435,7 +435,7 @@ def test_sweep_check_runs_nothing(tmp_path, capsys):
 
 
 def test_summary_has_status_and_reason_columns(tmp_path):
-    from mm_drake.sweep import run_sweep
+    from mm_drake.experiment.sweep import run_sweep
 
     path = _sweep(
         tmp_path,

@@ -1,4 +1,5 @@
-"""mm_drake.config: a config is validated once, at the entry point, and what flows down is the
+"""mm_drake.config.schema: a config is validated once, at the entry point, and what flows down is
+the
 resolved config, frozen. The checks run once per config (a repeated `validate`, an equal config
 read back from a results directory, a config that differs in another field than the desired
 path), `validate` changes nothing it is given, and a field a later drake removed is taken at its
@@ -10,10 +11,10 @@ import dataclasses as dc
 import pytest
 
 from mm_drake import cli
-from mm_drake import config as config_module
-from mm_drake.config import ConfigError, ScenarioConfig, config_from_yaml, load_config
-from mm_drake.named_scenarios import scenario_overrides
-from mm_drake.team import PAPER_TEAM
+from mm_drake.config import schema as config_module
+from mm_drake.config.scenarios import scenario_overrides
+from mm_drake.config.schema import ConfigError, ScenarioConfig, config_from_yaml, load_config
+from mm_drake.teams.planar import PAPER_TEAM
 
 SHORT = ["simulation.trial_duration=0.1", "trials=2"]
 

@@ -6,9 +6,9 @@ import dataclasses as dc
 import pytest
 
 from mm_drake import cli
-from mm_drake.config import Config, ConfigError, config_origin, load_config
-from mm_drake.named_scenarios import SCENARIOS, scenario_overrides
-from mm_drake.results import read_trials_csv
+from mm_drake.config.scenarios import SCENARIOS, scenario_overrides
+from mm_drake.config.schema import Config, ConfigError, config_origin, load_config
+from mm_drake.experiment.results import read_trials_csv
 
 
 def test_a_file_without_base_starts_from_the_defaults_which_are_paper(tmp_path):
@@ -107,7 +107,7 @@ def test_an_error_in_a_base_names_the_base(tmp_path):
 
 
 def test_a_named_config_may_name_a_base(tmp_path, monkeypatch):
-    import mm_drake.config as config_module
+    import mm_drake.config.schema as config_module
 
     (tmp_path / "parent.yaml").write_text("base: child-of-nothing.yaml\ntrials: 7\n")
     (tmp_path / "child-of-nothing.yaml").write_text("gains: {kp: [60.0, 60.0]}\n")

@@ -6,7 +6,7 @@ import dataclasses as dc
 
 import pytest
 
-from mm_drake.config import Config, ConfigError, config_from_yaml, load_config
+from mm_drake.config.schema import Config, ConfigError, config_from_yaml, load_config
 
 
 def test_paper_is_the_defaults():

@@ -1,4 +1,5 @@
-"""Your own compensator in the loop (mm_drake.custom): from a config through `mm-drake run` and
+"""Your own compensator in the loop (mm_drake.systems.custom): from a config through `mm-drake run`
+and
 `mm-drake sweep`, from Python, with and without state; the contract's errors, one line each."""
 
 import csv
@@ -8,14 +9,14 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
-from mm_drake.config import ConfigError, load_config
-from mm_drake.custom import FROM_PYTHON
-from mm_drake.diagram import build_diagram
+from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.examples import integral
 from mm_drake.examples.integral import IntegralCompensator
-from mm_drake.results import read_trials_csv
-from mm_drake.sweep import run_sweep
-from mm_drake.trials import TrialRunner, run_experiment
+from mm_drake.experiment.diagram import build_diagram
+from mm_drake.experiment.results import read_trials_csv
+from mm_drake.experiment.sweep import run_sweep
+from mm_drake.studies.run import TrialRunner, run_experiment
+from mm_drake.systems.custom import FROM_PYTHON
 
 EXAMPLES = pathlib.Path(__file__).parents[1] / "mm_drake" / "examples"
 LAWS = pathlib.Path(__file__).parent / "custom_laws.py"

@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from mm_drake import dynamics
-from mm_drake.parameters import (
+from mm_drake.paper import dynamics
+from mm_drake.paper.table_i import (
     TABLE_I_ESTIMATED,
     TABLE_I_TRUE,
     ModelParameters,

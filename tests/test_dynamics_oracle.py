@@ -1,4 +1,4 @@
-"""Independent oracle for mm_drake.dynamics: M(q), h(q, qdot) and C(q, qdot) against Drake's
+"""Independent oracle for mm_drake.paper.dynamics: M(q), h(q, qdot) and C(q, qdot) against Drake's
 MultibodyPlant.
 
 The plant is built here from a physical arm set (link lengths, masses, COM offsets and central
@@ -26,8 +26,8 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
-from mm_drake import dynamics
-from mm_drake.parameters import TABLE_I_TRUE
+from mm_drake.paper import dynamics
+from mm_drake.paper.table_i import TABLE_I_TRUE
 
 from arm_sets import DISTINCT_ARMS, PAPER_ARMS, lumped_parameters
 from oracle import coriolis_matrix, mass_matrix_rate
@@ -135,7 +135,7 @@ def _states(n=60, seed=20240517):
 
 def test_oracle_plant_geometry(oracle):
     """Sanity of the oracle itself: the tip of each arm sits where the kinematics say."""
-    from mm_drake.kinematics import tip_positions
+    from mm_drake.paper.kinematics import tip_positions
 
     plant, ctx = oracle.plant, oracle.context
     q = np.array([0.3, -1.1, 0.7, 2.0, -0.4])
@@ -196,7 +196,7 @@ def test_mass_matrix_and_bias_match_drake(oracles, name):
 def test_the_plants_compiled_terms_match_drake(oracles, name):
     """appendix_g.terms, what the plant and the controller run (the constants packed into the
     compiled kernel), gives Drake's M and h too."""
-    from mm_drake import appendix_g
+    from mm_drake.paper import appendix_g
 
     oracle, params = oracles[name], _SETS[name][1]
     c = np.array(dynamics.parameter_constants(params))

@@ -7,14 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from mm_drake import appendix_g, closed_chain, dynamics, kinematics, network
-from mm_drake.closed_chain import Gains
-from mm_drake.compensator import NeuralCompensator
-from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
-from mm_drake.reference import make_reference
-from mm_drake.team import PAPER_TEAM
-from mm_drake.team_systems import CooperativeController, CooperativePlant
-from mm_drake.trajectory import third_order_exponential
+from mm_drake.chain import closed_chain, network
+from mm_drake.chain.closed_chain import Gains
+from mm_drake.core.trajectory import third_order_exponential
+from mm_drake.paper import appendix_g, dynamics, kinematics
+from mm_drake.paper.table_i import TABLE_I_ESTIMATED, TABLE_I_TRUE
+from mm_drake.systems.compensator import NeuralCompensator
+from mm_drake.systems.cooperative import CooperativeController, CooperativePlant
+from mm_drake.systems.reference import make_reference
+from mm_drake.teams.planar import PAPER_TEAM
 
 import oracle
 from conftest import FINAL_Q2, INITIAL_Q2

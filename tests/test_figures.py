@@ -9,13 +9,19 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mm_drake import cli, figures
+from mm_drake import cli
+from mm_drake.chain.network import make_spec
 from mm_drake.config import load_config
-from mm_drake.figures import _weight_index, make_figures, network_spec, remove_stale_animations
-from mm_drake.metrics import NOISE
-from mm_drake.network import make_spec
-from mm_drake.results import Results
-from mm_drake.trials import run_experiment
+from mm_drake.core.metrics import NOISE
+from mm_drake.experiment.results import Results
+from mm_drake.report import figures
+from mm_drake.report.figures import (
+    _weight_index,
+    make_figures,
+    network_spec,
+    remove_stale_animations,
+)
+from mm_drake.studies.run import run_experiment
 
 STATIC = [
     "fig05_desired_tip_path",

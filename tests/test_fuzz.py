@@ -27,9 +27,9 @@ import yaml
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from mm_drake import cli
-from mm_drake.config import Config, load_config
-from mm_drake.description import REQUIRED, TEAM_DIR, TeamDescription
-from mm_drake.trials import TrialRunner
+from mm_drake.config.schema import Config, load_config
+from mm_drake.studies.run import TrialRunner
+from mm_drake.teams.description import REQUIRED, TEAM_DIR, TeamDescription
 
 COUNT = {}  # entry point -> bad inputs tried
 
@@ -952,9 +952,9 @@ def _attempt_damage(finished, tmp_path, case, command):
 def test_damaged_results_directories(finished, tmp_path, monkeypatch, command):
     """figures: drawn but not rendered to files (save_figure stubbed: rendering is the slow
     part and reads nothing)."""
-    import mm_drake.figures
+    import mm_drake.report.figures
 
-    monkeypatch.setattr(mm_drake.figures, "save_figure", lambda fig, *args: [])
+    monkeypatch.setattr(mm_drake.report.figures, "save_figure", lambda fig, *args: [])
     if command == "table":  # table claims DIR: the claims' errors, through claims_table
         cases = [
             (what, damage, {"table": expected.get("claims", expected.get("all"))})

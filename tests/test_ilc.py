@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mm_drake.ilc import ilc_update
+from mm_drake.systems.ilc import ilc_update
 
 WINDOWS = range(1, 9)
 

@@ -1,4 +1,5 @@
-"""numba's cache of the kernels stays correct when a kernel module changes (mm_drake.kernel_cache):
+"""numba's cache of the kernels stays correct when a kernel module changes
+(mm_drake.core.kernel_cache):
 every kernel module installs the stamp before its kernels, every kernel is stamped, and an edit
 of a callee's file recompiles a caller in another file (numba alone keeps the caller's old code)."""
 
@@ -14,7 +15,7 @@ import sys
 import numba
 import pytest
 
-from mm_drake import kernel_cache
+from mm_drake.core import kernel_cache
 
 PACKAGE = pathlib.Path(kernel_cache.__file__).parent
 KERNEL_MODULES = [p.stem for p in kernel_cache.kernel_modules()]

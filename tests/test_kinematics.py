@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from mm_drake import kinematics
-from mm_drake.kinematics import PoseError
+from mm_drake.paper import kinematics
+from mm_drake.paper.kinematics import PoseError
 
 from conftest import FINAL_Q2, INITIAL_Q2
 

@@ -1,7 +1,8 @@
-"""The package's imports flow one way, math -> systems -> diagram -> the runner -> reports ->
-experiments (run_experiment: the trials, then their report) -> cli:
-every module imports only modules of its own layer or below (lazy imports inside functions
-included), no module imports a private name of another, and there is no import cycle."""
+"""The package's imports flow one way, and the folders are the layers: each package of mm_drake/
+(in the order of PACKAGES, lowest first) imports only packages of its own layer or below (lazy
+imports inside functions included); no module imports a private name of another module; there is
+no import cycle between modules; every module lives in a package of the order (cli, the entry
+point, and the shims of old public imports, which only re-export, are the top-level modules)."""
 
 import ast
 import pathlib
@@ -10,136 +11,124 @@ import pytest
 
 PACKAGE = pathlib.Path(__file__).parents[1] / "mm_drake"
 
-LAYERS = {
-    0: {
-        "checks",
-        "layout",
-        "parameters",
-        "trajectory",
-        "metrics",
-        "factories",
-        "exits",
-        "kernel_cache",
-        "out_dir",
-    },
-    1: {
-        "kinematics",
-        "dynamics",
-        "planar",
-        "closed_chain",
-        "appendix_g",
-        "network",
-        "description",
-        "team_base",
-        "team",
-        "learning_law",
-        "spatial_description",
-        "arm_models",
-        "spatial_kernel",
-        "spatial",
-        "spatial_calculator",
-        "start_pose",
-    },
-    2: {"config", "named_scenarios"},
-    3: {
-        "team_systems",
-        "compensator",
-        "estimator",
-        "reference",
-        "scenarios",
-        "ilc",
-        "adaptive",
-        "custom",
-        "nominal",
-    },
-    4: {"diagram", "open_loop"},
-    5: {
-        "provenance",
-        "results",
-        "runner",
-        "trial_loop",
-        "sweep",
-        "cluster",
-        "sensitivity",
-        "numpy_loop",
-        "descent",
-        "seeds",
-        "bench_suite",
-    },
-    6: {
-        "claims",
-        "plotting",
-        "figures",
-        "animation",
-        "sweep_figures",
-        "tables",
-        "meshcat_scene",
-        "spatial_scene",
-        "docs",
-        "graphviz",
-        "bench",
-        "bench_board",
-        "joint_limits",
-        "page_compression",
-    },
-    # run_experiment writes what `mm-drake run` writes: the trials, claims.md, the figures
-    7: {"trials", "precompile"},
-    8: {"cli"},
+PACKAGES = [
+    "core",
+    "chain",
+    "paper",
+    "teams",
+    "config",
+    "systems",
+    "experiment",
+    "viewer",
+    "report",
+    "studies",
+    "cli",
+    "testing",
+    "examples",
+]
+LAYER = {name: layer for layer, name in enumerate(PACKAGES)}
+# mm_drake/<old>.py modules kept for code written before the move: they re-export, nothing imports
+# them (tests/test_public_imports.py).
+SHIMS = {"diagram", "team", "trials", "team_systems"}
+
+
+def module_of(path: pathlib.Path) -> str:
+    """The dotted name under mm_drake: "experiment.diagram", "cli", "config" (an __init__)."""
+    parts = list(path.relative_to(PACKAGE).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+MODULES = {
+    module_of(p): p
+    for p in sorted(PACKAGE.rglob("*.py"))
+    if "__pycache__" not in p.parts and p != PACKAGE / "__init__.py"
 }
-LAYER = {name: layer for layer, names in LAYERS.items() for name in names}
 
 
-def imports(path: pathlib.Path):
-    """(module imported, names imported) of every `from .x import ...` and `import mm_drake.x`
-    anywhere in the file."""
-    tree = ast.parse(path.read_text())
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
-            yield node.module.split(".")[0], [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.level == 1:
-            for alias in node.names:  # from . import x
-                yield alias.name, []
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mm_drake."):
-            yield node.module.split(".")[1], [alias.name for alias in node.names]
+def package_of(module: str) -> str:
+    return module.split(".")[0]
 
 
-MODULES = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__")
-
-
-def test_every_module_has_a_layer():
-    assert not set(MODULES) - set(LAYER), f"add to LAYERS: {sorted(set(MODULES) - set(LAYER))}"
-
-
-@pytest.mark.parametrize("module", MODULES)
-def test_imports_flow_down_and_stay_public(module):
-    for imported, names in imports(PACKAGE / f"{module}.py"):
-        if imported not in LAYER:
+def imports(module: str):
+    """(module imported, names imported) of every import of mm_drake anywhere in the file, as
+    dotted names under mm_drake; `from X import y` yields X.y where y is a module."""
+    path = MODULES[module]
+    here = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = here[: len(here) - node.level + 1]
+            source = ".".join(base + ([node.module] if node.module else []))
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mm_drake"):
+            source = node.module.removeprefix("mm_drake").lstrip(".")
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("mm_drake."):
+                    yield alias.name.removeprefix("mm_drake."), []
             continue
-        assert LAYER[imported] <= LAYER[module], (
-            f"{module} (layer {LAYER[module]}) imports {imported} (layer {LAYER[imported]})"
+        else:
+            continue
+        names = [alias.name for alias in node.names]
+        submodules = [n for n in names if f"{source}.{n}".strip(".") in MODULES]
+        for name in submodules:
+            yield f"{source}.{name}".strip("."), []
+        if source and len(submodules) < len(names):
+            yield source, [n for n in names if n not in submodules]
+
+
+def test_every_module_is_in_a_package_of_the_order():
+    stray = sorted(m for m in MODULES if package_of(m) not in LAYER and m not in SHIMS)
+    assert not stray, f"mm_drake/: modules outside the packages of PACKAGES: {stray}"
+    folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and any(p.glob("*.py"))}
+    assert folders <= set(PACKAGES), f"add to PACKAGES: {sorted(folders - set(PACKAGES))}"
+    assert all((PACKAGE / p / "__init__.py").exists() for p in folders), (
+        "a package lacks __init__.py"
+    )
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_imports_flow_down_and_stay_public(module):
+    for imported, names in imports(module):
+        if imported not in MODULES:
+            continue  # mm_drake itself
+        shim = package_of(imported) in SHIMS
+        assert not shim or module in SHIMS, f"{module} imports the shim {imported}"
+        if module in SHIMS:
+            continue
+        mine, theirs = package_of(module), package_of(imported)
+        assert theirs in LAYER, f"{module} imports {imported}, outside the layers"
+        assert LAYER[theirs] <= LAYER[mine], (
+            f"{module} ({mine}, layer {LAYER[mine]}) imports {imported} "
+            f"({theirs}, layer {LAYER[theirs]})"
         )
         private = [name for name in names if name.startswith("_")]
         assert not private, f"{module} imports private names of {imported}: {private}"
 
 
 def test_no_import_cycle():
-    graph = {
-        m: {i for i, _ in imports(PACKAGE / f"{m}.py") if i in LAYER and i != m} for m in MODULES
-    }
+    graph = {m: {i for i, _ in imports(m) if i in MODULES and i != m} for m in MODULES}
     done, active = set(), []
 
     def visit(node):
         if node in active:
-            raise AssertionError(
-                "import cycle: " + " -> ".join(active[active.index(node) :] + [node])
-            )
+            cycle = active[active.index(node) :] + [node]
+            raise AssertionError("import cycle: " + " -> ".join(cycle))
         if node in done:
             return
         active.append(node)
-        for child in graph.get(node, ()):
+        for child in sorted(graph.get(node, ())):
+            # a package's __init__ is imported on the way to its modules: not an edge back
+            if node.startswith(child + "."):
+                continue
             visit(child)
         active.pop()
         done.add(node)
 
-    for module in MODULES:
+    for module in sorted(MODULES):
         visit(module)
+
+
+def test_the_order_has_no_empty_package():
+    present = {package_of(m) for m in MODULES}
+    assert not [p for p in PACKAGES if p not in present], "a package of PACKAGES has no module"

@@ -1,4 +1,4 @@
-"""The robust modifications of eq. (16) (mm_drake.learning_law) against hand computations, and
+"""The robust modifications of eq. (16) (mm_drake.chain.learning_law) against hand computations, and
 the compensator with every option off against eq. (16) itself."""
 
 import math
@@ -8,12 +8,12 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from mm_drake import learning_law as ll
-from mm_drake.compensator import NeuralCompensator
-from mm_drake.config import ConfigError, load_config
-from mm_drake.diagram import learning_law, make_compensator
-from mm_drake.layout import PAPER
-from mm_drake.network import NetworkEvaluator, initial_weights, make_spec
+from mm_drake.chain import learning_law as ll
+from mm_drake.chain.network import NetworkEvaluator, initial_weights, make_spec
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.core.layout import PAPER
+from mm_drake.experiment.diagram import learning_law, make_compensator
+from mm_drake.systems.compensator import NeuralCompensator
 
 # D = d(Delta_v)/dv of the nominal closed loop averaged over the trial (mm_drake/AMBITION.md,
 # `mm-drake sensitivity`): its symmetric part has a positive eigenvalue.
@@ -242,7 +242,7 @@ def test_per_trial_projection_puts_the_weights_on_the_ball():
 
 
 def test_probe_preconditioner_is_minus_the_measured_sensitivity_transposed():
-    from mm_drake.sensitivity import control_error_sensitivity, probe_preconditioner
+    from mm_drake.experiment.sensitivity import control_error_sensitivity, probe_preconditioner
 
     config = load_config("working", ["network.preconditioner=probe"])
     D, _, _ = control_error_sensitivity(config)
@@ -270,7 +270,7 @@ def test_bad_law_settings_name_the_field(item, words):
 
 
 def test_the_runner_gives_the_compensator_its_trial_number():
-    from mm_drake.trials import TrialRunner
+    from mm_drake.studies.run import TrialRunner
 
     config = load_config(
         "working",
@@ -358,9 +358,9 @@ def test_run_experiment_runs_a_probe_config_with_the_measured_preconditioner():
     """run_experiment measures what network.preconditioner asks for and hands it to the
     diagram: trial 1 equals a runner given probe_preconditioner(config) by hand, and differs
     from one given eq. (16)'s P = I."""
-    from mm_drake.runner import TrialRunner
-    from mm_drake.sensitivity import probe_preconditioner
-    from mm_drake.trials import run_experiment
+    from mm_drake.experiment.sensitivity import probe_preconditioner
+    from mm_drake.experiment.trial_runner import TrialRunner
+    from mm_drake.studies.run import run_experiment
 
     # working+probe leaves the workspace at t = 0.16 s (mm_drake/AMBITION.md): 0.1 s trials
     config = load_config(

@@ -9,14 +9,16 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mm_drake import cli, kinematics
-from mm_drake import meshcat_scene as ms
-from mm_drake.results import ResultsError
-from mm_drake.team import PAPER_TEAM, load_team
+from mm_drake import cli
+from mm_drake.experiment.results import ResultsError
+from mm_drake.paper import kinematics
+from mm_drake.teams.planar import PAPER_TEAM, load_team
+from mm_drake.testing import browser
+from mm_drake.viewer import meshcat_scene as ms
 
 from conftest import FINAL_Q2, INITIAL_Q2
 
-BROWSER = ms.find_browser()
+BROWSER = browser.find_browser()
 needs_browser = pytest.mark.skipif(
     BROWSER is None,
     reason="no headless Chromium on PATH: scripts/setup.sh installs Debian's "
@@ -50,7 +52,7 @@ def _turned_team():
     too."""
     import dataclasses as dc
 
-    from mm_drake.team import PlanarTeam
+    from mm_drake.teams.planar import PlanarTeam
 
     d = load_team("three-arms").description
     return PlanarTeam(dc.replace(d, arms=[dc.replace(d.arms[0], base_angle_deg=30.0), *d.arms[1:]]))
@@ -79,7 +81,7 @@ def test_drawing_plant_puts_each_link_where_the_team_does(name, rng):
     from pydrake.geometry import Meshcat, MeshcatParams
 
     from mm_drake.config import load_config
-    from mm_drake.plotting import desired_task
+    from mm_drake.report.plotting import desired_task
 
     team = _turned_team() if name == "turned" else load_team(name)
     poses = [rng.uniform(-np.pi, np.pi, team.sizes.joints) for _ in range(3)]
@@ -335,13 +337,13 @@ def test_browser_shows_the_arms_of_a_recording(tmp_path):
     page = ms.write_recording(tmp_path, 1)
     team = PAPER_TEAM
     view = ms.Replay.from_log(log, team).view(team)
-    png = ms.screenshot(page, tmp_path / "shot.png", size=WINDOW)
+    png = browser.screenshot(page, tmp_path / "shot.png", size=WINDOW)
     _assert_final_pose_drawn(png, team, log, view)
 
     html, control_view = ms.recording_html(ms.Replay.from_log(log, team), team, draw_links=False)
     assert control_view == view
     (tmp_path / "control.html").write_text(html)
-    control = ms.screenshot(tmp_path / "control.html", tmp_path / "control.png", size=WINDOW)
+    control = browser.screenshot(tmp_path / "control.html", tmp_path / "control.png", size=WINDOW)
     assert drawn_links(control, team, log["state"][:5, -1], view) == set()
 
 
@@ -352,14 +354,14 @@ def test_browser_shows_the_arms_of_the_live_view(tmp_path):
     live = ms.LiveView()
     log = trial_log()
     assert live.offer(1, log)
-    png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
+    png = browser.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
     team = PAPER_TEAM
     _assert_final_pose_drawn(png, team, log, ms.Replay.from_log(log, team).view(team))
 
 
 def _short_trial(name):
     from mm_drake.config import load_config
-    from mm_drake.trials import TrialRunner
+    from mm_drake.studies.run import TrialRunner
 
     config = load_config(name, ["simulation.trial_duration=0.3"])
     return config, TrialRunner(config).run_trial(1)
@@ -403,7 +405,7 @@ def test_browser_shows_three_arms_in_the_live_view(tmp_path):
     config, log = _short_trial("three-arms")
     live = cli._live_view(config)
     assert live.offer(1, log)
-    png = ms.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
+    png = browser.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
     team, q_last = live.team, log.state[: config.team().sizes.joints, -1]
     view = ms.Replay.from_log(log.arrays(), team).view(team)
     assert drawn_links(png, team, q_last, view) == _links(team)

@@ -24,11 +24,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mm_drake import dynamics, kinematics
 from mm_drake.config import load_config
-from mm_drake.parameters import TABLE_I_ESTIMATED, TABLE_I_TRUE
-from mm_drake.trajectory import third_order_exponential
-from mm_drake.trials import TrialRunner
+from mm_drake.core.trajectory import third_order_exponential
+from mm_drake.paper import dynamics, kinematics
+from mm_drake.paper.table_i import TABLE_I_ESTIMATED, TABLE_I_TRUE
+from mm_drake.studies.run import TrialRunner
 
 import oracle
 

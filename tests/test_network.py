@@ -5,7 +5,7 @@ against central differences of v (torch autograd is test_fast_paths.py's oracle)
 import numpy as np
 import pytest
 
-from mm_drake.network import NetworkEvaluator, make_spec
+from mm_drake.chain.network import NetworkEvaluator, make_spec
 
 
 def forward(spec, theta, z):

@@ -1,12 +1,13 @@
-"""The plain numpy closed loop (mm_drake.numpy_loop) against the Drake diagram: an independent
+"""The plain numpy closed loop (mm_drake.testing.numpy_loop) against the Drake diagram: an
+independent
 check of the whole loop (plant, controller, estimator, network and its learning law)."""
 
 import numpy as np
 import pytest
 
 from mm_drake.config import load_config
-from mm_drake.numpy_loop import run_numpy_loop
-from mm_drake.trials import TrialRunner
+from mm_drake.studies.run import TrialRunner
+from mm_drake.testing.numpy_loop import run_numpy_loop
 
 
 def drake_metrics(config, trials):
@@ -120,5 +121,5 @@ def test_refuses_bad_arguments():
         run_numpy_loop(config, 1, scheme="euler")
     with pytest.raises(ValueError, match=r"^theta0: must have 665 weights"):
         run_numpy_loop(config, 1, theta0=np.zeros(3))
-    with pytest.raises(TypeError, match=r"^config: must be a mm_drake.config.Config"):
+    with pytest.raises(TypeError, match=r"^config: must be a mm_drake.config.schema.Config"):
         run_numpy_loop({"trials": 1}, 1)

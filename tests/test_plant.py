@@ -6,10 +6,10 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
-from mm_drake import dynamics, kinematics
-from mm_drake.parameters import TABLE_I_TRUE
-from mm_drake.team import PAPER_TEAM
-from mm_drake.team_systems import CooperativePlant
+from mm_drake.paper import dynamics, kinematics
+from mm_drake.paper.table_i import TABLE_I_TRUE
+from mm_drake.systems.cooperative import CooperativePlant
+from mm_drake.teams.planar import PAPER_TEAM
 
 import oracle
 from oracle import constrained_dynamics

@@ -1,4 +1,5 @@
-"""python -m mm_drake.precompile (run by scripts/setup.sh) warms the cache once per source: it runs
+"""python -m mm_drake.studies.precompile (run by scripts/setup.sh) warms the cache once per source:
+it runs
 each team kind when its stamp is missing or stale, and nothing when it is fresh. The warm-up
 itself (compiling) is replaced by a recorder here; scripts/benchmark.py --cold times the real
 one."""
@@ -7,7 +8,7 @@ import json
 
 import pytest
 
-from mm_drake import precompile
+from mm_drake.studies import precompile
 
 
 @pytest.fixture

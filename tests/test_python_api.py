@@ -13,9 +13,14 @@ from pydrake.systems.framework import LeafSystem
 
 from mm_drake import cli
 from mm_drake.config import load_config
-from mm_drake.diagram import build_diagram, initial_pose, make_simulator, plant_parameters
-from mm_drake.runner import TrialRunner
-from mm_drake.trials import TrialDiverged, run_experiment
+from mm_drake.experiment.diagram import (
+    build_diagram,
+    initial_pose,
+    make_simulator,
+    plant_parameters,
+)
+from mm_drake.experiment.trial_runner import TrialRunner
+from mm_drake.studies.run import TrialDiverged, run_experiment
 
 PAGE = pathlib.Path(__file__).parents[1] / "mm_drake" / "PYTHON_API.md"
 SHORT = ["simulation.trial_duration=0.2", "trials=2"]

@@ -13,7 +13,7 @@ import pytest
 
 from mm_drake import cli
 from mm_drake.config import load_config
-from mm_drake.docs import REFERENCE_PATH, reference
+from mm_drake.report.docs import REFERENCE_PATH, reference
 
 ROOT = pathlib.Path(__file__).parents[1]
 README = (ROOT / "README.md").read_text()
@@ -139,7 +139,7 @@ def test_the_committed_reference_is_current():
 def test_the_reference_names_every_config_field():
     import dataclasses as dc
 
-    from mm_drake.config import Config
+    from mm_drake.config.schema import Config
 
     text = reference()
 

@@ -4,7 +4,7 @@ atomic_save is whole or absent; the CSV columns follow the team's sizes."""
 
 import pytest
 
-from mm_drake.results import (
+from mm_drake.experiment.results import (
     CSV_COLUMNS,
     ResultsError,
     atomic_save,

@@ -1,7 +1,7 @@
-"""Real robots from their published files (mm_drake.arm_models, mm_drake/teams/ur5-pair.yaml,
+"""Real robots from their published files (mm_drake.teams.arm_models, mm_drake/teams/ur5-pair.yaml,
 panda-pair.yaml, baxter.yaml from example-robot-data, unmodified): world links, massless frames,
 grasp frames by name, held joints, package:// URIs, arms sharing one model; every problem a
-file can have as one line; the start pose search (mm_drake.start_pose, `mm-drake pose`); and,
+file can have as one line; the start pose search (mm_drake.teams.start_pose, `mm-drake pose`); and,
 for each shipped real team, the plant against Drake's discrete MultibodyPlant holding the grasp
 with a weld constraint (SAP) and against the energy balance under gravity."""
 
@@ -13,11 +13,11 @@ import pytest
 import yaml
 from pydrake.systems.analysis import Simulator, SimulatorConfig
 
-from mm_drake.config import ConfigError, load_config
-from mm_drake.description import TEAM_DIR
-from mm_drake.spatial import build_model, transform
-from mm_drake.spatial_description import example_robot_data, load_spatial_description
-from mm_drake.team import load_team
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.teams.description import TEAM_DIR
+from mm_drake.teams.planar import load_team
+from mm_drake.teams.spatial import build_model, transform
+from mm_drake.teams.spatial_description import example_robot_data, load_spatial_description
 
 ARM6 = (TEAM_DIR / "../models/arm6.urdf").resolve()
 UR5 = "robots/ur_description/urdf/ur5_robot.urdf"
@@ -297,8 +297,8 @@ def test_a_singular_start_is_one_line_naming_the_pose(tmp_path, model_text, star
 
 
 def test_the_pose_search_closes_the_chain_at_the_stated_object_pose():
-    from mm_drake.spatial_description import PoseDescription
-    from mm_drake.start_pose import find_pose
+    from mm_drake.teams.spatial_description import PoseDescription
+    from mm_drake.teams.start_pose import find_pose
 
     team = load_team("ur5-pair")
     pose = PoseDescription(xyz=[0.0, 0.05, 0.45], rpy_deg=[0.0, 0.0, 10.0])
@@ -399,9 +399,9 @@ def test_peak_torques_are_the_applied_ones_reconstructed_from_a_log():
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-    from mm_drake.diagram import make_simulator
-    from mm_drake.joint_limits import joint_limits, limits_lines, log_peaks
-    from mm_drake.team_systems import CooperativePlant
+    from mm_drake.experiment.diagram import make_simulator
+    from mm_drake.report.joint_limits import joint_limits, limits_lines, log_peaks
+    from mm_drake.systems.cooperative import CooperativePlant
 
     team = load_team("ur5-pair")
     n = team.sizes.joints
@@ -441,7 +441,7 @@ def test_peak_torques_are_the_applied_ones_reconstructed_from_a_log():
 
 def mesh_recording(tmp_path, name="ur5-pair"):
     """figures/trial_0001.html of a short log of the team moving from its start."""
-    from mm_drake.spatial_scene import write_recordings
+    from mm_drake.viewer.spatial_scene import write_recordings
 
     team = load_team(name)
     n = team.sizes.joints
@@ -464,8 +464,8 @@ def mesh_recording(tmp_path, name="ur5-pair"):
 def test_a_mesh_recording_keeps_each_mesh_once_and_every_command(tmp_path):
     """Two UR5s: Drake's page (about 20 MB: each arm's COLLADA meshes in full) packed to at most
     10 MB, replaying the very same Meshcat commands in the same order."""
-    from mm_drake import spatial_scene
-    from mm_drake.page_compression import commands
+    from mm_drake.viewer import spatial_scene
+    from mm_drake.viewer.page_compression import commands
 
     page = mesh_recording(tmp_path)
     packed = page.read_text()
@@ -487,7 +487,7 @@ def test_headless_chromium_draws_the_ur5_meshes(tmp_path):
 
     from PIL import Image
 
-    from mm_drake.meshcat_scene import find_browser, screenshot
+    from mm_drake.testing.browser import find_browser, screenshot
 
     if find_browser() is None:
         pytest.skip("no headless Chromium on PATH")

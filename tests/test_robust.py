@@ -4,8 +4,8 @@ learning where `working` drives robot 1 to a singular pose in trial 1."""
 import pytest
 
 from mm_drake.config import load_config
-from mm_drake.named_scenarios import scenario_overrides
-from mm_drake.trials import TrialDiverged, TrialRunner
+from mm_drake.config.scenarios import scenario_overrides
+from mm_drake.studies.run import TrialDiverged, TrialRunner
 
 
 def wear_overrides():

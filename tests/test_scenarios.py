@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from mm_drake import dynamics, kinematics, scenarios
-from mm_drake.config import ConfigError, load_config
-from mm_drake.diagram import build_diagram
-from mm_drake.parameters import TABLE_I_TRUE
-from mm_drake.trials import TrialRunner
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.experiment.diagram import build_diagram
+from mm_drake.paper import dynamics, kinematics
+from mm_drake.paper.table_i import TABLE_I_TRUE
+from mm_drake.studies.run import TrialRunner
+from mm_drake.systems import faults
 
 
 def destinations(diagram, system_name):
@@ -70,12 +71,12 @@ def test_friction_grows_over_trials():
     runner = TrialRunner(config)
     errors = [runner.run_trial(p).metrics()["position_error"] for p in (1, 2, 3)]
     assert errors[0] < errors[1] < errors[2]
-    assert scenarios.friction_scale(3, 0.5) == 2.0
+    assert faults.friction_scale(3, 0.5) == 2.0
 
 
 def test_friction_torque_opposes_motion():
     qdot = np.array([1.0, -2.0, 0.0, 0.5, -1e-4])
-    tau = scenarios.friction_torque(qdot, [0.5] * 5, [0.2] * 5)
+    tau = faults.friction_torque(qdot, [0.5] * 5, [0.2] * 5)
     assert np.all(tau * qdot <= 0) and tau[2] == 0
     assert tau[0] == pytest.approx(-0.5 - 0.2, abs=1e-6)
 
@@ -83,7 +84,7 @@ def test_friction_torque_opposes_motion():
 def test_payload_adds_the_kinetic_energy_of_a_tip_mass(rng):
     """KE(with payload) - KE = 1/2 (m/2) |v_tip1|^2 + 1/2 (m/2) |v_tip2|^2, for any qdot."""
     mass, eps = 3.0, 1e-6
-    heavy = scenarios.with_payload(TABLE_I_TRUE, mass)
+    heavy = faults.with_payload(TABLE_I_TRUE, mass)
     for _ in range(10):
         q, qdot = rng.uniform(-3, 3, 5), rng.uniform(-2, 2, 5)
         v1, v2 = [

@@ -1,13 +1,15 @@
-"""Seed aggregation of a sweep's summary (mm_drake.tables) and a variant's own grid in a sweep
-file (mm_drake.sweep), on synthetic summaries."""
+"""Seed aggregation of a sweep's summary (mm_drake.report.tables) and a variant's own grid in a
+sweep
+file (mm_drake.experiment.sweep), on synthetic summaries."""
 
 import csv
 
 import pytest
 
-from mm_drake import seeds, tables
-from mm_drake.config import ConfigError
-from mm_drake.sweep import load_sweep
+from mm_drake.config.schema import ConfigError
+from mm_drake.experiment import seeds
+from mm_drake.experiment.sweep import load_sweep
+from mm_drake.report import tables
 
 COLUMNS = [
     "task",
@@ -200,9 +202,10 @@ def test_a_diverged_runs_reason_does_not_split_its_setting(tmp_path):
 
 
 def test_every_column_the_sweep_writes_is_known_to_the_tables():
-    """What mm_drake.sweep.summarise writes, but the swept keys, is in SUMMARY_COLUMNS (else
+    """What mm_drake.experiment.sweep.summarise writes, but the swept keys, is in SUMMARY_COLUMNS
+    (else
     a table would take it for a swept key and split the seeds)."""
-    from mm_drake.sweep import Task, summarise
+    from mm_drake.experiment.sweep import Task, summarise
 
     task = Task("t", "v", "ideal", "working", (), (("network.seed", 0),))
     rows = [{"mu": 2.0, "position_error": 0.1, "force_error": 0.2}]
@@ -268,7 +271,7 @@ def test_a_variant_may_name_its_own_scenario(tmp_path):
     """`scenario: NAME` in a variant: that named scenario's overrides for its tasks alone,
     named NAME@SCENARIO with the scenario in summary.csv's column."""
     from mm_drake.config import load_config
-    from mm_drake.named_scenarios import scenario_overrides
+    from mm_drake.config.scenarios import scenario_overrides
 
     path = tmp_path / "sweep.yaml"
     path.write_text(

@@ -1,7 +1,7 @@
 import numpy as np
 
 from mm_drake.config import load_config
-from mm_drake.sensitivity import control_error_sensitivity
+from mm_drake.experiment.sensitivity import control_error_sensitivity
 
 
 def test_sensitivity_is_stable_but_not_a_gradient():

@@ -1,4 +1,5 @@
-"""Arms in 3D from model files (mm_drake.spatial): the grasp constraints' J and Jdot qdot against
+"""Arms in 3D from model files (mm_drake.teams.spatial): the grasp constraints' J and Jdot qdot
+against
 finite differences, Omega and the reduced model of eq. (3) against finite differences and the
 full plant, Baumgarte's pull on the orientation error, the plant alone against Drake's discrete
 MultibodyPlant holding the grasp with a weld constraint (SAP) and against the energy balance
@@ -14,20 +15,20 @@ from pydrake.systems.analysis import Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from mm_drake import closed_chain
-from mm_drake.config import ConfigError, load_config
-from mm_drake.description import TEAM_DIR
-from mm_drake.diagram import make_simulator
-from mm_drake.spatial import (
+from mm_drake.chain import closed_chain
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.experiment.diagram import make_simulator
+from mm_drake.studies.run import run_experiment
+from mm_drake.systems.cooperative import CooperativePlant
+from mm_drake.teams.description import TEAM_DIR
+from mm_drake.teams.planar import load_team
+from mm_drake.teams.spatial import (
     INERTIAL_SIZE,
     SpatialTeam,
     build_model,
     orientation_error,
     orientation_rate_matrix,
 )
-from mm_drake.team import load_team
-from mm_drake.team_systems import CooperativePlant
-from mm_drake.trials import run_experiment
 
 START_Q2 = np.radians([0.0, 11.3, 100.0, 0.0, -21.3, 0.0])
 MOVED_Q2 = np.radians([10.0, 20.0, 88.0, 8.0, -12.0, 6.0])
@@ -545,7 +546,7 @@ def test_the_drawing_plant_puts_the_box_where_the_calculator_does(team, rng):
     pose, for a closed pose and an arbitrary q."""
     from pydrake.geometry import Meshcat, MeshcatParams
 
-    from mm_drake.meshcat_scene import Scene
+    from mm_drake.viewer.meshcat_scene import Scene
 
     scene = Scene(team, Meshcat(MeshcatParams(host="localhost", port=0)))
     assert scene.diagram.get_name() == "spatial_scene"
@@ -569,7 +570,7 @@ def test_recordings_of_a_spatial_run(team, tmp_path):
     import base64
     import re
 
-    from mm_drake.meshcat_scene import write_recordings
+    from mm_drake.viewer.meshcat_scene import write_recordings
 
     q0, q1 = team.closed_chain_pose(START_Q2), team.closed_chain_pose(MOVED_Q2)
     times = np.linspace(0.0, 0.2, 41)
@@ -608,8 +609,8 @@ def test_a_bad_spatial_log_is_one_clear_error_before_any_meshcat(team, tmp_path,
     """A log whose state is too short: ResultsError naming the file and the field, raised before
     a Meshcat exists (a Meshcat kept alive by the error's traceback and freed later by the
     garbage collector on another thread, e.g. a Dask worker's, aborts the process)."""
-    from mm_drake import meshcat_scene
-    from mm_drake.results import ResultsError
+    from mm_drake.experiment.results import ResultsError
+    from mm_drake.viewer import meshcat_scene
 
     def no_meshcat(*args, **kwargs):
         raise AssertionError("a Meshcat was made for a log that cannot be drawn")

@@ -1,10 +1,11 @@
-"""The compiled rigid-body kernels (mm_drake.spatial_kernel) and the spatial team's compiled
-evaluations (mm_drake.spatial) against MultibodyPlant: M, h, the frames' poses, spatial velocity
+"""The compiled rigid-body kernels (mm_drake.chain.spatial_kernel) and the spatial team's compiled
+evaluations (mm_drake.teams.spatial) against MultibodyPlant: M, h, the frames' poses, spatial
+velocity
 Jacobians and bias accelerations at random states and inertial values, on the shipped
 spatial-pair, its SDF variant, a branching tree of revolute, prismatic and weld joints with
 massless bodies and offset frames, and (when example-robot-data is installed) a UR5 and a Panda;
 then Newton's Omega, eq. (3), eq. (6) and the plant's solution against the MultibodyPlant path
-(mm_drake.spatial_calculator), and one compiled specialisation per kernel."""
+(mm_drake.teams.spatial_calculator), and one compiled specialisation per kernel."""
 
 import pathlib
 from importlib import metadata
@@ -25,9 +26,8 @@ from pydrake.multibody.tree import (
     WeldJoint,
 )
 
-from mm_drake import spatial, spatial_kernel
-from mm_drake.spatial_calculator import CalculatorTeam, load_calculator_team
-from mm_drake.spatial_kernel import (
+from mm_drake.chain import spatial_kernel
+from mm_drake.chain.spatial_kernel import (
     TreeError,
     bias_term,
     frame_bias,
@@ -42,7 +42,9 @@ from mm_drake.spatial_kernel import (
     read_tree,
     unpack,
 )
-from mm_drake.team import load_team
+from mm_drake.teams import spatial
+from mm_drake.teams.planar import load_team
+from mm_drake.teams.spatial_calculator import CalculatorTeam, load_calculator_team
 
 TOLERANCE = 1e-12
 KV = JacobianWrtVariable.kV
@@ -323,8 +325,8 @@ def test_one_compiled_specialisation_per_kernel(pair, rng):
                 counts[f"{module.__name__}.{name}"] = len(kernel.signatures)
     used = {k: c for k, c in counts.items() if c}
     assert (
-        "mm_drake.spatial._controller_model" in used
-        and "mm_drake.spatial_kernel.kinematics" in used
+        "mm_drake.teams.spatial._controller_model" in used
+        and "mm_drake.chain.spatial_kernel.kinematics" in used
     )
     twice = {k: c for k, c in used.items() if c > 1}
     assert not twice, twice

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import yaml
 
-from mm_drake.description import TEAM_DIR
-from mm_drake.spatial import build_model
-from mm_drake.spatial_description import load_spatial_description
-from mm_drake.team import load_team
+from mm_drake.teams.description import TEAM_DIR
+from mm_drake.teams.planar import load_team
+from mm_drake.teams.spatial import build_model
+from mm_drake.teams.spatial_description import load_spatial_description
 
 
 def _pose(origin) -> str:

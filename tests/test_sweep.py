@@ -1,8 +1,8 @@
 import csv
 
-from mm_drake import sweep_figures
-from mm_drake.metrics import trials_to_half
-from mm_drake.sweep import Task, load_sweep, run_sweep
+from mm_drake.core.metrics import trials_to_half
+from mm_drake.experiment.sweep import Task, load_sweep, run_sweep
+from mm_drake.report import sweep_figures
 
 
 def test_two_task_sweep_on_a_local_cluster(tmp_path):

@@ -17,15 +17,15 @@ import time
 import pytest
 
 from mm_drake import cli
-from mm_drake.checks import YAML_NODES, ConfigError, read_yaml
-from mm_drake.cluster import check_address
-from mm_drake.exits import (
+from mm_drake.core.checks import YAML_NODES, ConfigError, read_yaml
+from mm_drake.core.exits import (
     EXIT_BAD_INPUT,
     EXIT_CLUSTER_FAILED,
     EXIT_NOT_DASK,
     EXIT_SCHEDULER_UNREACHABLE,
     EXIT_WORKERS_LOST,
 )
+from mm_drake.experiment.cluster import check_address
 
 BIN = pathlib.Path(sys.executable).parent
 ONE = "trials: 1\nvariants:\n  - {name: none, config: no-compensator}\n"
@@ -79,7 +79,7 @@ def test_a_bad_scheduler_address_is_one_line_before_anything(tmp_path, capsys, a
 
 
 def test_the_exit_codes_are_stated():
-    from mm_drake.exits import EXIT_CODES
+    from mm_drake.core.exits import EXIT_CODES
 
     for code, word in (
         (EXIT_SCHEDULER_UNREACHABLE, "cannot be reached"),
@@ -184,7 +184,7 @@ def test_a_real_http_server_is_refused_within_the_timeout(tmp_path, capsys):
 def test_a_variant_name_that_cannot_name_a_folder_is_refused_before_the_cluster(
     tmp_path, capsys, monkeypatch, name
 ):
-    from mm_drake import cluster
+    from mm_drake.experiment import cluster
 
     def no_cluster(*args, **kwargs):
         raise AssertionError("the cluster was started")
@@ -198,7 +198,7 @@ def test_a_variant_name_that_cannot_name_a_folder_is_refused_before_the_cluster(
 
 
 def test_a_scenario_name_is_checked_too(tmp_path):
-    from mm_drake.sweep import load_sweep
+    from mm_drake.experiment.sweep import load_sweep
 
     spec = tmp_path / "s.yaml"
     spec.write_text(

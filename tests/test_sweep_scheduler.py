@@ -25,8 +25,8 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
-from mm_drake.results import CSV_COLUMNS
-from mm_drake.sweep import Task, run_sweep, run_task
+from mm_drake.experiment.results import CSV_COLUMNS
+from mm_drake.experiment.sweep import Task, run_sweep, run_task
 
 BIN = pathlib.Path(sys.executable).parent
 TRIALS = 5

@@ -19,14 +19,14 @@ from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from mm_drake import kinematics, parameters
-from mm_drake.config import ConfigError, load_config
-from mm_drake.description import TEAM_DIR, load_description
-from mm_drake.diagram import make_simulator
-from mm_drake.dynamics import bias_term, mass_matrix
-from mm_drake.team import PlanarTeam, load_team
-from mm_drake.team_systems import CooperativePlant
-from mm_drake.trials import run_experiment
+from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.experiment.diagram import make_simulator
+from mm_drake.paper import kinematics, table_i
+from mm_drake.paper.dynamics import bias_term, mass_matrix
+from mm_drake.studies.run import run_experiment
+from mm_drake.systems.cooperative import CooperativePlant
+from mm_drake.teams.description import TEAM_DIR, load_description
+from mm_drake.teams.planar import PlanarTeam, load_team
 
 
 def changed_description(tmp_path, change, name="three-arms") -> str:
@@ -182,9 +182,9 @@ def test_paper_pair_as_a_description_equals_the_closed_form(rng, which):
     links, its estimated set as link-pair coefficients) equal Appendix G's closed form."""
     team = PAPER_GENERIC
     params, closed = (
-        (team.true_parameters, parameters.TABLE_I_TRUE)
+        (team.true_parameters, table_i.TABLE_I_TRUE)
         if which == "true"
-        else (team.nominal_parameters, parameters.TABLE_I_ESTIMATED)
+        else (team.nominal_parameters, table_i.TABLE_I_ESTIMATED)
     )
     worst = 0.0
     for _ in range(50):
@@ -223,11 +223,11 @@ def test_newton_omega_equals_the_analytic_inverse_kinematics(rng):
 def test_newton_is_written_once_compiled_and_in_python(rng):
     """team_base.newton_method's one text, compiled inside a planar team (what the controller
     runs) and run as plain Python with the same kernels, gives the same pose to the bit."""
-    from mm_drake import closed_chain, planar
-    from mm_drake.team_base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, newton_method
+    from mm_drake.chain import closed_chain, planar_chain
+    from mm_drake.teams.base import NEWTON_ITERATIONS, NEWTON_TOLERANCE, newton_method
 
     def closure(q, kin):
-        phi, J, _ = planar.closure_terms(q, q, kin)
+        phi, J, _ = planar_chain.closure_terms(q, q, kin)
         return phi, J
 
     def step(J, phi, dependent):
@@ -247,9 +247,9 @@ def test_newton_is_written_once_compiled_and_in_python(rng):
 def test_every_team_is_a_team_and_the_paper_owns_its_table_i():
     """The three kinds of team implement the one abstract seam (a Team lacking a method cannot
     be made); the paper's pair's parameters come from its tables, with a payload at the tip."""
-    from mm_drake.dynamics import parameter_constants
-    from mm_drake.team import PAPER_TEAM, PaperTeam
-    from mm_drake.team_base import Team
+    from mm_drake.paper.dynamics import parameter_constants
+    from mm_drake.teams.base import Team
+    from mm_drake.teams.planar import PAPER_TEAM, PaperTeam
 
     for name, dimension in (("paper", 2), ("three-arms", 2), ("spatial-pair", 3)):
         team = load_team(name)
@@ -257,7 +257,7 @@ def test_every_team_is_a_team_and_the_paper_owns_its_table_i():
         assert len(team.grasp_point(team.start)) == dimension
     with pytest.raises(TypeError, match="abstract"):
         type("Half", (Team,), {"residual": lambda self, q: q})()
-    true, nominal = parameters.TABLE_I_TRUE, parameters.TABLE_I_ESTIMATED
+    true, nominal = table_i.TABLE_I_TRUE, table_i.TABLE_I_ESTIMATED
     assert PAPER_TEAM.with_tables(true, nominal) is PAPER_TEAM
     np.testing.assert_array_equal(PAPER_TEAM.true_parameters, parameter_constants(true))
     np.testing.assert_array_equal(PAPER_TEAM.nominal_parameters, parameter_constants(nominal))
@@ -265,7 +265,7 @@ def test_every_team_is_a_team_and_the_paper_owns_its_table_i():
     assert isinstance(swapped, PaperTeam)
     np.testing.assert_array_equal(swapped.nominal_parameters, parameter_constants(true))
     np.testing.assert_array_equal(
-        swapped.parameters(0.5), parameter_constants(parameters.with_payload(nominal, 0.5))
+        swapped.parameters(0.5), parameter_constants(table_i.with_payload(nominal, 0.5))
     )
     assert load_team("three-arms").with_tables(nominal, true) is load_team("three-arms")
 

@@ -33,7 +33,7 @@ import pytest
 import yaml
 
 from mm_drake import cli
-from mm_drake.results import read_trials_csv
+from mm_drake.experiment.results import read_trials_csv
 
 SHORT = ["--set", "simulation.trial_duration=0.05", "--set", "keep_logs=[1, 2, 3]"]
 RUN = ["--config", "working", *SHORT]
@@ -88,9 +88,9 @@ def three(runs, tmp_path):
 
 @pytest.fixture
 def no_figure_files(monkeypatch):
-    import mm_drake.figures
+    import mm_drake.report.figures
 
-    monkeypatch.setattr(mm_drake.figures, "save_figure", lambda fig, *args: [])
+    monkeypatch.setattr(mm_drake.report.figures, "save_figure", lambda fig, *args: [])
 
 
 # ---------------------------------------------------------------- security: data runs no code
@@ -266,7 +266,7 @@ def test_security_nothing_is_written_through_a_link(three, tmp_path, what, relat
 
 HOLD = (
     "import sys, time\n"
-    "from mm_drake.out_dir import writer\n"
+    "from mm_drake.core.out_dir import writer\n"
     "with writer(sys.argv[1]):\n"
     "    print('held', flush=True)\n"
     "    time.sleep(120)\n"
@@ -453,7 +453,7 @@ def test_resume_takes_the_config_and_trial_count_from_the_directory(three, runs)
 def test_resume_after_an_interrupt_carries_on_to_the_run_s_own_count(runs, tmp_path, monkeypatch):
     """`run --trials 4` interrupted after trial 2, then `run --out R --resume` as the message
     says: trials 3 and 4, the rows of an undisturbed run. Before: on toward 250 trials."""
-    from mm_drake.trials import TrialRunner
+    from mm_drake.studies.run import TrialRunner
 
     real = TrialRunner.run_trial
 

@@ -1,4 +1,4 @@
-# Baseline: Lewis's on-line adaptive network with e-modification (mm_drake.adaptive), trained
+# Baseline: Lewis's on-line adaptive network with e-modification (mm_drake.systems.adaptive), trained
 # on Delta_v, 6-20-5 with normalised inputs, in the network's place.
 network:
   enabled: false

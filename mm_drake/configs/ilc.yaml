@@ -1,4 +1,4 @@
-# Baseline: P-type iterative learning control on Delta_v (mm_drake.ilc), in the network's place.
+# Baseline: P-type iterative learning control on Delta_v (mm_drake.systems.ilc), in the network's place.
 network:
   enabled: false
 baseline:

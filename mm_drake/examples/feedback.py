@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from mm_drake.layout import reference_layout
+from mm_drake.core.layout import reference_layout
 
 PARAMETERS = {"kp": 25.0, "kd": 5.0}  # 1/s^2, 1/s: the names baseline.parameters may set
 
@@ -31,7 +31,7 @@ class ExtraFeedback(LeafSystem):
         - v
 
     ``state`` (2 n): the measured (q, qdot); ``reference`` (3 k + m): q2^d, q2dot^d, q2ddot^d,
-    lambda^d (mm_drake.layout.reference_layout); ``v`` (n) in x order: the m dependent rows 0,
+    lambda^d (mm_drake.core.layout.reference_layout); ``v`` (n) in x order: the m dependent rows 0,
     then the k independent ones."""
 
     def __init__(self, sizes, q2_state, q2dot_state, kp: float, kd: float):

@@ -30,7 +30,7 @@ class IntegralCompensator(LeafSystem):
         - v
 
     ``delta_v`` (n, rad/s^2) and ``v`` (n, rad/s^2) in x order (dependent joints first: see
-    mm_drake.custom); n = 5 for the paper's pair. ``v`` is the state: it does not depend
+    mm_drake.systems.custom); n = 5 for the paper's pair. ``v`` is the state: it does not depend
     directly on ``delta_v``, so there is no algebraic loop."""
 
     def __init__(self, joints: int, gain: float, v0=None):

@@ -1,7 +1,7 @@
 # The paper's pair (section 6) as a description: robot 1 (3 links) at (0, 0), robot 2 (2 links)
 # at (1, 0), horizontal plane. Their last links form the common link: robot 2's tip frame is
 # robot 1's turned by 180 deg, so phi and lambda are the paper's phi1..phi3 and lambda1..3.
-# True: the physical set that reproduces Table I "True" (mm_drake.parameters.PHYSICAL_ARMS).
+# True: the physical set that reproduces Table I "True" (mm_drake.paper.table_i.PHYSICAL_ARMS).
 # Nominal: Table I "Estimated" as link-pair coefficients (A = [[c6, c5, c3], [c5, c4, c2],
 # [c3, c2, c1]]): no physical arm with these link lengths has them (c2 != c3 while l1 = l2).
 name: paper-generic

@@ -1,0 +1,1 @@
+"""The closed-chain equations of any team, the network, the learning law."""

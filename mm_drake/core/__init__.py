@@ -1,0 +1,1 @@
+"""Small helpers every layer uses: checks, named layouts, the trajectory, metrics."""

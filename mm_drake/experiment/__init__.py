@@ -1,0 +1,1 @@
+"""The diagram, the trials, results directories, sweeps and measurements."""

@@ -1,0 +1,406 @@
+"""The closed loop of Figure 1 as one Drake Diagram, built from a Config, and the Simulator
+that runs it. The diagram's default context is the task's start (trial 1's): the plant at rest
+at `initial_pose(config)`, so `Simulator(build_diagram(config)).AdvanceTo(t)` runs the first
+trial (mm_drake/PYTHON_API.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    Adder,
+    LinearSystem,
+    LogVectorOutput,
+    MatrixGain,
+    RandomSource,
+)
+
+from ..chain import network
+from ..chain.closed_chain import Gains
+from ..chain.learning_law import LearningLaw, layer_weight_scale
+from ..config.schema import Config, ConfigError, as_config
+from ..core.layout import reference_layout
+from ..core.trajectory import third_order_exponential
+from ..systems.adaptive import AdaptiveCompensator
+from ..systems.compensator import NeuralCompensator
+from ..systems.cooperative import CooperativeController, CooperativePlant
+from ..systems.estimator import make_acceleration_estimator
+from ..systems.faults import JointFriction
+from ..systems.ilc import IterativeLearningCompensator
+from ..systems.reference import make_reference as make_reference_system
+
+# The loggers every diagram has: name -> (subsystem, output port).
+LOGS = {
+    "state_log": ("plant", "state"),
+    "lambda_log": ("plant", "lambda"),
+    "residual_log": ("plant", "constraint_residual"),
+    "delta_v_log": ("controller", "delta_v"),
+    "reference_log": ("reference", "reference"),
+    "tau_log": ("controller", "tau"),  # the controller's torques (mm-drake bench's peak torque)
+}
+
+
+def make_reference(config: Config):
+    """The reference system of the config's task (mm_drake.systems.reference)."""
+    t = config.trajectory
+    return make_reference_system(
+        np.radians(t.q2_initial_deg),
+        np.radians(t.q2_final_deg),
+        t.lambda_initial,
+        t.lambda_final,
+        t.alpha,
+    )
+
+
+def desired_motion(config: Config, time: float):
+    """(q2^d, q2dot^d, q2ddot^d) at `time`, arrays."""
+    t = config.trajectory
+    return third_order_exponential(
+        time, np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg), t.alpha
+    )
+
+
+def desired_force(config: Config, time: float) -> np.ndarray:
+    """lambda^d at `time`."""
+    t = config.trajectory
+    return third_order_exponential(time, t.lambda_initial, t.lambda_final, t.alpha)[0]
+
+
+def input_normalization(config: Config):
+    """(centre, half range) of each network input over the desired task: q2, q2dot, q2ddot."""
+    times = np.linspace(0.0, config.simulation.trial_duration, 401)
+    samples = np.array([np.concatenate(desired_motion(config, t)) for t in times])
+    low, high = samples.min(axis=0), samples.max(axis=0)
+    half = 0.5 * (high - low)
+    return 0.5 * (high + low), np.where(half > 1e-12, half, 1.0)
+
+
+def network_spec(config: Config):
+    """The NetworkSpec of config.network (enabled or not): 3 k inputs, n outputs."""
+    n = config.network
+    return network.make_spec(
+        n.hidden_sizes,
+        n.hidden_scale,
+        n.output_scale,
+        n.biases,
+        inputs=config.team().sizes.network_inputs,
+    )
+
+
+def make_network(config: Config):
+    """(spec, initial Theta) of the compensator network: 3 k inputs, n outputs."""
+    n, spec = config.network, network_spec(config)
+    return spec, network.initial_weights(spec, n.init, n.init_scale, n.seed)
+
+
+def _add_noise(builder, signal, std, name: str, period: float):
+    """signal + white Gaussian noise of the given std per entry (held for one period), as
+    subsystems NAME_noise (RandomSource, Gain) and measured_NAME (Adder); or signal itself."""
+    std = np.asarray(std, dtype=float)
+    if not std.any():
+        return signal
+    n = len(std)
+    source = builder.AddNamedSystem(
+        f"{name}_noise", RandomSource(RandomDistribution.kGaussian, n, period)
+    )
+    scale = builder.AddNamedSystem(f"{name}_noise_std", MatrixGain(np.diag(std)))
+    total = builder.AddNamedSystem(f"measured_{name}", Adder(2, n))
+    builder.Connect(source.get_output_port(), scale.get_input_port())
+    builder.Connect(signal, total.get_input_port(0))
+    builder.Connect(scale.get_output_port(), total.get_input_port(1))
+    return total.get_output_port()
+
+
+def learning_law(config: Config, preconditioner=None) -> LearningLaw:
+    """The modifications of eq. (16) that config.network turns on. `preconditioner`: what
+    network.preconditioner (probe, probe_time) asks for, measured on the closed loop
+    (mm_drake.experiment.sensitivity.probe_preconditioner; mm_drake.studies.run.run_experiment
+    measures it)."""
+    n = config.network
+    if n.preconditioner != "none" and preconditioner is None:
+        raise ConfigError(
+            f"network.preconditioner: {n.preconditioner!r} needs the sensitivity probes of "
+            "the closed loop: run through mm_drake.studies.run.run_experiment, or pass "
+            "preconditioner=mm_drake.experiment.sensitivity.probe_preconditioner(config)"
+        )
+    weight_scale = None
+    if n.layer_rates and any(factor != 1 for factor in n.layer_rates):
+        weight_scale = layer_weight_scale(network_spec(config).slices, n.layer_rates)
+    return LearningLaw(
+        leakage=n.leakage,
+        e_modification=n.e_modification,
+        dead_zone=n.dead_zone,
+        weight_bound=n.weight_bound,
+        schedule=n.rate_schedule,
+        schedule_trials=n.rate_trials,
+        preconditioner=preconditioner if n.preconditioner != "none" else None,
+        weight_scale=weight_scale,
+    )
+
+
+def make_compensator(config: Config, compensator=None, preconditioner=None):
+    """The system in the compensator's place: `compensator` when given (a system or a callable
+    of the config: mm_drake.systems.custom), else the paper's network, a baseline, your own
+    (`baseline.kind: custom`), or None."""
+    if compensator is not None or config.baseline.kind == "custom":
+        from ..systems.custom import make_custom
+
+        return make_custom(config, compensator)
+    normalization = input_normalization(config) if config.network.normalize_inputs else (None, None)
+    team = config.team()
+    where = dict(
+        sizes=team.sizes, q2_state=_index(team.q2_state), q2dot_state=_index(team.q2dot_state)
+    )
+    b = config.baseline
+    if config.network.enabled:
+        spec, theta0 = make_network(config)
+        n = config.network
+        return NeuralCompensator(
+            spec,
+            theta0,
+            n.learning_rate,
+            *normalization,
+            per_trial=config.network.update == "per_trial",
+            **where,
+            law=learning_law(config, preconditioner),
+            leakage_target=theta0 if config.network.leakage_target == "initial" else None,
+        )
+    if b.kind == "ilc":
+        return IterativeLearningCompensator(
+            config.simulation.trial_duration,
+            config.simulation.publish_period,
+            b.ilc_gain,
+            b.ilc_window,
+            sizes=team.sizes,
+        )
+    if b.kind == "adaptive":
+        return AdaptiveCompensator(
+            b.adaptive_hidden,
+            b.adaptive_F,
+            b.adaptive_G,
+            b.adaptive_kappa,
+            b.adaptive_seed,
+            *normalization,
+            **where,
+        )
+    return None
+
+
+def _index(indices):
+    """A run of consecutive indices as a slice (the paper's q2 = q[3:5]), else a tuple."""
+    indices = tuple(indices)
+    if indices == tuple(range(indices[0], indices[0] + len(indices))):
+        return slice(indices[0], indices[0] + len(indices))
+    return indices
+
+
+def config_team(config: Config):
+    """The config's system with its parameter tables: the paper's pair takes the config's
+    plant_parameters and controller_parameters (Team.with_tables); a team from a description
+    has its own."""
+    return config.team().with_tables(
+        config.plant_parameters.build(), config.controller_parameters.build()
+    )
+
+
+def plant_parameters(config: Config, payload: float = 0.0) -> np.ndarray:
+    """The true parameters of the config's system (the plant's numeric parameter): the paper's
+    lumped constants (config.plant_parameters) or a team's link-pair coefficients, with a point
+    mass `payload` (kg) at the held object (the common tip of the paper's pair)."""
+    return config_team(config).parameters(payload=payload)
+
+
+def controller_parameters(config: Config) -> np.ndarray:
+    """The model the controller believes: the nominal one, or the plant's own
+    (controller_model: exact)."""
+    if config.controller_model == "exact":
+        return plant_parameters(config)
+    return config_team(config).nominal_parameters
+
+
+def initial_pose(config: Config) -> np.ndarray:
+    """q (rad) at the start of every trial: the closed chain at q2^d(0) +
+    scenario.initial_offset_deg, at rest."""
+    t, sc = config.trajectory, config.scenario
+    return config.team().closed_chain_pose(
+        np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg))
+    )
+
+
+def trial_payload(config: Config, trial: int) -> float:
+    """The payload (kg) at the held object in trial `trial` (scenario.payload_trial on)."""
+    sc = config.scenario
+    return sc.payload_mass if sc.payload_trial and trial >= sc.payload_trial else 0.0
+
+
+def make_plant_and_controller(config: Config):
+    """(plant, controller): the closed chain of the config's system and eq. (6) on its model;
+    the plant's default state is the task's start (trial 1's pose and payload)."""
+    team = config.team()
+    gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv), kf=tuple(config.gains.kf))
+    start = initial_pose(config)
+    plant = CooperativePlant(
+        team,
+        plant_parameters(config, payload=trial_payload(config, 1)),
+        config.simulation.baumgarte,
+        start=start,
+    )
+    controller = CooperativeController(
+        team,
+        gains,
+        controller_parameters(config),
+        implicit_force_loop=config.force_sensor.time_constant == 0,
+    )
+    controller.reset_guess(start)
+    return plant, controller
+
+
+def build_diagram(config: Config, compensator=None, preconditioner=None):
+    """The closed loop: subsystems ``plant``, ``reference``, ``estimator``, ``controller``,
+    ``compensator`` (the network when ``network.enabled``, else a ``baseline``, if any; or
+    `compensator`, a system or a callable of the config, in its place: mm_drake.systems.custom),
+    ``force_sensor`` (when its time constant > 0), the loggers of LOGS (and v_log, weights_log),
+    and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
+    ``weights``). The compensator's inputs ``state``, ``acceleration``, ``delta_v`` and
+    ``reference`` are connected where it declares them. `config` may be the name of a config
+    or a YAML file (mm_drake.config.schema.load_config); it is validated here (once: a resolved
+    config
+    is not checked again). The default context is the task's start: the plant at rest at
+    `initial_pose(config)` with trial 1's parameters, the estimator and the force sensor at 0,
+    the compensator's initial weights (the noise sources draw from Drake's default seed;
+    TrialRunner seeds them from scenario.noise_seed each trial)."""
+    config = as_config(config)
+    if compensator is not None:
+        from ..systems.custom import with_compensator
+
+        config = with_compensator(config, compensator)
+    config = config.validate()
+    team = config.team()
+    sizes = team.sizes
+    builder = DiagramBuilder()
+    plant_system, controller_system = make_plant_and_controller(config)
+    plant = builder.AddNamedSystem("plant", plant_system)
+    reference = builder.AddNamedSystem("reference", make_reference(config))
+    implicit = config.force_sensor.time_constant == 0
+    controller = builder.AddNamedSystem("controller", controller_system)
+
+    sc = config.scenario
+    period = config.simulation.step
+    measured_state = _add_noise(
+        builder,
+        plant.GetOutputPort("state"),
+        [sc.noise_q] * sizes.joints + [sc.noise_qdot] * sizes.joints,
+        "state",
+        period,
+    )
+    measured_lambda = _add_noise(
+        builder,
+        plant.GetOutputPort("lambda"),
+        [sc.noise_lambda] * sizes.constraints,
+        "lambda",
+        period,
+    )
+
+    if config.estimator.kind == "kalman":
+        estimator = builder.AddNamedSystem(
+            "estimator",
+            make_acceleration_estimator(
+                config.estimator.bandwidth, _index(team.q2dot_state), sizes.state
+            ),
+        )
+        builder.Connect(measured_state, estimator.GetInputPort("state"))
+    else:  # the plant's true acceleration of q2
+        select = np.eye(sizes.joints)[list(team.independent)]
+        estimator = builder.AddNamedSystem("estimator", MatrixGain(select))
+        builder.Connect(plant.GetOutputPort("qddot"), estimator.get_input_port())
+    acceleration = estimator.get_output_port()
+
+    if any(sc.friction_viscous) or any(sc.friction_coulomb):  # wear and tear, in the plant
+        friction = builder.AddNamedSystem(
+            "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb)
+        )
+        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))
+        builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
+        builder.Connect(controller.GetOutputPort("tau"), joint_torque.get_input_port(0))
+        builder.Connect(friction.GetOutputPort("tau_friction"), joint_torque.get_input_port(1))
+        builder.Connect(joint_torque.get_output_port(), plant.GetInputPort("tau"))
+    else:
+        builder.Connect(controller.GetOutputPort("tau"), plant.GetInputPort("tau"))
+    builder.Connect(measured_state, controller.GetInputPort("state"))
+    builder.Connect(acceleration, controller.GetInputPort("acceleration"))
+    builder.Connect(reference.GetOutputPort("reference"), controller.GetInputPort("reference"))
+    if implicit:
+        builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
+        builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
+    else:
+        tf, m = config.force_sensor.time_constant, sizes.constraints
+        sensor = builder.AddNamedSystem(
+            "force_sensor",
+            LinearSystem(A=-np.eye(m) / tf, B=np.eye(m) / tf, C=np.eye(m), D=np.zeros((m, m))),
+        )
+        builder.Connect(measured_lambda, sensor.get_input_port())
+        builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
+
+    logs = dict(LOGS)
+    compensator = make_compensator(config, compensator, preconditioner)
+    if compensator is not None:
+        builder.AddNamedSystem("compensator", compensator)
+        if compensator.HasInputPort("acceleration"):
+            if config.network.acceleration_input == "estimated":
+                network_acceleration = acceleration
+            else:  # q2ddot^d, selected from the reference
+                select = np.zeros((sizes.independent, sizes.reference))
+                select[:, reference_layout(sizes).q2ddot] = np.eye(sizes.independent)
+                desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
+                builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
+                network_acceleration = desired.get_output_port()
+        sources = {
+            "state": measured_state,
+            "acceleration": network_acceleration
+            if compensator.HasInputPort("acceleration")
+            else None,
+            "delta_v": controller.GetOutputPort("delta_v"),
+            "reference": reference.GetOutputPort("reference"),
+        }
+        for name, source in sources.items():  # by name, where the compensator declares it
+            if compensator.HasInputPort(name):
+                builder.Connect(source, compensator.GetInputPort(name))
+        builder.Connect(compensator.GetOutputPort("v"), controller.GetInputPort("v"))
+        builder.ExportOutput(compensator.GetOutputPort("v"), "v")
+        logs["v_log"] = ("compensator", "v")
+        if compensator.HasOutputPort("weights"):
+            builder.ExportOutput(compensator.GetOutputPort("weights"), "weights")
+            logs["weights_log"] = ("compensator", "weights")
+
+    for name in ("state", "lambda", "constraint_residual"):
+        builder.ExportOutput(plant.GetOutputPort(name), name)
+    builder.ExportOutput(controller.GetOutputPort("delta_v"), "delta_v")
+    for log_name, (system, port) in logs.items():
+        source = builder.GetSubsystemByName(system).GetOutputPort(port)
+        LogVectorOutput(source, builder, config.simulation.publish_period).set_name(log_name)
+    plant_system.set_connections(force_gain=implicit)
+    controller_system.set_connections(v=compensator is not None)
+    try:
+        diagram = builder.Build()
+    except RuntimeError as error:
+        if "algebraic loop" not in str(error) or compensator is None:
+            raise
+        raise ConfigError(
+            "compensator: its output v depends directly on delta_v, which depends "
+            "on v (an algebraic loop); declare v's prerequisites_of_calc without "
+            "delta_v, or compute v from the compensator's state "
+            "(mm_drake.systems.custom)"
+        ) from None
+    diagram.set_name("mm_drake")
+    return diagram
+
+
+def make_simulator(diagram, simulator_config: SimulatorConfig) -> Simulator:
+    """A Simulator of `diagram` with Drake's SimulatorConfig applied: the package's own
+    simulators are made here (the trials' and the open-loop plant's); tests and the benchmark
+    that check a system alone make plain ones."""
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(simulator_config, simulator)
+    return simulator

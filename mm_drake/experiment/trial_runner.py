@@ -1,0 +1,279 @@
+"""Repeated trials on one Simulator: the plant, estimator and reference time are reset at each
+trial, the network weights carry over (section 5.2). `TrialRunner` takes `compensator=` (a
+system or a callable of the config) to put your own in the compensator's place
+(mm_drake.systems.custom), and `preconditioner=` for a learning law that asks for the closed loop's
+measured sensitivity (mm_drake.experiment.sensitivity.probe_preconditioner;
+mm_drake.studies.run.run_experiment
+measures it itself)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.framework import EventStatus
+
+from ..config.schema import Config, as_config
+from ..core.layout import reference_layout
+from ..core.metrics import trial_metrics
+from ..systems import faults
+from ..systems.custom import learned_state, set_learned_state, with_compensator
+from ..teams.planar import Team
+from .diagram import build_diagram, initial_pose, make_simulator, plant_parameters, trial_payload
+
+# The loggers a trial reads: TrialLog field -> logger subsystem.
+LOGGERS = {
+    "state": "state_log",
+    "lambda_": "lambda_log",
+    "reference": "reference_log",
+    "delta_v": "delta_v_log",
+    "residual": "residual_log",
+    "tau": "tau_log",
+    "v": "v_log",
+    "weights": "weights_log",
+}
+
+
+class TrialDiverged(RuntimeError):
+    """A trial stopped early: NaN, the constraint residual over its bound, a signal out of
+    bounds, a singular pose, or any other error inside the simulation. Finished trials stay on
+    disk."""
+
+    def __init__(self, trial: int, time: float, reason: str):
+        super().__init__(f"trial {trial} diverged at t = {time:.4f} s: {reason}")
+        self.trial, self.time, self.reason = trial, time, reason
+        self.log_path = None  # where run_experiment kept the trial's log up to the stop
+        self.report = None  # what run_experiment wrote of the finished trials (trials.Report)
+
+
+@dc.dataclass
+class TrialLog:
+    """The logged signals of one trial of `team` (sample times along the last axis)."""
+
+    team: Team
+    times: np.ndarray
+    state: np.ndarray
+    lambda_: np.ndarray
+    reference: np.ndarray
+    delta_v: np.ndarray
+    residual: np.ndarray
+    v: np.ndarray | None = None
+    weights: np.ndarray | None = None
+    tau: np.ndarray | None = None  # the controller's joint torques (not in the saved logs)
+
+    @property
+    def q2_desired(self) -> np.ndarray:
+        return self.reference[reference_layout(self.team.sizes).q2]
+
+    @property
+    def lambda_desired(self) -> np.ndarray:
+        return self.reference[reference_layout(self.team.sizes).lambda_]
+
+    def metrics(self) -> dict:
+        return trial_metrics(
+            self.times,
+            self.state[list(self.team.q2_state)],
+            self.q2_desired,
+            self.lambda_,
+            self.lambda_desired,
+            self.delta_v,
+            self.residual,
+        )
+
+    def tips(self) -> np.ndarray:
+        """The held object's reference point (x, y) at every sample, (2, samples): the common
+        tip of the paper's pair."""
+        n = self.team.sizes.joints
+        return np.array([self.team.object_point(q) for q in self.state[:n].T]).T
+
+    def arrays(self) -> dict:
+        """The arrays of logs/trial_NNNN.npz (mm_drake/REFERENCE.md, the results directory)."""
+        arrays = {
+            "times": self.times,
+            "state": self.state,
+            "tips": self.tips(),
+            "lambda": self.lambda_,
+            "lambda_desired": self.lambda_desired,
+            "q2_desired": self.q2_desired,
+            "delta_v": self.delta_v,
+            "residual": self.residual,
+        }
+        for name in ("v", "weights"):
+            if getattr(self, name) is not None:
+                arrays[name] = getattr(self, name)
+        return arrays
+
+
+class TrialRunner:
+    """One diagram, one Simulator, trials run one after the other. `compensator` (a system or
+    a callable of the config) takes the compensator's place (mm_drake.systems.custom); `self.config`
+    then says baseline.kind: custom. `initial_weights`: what the compensator starts from (as
+    `set_weights`).
+
+    Public attributes (read them; change the simulation through the methods):
+
+    - ``config``: the resolved Config (validated, frozen) the diagram was built from.
+    - ``team``: the cooperative system (``config.team()``): sizes, joint names, poses.
+    - ``diagram``: the closed loop (mm_drake.experiment.diagram.build_diagram); subsystems by name
+      (``plant``, ``controller``, ``compensator``, ``reference``, ``estimator``, the loggers).
+    - ``simulator``: the one Drake Simulator of every trial, with config.simulation.simulator
+      applied and the monitor that stops a diverging trial set.
+    - ``context``: the simulator's (root) context: after `run_trial` it holds the trial's
+      end, and the compensator's state in it carries over to the next trial.
+    - ``plant``, ``controller``: the CooperativePlant and CooperativeController subsystems;
+      ``compensator``: the system in the compensator's place, None without one.
+    - ``initial_pose``: q (rad) where each trial starts, at rest (mm_drake.experiment.diagram
+      .initial_pose: q2^d(0) plus scenario.initial_offset_deg, closed).
+
+    `run_trial(p)` resets time, the plant, the estimator and the force sensor, applies trial
+    p's scenario (friction, payload, noise draws), runs config.simulation.trial_duration and
+    returns the TrialLog; `collect()` the logs of the last trial; `weights()` /
+    `set_weights(theta)` what the compensator has learned."""
+
+    def __init__(
+        self,
+        config: Config,
+        initial_weights: np.ndarray | None = None,
+        compensator=None,
+        preconditioner=None,
+    ):
+        self.config = config = with_compensator(as_config(config), compensator).validate()
+        self.team = config.team()
+        self.diagram = build_diagram(config, compensator, preconditioner)
+        self.simulator = make_simulator(self.diagram, config.simulation.simulator)
+        self.context = self.simulator.get_mutable_context()
+        self.plant = self.diagram.GetSubsystemByName("plant")
+        self.controller = self.diagram.GetSubsystemByName("controller")
+        self.compensator = (
+            self.diagram.GetSubsystemByName("compensator")
+            if self.diagram.HasSubsystemNamed("compensator")
+            else None
+        )
+        self._loggers = {
+            field: self.diagram.GetSubsystemByName(name)
+            for field, name in LOGGERS.items()
+            if self.diagram.HasSubsystemNamed(name)
+        }
+        if initial_weights is not None:
+            self.set_weights(initial_weights)
+        self.initial_pose = initial_pose(config)
+        self._trial = 0
+        self._stop = None  # (time, reason) when the monitor stopped the trial
+        self._residual_port = self.diagram.GetOutputPort("constraint_residual")
+        self._state_port = self.diagram.GetOutputPort("state")
+        self._lambda_port = self.diagram.GetOutputPort("lambda")
+        self._residual_bound = config.simulation.residual_bound
+        self._signal_bound = config.simulation.signal_bound
+        self.simulator.set_monitor(self._monitor)
+
+    # ---- what the compensator has learned: the network's weights, the ILC table, a custom
+    # compensator's state (mm_drake.systems.custom.learned_state)
+    def _compensator_context(self):
+        return self.compensator.GetMyMutableContextFromRoot(self.context)
+
+    def weights(self) -> np.ndarray | None:
+        """What the compensator has learned (1-D, empty for one without state); None without a
+        compensator."""
+        if self.compensator is None:
+            return None
+        return learned_state(self.compensator, self._compensator_context())
+
+    def set_weights(self, theta) -> None:
+        """Sets what the compensator has learned (e.g. resumed from a results directory)."""
+        if np.shape(theta) != np.shape(self.weights()):
+            raise ValueError(
+                f"set_weights: {np.size(theta)} values given, the compensator holds "
+                f"{np.size(self.weights())}"
+            )
+        set_learned_state(self.compensator, self._compensator_context(), theta)
+
+    # ---- one trial
+    def _reset(self) -> None:
+        self._apply_scenario(max(self._trial, 1))
+        self.context.SetTime(0.0)
+        self.plant.SetPose(self.plant.GetMyMutableContextFromRoot(self.context), self.initial_pose)
+        if hasattr(self.controller, "reset_guess"):  # Newton's warm start, trial by trial
+            self.controller.reset_guess(self.initial_pose)
+        for name in ("estimator", "force_sensor"):
+            if self.diagram.HasSubsystemNamed(name):
+                system = self.diagram.GetSubsystemByName(name)
+                sub = system.GetMyMutableContextFromRoot(self.context)
+                if sub.num_continuous_states():
+                    sub.SetContinuousState(np.zeros(sub.num_continuous_states()))
+        for logger in self._loggers.values():
+            logger.FindMutableLog(self.context).Clear()
+
+    def _apply_scenario(self, trial: int) -> None:
+        """What the scenario changes from trial to trial: friction, payload, noise draws."""
+        sc = self.config.scenario
+        if self.diagram.HasSubsystemNamed("friction"):
+            friction = self.diagram.GetSubsystemByName("friction")
+            k = faults.friction_scale(trial, sc.friction_growth)
+            friction.set_coefficients(
+                friction.GetMyMutableContextFromRoot(self.context),
+                np.multiply(k, sc.friction_viscous),
+                np.multiply(k, sc.friction_coulomb),
+            )
+        if sc.payload_trial:
+            self.plant.set_parameters(
+                self.plant.GetMyMutableContextFromRoot(self.context),
+                plant_parameters(self.config, payload=trial_payload(self.config, trial)),
+            )
+        for name in ("state_noise", "lambda_noise"):
+            if self.diagram.HasSubsystemNamed(name):
+                source = self.diagram.GetSubsystemByName(name)
+                source.SetRandomContext(
+                    source.GetMyMutableContextFromRoot(self.context),
+                    RandomGenerator(sc.noise_seed * 100003 + trial),
+                )
+
+    def _monitor(self, root_context):
+        """Fails the simulation (EventStatus.Failed, through the Diagram) on NaN, a constraint
+        residual over its bound or a signal over its bound; cheap when all is well (it runs after
+        every step: plain Python comparisons on the ports' values, which the loggers have
+        already computed)."""
+        residual = self._residual_port.Eval(root_context).tolist()
+        signals = (
+            self._state_port.Eval(root_context).tolist()
+            + self._lambda_port.Eval(root_context).tolist()
+        )
+        r, s = self._residual_bound, self._signal_bound
+        # NaN fails every comparison and falls through
+        if all(-r <= e <= r for e in residual) and all(-s <= e <= s for e in signals):
+            return EventStatus.Succeeded()
+        residual, signals = np.abs(residual).max(), np.abs(signals).max()
+        if not (np.isfinite(residual) and np.isfinite(signals)):
+            reason = "a signal is NaN or infinite"
+        elif residual > r:
+            reason = f"constraint residual {residual:.3g} over the bound {r:g}"
+        else:
+            reason = f"a signal exceeds the bound {s:g}"
+        self._stop = (root_context.get_time(), reason)
+        return EventStatus.Failed(self.diagram, reason)  # never a Python leaf: it segfaults
+
+    def run_trial(self, trial: int) -> TrialLog:
+        """Runs trial `trial` (1-based); raises TrialDiverged when it stops early."""
+        self._trial = trial
+        self._stop = None
+        self._reset()
+        if hasattr(self.compensator, "start_trial"):  # what changes with the trial number
+            self.compensator.start_trial(self._compensator_context(), trial)
+        try:
+            self.simulator.Initialize()
+            self.simulator.AdvanceTo(self.config.simulation.trial_duration)
+        except Exception as error:  # the monitor's stop, a singular pose, any other error
+            if self._stop is not None:
+                raise TrialDiverged(trial, *self._stop) from None
+            reason = " ".join(str(error).split()) or type(error).__name__
+            raise TrialDiverged(trial, self.context.get_time(), reason) from None
+        log = self.collect()
+        if hasattr(self.compensator, "end_trial"):  # learning between trials (ILC)
+            self.compensator.end_trial(self._compensator_context(), log.times, log.delta_v)
+        return log
+
+    def collect(self) -> TrialLog:
+        """The logs of the trial run last (up to where it stopped)."""
+        logs = {field: logger.FindLog(self.context) for field, logger in self._loggers.items()}
+        data = {field: log.data().copy() for field, log in logs.items()}
+        return TrialLog(team=self.team, times=logs["state"].sample_times().copy(), **data)

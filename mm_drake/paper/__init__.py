@@ -1,0 +1,1 @@
+"""The paper's pair only: Table I and Appendix G's closed form."""

@@ -1,0 +1,1 @@
+"""Claims, tables, figures, the reference."""

@@ -1,0 +1,268 @@
+"""The boards of `mm-drake bench` from its bench.json data: leaderboard.md (the ranking, then
+every cell's measures as median [min, max] over the seeds), leaderboard.html (the same, and mu
+against trial per team and scenario for every law, the seeds as a band: one file, the plots
+inline) and `--compare A.json B.json` (what changed between two runs)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+import pathlib
+
+from ..experiment.bench_suite import MEASURES
+
+HEADINGS = {
+    "mu_ratio": "mu_last/mu_1",
+    "rises": "rises of mu",
+    "position_ratio": "position / uncomp.",
+    "force_ratio": "force / uncomp.",
+    "peak_torque": "peak torque (N m)",
+    "wall_per_trial": "s per trial",
+}
+
+
+def number(x) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    if isinstance(x, int) or float(x).is_integer() and abs(x) < 1e6:
+        return f"{x:.0f}"
+    return f"{x:.3g}"
+
+
+def spread_text(values) -> str:
+    median, low, high = values
+    if median is None:
+        return "-"
+    if low == high:
+        return number(median)
+    return f"{number(median)} [{number(low)}, {number(high)}]"
+
+
+def ranking(data: dict) -> list[tuple]:
+    """(rank or None, law, its score entry) in board order: ranked laws by score, then the
+    unranked."""
+    scores = data["scores"]
+    ranked = sorted((n for n, s in scores.items() if s["ranked"]), key=lambda n: scores[n]["score"])
+    others = [n for n in scores if not scores[n]["ranked"]]
+    return [(i + 1, n, scores[n]) for i, n in enumerate(ranked)] + [
+        (None, n, scores[n]) for n in others
+    ]
+
+
+def _status(entry: dict) -> str:
+    if entry["ranked"]:
+        return f"{entry['diverged']} of {entry['runs']} runs diverged" if entry["diverged"] else ""
+    if entry["unfinished"]:
+        return f"not ranked: {entry['unfinished']} of {entry['runs']} runs unfinished"
+    return f"not ranked: {entry['unmeasured']} of {entry['runs']} runs without a reference"
+
+
+def markdown(data: dict, command: str = "") -> str:
+    teams = ", ".join(f"{t['name']} ({t['trials']} trials)" for t in data["teams"])
+    lines = [
+        f"# mm-drake bench: suite {data['suite']}",
+        "",
+        f"mm_drake {data['package_version']}, {data['created']}; teams {teams}; scenarios "
+        f"{', '.join(data['scenarios'])}; seeds {', '.join(map(str, data['seeds']))}."
+        + (f" Command: `{command}`." if command else ""),
+        "",
+        f"Score: {data['score_formula']}.",
+        "",
+        "| rank | law | score | runs | note | what it is |",
+        "|---|---|---|---|---|---|",
+    ]
+    about = {law["name"]: law for law in data["laws"]}
+    for rank, name, entry in ranking(data):
+        lines.append(
+            f"| {rank or '-'} | {name} | {number(entry['score'])} | {entry['runs']} | "
+            f"{_status(entry)} | {about[name]['about']} |"
+        )
+    lines += [
+        "",
+        "Every cell: median [min, max] over the seeds; position and force errors at the last "
+        "trial over the uncompensated loop's (1: learns nothing); `partial` marks a cell with "
+        "runs unfinished.",
+        "",
+        "| team | scenario | law | " + " | ".join(HEADINGS[m] for m in MEASURES) + " | diverged |",
+        "|---|---|---|" + "---|" * (len(MEASURES) + 1),
+    ]
+    order = {name: index for index, (_, name, _) in enumerate(ranking(data))}
+    cells = sorted(data["cells"], key=lambda c: (c["team"], c["scenario"], order[c["law"]]))
+    for cell in cells:
+        mark = "" if cell["complete"] else f" (partial: {cell['partial']} unfinished)"
+        diverged = "; ".join(
+            f"seed {d['seed']} trial {d['trial']}: {d['reason']}" for d in cell["divergences"]
+        )
+        lines.append(
+            f"| {cell['team']} | {cell['scenario']} | {cell['law']}{mark} | "
+            + " | ".join(spread_text(cell[m]) for m in MEASURES)
+            + f" | {diverged or '-'} |"
+        )
+    lines += [
+        "",
+        "Config digests (sha256 of each run's resolved config) and every run's trials: bench.json.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def mu_figure(data: dict, team: str, scenario: str) -> str:
+    """mu against trial for every law on one team and scenario: the median over the seeds as a
+    line, min to max as a band; a PNG as base64 text."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    figure, axes = plt.subplots(figsize=(6.4, 3.6))
+    for cell in data["cells"]:
+        if cell["team"] != team or cell["scenario"] != scenario:
+            continue
+        series = [r.get("mu") or [] for r in cell["runs"]]
+        length = max((len(s) for s in series), default=0)
+        if not length:
+            continue
+        grid = np.full((len(series), length), np.nan)
+        for row, values in enumerate(series):
+            grid[row, : len(values)] = [np.nan if v is None else v for v in values]
+        trials = np.arange(1, length + 1)
+        with np.errstate(all="ignore"):
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                median = np.nanmedian(grid, axis=0)
+                low, high = np.nanmin(grid, axis=0), np.nanmax(grid, axis=0)
+        (line,) = axes.plot(trials, median, label=cell["law"], linewidth=1.4)
+        axes.fill_between(trials, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
+    axes.set_yscale("log")
+    axes.set_xlabel("trial")
+    axes.set_ylabel("mu (rad s^-1.5)")
+    axes.set_title(f"{team}, {scenario}: median over seeds, band min-max")
+    axes.legend(fontsize=7, ncol=2)
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=90)
+    plt.close(figure)
+    return base64.b64encode(buffer.getvalue()).decode()
+
+
+def html_page(data: dict, command: str = "") -> str:
+    """leaderboard.html: one self-contained page (no link, no script: the plots inline)."""
+    esc = html.escape
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>mm-drake bench {esc(data['suite'])}</title>",
+        "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;"
+        "font-size:13px}td,th{border:1px solid #bbb;padding:3px 6px}th{background:#eee}"
+        ".partial{background:#fee}</style></head><body>",
+        f"<h1>mm-drake bench: suite {esc(data['suite'])}</h1>",
+        f"<p>mm_drake {esc(data['package_version'])}, {esc(data['created'])}. "
+        + (f"Command: <code>{esc(command)}</code>. " if command else "")
+        + f"Score: {esc(data['score_formula'])}.</p>",
+        "<table><tr><th>rank</th><th>law</th><th>score</th><th>runs</th><th>note</th>"
+        "<th>what it is</th></tr>",
+    ]
+    about = {law["name"]: law for law in data["laws"]}
+    for rank, name, entry in ranking(data):
+        parts.append(
+            f"<tr><td>{rank or '-'}</td><td>{esc(name)}</td><td>{number(entry['score'])}</td>"
+            f"<td>{entry['runs']}</td><td>{esc(_status(entry))}</td>"
+            f"<td>{esc(about[name]['about'])}</td></tr>"
+        )
+    parts.append("</table>")
+    for team in data["teams"]:
+        for scenario in data["scenarios"]:
+            parts.append(f"<h2>{esc(team['name'])}, {esc(scenario)}</h2>")
+            image = mu_figure(data, team["name"], scenario)
+            parts.append(f"<img alt='mu against trial' src='data:image/png;base64,{image}'>")
+            parts.append(
+                "<table><tr><th>law</th>"
+                + "".join(f"<th>{esc(HEADINGS[m])}</th>" for m in MEASURES)
+                + "<th>diverged</th></tr>"
+            )
+            for cell in data["cells"]:
+                if cell["team"] != team["name"] or cell["scenario"] != scenario:
+                    continue
+                diverged = "; ".join(
+                    f"seed {d['seed']} trial {d['trial']}: {d['reason']}"
+                    for d in cell["divergences"]
+                )
+                partial = "" if cell["complete"] else f" (partial: {cell['partial']} unfinished)"
+                parts.append(
+                    f"<tr{'' if cell['complete'] else ' class=partial'}>"
+                    f"<td>{esc(cell['law'] + partial)}</td>"
+                    + "".join(f"<td>{esc(spread_text(cell[m]))}</td>" for m in MEASURES)
+                    + f"<td>{esc(diverged or '-')}</td></tr>"
+                )
+            parts.append("</table>")
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def write_boards(data: dict, out, command: str = "") -> list[pathlib.Path]:
+    out = pathlib.Path(out)
+    paths = [out / "leaderboard.md", out / "leaderboard.html"]
+    paths[0].write_text(markdown(data, command))
+    paths[1].write_text(html_page(data, command))
+    return paths
+
+
+def compare(a: dict, b: dict, a_name: str = "A", b_name: str = "B") -> str:
+    """What changed from bench A to bench B: the suite, the scores, and every cell's medians
+    that differ (markdown)."""
+    lines = [f"# mm-drake bench --compare {a_name} {b_name}", ""]
+    if a["suite"] != b["suite"]:
+        lines += [
+            f"The suites differ: {a['suite']} and {b['suite']}: not comparable cell by cell.",
+            "",
+        ]
+    for key in ("package_version", "suite_digest"):
+        if a.get(key) != b.get(key):
+            lines.append(f"- {key}: {a.get(key)} -> {b.get(key)}")
+    digests_a = {law["name"]: law["digest"] for law in a["laws"]}
+    digests_b = {law["name"]: law["digest"] for law in b["laws"]}
+    for name in sorted(set(digests_a) | set(digests_b)):
+        if digests_a.get(name) != digests_b.get(name):
+            state = (
+                "only in B"
+                if name not in digests_a
+                else "only in A"
+                if name not in digests_b
+                else "changed (its settings, files or factory source)"
+            )
+            lines.append(f"- law {name}: {state}")
+    lines += ["", "| law | score A | score B | change |", "|---|---|---|---|"]
+    for name in sorted(set(a["scores"]) | set(b["scores"])):
+        sa, sb = a["scores"].get(name, {}).get("score"), b["scores"].get(name, {}).get("score")
+        change = f"{(sb / sa - 1) * 100:+.1f} %" if sa and sb else "-"
+        lines.append(f"| {name} | {number(sa)} | {number(sb)} | {change} |")
+    cells_b = {(c["law"], c["team"], c["scenario"]): c for c in b["cells"]}
+    changed = []
+    for cell in a["cells"]:
+        other = cells_b.get((cell["law"], cell["team"], cell["scenario"]))
+        if other is None:
+            continue
+        for measure in MEASURES:
+            if measure == "wall_per_trial":
+                continue
+            x, y = cell[measure][0], other[measure][0]
+            if x != y and not (x is not None and y is not None and abs(x - y) <= 1e-12 * abs(x)):
+                changed.append(
+                    f"| {cell['law']} | {cell['team']} | {cell['scenario']} | {HEADINGS[measure]} "
+                    f"| {number(x)} | {number(y)} |"
+                )
+    lines += [""]
+    if changed:
+        lines += [
+            "Cells whose median changed (wall times left out):",
+            "",
+            "| law | team | scenario | measure | A | B |",
+            "|---|---|---|---|---|---|",
+            *changed,
+        ]
+    else:
+        lines.append("No cell's median changed (wall times left out).")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,395 @@
+"""`mm-drake bench`: every law on a fixed suite (mm_drake.experiment.bench_suite), run on the sweep
+machinery (mm_drake.experiment.sweep.run_tasks: resumable task by task, a lost worker survived),
+measured
+per cell and ranked by one score (mm_drake/BENCHMARK.md).
+
+Per run (a law on a team, a scenario and a seed):
+- mu_ratio: mu at the last trial / mu at trial 1;
+- rises: the trials whose mu rises over the one before (mm_drake.core.metrics.mu_rises, the
+  claims' rule);
+- position_ratio, force_ratio: the position and force errors at the suite's last trial over
+  those of the uncompensated loop (no-compensator, the same team, scenario and seed): a law
+  that learns nothing scores 1;
+- peak_torque: max |tau| of the controller over every finished trial (N m);
+- wall_per_trial: the mean wall time of a trial (s);
+- a divergence: its trial and reason.
+A cell is a law on a team and a scenario: each measure's median [min, max] over the seeds.
+
+The score of a law: the geometric mean over every run of the suite of
+sqrt(position_ratio * force_ratio), a diverged run counted as DIVERGED_SCORE. Lower is better;
+the uncompensated loop scores 1. A law with a run missing or failed (its tasks not all
+finished) is not ranked.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import pathlib
+import statistics
+import time
+
+import numpy as np
+
+from ..config.schema import ConfigError
+from ..experiment.bench_suite import (
+    MEASURES,
+    UNCOMPENSATED,
+    config_digests,
+    load_suite,
+    project_laws,
+    resolve_law,
+    suite_tasks,
+)
+from ..experiment.cluster import SweepError
+from ..experiment.results import ResultsError
+from ..experiment.sweep import check_custom_compensators, run_task, run_tasks
+
+BENCH_FORMAT = 1  # bench.json's layout
+DIVERGED_SCORE = 10.0  # a diverged run: ten times the errors of the uncompensated loop
+PEAKS = "peak_torque.csv"  # in each task's folder: trial, max |tau| (written as trials finish)
+
+
+def package_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mm_drake")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def plan(laws=(), suite: str = "quick"):
+    """(suite, laws, tasks) of a bench: the project's laws and the ones named, the suite's
+    tasks; ConfigError (one line) on a bad law, suite or task."""
+    chosen = project_laws()
+    for text in laws:
+        law = resolve_law(text)
+        if law.name in [c.name for c in chosen]:
+            raise ConfigError(f"LAW {text!r}: a law named {law.name!r} is already on the table")
+        chosen.append(law)
+    the_suite = load_suite(suite)
+    return the_suite, chosen, suite_tasks(the_suite, chosen)
+
+
+def check_laws(tasks) -> dict:
+    """Every config valid, and a custom law's system built once per law and team (its ports
+    checked: mm_drake.experiment.sweep.check_custom_compensators); returns config_digests(tasks)."""
+    digests = config_digests(tasks)
+    first = {}
+    for task in tasks:
+        first.setdefault((task.variant, task.config), task)
+    check_custom_compensators(list(first.values()))
+    return digests
+
+
+def run_bench_task(task, out_dir: str) -> dict:
+    """run_task, with each finished trial's peak torque appended to the task's PEAKS file."""
+    directory = pathlib.Path(out_dir) / "tasks" / task.name
+
+    def on_log(trial, log):
+        peak = float(np.abs(log.tau).max()) if log.tau is not None and log.tau.size else math.nan
+        with open(directory / PEAKS, "a") as handle:
+            handle.write(f"{trial},{peak!r}\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+
+    return run_task(task, out_dir, on_log=on_log)
+
+
+def read_peaks(directory: pathlib.Path, trials: int) -> dict:
+    """trial -> peak torque of the PEAKS file (the last line of a trial wins; lines cut short
+    or beyond `trials` left out)."""
+    peaks = {}
+    path = directory / PEAKS
+    if path.is_file():
+        for line in path.read_text().splitlines():
+            trial, _, value = line.partition(",")
+            try:
+                number, peak = int(trial), float(value)
+            except ValueError:
+                continue
+            if 1 <= number <= trials:
+                peaks[number] = peak
+    return peaks
+
+
+def run_bench(
+    laws,
+    suite: str,
+    out_dir,
+    workers: int = 2,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress=print,
+    connect_timeout: float = 30.0,
+    worker_timeout: float = 60.0,
+) -> dict:
+    """Runs (or resumes) the bench into out_dir and writes bench.json, leaderboard.md and
+    leaderboard.html; returns the bench.json data."""
+    from ..experiment.cluster import check_address
+    from ..report.bench_board import write_boards
+
+    if scheduler:
+        check_address(scheduler)
+    the_suite, chosen, tasks = plan(laws, suite)
+    digests = check_laws(tasks)
+    out = pathlib.Path(out_dir)
+    _check_plan(out, the_suite, chosen, digests, resume)
+    started = time.perf_counter()
+    stopped = None
+    try:
+        results, _ = run_tasks(
+            tasks,
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            progress=progress,
+            connect_timeout=connect_timeout,
+            worker_timeout=worker_timeout,
+            function=run_bench_task,
+        )
+    except SweepError as error:  # every worker lost: the board of what finished, unranked
+        if not hasattr(error, "results"):
+            raise
+        stopped, results = error, error.results
+    data = measure(the_suite, chosen, tasks, results, digests, out)
+    data["wall_time"] = round(time.perf_counter() - started, 1)
+    _write_json(out / "bench.json", data)
+    write_csv_cells(data, out / "cells.csv")
+    write_boards(data, out)
+    if stopped is not None:
+        raise stopped
+    return data
+
+
+def _write_json(path: pathlib.Path, data) -> None:
+    temporary = path.with_name(path.name + ".partial")
+    temporary.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
+    os.replace(temporary, path)
+
+
+def _check_plan(out: pathlib.Path, suite, laws, digests, resume: bool) -> None:
+    """OUT/bench-plan.json: what this directory runs. A fresh bench refuses a directory that
+    holds another run's tasks; --resume refuses one that holds another plan."""
+    path = out / "bench-plan.json"
+    mine = {
+        "suite": suite.version,
+        "suite_digest": suite.digest,
+        "laws": {law.name: law.digest for law in laws},
+        "configs": digests,
+    }
+    if resume:
+        if not path.is_file():
+            raise ResultsError(f"--resume: {out} holds no bench run (no bench-plan.json)")
+        theirs = json.loads(path.read_text())
+        for key in ("suite", "suite_digest", "laws", "configs"):
+            if theirs.get(key) != mine[key]:
+                what = _difference(theirs.get(key), mine[key])
+                raise ResultsError(
+                    f"--resume: {out} holds another bench ({key} differs: {what}); run it into "
+                    "a new --out"
+                )
+        return
+    if path.exists() or (out / "tasks").exists():
+        raise ResultsError(
+            f"--out: {out} holds a bench run already; --resume continues it, or choose another "
+            "--out"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    _write_json(path, mine)
+
+
+def _difference(theirs, mine) -> str:
+    if isinstance(theirs, dict) and isinstance(mine, dict):
+        changed = sorted(k for k in set(theirs) | set(mine) if theirs.get(k) != mine.get(k))
+        return f"{', '.join(changed[:3])}{' ...' if len(changed) > 3 else ''}"
+    return f"{theirs!r} there, {mine!r} now"
+
+
+# ---------------------------------------------------------------- measures
+
+
+def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict) -> dict:
+    """The measures of one run (see the module's text); `reference` is the uncompensated run's
+    result on the same team, scenario and seed."""
+    rows, status = result["rows"], result["status"]
+    finished = status == "done" and len(rows) == trials
+    diverged = status.startswith("diverged")
+    out = {
+        "status": status,
+        "reason": result.get("reason", ""),
+        "trials": len(rows),
+        "complete": finished or diverged,
+        "diverged_at": int(status.split()[3].rstrip(",")) if diverged else None,
+    }
+    mu = [r["mu"] for r in rows]
+    out["mu_ratio"] = mu[-1] / mu[0] if rows and mu[0] > 0 else math.nan
+    out["rises"] = int(np.sum(_rises(mu))) if len(mu) > 1 else 0
+    ref_rows = reference["rows"] if reference else []
+    comparable = finished and reference is not None and len(ref_rows) == trials
+    for measure, column in (("position_ratio", "position_error"), ("force_ratio", "force_error")):
+        out[measure] = (
+            rows[-1][column] / ref_rows[-1][column]
+            if comparable and ref_rows[-1][column] > 0
+            else math.nan
+        )
+    found = [peaks[t] for t in range(1, len(rows) + 1) if t in peaks]
+    out["peak_torque"] = max(found) if found else math.nan
+    out["peak_torque_trials"] = len(found)
+    walls = [r["wall_time"] for r in rows]
+    out["wall_per_trial"] = sum(walls) / len(walls) if walls else math.nan
+    if diverged:
+        out["run_score"] = DIVERGED_SCORE
+    elif comparable and math.isfinite(out["position_ratio"] * out["force_ratio"]):
+        out["run_score"] = math.sqrt(out["position_ratio"] * out["force_ratio"])
+    else:
+        out["run_score"] = math.nan
+    return out
+
+
+def _rises(mu):
+    from ..core.metrics import mu_rises
+
+    return mu_rises(mu)
+
+
+def spread(values) -> list:
+    """[median, min, max] of the finite values, [None] * 3 when there are none."""
+    finite = [float(v) for v in values if v is not None and math.isfinite(v)]
+    if not finite:
+        return [None, None, None]
+    return [statistics.median(finite), min(finite), max(finite)]
+
+
+def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
+    """bench.json's data from the tasks' results (run_task's dicts)."""
+    by_name = {r["task"].name: r for r in results}
+    trials = {team.name: team.trials for team in suite.teams}
+    cells, runs_of = [], {law.name: [] for law in laws}
+    for law in laws:
+        for team in suite.teams:
+            for scenario in suite.scenarios:
+                runs = []
+                for seed in suite.seeds:
+                    name = f"{law.name}@{team.name}@{scenario.name}__seed={seed}"
+                    reference = by_name.get(
+                        f"{UNCOMPENSATED}@{team.name}@{scenario.name}__seed={seed}"
+                    )
+                    result = by_name.get(name)
+                    if result is None:
+                        run = {"status": "not run", "complete": False, "run_score": math.nan}
+                    else:
+                        peaks = read_peaks(out / "tasks" / name, trials[team.name])
+                        run = run_measures(result, trials[team.name], reference, peaks)
+                        run["mu"] = [r["mu"] for r in result["rows"]]
+                    run.update(seed=seed, task=name, config_digest=digests.get(name))
+                    runs.append(run)
+                    runs_of[law.name].append(run)
+                cells.append(
+                    {
+                        "law": law.name,
+                        "team": team.name,
+                        "scenario": scenario.name,
+                        "complete": all(r["complete"] for r in runs),
+                        "partial": sum(not r["complete"] for r in runs),
+                        **{m: spread([r.get(m) for r in runs]) for m in MEASURES},
+                        "divergences": [
+                            {"seed": r["seed"], "trial": r["diverged_at"], "reason": r["reason"]}
+                            for r in runs
+                            if r.get("diverged_at")
+                        ],
+                        "runs": [_clean(r) for r in runs],
+                    }
+                )
+    scores = {}
+    for law in laws:
+        runs = runs_of[law.name]
+        values = [r["run_score"] for r in runs]
+        missing = sum(not r["complete"] for r in runs)
+        unmeasured = sum(not math.isfinite(v) for v in values)
+        ranked = missing == 0 and unmeasured == 0
+        scores[law.name] = {
+            "score": math.exp(statistics.fmean(math.log(v) for v in values)) if ranked else None,
+            "ranked": ranked,
+            "runs": len(runs),
+            "unfinished": missing,
+            "unmeasured": unmeasured,
+            "diverged": sum(bool(r.get("diverged_at")) for r in runs),
+        }
+    return {
+        "bench": BENCH_FORMAT,
+        "suite": suite.version,
+        "suite_digest": suite.digest,
+        "package_version": package_version(),
+        "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "score_formula": (
+            "geometric mean over every run of sqrt(position_ratio * force_ratio); a diverged "
+            f"run counts {DIVERGED_SCORE:g}; lower is better, the uncompensated loop scores 1"
+        ),
+        "teams": [{"name": t.name, "config": t.config, "trials": t.trials} for t in suite.teams],
+        "scenarios": [s.name for s in suite.scenarios],
+        "seeds": list(suite.seeds),
+        "laws": [
+            {
+                "name": law.name,
+                "kind": law.kind,
+                "source": law.source,
+                "about": law.about,
+                "digest": law.digest,
+            }
+            for law in laws
+        ],
+        "scores": scores,
+        "cells": cells,
+    }
+
+
+def _clean(run: dict) -> dict:
+    """A run for JSON: NaN as null."""
+    out = {}
+    for key, value in run.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            value = None
+        elif isinstance(value, list):
+            value = [
+                v if not (isinstance(v, float) and not math.isfinite(v)) else None for v in value
+            ]
+        out[key] = value
+    return out
+
+
+def read_bench(path) -> dict:
+    """A bench.json, checked for its format; ResultsError (one line) otherwise."""
+    path = pathlib.Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except OSError as error:
+        raise ResultsError(f"--compare: cannot read {str(path)!r}: {error.strerror}") from None
+    except (UnicodeDecodeError, ValueError) as error:
+        raise ResultsError(f"--compare: {str(path)!r} is not JSON ({error})") from None
+    if not isinstance(data, dict) or data.get("bench") != BENCH_FORMAT:
+        raise ResultsError(
+            f"--compare: {str(path)!r} is not a bench.json of format {BENCH_FORMAT} (written by "
+            "mm-drake bench)"
+        )
+    for key in ("suite", "scores", "cells", "laws"):
+        if key not in data:
+            raise ResultsError(f"--compare: {str(path)!r} has no {key!r}")
+    return data
+
+
+def write_csv_cells(data: dict, path) -> None:  # a flat table beside bench.json
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(
+            ["law", "team", "scenario", "complete"]
+            + [f"{m}_{k}" for m in MEASURES for k in ("median", "min", "max")]
+        )
+        for cell in data["cells"]:
+            writer.writerow(
+                [cell["law"], cell["team"], cell["scenario"], cell["complete"]]
+                + [v for m in MEASURES for v in cell[m]]
+            )

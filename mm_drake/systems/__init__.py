@@ -1,0 +1,1 @@
+"""The Drake systems of Figure 1: plant, controller, compensators, faults."""

@@ -1,0 +1,1 @@
+"""What serves the tests and the benchmark: the plain numpy loop, a browser."""

@@ -1,0 +1,1 @@
+"""Drake's Meshcat: scenes, recordings, the live view."""
