@@ -17,20 +17,30 @@ import pytest
 
 from mm_drake.core import kernel_cache
 
-PACKAGE = pathlib.Path(kernel_cache.__file__).parent
-KERNEL_MODULES = [p.stem for p in kernel_cache.kernel_modules()]
+PACKAGE = kernel_cache.PACKAGE  # mm_drake/: the kernel modules lie in its subpackages
+KERNEL_MODULES = [
+    ".".join(p.relative_to(PACKAGE).with_suffix("").parts) for p in kernel_cache.kernel_modules()
+]
+STAMP = "core.kernel_cache"
 
 
 def test_the_kernel_modules_are_found():
-    assert {"appendix_g", "closed_chain", "planar", "team", "network", "spatial"} <= set(
-        KERNEL_MODULES
-    )
-    assert "kernel_cache" in KERNEL_MODULES  # it imports numba itself: in its own digest
+    expected = {
+        "paper.appendix_g",
+        "chain.closed_chain",
+        "chain.planar_chain",
+        "chain.spatial_kernel",
+        "teams.planar",
+        "teams.spatial",
+        "chain.network",
+    }
+    assert expected <= set(KERNEL_MODULES)
+    assert STAMP in KERNEL_MODULES  # it imports numba itself: in its own digest
 
 
-@pytest.mark.parametrize("name", [m for m in KERNEL_MODULES if m != "kernel_cache"])
+@pytest.mark.parametrize("name", [m for m in KERNEL_MODULES if m != STAMP])
 def test_every_kernel_module_installs_the_stamp_before_its_kernels(name):
-    tree = ast.parse((PACKAGE / f"{name}.py").read_text())
+    tree = ast.parse((PACKAGE / f"{name.replace('.', '/')}.py").read_text())
     first_kernel = min(
         (node.lineno for node in ast.walk(tree) if isinstance(node, ast.FunctionDef)
          and any("njit" in ast.unparse(d) or "jit(" in ast.unparse(d)
@@ -40,13 +50,15 @@ def test_every_kernel_module_installs_the_stamp_before_its_kernels(name):
     stamp = [
         node.lineno
         for node in tree.body
-        if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module == "kernel_cache"
+        if isinstance(node, ast.ImportFrom)
+        and node.level >= 1
+        and (node.module or "").split(".")[-1] == "kernel_cache"
     ]
-    assert stamp, f"{name}.py: add `from .kernel_cache import KERNEL_DIGEST  # noqa: F401`"
+    assert stamp, f"{name}: add `from ..core.kernel_cache import KERNEL_DIGEST  # noqa: F401`"
     assert first_kernel is None or stamp[0] < first_kernel
 
 
-@pytest.mark.parametrize("name", [m for m in KERNEL_MODULES if m != "kernel_cache"])
+@pytest.mark.parametrize("name", [m for m in KERNEL_MODULES if m != STAMP])
 def test_every_cached_kernel_is_stamped_with_the_digest(name):
     module = importlib.import_module(f"mm_drake.{name}")
     kernels = [
@@ -75,7 +87,7 @@ class Listener(event.Listener):
     def on_end(self, ev):
         pass
 event.register("numba:compile", Listener())
-from mm_drake import appendix_g
+from mm_drake.paper import appendix_g
 assert appendix_g.__file__.startswith(sys.argv[1]), appendix_g.__file__
 M = appendix_g.terms(np.full(5, 0.3), np.zeros(5), np.arange(1.0, 10.0))[0]
 print(json.dumps({"m33": M[2, 2], "compiled": compiled}))
@@ -106,7 +118,7 @@ def test_an_edit_of_a_callee_in_another_file_recompiles_the_caller(tmp_path):
     first, again = probe(), probe()
     assert first["m33"] == 1.0 and "terms" in first["compiled"]
     assert again == {"m33": 1.0, "compiled": []}  # the cache is used
-    dynamics = copy / "mm_drake" / "dynamics.py"
+    dynamics = copy / "mm_drake" / "paper" / "dynamics.py"
     text = dynamics.read_text()
     assert text.count("    m33 = c1\n") == 1
     dynamics.write_text(text.replace("    m33 = c1\n", "    m33 = c1 + 1.0\n"))

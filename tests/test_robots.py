@@ -441,7 +441,7 @@ def test_peak_torques_are_the_applied_ones_reconstructed_from_a_log():
 
 def mesh_recording(tmp_path, name="ur5-pair"):
     """figures/trial_0001.html of a short log of the team moving from its start."""
-    from mm_drake.viewer.spatial_scene import write_recordings
+    from mm_drake.viewer.meshcat_scene import write_recordings
 
     team = load_team(name)
     n = team.sizes.joints
@@ -464,14 +464,14 @@ def mesh_recording(tmp_path, name="ur5-pair"):
 def test_a_mesh_recording_keeps_each_mesh_once_and_every_command(tmp_path):
     """Two UR5s: Drake's page (about 20 MB: each arm's COLLADA meshes in full) packed to at most
     10 MB, replaying the very same Meshcat commands in the same order."""
-    from mm_drake.viewer import spatial_scene
+    from mm_drake.viewer.meshcat_scene import Replay, recording_html
     from mm_drake.viewer.page_compression import commands
 
     page = mesh_recording(tmp_path)
     packed = page.read_text()
     team = load_team("ur5-pair")
     with np.load(tmp_path / "logs" / "trial_0001.npz") as data:
-        plain = spatial_scene.recording_html(team, {k: data[k] for k in data.files})
+        plain, _ = recording_html(Replay.from_log({k: data[k] for k in data.files}, team), team)
     print(f"\nur5-pair recording: {len(plain) / 1e6:.1f} MB -> {len(packed) / 1e6:.1f} MB")
     assert len(plain) > 15e6 and len(packed) <= 10e6
     assert commands(packed) == commands(plain)
