@@ -3,7 +3,8 @@
 # with the `working` config (its figures, the GIFs of trials 1 and 250 and the Meshcat recordings
 # of the kept trials: --animation) and with the paper's literal `paper` config (its figures),
 # prints the claims table, then runs the method on the other shipped teams (three planar arms
-# holding a bar, two 6-joint arms in 3D holding a box: 30 trials each) and copies the README's
+# holding a bar, two 6-joint arms in 3D holding a box, and the real robots of example-robot-data:
+# two UR5s, two Pandas, Baxter's two arms; 30 trials each) and copies the README's
 # pictures. Interrupted runs continue where they stopped when run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,5 +15,8 @@ OUT=${OUT:-results}
 .venv/bin/mm-drake table claims "$OUT/paper" "$OUT/working" | tee "$OUT/claims.md"
 .venv/bin/mm-drake run --config three-arms --trials 30 --out "$OUT/three-arms" --resume --quiet
 .venv/bin/mm-drake run --config spatial-pair --trials 30 --out "$OUT/spatial-pair" --resume --quiet --animation
-.venv/bin/mm-drake table claims "$OUT/three-arms" "$OUT/spatial-pair" | tee "$OUT/teams.md"
+.venv/bin/mm-drake run --config ur5-pair --trials 30 --out "$OUT/ur5-pair" --resume --quiet
+.venv/bin/mm-drake run --config panda-pair --trials 30 --out "$OUT/panda-pair" --resume --quiet
+.venv/bin/mm-drake run --config baxter --trials 30 --out "$OUT/baxter" --resume --quiet
+.venv/bin/mm-drake table claims "$OUT/three-arms" "$OUT/spatial-pair" "$OUT/ur5-pair" "$OUT/panda-pair" "$OUT/baxter" | tee "$OUT/teams.md"
 bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper" "$OUT/three-arms" "$OUT/spatial-pair"
