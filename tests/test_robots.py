@@ -504,3 +504,39 @@ def test_headless_chromium_draws_the_ur5_meshes(tmp_path):
     changed = (np.abs(pictures[0] - pictures[1]).sum(axis=2) > 30).sum()
     print(f"\npixels the meshes change: {changed}")
     assert changed > 5000
+
+
+def _results_of(team, log):
+    """A stand-in for report.claims' Results: the team and one kept log."""
+
+    class Stub:
+        def __init__(self, _):
+            self.config = type("C", (), {"team": staticmethod(lambda: team)})()
+            self.logged_trials = [1]
+
+        def log(self, trial):
+            return log
+
+    return Stub
+
+
+def test_the_claims_report_the_joint_limits_of_a_team_in_3d_only(monkeypatch):
+    """report.claims asks the team's dimension whether to add the limits lines: a spatial
+    team's kept logs get them, a planar team's do not (a team attribute the seam removed made
+    this silently empty once)."""
+    from mm_drake.report import claims
+
+    for name, expected in (("ur5-pair", True), ("three-arms", False)):
+        team = load_team(name)
+        n = team.sizes.joints
+        q0 = team.closed_chain_pose(team.start[list(team.independent)])
+        log = {
+            "times": np.linspace(0.0, 0.1, 21),
+            "state": np.vstack([np.outer(q0, np.ones(21)), np.zeros((n, 21))]),
+            "lambda": np.zeros((team.sizes.constraints, 21)),
+        }
+        monkeypatch.setattr(claims, "Results", _results_of(team, log))
+        lines = claims._joint_limits("unused")
+        assert bool(lines) == expected, name
+        if expected:
+            assert lines[0].startswith("- Joint limits")

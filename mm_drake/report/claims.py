@@ -259,7 +259,7 @@ def _joint_limits(results_dir) -> list[str]:
 
     results = Results(results_dir)
     team = results.config.team()
-    if not getattr(team, "spatial", False) or not results.logged_trials:
+    if team.dimension != 3 or not results.logged_trials:
         return []
     return limits_lines(team, {t: results.log(t) for t in results.logged_trials})
 
