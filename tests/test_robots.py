@@ -479,9 +479,10 @@ def test_a_mesh_recording_keeps_each_mesh_once_and_every_command(tmp_path):
 
 
 @pytest.mark.slow
-def test_headless_chromium_draws_the_ur5_meshes(tmp_path):
-    """The packed recording in headless Chromium: its picture differs from the same page with
-    the mesh commands left out in thousands of pixels (the arms)."""
+@pytest.mark.parametrize("name", ["ur5-pair", "panda-pair", "baxter"])
+def test_headless_chromium_draws_the_robots_meshes(tmp_path, name):
+    """The packed recording of each shipped real team in headless Chromium: its picture differs
+    from the same page with the mesh commands left out in thousands of pixels (the arms)."""
     import json
     import re
 
@@ -491,7 +492,7 @@ def test_headless_chromium_draws_the_ur5_meshes(tmp_path):
 
     if find_browser() is None:
         pytest.skip("no headless Chromium on PATH")
-    page = mesh_recording(tmp_path)
+    page = mesh_recording(tmp_path, name)
     text = page.read_text()
     found = re.search(r"const mmCommands = (\[.*?\]);\n", text, re.S)
     kept = [c for c in json.loads(found.group(1)) if not any(isinstance(p, int) for p in c)]
