@@ -81,36 +81,25 @@ def run_experiment(
     origin: str = "",
     accept_changed: bool = False,
 ) -> Rows:
-    """Runs config.trials trials (continuing a run in out_dir with resume); returns the rows of
-    the trials run now (a list; `.report` says what was written after them). Each finished
-    trial is on disk before the next starts; then on_log(trial, log) (a TrialLog, kept or not)
-    and progress(row, total) are called. `compensator` (a system or a callable of the config)
-    takes the compensator's place (mm_drake.systems.custom); `preconditioner` is the one
-    network.preconditioner asks for (default: measured by
-    mm_drake.experiment.sensitivity.probe_preconditioner). The diagram is built before anything is
-    written, so a config or a compensator that cannot be built leaves out_dir as it was.
-
-    With out_dir it ends as `mm-drake run` does (`write_report`): claims.md and, with
-    `figures`, the figures (`animation`: the GIFs and the Meshcat recordings too). A trial that
-    diverges raises TrialDiverged after its log up to the stop is in
-    logs/diverged_trial_NNNN.npz and the report of the trials before it is written
-    (error.report). While it writes, it holds out_dir's lock (one writer per directory);
-    `origin` (where the config came from) and the inputs' digests are recorded in config.yaml,
-    and a resume refuses inputs changed since unless `accept_changed`
-    (mm_drake.experiment.provenance)."""
+    """mm_drake.experiment.trial_loop.run_trials (its arguments, up to `accept_changed`, are the
+    same: the trials, on disk one by one, the lock, the provenance), then what `mm-drake run`
+    writes after them (`write_report`): claims.md and, with `figures`, the figures (`animation`:
+    the GIFs and the Meshcat recordings too). Returns the rows of the trials run now (a list;
+    `.report` says what was written). A trial that diverges raises TrialDiverged after the
+    report of the trials before it is written (error.report)."""
     try:
         rows = Rows(
             run_trials(
                 config,
                 out_dir,
-                resume,
-                progress,
-                keep_last,
-                on_log,
-                compensator,
-                preconditioner,
-                origin,
-                accept_changed,
+                resume=resume,
+                progress=progress,
+                keep_last=keep_last,
+                on_log=on_log,
+                compensator=compensator,
+                preconditioner=preconditioner,
+                origin=origin,
+                accept_changed=accept_changed,
             )
         )
     except TrialDiverged as error:  # trials 1 .. error.trial - 1 are on disk
