@@ -502,7 +502,7 @@ def _pose(args) -> int:
     from .teams.description import DescriptionError
     from .teams.planar import load_team
     from .teams.spatial_description import PoseDescription, is_spatial
-    from .teams.start_pose import find_pose
+    from .teams.start_pose import _degrees, find_pose, nearest_pose
 
     if not is_spatial(args.description):
         raise DescriptionError(
@@ -527,6 +527,17 @@ def _pose(args) -> int:
         f"--rpy-deg {' '.join(f'{x:g}' for x in args.rpy_deg)}"
     )
     print(found.yaml(header), end="")
+    if args.final_xyz is not None:
+        final = PoseDescription(xyz=list(args.final_xyz), rpy_deg=list(args.final_rpy_deg))
+        try:
+            q = nearest_pose(team, final, found.q, "end")
+        except PoseError as error:
+            raise DescriptionError(f"pose: --final-xyz: {error}") from None
+        print(
+            f"q2_final_deg: {_degrees(q[list(team.independent)])}  # the closed pose nearest "
+            f"the one above with the object at xyz {' '.join(f'{x:g}' for x in args.final_xyz)}"
+            f", rpy_deg {' '.join(f'{x:g}' for x in args.final_rpy_deg)}"
+        )
     return 0
 
 
@@ -552,6 +563,23 @@ def _pose_parser(sub) -> None:
         default=[0.0, 0.0, 0.0],
         metavar="DEG",
         help="its roll, pitch, yaw about the world's x, y, z (deg; default 0 0 0)",
+    )
+    pose.add_argument(
+        "--final-xyz",
+        type=float,
+        nargs=3,
+        metavar="M",
+        help="also the task's end: the object's origin there (m); prints q2_final_deg, the "
+        "closed pose nearest the start found (the config's trajectory.object_final_xyz does "
+        "the same from the description's start_deg)",
+    )
+    pose.add_argument(
+        "--final-rpy-deg",
+        type=float,
+        nargs=3,
+        default=[0.0, 0.0, 0.0],
+        metavar="DEG",
+        help="its roll, pitch, yaw at the end (deg; default 0 0 0)",
     )
     pose.add_argument("--starts", type=_positive(int), default=40, help="solves (default 40)")
     pose.add_argument("--seed", type=int, default=0, help="of the random starts (default 0)")

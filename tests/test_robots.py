@@ -332,6 +332,127 @@ def test_the_pose_command_refuses_an_unreachable_pose_in_one_line(capsys):
     assert code == 2 and "no closed pose" in err and "\n" not in err, err
 
 
+# ---------------------------------------------------------------- the task as object poses
+
+
+def object_pose(team, q):
+    """(xyz m, rpy_deg) of the object's frame at q (team order), by Drake's MultibodyPlant."""
+    from pydrake.math import RollPitchYaw
+
+    plant = team.model.plant
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, np.asarray(q)[np.argsort(team.model.q_index)])
+    X = team.model.object_body.body_frame().CalcPoseInWorld(context)
+    rpy = np.degrees(RollPitchYaw(X.rotation()).vector())
+    return [float(x) for x in X.translation()], [float(x) for x in rpy]
+
+
+def posed(name, team, q_start, q_end):
+    """The config `name` with its task stated as the object's poses at q_start and q_end."""
+    (xyz0, rpy0), (xyz1, rpy1) = object_pose(team, q_start), object_pose(team, q_end)
+    zeros = [0.0] * team.sizes.independent  # replaced by the poses
+    return load_config(
+        name,
+        [
+            f"trajectory.object_initial_xyz={xyz0}",
+            f"trajectory.object_initial_rpy_deg={rpy0}",
+            f"trajectory.object_final_xyz={xyz1}",
+            f"trajectory.object_final_rpy_deg={rpy1}",
+            f"trajectory.q2_initial_deg={zeros}",
+            f"trajectory.q2_final_deg={zeros}",
+        ],
+    )
+
+
+@pytest.mark.parametrize("name", ["ur5-pair", "spatial-pair"])
+def test_a_task_stated_as_object_poses_gives_back_the_shipped_q2(name):
+    """With as many independent joints as the object's pose has freedoms, the poses of the
+    shipped task's start and end give back its q2 (to rounding)."""
+    team, shipped = load_team(name), load_config(name).trajectory
+    q_start = team.closed_chain_pose(np.radians(shipped.q2_initial_deg))
+    q_end = team.solve_closure(np.radians(shipped.q2_final_deg), q_start)
+    t = posed(name, team, q_start, q_end).trajectory
+    assert np.abs(np.subtract(t.q2_initial_deg, shipped.q2_initial_deg)).max() < 1e-9
+    assert np.abs(np.subtract(t.q2_final_deg, shipped.q2_final_deg)).max() < 1e-9
+
+
+def test_a_redundant_team_takes_the_closed_pose_nearest_its_start():
+    """Panda pair (8 independent joints for 6 freedoms): the object at the stated poses, to
+    1e-9, the chain closed; the start's joints nearer the description's start_deg than the
+    shipped start's (the self-motion taken least), each within the URDF's limits."""
+    name = "panda-pair"
+    team, shipped = load_team(name), load_config(name).trajectory
+    q_start = team.closed_chain_pose(np.radians(shipped.q2_initial_deg))
+    q_end = team.solve_closure(np.radians(shipped.q2_final_deg), q_start)
+    t = posed(name, team, q_start, q_end).trajectory
+    found_start = team.closed_chain_pose(np.radians(t.q2_initial_deg))
+    found_end = team.solve_closure(np.radians(t.q2_final_deg), found_start)
+    for found, q in ((found_start, q_start), (found_end, q_end)):
+        (xyz, rpy), (want_xyz, want_rpy) = object_pose(team, found), object_pose(team, q)
+        assert np.abs(np.subtract(xyz, want_xyz)).max() < 1e-9
+        assert np.abs(np.subtract(rpy, want_rpy)).max() < 1e-7
+        assert np.abs(team.residual(found)).max() < 1e-12
+        assert np.all(found >= team._lower) and np.all(found <= team._upper)
+    assert np.linalg.norm(found_start - team.start) <= np.linalg.norm(q_start - team.start) + 1e-9
+    # the end nearest the start: the step to it has no part along the self-motion (the null
+    # space of the object's and the grasps' Jacobians) to the solver's tolerance
+    from pydrake.multibody.tree import JacobianWrtVariable
+    from scipy.linalg import null_space
+
+    plant = team.model.plant
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, found_end[np.argsort(team.model.q_index)])
+    world = plant.world_frame()
+    J_object = plant.CalcJacobianSpatialVelocity(
+        context, JacobianWrtVariable.kQDot, team.model.object_body.body_frame(), np.zeros(3),
+        world, world,
+    )[:, team.model.q_index]  # fmt: skip
+    N = null_space(np.vstack([J_object, team.residual_and_jacobian(found_end)[1]]))
+    step = found_end - found_start
+    assert N.shape[1] == 2 and np.linalg.norm(N.T @ step) < 1e-4 * np.linalg.norm(step)
+
+
+@pytest.mark.parametrize(
+    "sets, field, words",
+    [
+        (["trajectory.object_initial_xyz=[0, 0]"], "object_initial_xyz", "3 values or none"),
+        (["trajectory.object_final_rpy_deg=[0, 0, 5]"], "object_final_rpy_deg", "without"),
+        (["trajectory.object_initial_xyz=[0, 0, .nan]"], "object_initial_xyz[2]", "nan"),
+        (["trajectory.object_final_xyz=[3, 0, 0.5]"], "object_final_xyz", "no closed pose"),
+        (["trajectory.object_initial_xyz=[0, 0, 4]"], "object_initial_xyz", "no closed pose"),
+    ],
+)
+def test_a_bad_object_pose_is_one_line_naming_the_field(sets, field, words):
+    with pytest.raises(ConfigError) as error:
+        load_config("ur5-pair", sets)
+    message = str(error.value)
+    assert message.startswith(f"trajectory.{field}") and words in message.lower(), message
+    assert "\n" not in message
+
+
+def test_object_poses_are_for_spatial_teams_only():
+    with pytest.raises(ConfigError, match="trajectory.object_initial_xyz: .*spatial teams only"):
+        load_config("three-arms", ["trajectory.object_initial_xyz=[0, 0, 0.4]"])
+
+
+def test_the_pose_command_prints_the_end_of_a_task(capsys):
+    """--final-xyz: q2_final_deg, the closed pose nearest the start found, with the object at
+    the end pose (to the printed rounding)."""
+    from mm_drake.cli import main
+
+    code = main(
+        ["pose", "ur5-pair", "--xyz", "0", "0", "0.45", "--starts", "8",
+         "--final-xyz", "0.05", "0", "0.5", "--final-rpy-deg", "0", "0", "10"]
+    )  # fmt: skip
+    out = capsys.readouterr().out
+    assert code == 0, out
+    data = yaml.safe_load(out)
+    team = load_team("ur5-pair")
+    q = team.solve_closure(np.radians(data["q2_final_deg"]), team.start)
+    xyz, rpy = object_pose(team, q)
+    assert np.allclose(xyz, [0.05, 0.0, 0.5], atol=1e-4) and np.allclose(rpy, [0, 0, 10], atol=1e-2)
+
+
 # ---------------------------------------------------------------- against Drake
 
 

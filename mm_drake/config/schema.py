@@ -164,6 +164,33 @@ class TrajectoryConfig(_Section):
     q2_final_deg: list[float] = setting(
         [70.0, 60.0], unit="deg", low=-360, high=360, size="independent", doc="q2 as t -> infinity"
     )
+    object_initial_xyz: list[float] = setting(
+        [],
+        unit="m",
+        low=-100,
+        high=100,
+        doc="the held object's frame at t = 0 (spatial teams; 3 values or none): sets "
+        "q2_initial_deg by mm-drake pose's solver, the closed pose nearest the description's "
+        "start_deg (any q2_initial_deg given is replaced); none: q2_initial_deg as given",
+    )
+    object_initial_rpy_deg: list[float] = setting(
+        [],
+        unit="deg",
+        low=-360,
+        high=360,
+        doc="its roll, pitch, yaw about the world's x, y, z (3 values; none: 0 0 0)",
+    )
+    object_final_xyz: list[float] = setting(
+        [],
+        unit="m",
+        low=-100,
+        high=100,
+        doc="the held object's frame as t -> infinity (spatial teams; 3 values or none): sets "
+        "q2_final_deg, the closed pose nearest the start's; none: q2_final_deg as given",
+    )
+    object_final_rpy_deg: list[float] = setting(
+        [], unit="deg", low=-360, high=360, doc="its roll, pitch, yaw (3 values; none: 0 0 0)"
+    )
     lambda_initial: list[float] = setting(
         [0.0, 0.0, 0.0],
         unit="N, N, N m",
@@ -527,7 +554,7 @@ class Config(_Section):
             "independent": sizes.independent,
             "layers": len(self.network.hidden_sizes) + 1,
         }
-        resolved = _sized(self, sizes)
+        resolved = _posed(_sized(self, sizes), team)
         key = (id(team), _snapshot(resolved))
         if _VALIDATED.get(key) is not team:
             _check_fields(resolved, "", sizes)
@@ -930,6 +957,70 @@ def _sized(section, sizes: dict):
         ):
             changes[field.name] = [0.0] * size
     return dc.replace(section, **changes) if changes else section
+
+
+OBJECT_POSES = ("object_initial", "object_final")  # trajectory.<name>_xyz / _rpy_deg
+
+
+def _posed(c: "Config", team) -> "Config":
+    """`c` with q2_initial_deg / q2_final_deg set from trajectory.object_initial_* /
+    object_final_* where given (mm_drake.teams.start_pose.task_q2; a new config)."""
+    t = c.trajectory
+    given = [name for name in OBJECT_POSES if getattr(t, f"{name}_xyz")]
+    for name in OBJECT_POSES:
+        for part in ("xyz", "rpy_deg"):
+            field, value = f"trajectory.{name}_{part}", getattr(t, f"{name}_{part}")
+            if value and len(value) != 3:
+                raise ConfigError(
+                    f"{field}: must have 3 values or none, got {len(value)} ({value!r})"
+                )
+            for index, entry in enumerate(value):
+                check_number(f"{field}[{index}]", entry)
+        if getattr(t, f"{name}_rpy_deg") and name not in given:
+            raise ConfigError(
+                f"trajectory.{name}_rpy_deg: given without trajectory.{name}_xyz (the object's "
+                "position); give both or neither"
+            )
+    if not given:
+        return c
+    if team.dimension != 3:
+        raise ConfigError(
+            f"trajectory.{given[0]}_xyz: the object's pose sets q2 for spatial teams only; "
+            f"system {c.system!r} is planar: give trajectory.q2_initial_deg / q2_final_deg"
+        )
+    import numpy as np
+
+    from ..paper.kinematics import PoseError
+    from ..teams.spatial_description import PoseDescription
+    from ..teams.start_pose import task_q2
+
+    poses = {
+        name: PoseDescription(
+            xyz=list(getattr(t, f"{name}_xyz")),
+            rpy_deg=list(getattr(t, f"{name}_rpy_deg") or [0.0, 0.0, 0.0]),
+        )
+        for name in given
+    }
+    count = team.sizes.independent
+    if "object_initial" not in given and len(t.q2_initial_deg) != count:
+        raise ConfigError(
+            f"trajectory.q2_initial_deg: must have {count} values, got {len(t.q2_initial_deg)} "
+            f"({t.q2_initial_deg!r}), or give trajectory.object_initial_xyz"
+        )
+    try:
+        start, end = task_q2(
+            team,
+            poses.get("object_initial"),
+            poses.get("object_final"),
+            np.radians(t.q2_initial_deg),
+        )
+    except PoseError as error:
+        which = "object_final" if "the end pose" in str(error) else "object_initial"
+        raise ConfigError(f"trajectory.{which}_xyz: {error}") from None
+    changes = {"q2_initial_deg": [float(x) for x in np.degrees(start)]}
+    if end is not None:
+        changes["q2_final_deg"] = [float(x) for x in np.degrees(end)]
+    return dc.replace(c, trajectory=dc.replace(t, **changes))
 
 
 def _check_fields(section, prefix: str, sizes: dict) -> None:

@@ -21,6 +21,7 @@ import math
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import Solve
 
 from ..paper.kinematics import PoseError
@@ -29,6 +30,7 @@ from .spatial import SpatialTeam, transform
 STARTS = 40
 LIMIT_MARGIN = math.radians(10.0)  # kept from each joint limit (at most 10% of the range)
 TOLERANCE = 1e-6  # m, rad: the solver's; Newton then closes the chain to NEWTON_TOLERANCE
+TASK_TOLERANCE = 1e-12  # m, rad: a task's object pose after Gauss-Newton's polish
 
 
 class StartPose:
@@ -90,15 +92,19 @@ def _degrees(values) -> str:
     return "[" + ", ".join(f"{math.degrees(x):.3f}" for x in values) + "]"
 
 
-def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near=None) -> StartPose:
+def find_pose(
+    team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near=None, margin=LIMIT_MARGIN
+) -> StartPose:
     """The closed pose with the object's frame at `pose` (xyz m, rpy_deg) farthest from a
     singular one, of `starts` InverseKinematics solves from random joint angles within the
-    limits (with `near`, q in team order, the one start: the closed pose nearest that branch);
-    PoseError when none closes."""
+    limits less `margin` (rad; at most a tenth of a range) (with `near`, q in team order: the
+    closed pose nearest it, from `near` itself and
+    the distance to it as the solver's cost; `starts` 1 is enough); PoseError when none
+    closes."""
     plant, model = team.model.plant, team.model
     X_WO = transform(pose)
     low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    margin = np.minimum(LIMIT_MARGIN, 0.1 * (high - low))
+    margin = np.minimum(margin, 0.1 * (high - low))
     low, high = low + margin, high - margin
     lower, upper = np.maximum(low, -math.pi), np.minimum(high, math.pi)
     rng = np.random.default_rng(seed)
@@ -109,6 +115,9 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near
         frame, np.zeros(3), plant.world_frame(), X_WO.translation(), X_WO.translation()
     )
     ik.AddOrientationConstraint(plant.world_frame(), X_WO.rotation(), frame, RotationMatrix(), 0.0)
+    if near is not None:  # the closed pose nearest `near`: a least-squares pull towards it
+        near_plant = np.asarray(near, float)[np.argsort(model.q_index)]
+        ik.get_mutable_prog().AddQuadraticErrorCost(np.eye(len(near_plant)), near_plant, ik.q())
     floor = min(arm.base.xyz[2] for arm in team.description.arms)
     for arm in model.arms:  # every moving link's origin above the lowest base
         for body, _ in arm.links:
@@ -128,7 +137,7 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near
     for start in range(starts):
         guess = rng.uniform(lower, upper)
         if near is not None:
-            guess = np.clip(np.asarray(near, float)[np.argsort(model.q_index)], low, high)
+            guess = np.clip(near_plant, low, high)
         elif start % 2 == 0:  # every arm of one model file at the first one's angles
             for first, other in same:
                 guess[other] = guess[first]
@@ -150,8 +159,8 @@ def find_pose(team: SpatialTeam, pose, starts: int = STARTS, seed: int = 0, near
             best = (q, sigma)
     if best is None:
         raise PoseError(
-            f"object pose xyz {list(pose.xyz)} m, rpy_deg {list(pose.rpy_deg)}: no closed pose "
-            f"within the joint limits from {starts} starts (out of reach?)"
+            f"object pose xyz {_listed(pose.xyz)} m, rpy_deg {_listed(pose.rpy_deg)}: no closed "
+            f"pose within the joint limits from {starts} starts (out of reach?)"
         )
     return StartPose(team, best[0], float(best[1]), closed, starts)
 
@@ -187,3 +196,94 @@ def _at(team: SpatialTeam, q, X_WO: RigidTransform) -> bool:
         np.abs(X.translation() - X_WO.translation()).max() < 10 * TOLERANCE + 1e-5
         and np.abs(X.rotation().matrix() - X_WO.rotation().matrix()).max() < 1e-4
     )
+
+
+def task_q2(team: SpatialTeam, initial=None, final=None, q2_initial=None):
+    """(q2 at the task's start, q2 at its end), rad, for the held object's frame at the poses
+    `initial` and `final` (PoseDescription, or None: `q2_initial` as given; no end pose: None),
+    found by find_pose nearest the description's start pose (`start_deg`, for the start) and
+    nearest the start's closed pose (for the end): the branch the trial's Newton's method then
+    follows. PoseError when a pose is out of reach or Newton from there reaches another closed
+    pose than the solver's. Cached per team and poses."""
+    key = (id(team), _pose_key(initial), _pose_key(final), _pose_key(q2_initial))
+    found = _TASKS.get(key)
+    if found is not None and found[0] is team:
+        return found[1]
+    if initial is not None:
+        q_start = nearest_pose(team, initial, team.start, "start")
+    else:
+        q_start = team.solve_closure(np.asarray(q2_initial, float), team.start)
+    q2_final = None
+    if final is not None:
+        q2_final = nearest_pose(team, final, q_start, "end")[list(team.independent)]
+    result = (q_start[list(team.independent)], q2_final)
+    if len(_TASKS) >= 64:
+        _TASKS.clear()
+    _TASKS[key] = (team, result)
+    return result
+
+
+_TASKS: dict = {}
+
+
+def _pose_key(value):
+    if value is None:
+        return None
+    if isinstance(value, np.ndarray | list | tuple):
+        return tuple(float(x) for x in value)
+    return (tuple(map(float, value.xyz)), tuple(map(float, value.rpy_deg)))
+
+
+def nearest_pose(team: SpatialTeam, pose, near, which: str) -> np.ndarray:
+    """The closed pose (team order) with the object at `pose` nearest `near`, checked to be
+    the one Newton's method reaches from `near`."""
+    where = f"the {which} pose xyz {_listed(pose.xyz)} m, rpy_deg {_listed(pose.rpy_deg)}"
+    try:
+        q = find_pose(team, pose, starts=1, near=near, margin=0.0).q
+    except PoseError:
+        raise PoseError(
+            f"{where}: no closed pose within the joint limits near the {_named(which)} (out "
+            "of the arms' reach, or on another branch: mm-drake pose DESCRIPTION --xyz X Y Z "
+            "--rpy-deg R P Y searches them all)"
+        ) from None
+    q = _polished(team, q, transform(pose), where)
+    newton = team.solve_closure(q[list(team.independent)], near)
+    if np.abs(newton - q).max() > 1e-6:
+        raise PoseError(
+            f"{where}: Newton's method from the {_named(which)} reaches another closed pose "
+            "than the solver's (a branch change on the way); set start_deg nearer the pose "
+            "(mm-drake pose DESCRIPTION prints one)"
+        )
+    return q
+
+
+def _named(which: str) -> str:
+    return "description's start_deg" if which == "start" else "start pose"
+
+
+def _listed(values) -> str:
+    return "[" + ", ".join(f"{float(x):g}" for x in values) + "]"
+
+
+def _polished(team: SpatialTeam, q, X_WO: RigidTransform, where: str) -> np.ndarray:
+    """q (team order) moved by Gauss-Newton's least-norm steps until the object's frame is at
+    X_WO and the chain closed, both to TASK_TOLERANCE (the solver stops at TOLERANCE)."""
+    plant, model = team.model.plant, team.model
+    context = plant.CreateDefaultContext()
+    order = np.argsort(model.q_index)
+    frame, world = model.object_body.body_frame(), plant.world_frame()
+    q = np.array(q, float)
+    for _ in range(20):
+        plant.SetPositions(context, q[order])
+        X = frame.CalcPoseInWorld(context)
+        turn = (X.rotation() @ X_WO.rotation().transpose()).ToAngleAxis()
+        error = np.concatenate([turn.axis() * turn.angle(), X.translation() - X_WO.translation()])
+        phi, J = team.residual_and_jacobian(q)
+        if max(np.abs(error).max(), np.abs(phi).max()) < TASK_TOLERANCE:
+            return q
+        J_object = plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kQDot, frame, np.zeros(3), world, world
+        )[:, model.q_index]
+        A = np.vstack([J_object, J])
+        q = q - np.linalg.lstsq(A, np.concatenate([error, phi]), rcond=None)[0]
+    raise PoseError(f"{where}: the object's pose cannot be met to {TASK_TOLERANCE:g} (singular?)")
