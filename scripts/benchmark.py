@@ -496,6 +496,15 @@ def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spa
         f"    three-arms: diagram {three_cost:.1f} µs per derivative evaluation, "
         f"{three_trial:.3f} s per trial (median)"
     )
+    floors = {
+        label: framework_floor(load_config(label, overrides), max(min(trials, 10), 1))
+        for label in (name, "three-arms")
+    }
+    print(
+        "    with the math free (framework_floor: the team's kernels, eq. 7 and the network "
+        "replaced by constants; Drake's dispatch, the integrator, monitor and loggers kept): "
+        + ", ".join(f"{label} {floor:.3f} s per trial" for label, floor in floors.items())
+    )
     print(
         f"    compiled / before: diagram {after[0] / before[0]:.3f}, per trial "
         f"{after[1] / before[1]:.3f}; compiled / three-arms: diagram "

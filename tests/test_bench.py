@@ -43,9 +43,12 @@ def test_the_shipped_suites_load_and_state_their_version():
     assert [t.name for t in quick.teams] == ["paper"] and len(quick.scenarios) == 2
     assert len(quick.seeds) == 2
     standard = bench_suite.load_suite("standard")
-    assert {t.name for t in standard.teams} >= {"paper", "three-arms", "spatial-pair"}
+    teams = ["paper", "three-arms", "spatial-pair", "ur5-pair", "panda-pair", "baxter"]
+    assert [t.name for t in standard.teams] == teams  # the real robots since standard-2
     assert [s.name for s in standard.scenarios] == ["ideal", "noise", "wear", "payload"]
-    assert len(standard.seeds) == 5
+    assert len(standard.seeds) == 5 and standard.version == "standard-2"
+    full = bench_suite.load_suite("full")
+    assert [t.name for t in full.teams] == teams and full.version == "full-2"
 
 
 def test_the_project_laws_are_always_on_the_table(tiny):
