@@ -946,6 +946,62 @@ def _sweep_speedup(trials: int, tmp: pathlib.Path) -> None:
             f"({cpu:.1f} s CPU of its processes); load average {os.getloadavg()[0]:.2f}"
         )
     print(f"    speed-up from 1 to 2 workers: {walls[1] / walls[2]:.2f}")
+    wall = _scheduler_sweep(command, sweep, tmp / "cluster", workers=2)
+    print(
+        f"    mm-drake sweep FILE --out DIR --scheduler tcp://127.0.0.1:PORT (a Dask scheduler "
+        f"and 2 single-threaded worker processes started before, on this machine): {wall:.1f} "
+        f"s wall; against --workers 1: {walls[1] / wall:.2f}, against --workers 2: "
+        f"{walls[2] / wall:.2f}"
+    )
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _scheduler_sweep(command, sweep: pathlib.Path, out: pathlib.Path, workers: int) -> float:
+    """Wall s of `mm-drake sweep --scheduler` on a Dask cluster started beforehand (`dask
+    scheduler`, `dask worker --nworkers N --nthreads 1`, as on a cluster's nodes; their start
+    is not timed: the sweep waits for the workers as it would for a cluster's)."""
+    dask = pathlib.Path(sys.executable).with_name("dask")
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    port = address.rsplit(":", 1)[1]
+    processes = [
+        subprocess.Popen(
+            [dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"], **quiet
+        )
+    ]
+    try:
+        time.sleep(3.0)
+        processes.append(
+            subprocess.Popen(
+                [
+                    dask,
+                    "worker",
+                    address,
+                    "--nworkers",
+                    str(workers),
+                    "--nthreads",
+                    "1",
+                    "--no-dashboard",
+                ],
+                **quiet,
+            )  # fmt: skip
+        )
+        time.sleep(8.0)  # the workers start and import nothing of the sweep's yet
+        wall, _, _ = _timed_subprocess(
+            [command, "sweep", sweep, "--out", out, "--scheduler", address]
+        )
+        return wall
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+            process.wait(timeout=30)
 
 
 SCALE_PAIRS = ((2, 2), (3, 2), (5, 4), (6, 6), (7, 7))
