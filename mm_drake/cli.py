@@ -548,39 +548,20 @@ def _pose_parser(sub) -> None:
         "(Drake's InverseKinematics), printed as YAML to paste",
     )
     pose.add_argument("description", metavar="DESCRIPTION", help="a spatial description")
-    pose.add_argument(
-        "--xyz",
-        type=float,
-        nargs=3,
-        default=[0.0, 0.0, 0.5],
-        metavar="M",
-        help="the object frame's origin in the world (m; default 0 0 0.5)",
-    )
-    pose.add_argument(
-        "--rpy-deg",
-        type=float,
-        nargs=3,
-        default=[0.0, 0.0, 0.0],
-        metavar="DEG",
-        help="its roll, pitch, yaw about the world's x, y, z (deg; default 0 0 0)",
-    )
-    pose.add_argument(
-        "--final-xyz",
-        type=float,
-        nargs=3,
-        metavar="M",
-        help="also the task's end: the object's origin there (m); prints q2_final_deg, the "
-        "closed pose nearest the start found (the config's trajectory.object_final_xyz does "
-        "the same from the description's start_deg)",
-    )
-    pose.add_argument(
-        "--final-rpy-deg",
-        type=float,
-        nargs=3,
-        default=[0.0, 0.0, 0.0],
-        metavar="DEG",
-        help="its roll, pitch, yaw at the end (deg; default 0 0 0)",
-    )
+    vectors = (
+        ("--xyz", "M", [0.0, 0.0, 0.5],
+         "the object frame's origin in the world (m; default 0 0 0.5)"),
+        ("--rpy-deg", "DEG", [0.0, 0.0, 0.0],
+         "its roll, pitch, yaw about the world's x, y, z (deg; default 0 0 0)"),
+        ("--final-xyz", "M", None,
+         "also the task's end: the object's origin there (m); prints q2_final_deg, the closed "
+         "pose nearest the start found (the config's trajectory.object_final_xyz does the same "
+         "from the description's start_deg)"),
+        ("--final-rpy-deg", "DEG", [0.0, 0.0, 0.0],
+         "its roll, pitch, yaw at the end (deg; default 0 0 0)"),
+    )  # fmt: skip
+    for option, unit, default, text in vectors:
+        pose.add_argument(option, type=float, nargs=3, default=default, metavar=unit, help=text)
     pose.add_argument("--starts", type=_positive(int), default=40, help="solves (default 40)")
     pose.add_argument("--seed", type=int, default=0, help="of the random starts (default 0)")
     pose.add_argument("--check", action="store_true", help="check the description only")
