@@ -502,7 +502,7 @@ def _pose(args) -> int:
     from .teams.description import DescriptionError
     from .teams.planar import load_team
     from .teams.spatial_description import PoseDescription, is_spatial
-    from .teams.start_pose import _degrees, find_pose, nearest_pose
+    from .teams.start_pose import degrees_text, find_pose, nearest_pose
 
     if not is_spatial(args.description):
         raise DescriptionError(
@@ -534,7 +534,7 @@ def _pose(args) -> int:
         except PoseError as error:
             raise DescriptionError(f"pose: --final-xyz: {error}") from None
         print(
-            f"q2_final_deg: {_degrees(q[list(team.independent)])}  # the closed pose nearest "
+            f"q2_final_deg: {degrees_text(q[list(team.independent)])}  # the closed pose nearest "
             f"the one above with the object at xyz {' '.join(f'{x:g}' for x in args.final_xyz)}"
             f", rpy_deg {' '.join(f'{x:g}' for x in args.final_rpy_deg)}"
         )

@@ -81,14 +81,15 @@ class StartPose:
         offset = 0
         for arm, model in zip(team.description.arms, team.model.arms):
             count = len(model.joints)
-            angles = _degrees(self.q[offset : offset + count])
+            angles = degrees_text(self.q[offset : offset + count])
             lines.append(f"  - {{name: {arm.name}, start_deg: {angles}}}")
             offset += count
-        lines.append(f"q2_deg: {_degrees(self.q2())}  # for the config's trajectory")
+        lines.append(f"q2_deg: {degrees_text(self.q2())}  # for the config's trajectory")
         return "\n".join(lines) + "\n"
 
 
-def _degrees(values) -> str:
+def degrees_text(values) -> str:
+    """Angles (rad) as a YAML list of degrees to 1e-3 deg."""
     return "[" + ", ".join(f"{math.degrees(x):.3f}" for x in values) + "]"
 
 
