@@ -155,6 +155,24 @@ def test_a_law_that_learns_nothing_scores_one_and_a_divergence_counts():
     assert not lost["complete"] and math.isnan(lost["run_score"])
 
 
+def test_a_diverged_reference_compares_at_the_last_trial_it_finished():
+    """The uncompensated run stops at trial 3 of 4 (wear, say): a law that finished is compared
+    at trial 2; the reference itself counts as diverged; without a finished trial of the
+    reference, no comparison (the run cannot be scored)."""
+    stopped = result(
+        "no-compensator", [2, 2], [1.0, 2.0], [4.0, 8.0], "diverged at trial 3, t = 1.2 s", "NaN"
+    )
+    law = result("x", [2, 1, 1, 1], [0.5, 0.5, 0.3, 0.1], [1.0, 2.0, 3.0, 4.0])
+    run = bench.run_measures(law, 4, stopped, {})
+    assert run["compared_at"] == 2
+    assert run["position_ratio"] == pytest.approx(0.25) and run["force_ratio"] == 0.25
+    assert run["run_score"] == pytest.approx(0.25)
+    assert bench.run_measures(stopped, 4, stopped, {})["run_score"] == bench.DIVERGED_SCORE
+    at_once = result("no-compensator", [], [], [], "diverged at trial 1, t = 0.1 s", "NaN")
+    run = bench.run_measures(law, 4, at_once, {})
+    assert run["compared_at"] is None and math.isnan(run["run_score"])
+
+
 def fake_bench(tmp_path, statuses):
     """bench.measure on made-up results of the tiny suite: every law a copy of the reference
     with its errors scaled, `statuses` naming the tasks that did not finish."""

@@ -59,6 +59,15 @@ def _status(entry: dict) -> str:
     return f"not ranked: {entry['unmeasured']} of {entry['runs']} runs without a reference"
 
 
+def _earlier(cell: dict) -> str:
+    """A cell's note where its errors were compared before the suite's last trial (the
+    uncompensated run diverged there)."""
+    at = cell.get("compared_earlier") or []
+    if not at:
+        return ""
+    return f" (errors at trial {', '.join(map(str, at))}: the uncompensated loop diverged after)"
+
+
 def markdown(data: dict, command: str = "") -> str:
     teams = ", ".join(f"{t['name']} ({t['trials']} trials)" for t in data["teams"])
     lines = [
@@ -82,8 +91,9 @@ def markdown(data: dict, command: str = "") -> str:
     lines += [
         "",
         "Every cell: median [min, max] over the seeds; position and force errors at the last "
-        "trial over the uncompensated loop's (1: learns nothing); `partial` marks a cell with "
-        "runs unfinished.",
+        "trial over the uncompensated loop's (1: learns nothing; where that loop diverged, at "
+        "the last trial it finished, as the cell says); `partial` marks a cell with runs "
+        "unfinished.",
         "",
         "| team | scenario | law | " + " | ".join(HEADINGS[m] for m in MEASURES) + " | diverged |",
         "|---|---|---|" + "---|" * (len(MEASURES) + 1),
@@ -92,6 +102,7 @@ def markdown(data: dict, command: str = "") -> str:
     cells = sorted(data["cells"], key=lambda c: (c["team"], c["scenario"], order[c["law"]]))
     for cell in cells:
         mark = "" if cell["complete"] else f" (partial: {cell['partial']} unfinished)"
+        mark += _earlier(cell)
         diverged = "; ".join(
             f"seed {d['seed']} trial {d['trial']}: {d['reason']}" for d in cell["divergences"]
         )
@@ -191,6 +202,7 @@ def html_page(data: dict, command: str = "") -> str:
                     for d in cell["divergences"]
                 )
                 partial = "" if cell["complete"] else f" (partial: {cell['partial']} unfinished)"
+                partial += _earlier(cell)
                 parts.append(
                     f"<tr{'' if cell['complete'] else ' class=partial'}>"
                     f"<td>{esc(cell['law'] + partial)}</td>"

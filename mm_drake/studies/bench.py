@@ -9,7 +9,8 @@ Per run (a law on a team, a scenario and a seed):
   claims' rule);
 - position_ratio, force_ratio: the position and force errors at the suite's last trial over
   those of the uncompensated loop (no-compensator, the same team, scenario and seed): a law
-  that learns nothing scores 1;
+  that learns nothing scores 1; where the uncompensated run diverged at trial P, at trial P - 1
+  (compared_at), the last it finished;
 - peak_torque: max |tau| of the controller over every finished trial (N m);
 - wall_per_trial: the mean wall time of a trial (s);
 - a divergence: its trial and reason.
@@ -17,8 +18,8 @@ A cell is a law on a team and a scenario: each measure's median [min, max] over 
 
 The score of a law: the geometric mean over every run of the suite of
 sqrt(position_ratio * force_ratio), a diverged run counted as DIVERGED_SCORE. Lower is better;
-the uncompensated loop scores 1. A law with a run missing or failed (its tasks not all
-finished) is not ranked.
+the uncompensated loop scores 1 where it does not diverge. A law with a run missing or failed
+(its tasks not all finished) is not ranked.
 """
 
 from __future__ import annotations
@@ -229,11 +230,17 @@ def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict)
     out["mu_ratio"] = mu[-1] / mu[0] if rows and mu[0] > 0 else math.nan
     out["rises"] = int(np.sum(_rises(mu))) if len(mu) > 1 else 0
     ref_rows = reference["rows"] if reference else []
-    comparable = finished and reference is not None and len(ref_rows) == trials
+    # The trial compared: the suite's last; where the uncompensated run diverged at trial P,
+    # P - 1, the last it finished (none before trial 2: the run cannot be scored).
+    at = trials
+    if reference is not None and str(reference.get("status", "")).startswith("diverged"):
+        at = len(ref_rows)
+    comparable = finished and at >= 1 and len(ref_rows) >= at
+    out["compared_at"] = at if comparable else None
     for measure, column in (("position_ratio", "position_error"), ("force_ratio", "force_error")):
         out[measure] = (
-            rows[-1][column] / ref_rows[-1][column]
-            if comparable and ref_rows[-1][column] > 0
+            rows[at - 1][column] / ref_rows[at - 1][column]
+            if comparable and ref_rows[at - 1][column] > 0
             else math.nan
         )
     found = [peaks[t] for t in range(1, len(rows) + 1) if t in peaks]
@@ -295,6 +302,10 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
                         "scenario": scenario.name,
                         "complete": all(r["complete"] for r in runs),
                         "partial": sum(not r["complete"] for r in runs),
+                        "compared_earlier": sorted(
+                            {r["compared_at"] for r in runs if r.get("compared_at")}
+                            - {trials[team.name]}
+                        ),
                         **{m: spread([r.get(m) for r in runs]) for m in MEASURES},
                         "divergences": [
                             {"seed": r["seed"], "trial": r["diverged_at"], "reason": r["reason"]}
