@@ -173,9 +173,27 @@ def test_a_diverged_reference_compares_at_the_last_trial_it_finished():
     assert run["compared_at"] is None and math.isnan(run["run_score"])
 
 
-def fake_bench(tmp_path, statuses):
+def test_runs_whose_reference_never_finished_a_trial_are_left_out_of_every_score(tmp_path):
+    """The uncompensated run of seed 1 diverges in trial 1: that seed's runs of every law are
+    left out of the scores (the same runs for every law), the other seed's still count."""
+    data = fake_bench(
+        tmp_path,
+        {"no-compensator@paper@ideal__seed=1": "diverged at trial 1, t = 0.1 s"},
+        empty={"no-compensator@paper@ideal__seed=1"},
+    )
+    scores = data["scores"]
+    assert all(entry["left_out"] == 1 and entry["ranked"] for entry in scores.values())
+    assert scores["no-compensator"]["score"] == pytest.approx(1.0)
+    assert scores["robust"]["score"] == pytest.approx(0.5)
+    text = bench_board.markdown(data)
+    assert "1 left out (the uncompensated loop diverged in trial 1)" in text
+    assert "(not scored: the uncompensated loop diverged in trial 1)" in text
+
+
+def fake_bench(tmp_path, statuses, empty=()):
     """bench.measure on made-up results of the tiny suite: every law a copy of the reference
-    with its errors scaled, `statuses` naming the tasks that did not finish."""
+    with its errors scaled, `statuses` naming the tasks that did not finish (those in `empty`
+    without a finished trial)."""
     suite = bench_suite.Suite(
         "tiny",
         "tiny-1",
@@ -193,6 +211,8 @@ def fake_bench(tmp_path, statuses):
         s = scale[task.variant]
         status = statuses.get(task.name, "done")
         made = result(task.name, [3, 2], [1, s], [2, 2 * s], status)
+        if task.name in empty:
+            made["rows"] = []
         made["task"] = task
         results.append(made)
     return bench.measure(suite, laws, tasks, results, {}, tmp_path)

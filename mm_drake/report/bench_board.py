@@ -52,8 +52,11 @@ def ranking(data: dict) -> list[tuple]:
 
 
 def _status(entry: dict) -> str:
+    left = entry.get("left_out", 0)
+    left = f"; {left} left out (the uncompensated loop diverged in trial 1)" if left else ""
     if entry["ranked"]:
-        return f"{entry['diverged']} of {entry['runs']} runs diverged" if entry["diverged"] else ""
+        text = f"{entry['diverged']} of {entry['runs']} runs diverged" if entry["diverged"] else ""
+        return (text + left).lstrip("; ")
     if entry["unfinished"]:
         return f"not ranked: {entry['unfinished']} of {entry['runs']} runs unfinished"
     return f"not ranked: {entry['unmeasured']} of {entry['runs']} runs without a reference"
@@ -62,6 +65,8 @@ def _status(entry: dict) -> str:
 def _earlier(cell: dict) -> str:
     """A cell's note where its errors were compared before the suite's last trial (the
     uncompensated run diverged there)."""
+    if cell.get("left_out"):
+        return " (not scored: the uncompensated loop diverged in trial 1)"
     at = cell.get("compared_earlier") or []
     if not at:
         return ""

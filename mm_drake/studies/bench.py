@@ -18,8 +18,10 @@ A cell is a law on a team and a scenario: each measure's median [min, max] over 
 
 The score of a law: the geometric mean over every run of the suite of
 sqrt(position_ratio * force_ratio), a diverged run counted as DIVERGED_SCORE. Lower is better;
-the uncompensated loop scores 1 where it does not diverge. A law with a run missing or failed
-(its tasks not all finished) is not ranked.
+the uncompensated loop scores 1 where it does not diverge. Where the uncompensated run
+diverged in its first trial, no run on that team, scenario and seed can be compared: it is
+left out of every law's score. A law with a run missing or failed (its tasks not all finished)
+is not ranked.
 """
 
 from __future__ import annotations
@@ -257,6 +259,17 @@ def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict)
     return out
 
 
+def _never_finished(reference) -> bool:
+    """Whether the uncompensated run diverged before finishing a trial: no law's run on its
+    team, scenario and seed can then be compared, and each is left out of every law's score
+    (the same runs for every law)."""
+    return (
+        reference is not None
+        and str(reference.get("status", "")).startswith("diverged")
+        and not reference["rows"]
+    )
+
+
 def _rises(mu):
     from ..core.metrics import mu_rises
 
@@ -293,6 +306,7 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
                         run = run_measures(result, trials[team.name], reference, peaks)
                         run["mu"] = [r["mu"] for r in result["rows"]]
                     run.update(seed=seed, task=name, config_digest=digests.get(name))
+                    run["scored"] = not _never_finished(reference)
                     runs.append(run)
                     runs_of[law.name].append(run)
                 cells.append(
@@ -302,6 +316,7 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
                         "scenario": scenario.name,
                         "complete": all(r["complete"] for r in runs),
                         "partial": sum(not r["complete"] for r in runs),
+                        "left_out": sum(not r["scored"] for r in runs),
                         "compared_earlier": sorted(
                             {r["compared_at"] for r in runs if r.get("compared_at")}
                             - {trials[team.name]}
@@ -318,14 +333,15 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
     scores = {}
     for law in laws:
         runs = runs_of[law.name]
-        values = [r["run_score"] for r in runs]
+        values = [r["run_score"] for r in runs if r["scored"]]
         missing = sum(not r["complete"] for r in runs)
         unmeasured = sum(not math.isfinite(v) for v in values)
-        ranked = missing == 0 and unmeasured == 0
+        ranked = missing == 0 and unmeasured == 0 and bool(values)
         scores[law.name] = {
             "score": math.exp(statistics.fmean(math.log(v) for v in values)) if ranked else None,
             "ranked": ranked,
             "runs": len(runs),
+            "left_out": len(runs) - len(values),
             "unfinished": missing,
             "unmeasured": unmeasured,
             "diverged": sum(bool(r.get("diverged_at")) for r in runs),
