@@ -98,10 +98,9 @@ def find_pose(
 ) -> StartPose:
     """The closed pose with the object's frame at `pose` (xyz m, rpy_deg) farthest from a
     singular one, of `starts` InverseKinematics solves from random joint angles within the
-    limits less `margin` (rad; at most a tenth of a range) (with `near`, q in team order: the
-    closed pose nearest it, from `near` itself and
-    the distance to it as the solver's cost; `starts` 1 is enough); PoseError when none
-    closes."""
+    limits less `margin` (rad; at most a tenth of a range). With `near` (q, team order): the
+    closed pose nearest it, solved from `near` with the distance to it as the cost (`starts` 1
+    is enough). PoseError when none closes."""
     plant, model = team.model.plant, team.model
     X_WO = transform(pose)
     low, high = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
