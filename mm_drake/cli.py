@@ -306,62 +306,65 @@ def _run(args) -> int:
     if args.meshcat:  # a Meshcat server for the run; each finished trial is replayed there
         live = _live_view(config)
         print(f"mm-drake: live view (Meshcat) at {live.url}", flush=True)
+    try:
+        kind = config.compensator_kind()
 
-    kind = config.compensator_kind()
+        def progress(row, total):  # called once each trial is on disk
+            if not args.quiet:
+                _progress(row, total, kind)
+            stop.check()
 
-    def progress(row, total):  # called once each trial is on disk
-        if not args.quiet:
-            _progress(row, total, kind)
-        stop.check()
-
-    lock = contextlib.ExitStack()  # the directory's lock, held to the last figure
-    if args.out.is_dir():
-        lock.enter_context(writer(args.out))
-    handled = (signal.SIGINT, signal.SIGTERM)
-    previous = [signal.signal(number, stop) for number in handled]
-    diverged = None
-    try:  # the trials, then claims.md and the figures (also after a divergence)
-        try:
-            rows = run_experiment(
-                config,
-                args.out,
-                resume=args.resume,
-                progress=progress,
-                on_log=live.offer if live else None,
-                figures=not args.no_figures,
-                animation=args.animation,
-                origin="" if args.config is None else _what(args, config).split("; comp")[0],
-                accept_changed=args.accept_changed,
-            )
-            report = rows.report
-            if live:
-                live.finish()
-        except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
-            diverged, rows, report = error, [], error.report
+        lock = contextlib.ExitStack()  # the directory's lock, held to the last figure
+        if args.out.is_dir():
+            lock.enter_context(writer(args.out))
+        handled = (signal.SIGINT, signal.SIGTERM)
+        previous = [signal.signal(number, stop) for number in handled]
+        diverged = None
+        try:  # the trials, then claims.md and the figures (also after a divergence)
+            try:
+                rows = run_experiment(
+                    config,
+                    args.out,
+                    resume=args.resume,
+                    progress=progress,
+                    on_log=live.offer if live else None,
+                    figures=not args.no_figures,
+                    animation=args.animation,
+                    origin="" if args.config is None else _what(args, config).split("; comp")[0],
+                    accept_changed=args.accept_changed,
+                )
+                report = rows.report
+                if live:
+                    live.finish()
+            except TrialDiverged as error:  # keep what finished: claims and figures, then exit 3
+                diverged, rows, report = error, [], error.report
+            finally:
+                for number, handler in zip(handled, previous):
+                    signal.signal(number, handler)
         finally:
-            for number, handler in zip(handled, previous):
-                signal.signal(number, handler)
+            lock.close()
+        if rows:
+            say(
+                f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
+                f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
+            )
+        if report.claims is not None:
+            say(report.claims)
+        if not args.no_figures:
+            folders = sorted({str(path.parent) for path in report.figures})
+            say(
+                f"mm-drake: wrote {len(report.figures)} figure files into "
+                f"{', '.join(folders) or args.out}"
+                + ("" if args.animation else " (animations: --animation)")
+            )
+        if diverged is not None:
+            raise diverged
+        if live:
+            live.wait()
+        return 0
     finally:
-        lock.close()
-    if rows:
-        say(
-            f"mm-drake: done, trial {rows[-1]['trial']} mu {rows[-1]['mu']:.4f}; "
-            f"{sum(r['wall_time'] for r in rows):.1f} s of trials"
-        )
-    if report.claims is not None:
-        say(report.claims)
-    if not args.no_figures:
-        folders = sorted({str(path.parent) for path in report.figures})
-        say(
-            f"mm-drake: wrote {len(report.figures)} figure files into "
-            f"{', '.join(folders) or args.out}"
-            + ("" if args.animation else " (animations: --animation)")
-        )
-    if diverged is not None:
-        raise diverged
-    if live:
-        live.wait()
-    return 0
+        if live:  # its Meshcat is freed here, on this thread (meshcat_scene.free_meshcats)
+            live.close()
 
 
 def _figures(args) -> int:

@@ -4,6 +4,8 @@ live view, and a real browser's screenshot of both (headless Chromium, WebGL in 
 import base64
 import colorsys
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -181,6 +183,85 @@ def test_a_log_without_the_state_is_one_clear_error(tmp_path):
         ms.write_recordings(tmp_path)
     with pytest.raises(FileNotFoundError, match="no log of trial 4"):
         ms.write_recording(tmp_path, 4)
+
+
+# ---------------------------------------------------------------- freed on their own thread
+
+# A Drake Meshcat freed on another thread than the one that made it aborts the process
+# (meshcat.cc, ~Impl). A scene's Meshcat sits in reference cycles, so the garbage collector frees
+# it, on whatever thread collects: in the test suite that was a Dask cluster's thread, after the
+# recordings' tests (a fatal abort at 82%). Each case drops a Meshcat, then collects on another
+# thread: the process must survive.
+_AFTER = """
+import gc, pathlib, sys, threading
+from mm_drake.viewer import meshcat_scene as ms
+from mm_drake.experiment import results
+folder = pathlib.Path(sys.argv[2])
+case = sys.argv[1]
+gc.collect()
+if case == "recording":
+    ms.write_recordings(folder)
+elif case == "live view":
+    live = ms.LiveView()
+    live.offer(1, results.read_log(folder / "logs" / "trial_0001.npz"))
+    live.close()
+    del live
+thread = threading.Thread(target=gc.collect)
+thread.start()
+thread.join()
+print("survived", case)
+"""
+
+
+@pytest.mark.parametrize("case", ["recording", "live view"])
+def test_a_dropped_meshcat_is_freed_on_its_own_thread(case, tmp_path):
+    (tmp_path / "logs").mkdir()
+    np.savez_compressed(tmp_path / "logs" / "trial_0001.npz", **trial_log(duration=0.1))
+    done = subprocess.run(
+        [sys.executable, "-c", _AFTER, case, str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0 and f"survived {case}" in done.stdout, done.stderr[-2000:]
+
+
+@pytest.mark.parametrize("scheduler", [None, "tcp://127.0.0.1:1"])
+def test_a_sweeps_client_starts_after_the_callers_garbage_is_freed(scheduler, monkeypatch):
+    """The Dask client and a local cluster run threads in this process: whatever cyclic garbage
+    the caller left (e.g. a Meshcat, in a script that recorded a run first) is freed before
+    they start, on the caller's thread. The collector is off here, so only client_for frees
+    it."""
+    import gc
+    import weakref
+
+    import dask.distributed
+
+    from mm_drake.experiment import cluster
+
+    class Garbage:
+        pass
+
+    garbage = Garbage()
+    garbage.cycle = garbage
+    alive = weakref.ref(garbage)
+    freed_before = []
+
+    def start(*args, **kwargs):
+        freed_before.append(alive() is None)
+        raise OSError("not started in this test")
+
+    monkeypatch.setattr(dask.distributed, "LocalCluster", start)
+    monkeypatch.setattr(cluster, "probe", start)
+    gc.disable()
+    try:
+        del garbage
+        with pytest.raises((OSError, cluster.SweepError)):
+            with cluster.client_for(scheduler, 1):
+                pass
+    finally:
+        gc.enable()
+    assert freed_before == [True]
 
 
 # ---------------------------------------------------------------- the live view
@@ -373,13 +454,21 @@ def test_live_view_draws_the_configs_own_team(name, arms, tmp_path, monkeypatch)
     pair): three planar arms, or the spatial pair in 3D, with the desired object path."""
     from mm_drake.config import load_config
 
-    views, real_init = [], ms.LiveView.__init__
+    views, real_init, real_close = [], ms.LiveView.__init__, ms.LiveView.close
+    closing = []  # what each view showed when the command closed it
 
     def kept(self, *args, **kwargs):  # every view made, the spatial one (a subclass) too
         real_init(self, *args, **kwargs)
         views.append(self)
 
+    def close(self):
+        closing.append(
+            (self.scene.diagram.get_name(), self.meshcat.HasPath(f"{ms.PREFIX}/desired_path"))
+        )
+        real_close(self)
+
     monkeypatch.setattr(ms.LiveView, "__init__", kept)
+    monkeypatch.setattr(ms.LiveView, "close", close)
     out = tmp_path / "out"
     short = ["--set", "simulation.trial_duration=0.3", "--no-figures", "--quiet"]
     assert (
@@ -389,13 +478,11 @@ def test_live_view_draws_the_configs_own_team(name, arms, tmp_path, monkeypatch)
     (live,) = views
     team = load_config(name).team()
     assert live.team is team and live.team.dimension == (3 if arms is None else 2)
-    if arms is None:
-        assert live.scene.diagram.get_name() == "spatial_scene"
-    else:
+    if arms is not None:
         assert len(team.scene_model().bases) == arms
-        assert live.scene.diagram.get_name() == "arm_scene"
-    assert live.shown == [1]
-    assert live.meshcat.HasPath(f"{ms.PREFIX}/desired_path")
+    # closed by the command (its Meshcat freed on this thread), after drawing the desired path
+    assert closing == [("spatial_scene" if arms is None else "arm_scene", True)]
+    assert live.shown == [1] and live.meshcat is None
 
 
 @needs_browser

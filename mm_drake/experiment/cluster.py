@@ -13,6 +13,7 @@ line instead of hanging the client or making it allocate the 'length' an HTTP re
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import math
 import socket
@@ -121,6 +122,10 @@ def client_for(scheduler: str | None, workers: int, connect_timeout: float = CON
     `workers` processes; closed (with the cluster) on leaving."""
     from dask.distributed import Client, LocalCluster
 
+    # the caller's cyclic garbage is freed here, on its own thread, not by a collection that
+    # the client's or the cluster's threads would run: some of it may not be freed elsewhere (a
+    # Drake Meshcat aborts the process when freed off the thread that made it)
+    gc.collect()
     cluster = None
     if scheduler:
         probe(scheduler, connect_timeout)

@@ -25,6 +25,7 @@ viewer's Animations panel replays it.
 from __future__ import annotations
 
 import dataclasses as dc
+import gc
 import math
 import pathlib
 import sys
@@ -481,7 +482,19 @@ def recording_html(replay: Replay, team: Team | None = None, draw_links: bool = 
     meshcat = offline_meshcat()
     scene = Scene(team, meshcat, draw_links=draw_links)
     view = record(scene, replay)
-    return meshcat.StaticHtml(), view
+    html = meshcat.StaticHtml()
+    del scene, meshcat
+    free_meshcats()
+    return html, view
+
+
+def free_meshcats() -> None:
+    """Frees unreachable Meshcats now, on this thread. A Drake Meshcat must be freed on the
+    thread that made it (elsewhere its destructor aborts the process: meshcat.cc, ~Impl); a
+    scene's Meshcat sits in reference cycles (the drawing diagram's systems), which any
+    thread's garbage collection may free, e.g. one run by a Dask cluster's thread in the same
+    process. So whoever drops one collects at once."""
+    gc.collect()
 
 
 def recording_path(results_dir, trial: int) -> pathlib.Path:
@@ -606,6 +619,12 @@ class LiveView:
         """Draws the last trial offered if it was skipped."""
         if self._pending is not None:
             self.show(*self._pending)
+
+    def close(self) -> None:
+        """Ends the server now, on this thread (see free_meshcats); the view cannot be used
+        after."""
+        self.scene = self.meshcat = self._pending = None
+        free_meshcats()
 
     def wait(self) -> None:
         """On a terminal, keeps the view open until Enter (the server ends with the process);
