@@ -465,6 +465,53 @@ def _spatial_path(config, team, label: str, trials: int, repetitions: int):
     return costs["diagram"], float(np.median(walls)), np.array(mus)
 
 
+def kernels_in_trial(config, trials: int) -> tuple[dict, float]:
+    """µs per derivative evaluation that each compiled call of a spatial team's systems takes
+    inside its trials (its numba dispatch, the boxing of its results and its arithmetic, with
+    the caches as the diagram leaves them), each call timed by a wrapper (~0.2 µs of its own);
+    and the trials' median s per trial with the wrappers on."""
+    from mm_drake.chain import network
+
+    runner = TrialRunner(config)
+    runner.run_trial(1)
+    spent: dict[str, float] = {}
+    calls = {
+        "controller: Newton + eq. 3 + eq. 6 (_controller_model)": (spatial, "_controller_model"),
+        "plant: M, h, J, Jdot v + KKT (_plant_outputs)": (spatial, "_plant_outputs"),
+        "controller: eq. 7 (controller_error)": (closed_chain, "controller_error"),
+        "network forward": (network, "network_forward"),
+        "network weight rate (eq. 16)": (network, "network_rate"),
+        "network inputs (normalized_inputs)": (compensator_module, "normalized_inputs"),
+        "plant: residual output (_call_residual_and_jacobian)": (
+            spatial,
+            "_call_residual_and_jacobian",
+        ),
+    }
+
+    def timed(label, body):
+        def call(*args):
+            started = time.perf_counter()
+            out = body(*args)
+            spent[label] = spent.get(label, 0.0) + time.perf_counter() - started
+            return out
+
+        return call
+
+    patches = [
+        mock.patch.object(module, name, timed(label, getattr(module, name)))
+        for label, (module, name) in calls.items()
+    ]
+    for patch in patches:
+        patch.start()
+    try:
+        walls, _, evaluations, _ = trial_times(runner, trials)
+    finally:
+        for patch in patches:
+            patch.stop()
+    total = sum(evaluations)
+    return {label: 1e6 * spent.get(label, 0.0) / total for label in calls}, float(np.median(walls))
+
+
 def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spatial-pair"):
     """A spatial config (default spatial-pair: two 6-joint arms from arm6.urdf holding a box)
     on both paths in one run: its team as it was (mm_drake.teams.spatial_calculator: MultibodyPlant
@@ -504,6 +551,12 @@ def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spa
         "    with the math free (framework_floor: the team's kernels, eq. 7 and the network "
         "replaced by constants; Drake's dispatch, the integrator, monitor and loggers kept): "
         + ", ".join(f"{label} {floor:.3f} s per trial" for label, floor in floors.items())
+    )
+    inside, per_trial = kernels_in_trial(config, max(min(trials, 10), 1))
+    print(
+        f"    the compiled calls inside {name}'s trials (kernels_in_trial), µs per derivative "
+        f"evaluation: {'; '.join(f'{label} {cost:.1f}' for label, cost in inside.items())}; "
+        f"together {sum(inside.values()):.1f} ({per_trial:.3f} s per trial with the timers on)"
     )
     print(
         f"    compiled / before: diagram {after[0] / before[0]:.3f}, per trial "

@@ -32,6 +32,11 @@ def test_the_spatial_benchmark_runs(benchmark, capsys):
     benchmark["main"](["--spatial", "1", "--repetitions", "2"])
     out = capsys.readouterr().out
     assert "manifold_model (eq. 3)" in out and "per derivative evaluation" in out, out
+    # every compiled call the systems make was timed inside the trials (a wrapper that is
+    # never called, e.g. patched on a module the systems do not read it from, gives 0.0)
+    (inside,) = re.findall(r"\(kernels_in_trial\), µs per derivative evaluation: (.*); tog", out)
+    costs = [float(part.rsplit(" ", 1)[1]) for part in inside.split("; ")]
+    assert len(costs) == 7 and all(cost > 0 for cost in costs), inside
 
 
 def test_the_scale_teams_are_valid_closed_planar_pairs(benchmark, tmp_path):
