@@ -1,3 +1,5 @@
+import gc
+
 import numpy as np
 import pytest
 
@@ -15,3 +17,12 @@ def initial_pose():
 @pytest.fixture
 def rng():
     return np.random.default_rng(1234)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _garbage_freed_on_the_main_thread():
+    """After each test file, its cyclic garbage is freed here, on the main thread: a Meshcat a
+    test dropped (tests/test_meshcat.py says why that matters) is never left for a thread that
+    a later file starts (a fake scheduler's server, a Dask client) to free."""
+    yield
+    gc.collect()
