@@ -50,6 +50,7 @@ first `mm-drake run --trials 3` after it. --scale N times N trials of generated 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import cProfile
 import io
@@ -235,13 +236,17 @@ def framework_floor(config, trials: int) -> float:
             mock.patch.object(NeuralCompensator, "forward_pass", lambda *a: forward),
             mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates),
         ]
-    for patch in patches:
-        patch.start()
-    try:
+    with _patched(patches):
         return float(np.median(trial_times(runner, trials)[0]))
-    finally:
+
+
+@contextlib.contextmanager
+def _patched(patches):
+    """Every mock patch of `patches` on while inside (each undone on leaving, also on error)."""
+    with contextlib.ExitStack() as stack:
         for patch in patches:
-            patch.stop()
+            stack.enter_context(patch)
+        yield
 
 
 class _EmptySystem(LeafSystem):
@@ -501,13 +506,8 @@ def kernels_in_trial(config, trials: int) -> tuple[dict, float]:
         mock.patch.object(module, name, timed(label, getattr(module, name)))
         for label, (module, name) in calls.items()
     ]
-    for patch in patches:
-        patch.start()
-    try:
+    with _patched(patches):
         walls, _, evaluations, _ = trial_times(runner, trials)
-    finally:
-        for patch in patches:
-            patch.stop()
     total = sum(evaluations)
     return {label: 1e6 * spent.get(label, 0.0) / total for label in calls}, float(np.median(walls))
 

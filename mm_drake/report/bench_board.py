@@ -52,11 +52,14 @@ def ranking(data: dict) -> list[tuple]:
 
 
 def _status(entry: dict) -> str:
-    left = entry.get("left_out", 0)
-    left = f"; {left} left out (the uncompensated loop diverged in trial 1)" if left else ""
     if entry["ranked"]:
-        text = f"{entry['diverged']} of {entry['runs']} runs diverged" if entry["diverged"] else ""
-        return (text + left).lstrip("; ")
+        parts = [
+            f"{entry['diverged']} of {entry['runs']} runs diverged" if entry["diverged"] else "",
+            f"{entry['left_out']} left out (the uncompensated loop diverged in trial 1)"
+            if entry.get("left_out")
+            else "",
+        ]
+        return "; ".join(part for part in parts if part)
     if entry["unfinished"]:
         return f"not ranked: {entry['unfinished']} of {entry['runs']} runs unfinished"
     return f"not ranked: {entry['unmeasured']} of {entry['runs']} runs without a reference"

@@ -234,9 +234,7 @@ def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict)
     ref_rows = reference["rows"] if reference else []
     # The trial compared: the suite's last; where the uncompensated run diverged at trial P,
     # P - 1, the last it finished (none before trial 2: the run cannot be scored).
-    at = trials
-    if reference is not None and str(reference.get("status", "")).startswith("diverged"):
-        at = len(ref_rows)
+    at = len(ref_rows) if _diverged(reference) else trials
     comparable = finished and at >= 1 and len(ref_rows) >= at
     out["compared_at"] = at if comparable else None
     for measure, column in (("position_ratio", "position_error"), ("force_ratio", "force_error")):
@@ -259,15 +257,16 @@ def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict)
     return out
 
 
+def _diverged(reference) -> bool:
+    """Whether the uncompensated run (a result, or None) stopped at a divergence."""
+    return reference is not None and str(reference.get("status", "")).startswith("diverged")
+
+
 def _never_finished(reference) -> bool:
     """Whether the uncompensated run diverged before finishing a trial: no law's run on its
     team, scenario and seed can then be compared, and each is left out of every law's score
     (the same runs for every law)."""
-    return (
-        reference is not None
-        and str(reference.get("status", "")).startswith("diverged")
-        and not reference["rows"]
-    )
+    return _diverged(reference) and not reference["rows"]
 
 
 def _rises(mu):
