@@ -70,6 +70,7 @@ from unittest import mock
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, Integrator
 
 from mm_drake.chain import closed_chain
 from mm_drake.config import load_config
@@ -552,6 +553,7 @@ def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spa
         "replaced by constants; Drake's dispatch, the integrator, monitor and loggers kept): "
         + ", ".join(f"{label} {floor:.3f} s per trial" for label, floor in floors.items())
     )
+    design_floor(config, name, max(min(trials, 10), 1), repetitions)
     inside, per_trial = kernels_in_trial(config, max(min(trials, 10), 1))
     print(
         f"    the compiled calls inside {name}'s trials (kernels_in_trial), µs per derivative "
@@ -564,6 +566,267 @@ def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spa
         f"{after[0] / three_cost:.2f}; mu of {trials} trials: largest relative difference "
         f"{relative.max():.2e} (per trial: "
         f"{' '.join(f'{x:.1e}' for x in relative)})"
+    )
+
+
+# ---------------------------------------------------------------- --spatial: the design's floor
+# What the five Python systems cost when their math is free, in parts: the integrator's own
+# arithmetic on the Diagram's state, Drake's dispatch of the Python callbacks, and the compiled
+# kernels' arithmetic alone; together a lower bound of this design's trial on this machine.
+
+
+def _integrator_steps(system, config, steps: int) -> float:
+    """µs per step of config's integrator on `system` (a Diagram or a lone LeafSystem)."""
+    simulator = Simulator(system)
+    ApplySimulatorConfig(config.simulation.simulator, simulator)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(steps * config.simulation.step)
+    return 1e6 * (time.perf_counter() - start) / steps
+
+
+def integrator_parts(runner: TrialRunner, steps: int = 4000) -> dict[str, float]:
+    """µs per step of the configured integrator on the diagram's continuous states, three ways:
+    in a Diagram of C++ systems (an Integrator per stateful subsystem, fed a constant: no
+    Python call at all), in a Diagram of empty Python systems (integrator_floor), and all of the
+    states in one LeafSystem simulated alone (no Diagram: its state is one BasicVector rather
+    than the Diagram's Supervector of the subsystems' states)."""
+    sizes = [
+        system.GetMyContextFromRoot(runner.context).num_continuous_states()
+        for system in runner.diagram.GetSystems()
+    ]
+    sizes = [n for n in sizes if n]
+    builder = DiagramBuilder()
+    for n in sizes:
+        integrator = builder.AddSystem(Integrator(n))
+        source = builder.AddSystem(ConstantVectorSource(np.zeros(n)))
+        builder.Connect(source.get_output_port(), integrator.get_input_port())
+    return {
+        "C++ systems in a Diagram": _integrator_steps(builder.Build(), runner.config, steps),
+        "empty Python systems in a Diagram": integrator_floor(runner, steps),
+        "one LeafSystem alone": _integrator_steps(_EmptySystem(sum(sizes)), runner.config, steps),
+        "states": float(sum(sizes)),
+    }
+
+
+class _Source(LeafSystem):
+    """A state and one output computed in Python from it."""
+
+    def __init__(self, n: int):
+        super().__init__()
+        self._zero = np.zeros(n)
+        self.DeclareContinuousState(n)
+        self.DeclareVectorOutputPort(
+            "y", n, lambda context, out: out.SetFromVector(self._zero),
+            prerequisites_of_calc={self.xc_ticket()},
+        )  # fmt: skip
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        derivatives.get_mutable_vector().SetFromVector(self._zero)
+
+
+class _Reader(_EmptySystem):
+    """An empty system that evaluates `inputs` input ports in its derivatives."""
+
+    def __init__(self, n: int, inputs: int):
+        super().__init__(1)
+        self._ports = [self.DeclareVectorInputPort(f"u{i}", n) for i in range(inputs)]
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        for port in self._ports:
+            port.Eval(context)
+        derivatives.SetFromVector(self._zero)
+
+
+def dispatch_unit_costs(repetitions: int, n: int = 12) -> tuple[float, float]:
+    """(µs per Python output callback that Drake calls, µs per Eval from Python of an input
+    whose value is cached), from the derivatives of a Python source feeding a Python reader
+    with 0, 1 and 4 input ports (all on the one output)."""
+
+    def cost(inputs: int) -> float:
+        builder = DiagramBuilder()
+        source = builder.AddSystem(_Source(n))
+        reader = builder.AddSystem(_Reader(n, inputs))
+        for i in range(inputs):
+            builder.Connect(source.get_output_port(), reader.get_input_port(i))
+        diagram = builder.Build()
+        context = diagram.CreateDefaultContext()
+        states = (np.zeros(n + 1), np.full(n + 1, 1e-9))
+        return _net_cost(
+            lambda k: context.SetContinuousState(states[k & 1]),
+            lambda: diagram.EvalTimeDerivatives(context),
+            repetitions,
+        )
+
+    none, one, four = cost(0), cost(1), cost(4)
+    per_eval = max(four - one, 0.0) / 3
+    return max(one - none - per_eval, 0.0), per_eval
+
+
+def dispatch_counts(runner: TrialRunner) -> tuple[float, float]:
+    """(Python callbacks Drake makes, Evals the Python systems make) per derivative evaluation
+    in one trial, from a cProfile of it: a callback is a call of a Python function by one of
+    pydrake's built-ins (AdvanceTo, Eval, ...)."""
+    profile = cProfile.Profile()
+    profile.enable()
+    runner.run_trial(2)
+    profile.disable()
+    evaluations = runner.simulator.get_integrator().get_num_derivative_evaluations()
+    callbacks = evals = 0
+    for (filename, _, name), (_, calls, _, _, callers) in pstats.Stats(profile).stats.items():
+        if filename == "~" and name.endswith("pydrake.systems.framework.Eval>"):
+            evals += calls
+        elif filename != "~":
+            callbacks += sum(
+                counts[1]
+                for (caller_file, _, caller), counts in callers.items()
+                if caller_file == "~" and "pydrake" in caller
+            )
+    return callbacks / evaluations, evals / evaluations
+
+
+def _kernel_loop(kernel):
+    """A compiled loop calling `kernel(*arguments)` `count` times: the kernel's arithmetic with
+    no numba dispatch, no boxing of its results and no Python between the calls."""
+    import numba
+
+    @numba.njit
+    def loop(count, arguments):
+        for _ in range(count):
+            kernel(*arguments)
+
+    return loop
+
+
+def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[float, float]]:
+    """label -> (µs per call of a spatial team's compiled kernel from a compiled loop, calls
+    per derivative evaluation), at the values its system has at the end of the runner's last
+    trial (Newton from a pose 1e-4 rad away, as the controller's warm start)."""
+    from mm_drake.chain import network
+
+    team, root = runner.team, runner.context
+    plant, controller = runner.plant, runner.controller
+    compensator = runner.compensator
+    n = team.sizes.joints
+
+    def inputs(system, *names):
+        context = system.GetMyContextFromRoot(root)
+        return [np.array(system.GetInputPort(name).Eval(context), float) for name in names]
+
+    x, r, v = inputs(controller, "state", "reference", "v")
+    acceleration, lambda_ = inputs(controller, "acceleration", "lambda")
+    tau, gain = inputs(plant, "tau", "force_gain")
+    kp, kv, kf = controller._gains
+    true = np.array(plant.parameters(plant.GetMyContextFromRoot(root)), float)
+    q, _, _, Mr, J1 = team.controller_model(x, r, v, x[:n], controller._params, controller._gains)
+    control = (team._tree, x, r, v, q + 1e-4, controller._params, kp, kv, kf,
+               team._dependent, team._independent, team._tolerance, team._iterations)  # fmt: skip
+    steps_per_evaluation = 1.0 / 3.0  # the residual output: once per step of RK3's three
+    calls = {
+        "controller: Newton + eq. 3 + eq. 6": (spatial._controller_model, control, 1.0),
+        "plant: M, h, J, Jdot v + KKT": (
+            spatial._plant_outputs,
+            (team._tree, x, tau, gain.reshape(n, -1), true, plant._stabilization),
+            1.0,
+        ),
+        "controller: eq. 7": (
+            closed_chain.controller_error,
+            (Mr, J1, team._independent, kp, kv, kf, x, r, acceleration, lambda_),
+            1.0,
+        ),
+        "plant: residual": (
+            spatial._call_residual_and_jacobian,
+            (team._tree, x[:n].copy(), team.sizes.constraints),
+            steps_per_evaluation,
+        ),
+    }
+    if isinstance(compensator, NeuralCompensator):
+        fast = compensator._fast
+        weights = np.array(runner.weights(), float)
+        z = network.normalized_inputs(
+            x, acceleration, compensator._q2, compensator._q2dot, compensator._centre,
+            compensator._scale,
+        )  # fmt: skip
+        _, trace = fast.forward(weights, z)
+        context = compensator.GetMyContextFromRoot(root)
+        (delta_v,) = inputs(compensator, "delta_v")
+        shape = (fast._sizes, fast._unit_scale, fast._biases)
+        calls["network inputs"] = (
+            network.normalized_inputs,
+            (x, acceleration, compensator._q2, compensator._q2dot, compensator._centre,
+             compensator._scale),
+            1.0,
+        )  # fmt: skip
+        calls["network forward"] = (network.network_forward, (weights, z, *shape), 1.0)
+        calls["network weight rate"] = (
+            network.network_rate,
+            (weights, trace, delta_v, compensator.trial_rate(context), *shape),
+            1.0,
+        )
+    costs = {}
+    for label, (kernel, arguments, per) in calls.items():
+        loop = _kernel_loop(kernel)
+        loop(1, arguments)  # compiles the loop
+        seconds = _best_per_call(lambda _, f=loop, a=arguments: f(repetitions, a), 1)
+        costs[label] = (1e6 * seconds / repetitions, per)
+    return costs
+
+
+def design_floor(config, name: str, trials: int, repetitions: int) -> None:
+    """Prints where the time of a trial goes when the math is free, and the lower bound of a
+    trial of this design (the floor plus the kernels' arithmetic alone) on this machine."""
+    runner = TrialRunner(config)
+    runner.run_trial(1)
+    s = config.simulation
+    steps = round(s.trial_duration / s.step)
+    evaluations = trial_times(runner, 1)[2][0]
+    floor = framework_floor(config, max(trials, 1))
+    monitored = float(np.median(trial_times(runner, max(trials, 1))[0]))
+    runner.simulator.clear_monitor()
+    unmonitored = float(np.median(trial_times(runner, max(trials, 1))[0]))
+    runner.simulator.set_monitor(runner._monitor)
+    integrator = integrator_parts(runner)
+    callback, per_eval = dispatch_unit_costs(repetitions)
+    callbacks, evals = dispatch_counts(runner)
+    dispatch = callbacks * callback + evals * per_eval
+    arithmetic = kernel_arithmetic(runner, repetitions)
+    compute = sum(cost * per for cost, per in arithmetic.values())
+    print(
+        f"    where {name}'s trial goes with its math free ({steps} steps, {evaluations} "
+        "derivative evaluations per trial):"
+    )
+    print(
+        f"      the integrator's arithmetic on the {integrator['states']:.0f} continuous "
+        f"states, µs per step: {integrator['C++ systems in a Diagram']:.1f} in a Diagram of "
+        f"C++ systems ({integrator['C++ systems in a Diagram'] * steps / 1e3:.1f} ms per "
+        f"trial), {integrator['empty Python systems in a Diagram']:.1f} with empty Python "
+        f"systems, {integrator['one LeafSystem alone']:.1f} in one LeafSystem alone (no "
+        "Diagram)"
+    )
+    print(
+        f"      Drake's dispatch: {callbacks:.1f} Python callbacks and {evals:.1f} Evals per "
+        f"derivative evaluation, at {callback:.2f} and {per_eval:.2f} µs each: "
+        f"{dispatch:.1f} µs per evaluation ({dispatch * evaluations / 1e3:.1f} ms per trial)"
+    )
+    print(
+        f"      the monitor: {1e3 * (monitored - unmonitored):.1f} ms per trial "
+        f"({monitored:.3f} s with it, {unmonitored:.3f} s without)"
+    )
+    print(
+        f"      the whole diagram with its math replaced by constants (framework_floor): "
+        f"{floor:.3f} s per trial"
+    )
+    print(
+        "      the compiled kernels' arithmetic alone (called from a compiled loop: no "
+        "dispatch, no boxing), µs per call: "
+        + "; ".join(f"{label} {cost:.1f}" for label, (cost, _) in arithmetic.items())
+        + f"; {compute:.1f} µs per derivative evaluation ({compute * evaluations / 1e3:.1f} ms "
+        "per trial)"
+    )
+    print(
+        f"      lower bound of a trial of this design here: {floor:.3f} + "
+        f"{compute * evaluations / 1e6:.3f} = {floor + compute * evaluations / 1e6:.3f} s "
+        f"(a trial takes {monitored:.3f} s)"
     )
 
 

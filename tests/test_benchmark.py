@@ -37,6 +37,55 @@ def test_the_spatial_benchmark_runs(benchmark, capsys):
     (inside,) = re.findall(r"\(kernels_in_trial\), µs per derivative evaluation: (.*); tog", out)
     costs = [float(part.rsplit(" ", 1)[1]) for part in inside.split("; ")]
     assert len(costs) == 7 and all(cost > 0 for cost in costs), inside
+    # the design's floor: its parts, and the lower bound as their sum
+    (arithmetic,) = re.findall(r"no boxing\), µs per call: (.*); (\S+) µs per derivative", out)
+    costs = [float(part.rsplit(" ", 1)[1]) for part in arithmetic[0].split("; ")]
+    assert len(costs) == 7 and all(cost > 0 for cost in costs), arithmetic
+    ((floor, compute, bound),) = re.findall(
+        r"lower bound of a trial of this design here: (\S+) \+ (\S+) = (\S+) s", out
+    )
+    assert float(floor) > 0 and float(compute) > 0, out
+    assert abs(float(floor) + float(compute) - float(bound)) <= 0.0015, out
+
+
+@pytest.fixture(scope="module")
+def spatial_runner(benchmark):
+    runner = benchmark["TrialRunner"](benchmark["load_config"]("spatial-pair", []))
+    runner.run_trial(1)
+    return runner
+
+
+def test_the_integrator_floor_steps_every_continuous_state_of_the_diagram(
+    benchmark, spatial_runner
+):
+    parts = benchmark["integrator_parts"](spatial_runner, steps=50)
+    assert parts["states"] == spatial_runner.context.num_continuous_states() > 1000
+    costs = [cost for name, cost in parts.items() if name != "states"]
+    assert len(costs) == 3 and all(cost > 0 for cost in costs), parts
+
+
+def test_the_dispatch_count_sees_each_python_system_at_every_evaluation(
+    benchmark, spatial_runner
+):
+    """Every derivative evaluation calls the derivatives of the plant and of the network (two
+    Python callbacks at least) and their Evals of their inputs."""
+    callbacks, evals = benchmark["dispatch_counts"](spatial_runner)
+    assert callbacks >= 2 and evals >= 2, (callbacks, evals)
+    callback, per_eval = benchmark["dispatch_unit_costs"](repetitions=50)
+    assert callback > 0 and per_eval > 0, (callback, per_eval)
+
+
+def test_the_compiled_loop_calls_its_kernel_count_times(benchmark):
+    """kernel_arithmetic's loop runs the kernel itself, every time (not folded away)."""
+    import numba
+
+    @numba.njit
+    def kernel(counter, step):
+        counter[0] += step
+
+    counter = np.zeros(1)
+    benchmark["_kernel_loop"](kernel)(7, (counter, 1.5))
+    assert counter[0] == 10.5
 
 
 def test_the_scale_teams_are_valid_closed_planar_pairs(benchmark, tmp_path):
