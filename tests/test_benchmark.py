@@ -64,9 +64,7 @@ def test_the_integrator_floor_steps_every_continuous_state_of_the_diagram(
     assert len(costs) == 3 and all(cost > 0 for cost in costs), parts
 
 
-def test_the_dispatch_count_sees_each_python_system_at_every_evaluation(
-    benchmark, spatial_runner
-):
+def test_the_dispatch_count_sees_each_python_system_at_every_evaluation(benchmark, spatial_runner):
     """Every derivative evaluation calls the derivatives of the plant and of the network (two
     Python callbacks at least) and their Evals of their inputs."""
     callbacks, evals = benchmark["dispatch_counts"](spatial_runner)
