@@ -609,6 +609,39 @@ def integrator_parts(runner: TrialRunner, steps: int = 4000) -> dict[str, float]
     }
 
 
+class _NoLog:
+    """What LogVectorOutput returns, for a diagram built without its loggers."""
+
+    def set_name(self, name):
+        pass
+
+
+def logger_cost(config, trials: int) -> float:
+    """s per trial that the diagram's loggers cost: the median time of trial 1 (from the
+    default context, monitor off) of the diagram as built, less that of the same diagram built
+    without its loggers."""
+    from mm_drake.experiment import diagram as diagram_module
+
+    def trial_one(diagram) -> float:
+        simulator = Simulator(diagram)
+        ApplySimulatorConfig(config.simulation.simulator, simulator)
+        start, times = diagram.CreateDefaultContext(), []
+        controller = diagram.GetSubsystemByName("controller")
+        for _ in range(trials):
+            simulator.get_mutable_context().SetTimeStateAndParametersFrom(start)
+            controller.reset_guess()
+            simulator.Initialize()
+            started = time.perf_counter()
+            simulator.AdvanceTo(config.simulation.trial_duration)
+            times.append(time.perf_counter() - started)
+        return float(np.median(times))
+
+    logged = trial_one(diagram_module.build_diagram(config))
+    with mock.patch.object(diagram_module, "LogVectorOutput", lambda *args: _NoLog()):
+        bare = trial_one(diagram_module.build_diagram(config))
+    return logged - bare
+
+
 class _Source(LeafSystem):
     """A state and one output computed in Python from it."""
 
@@ -785,6 +818,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     runner.simulator.clear_monitor()
     unmonitored = float(np.median(trial_times(runner, max(trials, 1))[0]))
     runner.simulator.set_monitor(runner._monitor)
+    loggers = logger_cost(config, max(trials, 1) + 1)
     integrator = integrator_parts(runner)
     callback, per_eval = dispatch_unit_costs(repetitions)
     callbacks, evals = dispatch_counts(runner)
@@ -812,9 +846,13 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"      the monitor: {1e3 * (monitored - unmonitored):.1f} ms per trial "
         f"({monitored:.3f} s with it, {unmonitored:.3f} s without)"
     )
+    print(f"      the loggers: {1e3 * loggers:.1f} ms per trial")
+    rest = floor - (integrator["C++ systems in a Diagram"] * steps + dispatch * evaluations) / 1e6
+    rest -= monitored - unmonitored + loggers
     print(
         f"      the whole diagram with its math replaced by constants (framework_floor): "
-        f"{floor:.3f} s per trial"
+        f"{floor:.3f} s per trial; of it, besides the above, {1e3 * rest:.1f} ms (the systems' "
+        "Python bodies, the other pydrake calls they make, the Simulator's steps)"
     )
     print(
         "      the compiled kernels' arithmetic alone (called from a compiled loop: no "
