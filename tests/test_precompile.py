@@ -4,6 +4,7 @@ each team kind when its stamp is missing or stale, and nothing when it is fresh.
 itself (compiling) is replaced by a recorder here; scripts/benchmark.py --cold times the real
 one."""
 
+import concurrent.futures
 import json
 
 import pytest
@@ -23,7 +24,7 @@ def stamped(tmp_path, monkeypatch):
 def test_a_missing_or_stale_stamp_runs_every_team_kind_once(stamped, capsys):
     path, warmed = stamped
     assert not precompile.is_fresh()
-    assert precompile.main([]) == 0
+    assert precompile.main(["--workers", "1"]) == 0
     assert warmed == list(precompile.WARM_CONFIGS)
     assert json.loads(path.read_text())["kernel_digest"] == precompile.KERNEL_DIGEST
     assert precompile.is_fresh()
@@ -31,12 +32,63 @@ def test_a_missing_or_stale_stamp_runs_every_team_kind_once(stamped, capsys):
     assert "fresh" in capsys.readouterr().out
     path.write_text(json.dumps({**precompile.stamp(), "kernel_digest": "0" * 64}))
     assert not precompile.is_fresh()  # another source's kernels
-    precompile.main([])
+    precompile.main(["--workers", "1"])
     assert warmed == 2 * list(precompile.WARM_CONFIGS)
-    precompile.main(["--force"])
+    precompile.main(["--force", "--workers", "1"])
     assert len(warmed) == 3 * len(precompile.WARM_CONFIGS)
 
 
 def test_the_stamp_lies_in_numbas_cache_of_the_package(monkeypatch, tmp_path):
     monkeypatch.setattr("numba.config.CACHE_DIR", str(tmp_path))
     assert precompile.stamp_path().parent.parent == tmp_path
+
+
+def test_the_workers_warm_every_kind_once_and_a_failure_writes_no_stamp(
+    stamped, monkeypatch, tmp_path, capsys
+):
+    """warm_all on an executor (threads here, so that the recorder sees the calls; main uses
+    fresh processes): each kind once, each reported; one failed kind raises, and main writes no
+    stamp."""
+    path, warmed = stamped
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        precompile.warm_all(tmp_path, 2, executor=pool)
+    assert sorted(warmed) == sorted(precompile.WARM_CONFIGS)
+    out = capsys.readouterr().out
+    assert all(f"precompile: {name}: " in out for name in precompile.WARM_CONFIGS), out
+
+    def broken(name, out):
+        if name == "three-arms":
+            raise RuntimeError("no compiler")
+        warmed.append(name)
+
+    monkeypatch.setattr(precompile, "warm", broken)
+    with pytest.raises(RuntimeError, match="no compiler"):
+        with concurrent.futures.ThreadPoolExecutor(2) as pool:
+            precompile.warm_all(tmp_path, 2, executor=pool)
+    monkeypatch.setattr(
+        precompile, "warm_all", lambda folder, workers: precompile._warm_timed("three-arms", folder)
+    )
+    with pytest.raises(RuntimeError, match="no compiler"):
+        precompile.main(["--workers", "2"])
+    assert not path.exists()
+
+
+def test_the_workers_are_one_per_core_at_most_one_per_kind(monkeypatch):
+    assert sorted(precompile.LONGEST_FIRST) == sorted(precompile.WARM_CONFIGS)
+    monkeypatch.setattr(precompile.os, "sched_getaffinity", lambda pid: set(range(16)))
+    assert precompile.default_workers() == len(precompile.WARM_CONFIGS)
+    monkeypatch.setattr(precompile.os, "sched_getaffinity", lambda pid: {0})
+    assert precompile.default_workers() == 1
+    with pytest.raises(SystemExit):
+        precompile.main(["--workers", "0"])
+
+
+@pytest.mark.slow
+def test_fresh_processes_warm_the_real_kinds(tmp_path, capsys):
+    """The default path: each kind in a spawned interpreter (what scripts/setup.sh runs; with
+    the set-up's cache in place it loads the kernels rather than compiling them)."""
+    cpu = precompile.warm_all(tmp_path, 2)
+    out = capsys.readouterr().out
+    assert all(f"precompile: {name}: " in out for name in precompile.WARM_CONFIGS), out
+    assert cpu > 0
+    assert all((tmp_path / name / "claims.md").is_file() for name in precompile.WARM_CONFIGS)
