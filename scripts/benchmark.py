@@ -616,30 +616,57 @@ class _NoLog:
         pass
 
 
-def logger_cost(config, trials: int) -> float:
-    """s per trial that the diagram's loggers cost: the median time of trial 1 (from the
-    default context, monitor off) of the diagram as built, less that of the same diagram built
-    without its loggers."""
+def _alternating(first, second, trials: int) -> tuple[float, float]:
+    """The medians of first() and second() (each a time in s), called in turn `trials` times
+    each, so that a drift of the machine's speed falls on both alike."""
+    times = [(first(), second()) for _ in range(trials)]
+    return tuple(float(np.median(column)) for column in zip(*times))
+
+
+def monitor_cost(runner: TrialRunner, trials: int) -> tuple[float, float]:
+    """(s per trial with the runner's monitor, without it), trials in turn."""
+    monitor = runner._monitor
+
+    def trial(on: bool) -> float:
+        if on:
+            runner.simulator.set_monitor(monitor)
+        else:
+            runner.simulator.clear_monitor()
+        started = time.perf_counter()
+        runner.run_trial(2)
+        return time.perf_counter() - started
+
+    try:
+        return _alternating(lambda: trial(True), lambda: trial(False), trials)
+    finally:
+        runner.simulator.set_monitor(monitor)
+
+
+def logger_cost(config, trials: int) -> tuple[float, float]:
+    """(s per trial of the diagram as built, of the same diagram built without its loggers):
+    trial 1 from the default context with the monitor off, the two in turn."""
     from mm_drake.experiment import diagram as diagram_module
 
-    def trial_one(diagram) -> float:
+    def trial_one(diagram):
         simulator = Simulator(diagram)
         ApplySimulatorConfig(config.simulation.simulator, simulator)
-        start, times = diagram.CreateDefaultContext(), []
+        start = diagram.CreateDefaultContext()
         controller = diagram.GetSubsystemByName("controller")
-        for _ in range(trials):
+
+        def run() -> float:
             simulator.get_mutable_context().SetTimeStateAndParametersFrom(start)
             controller.reset_guess()
             simulator.Initialize()
             started = time.perf_counter()
             simulator.AdvanceTo(config.simulation.trial_duration)
-            times.append(time.perf_counter() - started)
-        return float(np.median(times))
+            return time.perf_counter() - started
+
+        return run
 
     logged = trial_one(diagram_module.build_diagram(config))
     with mock.patch.object(diagram_module, "LogVectorOutput", lambda *args: _NoLog()):
         bare = trial_one(diagram_module.build_diagram(config))
-    return logged - bare
+    return _alternating(logged, bare, trials)
 
 
 class _Source(LeafSystem):
@@ -814,11 +841,9 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     steps = round(s.trial_duration / s.step)
     evaluations = trial_times(runner, 1)[2][0]
     floor = framework_floor(config, max(trials, 1))
-    monitored = float(np.median(trial_times(runner, max(trials, 1))[0]))
-    runner.simulator.clear_monitor()
-    unmonitored = float(np.median(trial_times(runner, max(trials, 1))[0]))
-    runner.simulator.set_monitor(runner._monitor)
-    loggers = logger_cost(config, max(trials, 1) + 1)
+    monitored, unmonitored = monitor_cost(runner, max(trials, 3))
+    logged, unlogged = logger_cost(config, max(trials, 3))
+    loggers = logged - unlogged
     integrator = integrator_parts(runner)
     callback, per_eval = dispatch_unit_costs(repetitions)
     callbacks, evals = dispatch_counts(runner)
@@ -846,7 +871,10 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"      the monitor: {1e3 * (monitored - unmonitored):.1f} ms per trial "
         f"({monitored:.3f} s with it, {unmonitored:.3f} s without)"
     )
-    print(f"      the loggers: {1e3 * loggers:.1f} ms per trial")
+    print(
+        f"      the loggers: {1e3 * loggers:.1f} ms per trial ({logged:.3f} s with them, "
+        f"{unlogged:.3f} s without; trial 1, monitor off)"
+    )
     rest = floor - (integrator["C++ systems in a Diagram"] * steps + dispatch * evaluations) / 1e6
     rest -= monitored - unmonitored + loggers
     print(
