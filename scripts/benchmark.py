@@ -832,6 +832,50 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
     return costs
 
 
+def call_overhead(runner: TrialRunner, repetitions: int) -> tuple[float, float, float]:
+    """µs per call of eq. (7)'s kernel (closed_chain.controller_error, one small compiled call
+    of every evaluation) at the controller's values: from a compiled loop (its arithmetic),
+    from Python in a loop (+ numba's dispatch and the boxing of its result), and from Python
+    with the plant's evaluation (its own context, inputs fixed) between the calls, as in a
+    trial (+ the caches that other code leaves cold)."""
+    controller, plant = runner.controller, runner.plant
+    inside = controller.GetMyContextFromRoot(runner.context)
+    control = controller._control.Eval(inside)
+    arguments = tuple(
+        np.array(a)
+        for a in (control.M_reduced, control.J1, controller._independent, controller._kp,
+                  controller._kv, controller._kf, control.x, control.r,
+                  controller.GetInputPort("acceleration").Eval(inside),
+                  controller.GetInputPort("lambda").Eval(inside))
+    )  # fmt: skip
+    kernel = closed_chain.controller_error
+    loop = _kernel_loop(kernel)
+    loop(1, arguments)
+    alone = _best_per_call(lambda _: loop(repetitions, arguments), 1) / repetitions
+    hot = _best_per_call(lambda _: kernel(*arguments), repetitions)
+    context = plant.CreateDefaultContext()
+    context.SetTimeStateAndParametersFrom(plant.GetMyContextFromRoot(runner.context))
+    for port in ("tau", "force_gain"):
+        plant.GetInputPort(port).FixValue(
+            context,
+            np.array(plant.GetInputPort(port).Eval(plant.GetMyContextFromRoot(runner.context))),
+        )
+    x0 = context.get_continuous_state_vector().CopyToVector()
+    states = (x0, x0 * (1.0 + 1e-12))
+    spent = []
+
+    def between(k):
+        context.SetContinuousState(states[k & 1])
+        plant.EvalTimeDerivatives(context)
+        started = time.perf_counter()
+        kernel(*arguments)
+        spent.append(time.perf_counter() - started)
+
+    for k in range(repetitions):
+        between(k)
+    return 1e6 * alone, 1e6 * hot, 1e6 * float(np.median(spent))
+
+
 def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     """Prints where the time of a trial goes when the math is free, and the lower bound of a
     trial of this design (the floor plus the kernels' arithmetic alone) on this machine."""
@@ -850,6 +894,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     dispatch = callbacks * callback + evals * per_eval
     arithmetic = kernel_arithmetic(runner, repetitions)
     compute = sum(cost * per for cost, per in arithmetic.values())
+    overhead = call_overhead(runner, repetitions)
     print(
         f"    where {name}'s trial goes with its math free ({steps} steps, {evaluations} "
         "derivative evaluations per trial):"
@@ -888,6 +933,11 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         + "; ".join(f"{label} {cost:.1f}" for label, (cost, _) in arithmetic.items())
         + f"; {compute:.1f} µs per derivative evaluation ({compute * evaluations / 1e3:.1f} ms "
         "per trial)"
+    )
+    print(
+        "      one small compiled call (eq. 7, closed_chain.controller_error), µs: "
+        f"{overhead[0]:.2f} from a compiled loop, {overhead[1]:.2f} from Python in a loop, "
+        f"{overhead[2]:.2f} from Python with the plant's evaluation between the calls"
     )
     print(
         f"      lower bound of a trial of this design here: {floor:.3f} + "

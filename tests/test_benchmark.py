@@ -46,6 +46,11 @@ def test_the_spatial_benchmark_runs(benchmark, capsys):
     )
     assert float(floor) > 0 and float(compute) > 0, out
     assert abs(float(floor) + float(compute) - float(bound)) <= 0.0015, out
+    (calls,) = re.findall(
+        r"µs: (\S+) from a compiled loop, (\S+) from Python in a loop, (\S+) from Python with",
+        out,
+    )
+    assert all(float(cost) > 0 for cost in calls), calls
 
 
 @pytest.fixture(scope="module")
