@@ -70,7 +70,7 @@ from unittest import mock
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, Integrator
+from pydrake.systems.primitives import ConstantVectorSource, Integrator, LogVectorOutput
 
 from mm_drake.chain import closed_chain
 from mm_drake.config import load_config
@@ -609,64 +609,36 @@ def integrator_parts(runner: TrialRunner, steps: int = 4000) -> dict[str, float]
     }
 
 
-class _NoLog:
-    """What LogVectorOutput returns, for a diagram built without its loggers."""
-
-    def set_name(self, name):
-        pass
-
-
-def _alternating(first, second, trials: int) -> tuple[float, float]:
-    """The medians of first() and second() (each a time in s), called in turn `trials` times
-    each, so that a drift of the machine's speed falls on both alike."""
-    times = [(first(), second()) for _ in range(trials)]
-    return tuple(float(np.median(column)) for column in zip(*times))
+def monitor_cost(runner: TrialRunner, repetitions: int) -> float:
+    """µs per call of the runner's monitor on its context as a trial leaves it (the ports it
+    reads cached, as after a step): its Python body; Drake's call of it is a callback."""
+    return 1e6 * _best_per_call(lambda _: runner._monitor(runner.context), repetitions)
 
 
-def monitor_cost(runner: TrialRunner, trials: int) -> tuple[float, float]:
-    """(s per trial with the runner's monitor, without it), trials in turn."""
-    monitor = runner._monitor
+def logger_cost(runner: TrialRunner, steps: int = 2000) -> float:
+    """µs per step that the diagram's loggers cost on their own: the same loggers (sizes and
+    publish period) on C++ sources beside an Integrator, less the Integrator alone, best of 3.
+    What they log is computed anyway: the state after a step, where the loggers read it, is
+    where the integrator's next step evaluates first, from the same cache."""
+    config = runner.config
+    sizes = [
+        system.get_input_port(0).size()
+        for system in runner.diagram.GetSystems()
+        if system.get_name().endswith("_log")
+    ]
 
-    def trial(on: bool) -> float:
-        if on:
-            runner.simulator.set_monitor(monitor)
-        else:
-            runner.simulator.clear_monitor()
-        started = time.perf_counter()
-        runner.run_trial(2)
-        return time.perf_counter() - started
+    def per_step(logged: bool) -> float:
+        builder = DiagramBuilder()
+        integrator = builder.AddSystem(Integrator(1))
+        one = builder.AddSystem(ConstantVectorSource(np.ones(1)))
+        builder.Connect(one.get_output_port(), integrator.get_input_port())
+        for n in sizes if logged else ():
+            source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
+            LogVectorOutput(source.get_output_port(), builder, config.simulation.publish_period)
+        diagram = builder.Build()
+        return min(_integrator_steps(diagram, config, steps) for _ in range(3))
 
-    try:
-        return _alternating(lambda: trial(True), lambda: trial(False), trials)
-    finally:
-        runner.simulator.set_monitor(monitor)
-
-
-def logger_cost(config, trials: int) -> tuple[float, float]:
-    """(s per trial of the diagram as built, of the same diagram built without its loggers):
-    trial 1 from the default context with the monitor off, the two in turn."""
-    from mm_drake.experiment import diagram as diagram_module
-
-    def trial_one(diagram):
-        simulator = Simulator(diagram)
-        ApplySimulatorConfig(config.simulation.simulator, simulator)
-        start = diagram.CreateDefaultContext()
-        controller = diagram.GetSubsystemByName("controller")
-
-        def run() -> float:
-            simulator.get_mutable_context().SetTimeStateAndParametersFrom(start)
-            controller.reset_guess()
-            simulator.Initialize()
-            started = time.perf_counter()
-            simulator.AdvanceTo(config.simulation.trial_duration)
-            return time.perf_counter() - started
-
-        return run
-
-    logged = trial_one(diagram_module.build_diagram(config))
-    with mock.patch.object(diagram_module, "LogVectorOutput", lambda *args: _NoLog()):
-        bare = trial_one(diagram_module.build_diagram(config))
-    return _alternating(logged, bare, trials)
+    return max(per_step(True) - per_step(False), 0.0)
 
 
 class _Source(LeafSystem):
@@ -885,9 +857,9 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     steps = round(s.trial_duration / s.step)
     evaluations = trial_times(runner, 1)[2][0]
     floor = framework_floor(config, max(trials, 1))
-    monitored, unmonitored = monitor_cost(runner, max(trials, 3))
-    logged, unlogged = logger_cost(config, max(trials, 3))
-    loggers = logged - unlogged
+    trial = float(np.median(trial_times(runner, max(trials, 1))[0]))
+    monitor = monitor_cost(runner, repetitions)
+    loggers = logger_cost(runner)
     integrator = integrator_parts(runner)
     callback, per_eval = dispatch_unit_costs(repetitions)
     callbacks, evals = dispatch_counts(runner)
@@ -913,15 +885,12 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"{dispatch:.1f} µs per evaluation ({dispatch * evaluations / 1e3:.1f} ms per trial)"
     )
     print(
-        f"      the monitor: {1e3 * (monitored - unmonitored):.1f} ms per trial "
-        f"({monitored:.3f} s with it, {unmonitored:.3f} s without)"
+        f"      the monitor's Python body: {monitor:.1f} µs per step ({monitor * steps / 1e3:.1f} "
+        f"ms per trial; Drake's call of it is one of the callbacks); the loggers on their own: "
+        f"{loggers:.1f} µs per step ({loggers * steps / 1e3:.1f} ms per trial)"
     )
-    print(
-        f"      the loggers: {1e3 * loggers:.1f} ms per trial ({logged:.3f} s with them, "
-        f"{unlogged:.3f} s without; trial 1, monitor off)"
-    )
-    rest = floor - (integrator["C++ systems in a Diagram"] * steps + dispatch * evaluations) / 1e6
-    rest -= monitored - unmonitored + loggers
+    known = integrator["C++ systems in a Diagram"] * steps + dispatch * evaluations
+    rest = floor - (known + (monitor + loggers) * steps) / 1e6
     print(
         f"      the whole diagram with its math replaced by constants (framework_floor): "
         f"{floor:.3f} s per trial; of it, besides the above, {1e3 * rest:.1f} ms (the systems' "
@@ -942,7 +911,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     print(
         f"      lower bound of a trial of this design here: {floor:.3f} + "
         f"{compute * evaluations / 1e6:.3f} = {floor + compute * evaluations / 1e6:.3f} s "
-        f"(a trial takes {monitored:.3f} s)"
+        f"(a trial takes {trial:.3f} s)"
     )
 
 
