@@ -799,7 +799,7 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
     for label, (kernel, arguments, per) in calls.items():
         loop = _kernel_loop(kernel)
         loop(1, arguments)  # compiles the loop
-        seconds = _best_per_call(lambda _, f=loop, a=arguments: f(repetitions, a), 1)
+        seconds = _best_per_call(lambda _, f=loop, a=arguments: f(repetitions, a), 1, rounds=20)
         costs[label] = (1e6 * seconds / repetitions, per)
     return costs
 
@@ -823,7 +823,7 @@ def call_overhead(runner: TrialRunner, repetitions: int) -> tuple[float, float, 
     kernel = closed_chain.controller_error
     loop = _kernel_loop(kernel)
     loop(1, arguments)
-    alone = _best_per_call(lambda _: loop(repetitions, arguments), 1) / repetitions
+    alone = _best_per_call(lambda _: loop(repetitions, arguments), 1, rounds=20) / repetitions
     hot = _best_per_call(lambda _: kernel(*arguments), repetitions)
     context = plant.CreateDefaultContext()
     context.SetTimeStateAndParametersFrom(plant.GetMyContextFromRoot(runner.context))
