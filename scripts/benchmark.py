@@ -25,6 +25,13 @@ solve, the control law, the network, the residual) replaced by constants, which 
 dispatch of the Python systems, the integrator, the loggers and the monitor; and the integrator
 alone, stepping empty Python systems with the diagram's continuous-state sizes.
 
+--spatial N also prints that floor for spatial-pair in parts (design_floor): the integrator's
+arithmetic on the diagram's states in a Diagram and in one LeafSystem alone, Drake's Python
+callbacks and Evals per evaluation (counted in a profile of a trial, priced on a two-system
+diagram), the monitor's body, the loggers on C++ sources, and the compiled kernels' arithmetic
+alone (each from a compiled loop); the floor plus that arithmetic is the lower bound of a trial
+of this design on the machine.
+
 --end-to-end N replaces the timings above with the whole run: the wall time of
 `mm-drake run --config working --trials N` (the venv's command as a subprocess, into a temporary
 --out), its phases measured in this process by calling the library functions in the order the
