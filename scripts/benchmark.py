@@ -214,7 +214,7 @@ def _controller_model(runner: TrialRunner):
     return controller, x, r, q, Mr, J1, G
 
 
-def framework_floor(config, trials: int) -> float:
+def framework_floor(config, trials: int, statistic=np.median) -> float:
     """s per trial of the same diagram with its math replaced by constant results (the values
     at the start of trial 1), the monitor and loggers kept: what Drake's dispatch of the Python
     systems, the integrator and the logging cost on their own."""
@@ -245,7 +245,7 @@ def framework_floor(config, trials: int) -> float:
             mock.patch.object(NeuralCompensator, "weight_rates", lambda *a: rates),
         ]
     with _patched(patches):
-        return float(np.median(trial_times(runner, trials)[0]))
+        return float(statistic(trial_times(runner, trials)[0]))
 
 
 @contextlib.contextmanager
@@ -592,12 +592,12 @@ def _integrator_steps(system, config, steps: int) -> float:
     return 1e6 * (time.perf_counter() - start) / steps
 
 
-def integrator_parts(runner: TrialRunner, steps: int = 4000) -> dict[str, float]:
+def integrator_parts(runner: TrialRunner, steps: int = 4000, repeats: int = 3) -> dict[str, float]:
     """µs per step of the configured integrator on the diagram's continuous states, three ways:
     in a Diagram of C++ systems (an Integrator per stateful subsystem, fed a constant: no
     Python call at all), in a Diagram of empty Python systems (integrator_floor), and all of the
     states in one LeafSystem simulated alone (no Diagram: its state is one BasicVector rather
-    than the Diagram's Supervector of the subsystems' states)."""
+    than the Diagram's Supervector of the subsystems' states). Each the best of `repeats`."""
     sizes = [
         system.GetMyContextFromRoot(runner.context).num_continuous_states()
         for system in runner.diagram.GetSystems()
@@ -608,10 +608,15 @@ def integrator_parts(runner: TrialRunner, steps: int = 4000) -> dict[str, float]
         integrator = builder.AddSystem(Integrator(n))
         source = builder.AddSystem(ConstantVectorSource(np.zeros(n)))
         builder.Connect(source.get_output_port(), integrator.get_input_port())
+    diagram, leaf = builder.Build(), _EmptySystem(sum(sizes))
+
+    def best(measure) -> float:
+        return min(measure() for _ in range(repeats))
+
     return {
-        "C++ systems in a Diagram": _integrator_steps(builder.Build(), runner.config, steps),
-        "empty Python systems in a Diagram": integrator_floor(runner, steps),
-        "one LeafSystem alone": _integrator_steps(_EmptySystem(sum(sizes)), runner.config, steps),
+        "C++ systems in a Diagram": best(lambda: _integrator_steps(diagram, runner.config, steps)),
+        "empty Python systems in a Diagram": best(lambda: integrator_floor(runner, steps)),
+        "one LeafSystem alone": best(lambda: _integrator_steps(leaf, runner.config, steps)),
         "states": float(sum(sizes)),
     }
 
@@ -863,8 +868,10 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     s = config.simulation
     steps = round(s.trial_duration / s.step)
     evaluations = trial_times(runner, 1)[2][0]
-    floor = framework_floor(config, max(trials, 1))
-    trial = float(np.median(trial_times(runner, max(trials, 1))[0]))
+    # the fastest of the trials, here and in every part: what the machine gives without
+    # interference (a shared host slows some stretches of a run down by 2x)
+    floor = framework_floor(config, max(trials, 3), statistic=np.min)
+    trial = float(np.min(trial_times(runner, max(trials, 3))[0]))
     monitor = monitor_cost(runner, repetitions)
     loggers = logger_cost(runner)
     integrator = integrator_parts(runner)
@@ -876,7 +883,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     overhead = call_overhead(runner, repetitions)
     print(
         f"    where {name}'s trial goes with its math free ({steps} steps, {evaluations} "
-        "derivative evaluations per trial):"
+        "derivative evaluations per trial; each figure the fastest of its repeats):"
     )
     print(
         f"      the integrator's arithmetic on the {integrator['states']:.0f} continuous "
@@ -918,7 +925,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     print(
         f"      lower bound of a trial of this design here: {floor:.3f} + "
         f"{compute * evaluations / 1e6:.3f} = {floor + compute * evaluations / 1e6:.3f} s "
-        f"(a trial takes {trial:.3f} s)"
+        f"(the fastest trial took {trial:.3f} s)"
     )
 
 
