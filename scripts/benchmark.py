@@ -592,7 +592,7 @@ def _integrator_steps(system, config, steps: int) -> float:
     return 1e6 * (time.perf_counter() - start) / steps
 
 
-def integrator_parts(runner: TrialRunner, steps: int = 4000, repeats: int = 3) -> dict[str, float]:
+def integrator_parts(runner: TrialRunner, steps: int = 2000, repeats: int = 5) -> dict[str, float]:
     """µs per step of the configured integrator on the diagram's continuous states, three ways:
     in a Diagram of C++ systems (an Integrator per stateful subsystem, fed a constant: no
     Python call at all), in a Diagram of empty Python systems (integrator_floor), and all of the
@@ -609,16 +609,15 @@ def integrator_parts(runner: TrialRunner, steps: int = 4000, repeats: int = 3) -
         source = builder.AddSystem(ConstantVectorSource(np.zeros(n)))
         builder.Connect(source.get_output_port(), integrator.get_input_port())
     diagram, leaf = builder.Build(), _EmptySystem(sum(sizes))
-
-    def best(measure) -> float:
-        return min(measure() for _ in range(repeats))
-
-    return {
-        "C++ systems in a Diagram": best(lambda: _integrator_steps(diagram, runner.config, steps)),
-        "empty Python systems in a Diagram": best(lambda: integrator_floor(runner, steps)),
-        "one LeafSystem alone": best(lambda: _integrator_steps(leaf, runner.config, steps)),
-        "states": float(sum(sizes)),
+    measures = {
+        "C++ systems in a Diagram": lambda: _integrator_steps(diagram, runner.config, steps),
+        "empty Python systems in a Diagram": lambda: integrator_floor(runner, steps),
+        "one LeafSystem alone": lambda: _integrator_steps(leaf, runner.config, steps),
     }
+    # in rounds, each of the three once a round: a slow stretch of the host falls on all three
+    rounds = [{name: measure() for name, measure in measures.items()} for _ in range(repeats)]
+    best = {name: min(r[name] for r in rounds) for name in measures}
+    return {**best, "states": float(sum(sizes))}
 
 
 def monitor_cost(runner: TrialRunner, repetitions: int) -> float:
@@ -707,26 +706,47 @@ def dispatch_unit_costs(repetitions: int, n: int = 12) -> tuple[float, float]:
     return max(one - none - per_eval, 0.0), per_eval
 
 
-def dispatch_counts(runner: TrialRunner) -> tuple[float, float]:
-    """(Python callbacks Drake makes, Evals the Python systems make) per derivative evaluation
-    in one trial, from a cProfile of it: a callback is a call of a Python function by one of
-    pydrake's built-ins (AdvanceTo, Eval, ...)."""
+def dispatch_counts(runner: TrialRunner) -> tuple[float, float, float]:
+    """(Python callbacks Drake makes, Evals the Python systems make, their other calls of
+    pydrake: SetFromVector, get_value, context accessors, ...) per derivative evaluation in one
+    trial, from a cProfile of it: a callback is a call of a Python function by one of pydrake's
+    built-ins (AdvanceTo, Eval, ...)."""
     profile = cProfile.Profile()
     profile.enable()
     runner.run_trial(2)
     profile.disable()
     evaluations = runner.simulator.get_integrator().get_num_derivative_evaluations()
-    callbacks = evals = 0
+    callbacks = evals = others = 0
     for (filename, _, name), (_, calls, _, _, callers) in pstats.Stats(profile).stats.items():
         if filename == "~" and name.endswith("pydrake.systems.framework.Eval>"):
             evals += calls
+        elif filename == "~" and "pydrake" in name and "AdvanceTo" not in name:
+            others += calls
         elif filename != "~":
             callbacks += sum(
                 counts[1]
                 for (caller_file, _, caller), counts in callers.items()
                 if caller_file == "~" and "pydrake" in caller
             )
-    return callbacks / evaluations, evals / evaluations
+    return callbacks / evaluations, evals / evaluations, others / evaluations
+
+
+def accessor_cost(repetitions: int, n: int = 12) -> float:
+    """µs per call of pydrake's small accessors, the mean of three the systems make at every
+    evaluation: a leaf context's get_continuous_state_vector, the vector's get_value, and an
+    output's SetFromVector."""
+    system = _Source(n)
+    context = system.CreateDefaultContext()
+    output = system.get_output_port().Allocate().get_mutable_value()
+    value = np.zeros(n)
+    calls = (
+        lambda _: context.get_continuous_state_vector(),
+        lambda _: context.get_continuous_state_vector().get_value(),
+        lambda _: output.SetFromVector(value),
+    )
+    costs = [_best_per_call(call, repetitions) for call in calls]
+    # the second holds the first's call too
+    return 1e6 * (costs[0] + (costs[1] - costs[0]) + costs[2]) / 3
 
 
 def _kernel_loop(kernel):
@@ -876,8 +896,9 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     loggers = logger_cost(runner)
     integrator = integrator_parts(runner)
     callback, per_eval = dispatch_unit_costs(repetitions)
-    callbacks, evals = dispatch_counts(runner)
+    callbacks, evals, others = dispatch_counts(runner)
     dispatch = callbacks * callback + evals * per_eval
+    accessor = accessor_cost(repetitions)
     arithmetic = kernel_arithmetic(runner, repetitions)
     compute = sum(cost * per for cost, per in arithmetic.values())
     overhead = call_overhead(runner, repetitions)
@@ -903,12 +924,18 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"ms per trial; Drake's call of it is one of the callbacks); the loggers on their own: "
         f"{loggers:.1f} µs per step ({loggers * steps / 1e3:.1f} ms per trial)"
     )
-    known = integrator["C++ systems in a Diagram"] * steps + dispatch * evaluations
+    print(
+        f"      the Python systems' other calls of pydrake: {others:.1f} per derivative "
+        f"evaluation (SetFromVector, get_value, context accessors, ...), at about "
+        f"{accessor:.2f} µs each: {others * accessor * evaluations / 1e3:.1f} ms per trial"
+    )
+    known = integrator["C++ systems in a Diagram"] * steps
+    known += (dispatch + others * accessor) * evaluations
     rest = floor - (known + (monitor + loggers) * steps) / 1e6
     print(
         f"      the whole diagram with its math replaced by constants (framework_floor): "
         f"{floor:.3f} s per trial; of it, besides the above, {1e3 * rest:.1f} ms (the systems' "
-        "Python bodies, the other pydrake calls they make, the Simulator's steps)"
+        "Python code itself, the Simulator's steps)"
     )
     print(
         "      the compiled kernels' arithmetic alone (called from a compiled loop: no "
