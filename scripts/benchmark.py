@@ -706,11 +706,13 @@ def dispatch_unit_costs(repetitions: int, n: int = 12) -> tuple[float, float]:
     return max(one - none - per_eval, 0.0), per_eval
 
 
-def dispatch_counts(runner: TrialRunner) -> tuple[float, float, float]:
+def dispatch_counts(runner: TrialRunner) -> tuple[float, float, float] | None:
     """(Python callbacks Drake makes, Evals the Python systems make, their other calls of
     pydrake: SetFromVector, get_value, context accessors, ...) per derivative evaluation in one
     trial, from a cProfile of it: a callback is a call of a Python function by one of pydrake's
-    built-ins (AdvanceTo, Eval, ...)."""
+    built-ins (AdvanceTo, Eval, ...). None where the profiler does not see pydrake's
+    built-ins at all (Python 3.12 with drake 1.58's pybind11: its functions are no C functions
+    to cProfile)."""
     profile = cProfile.Profile()
     profile.enable()
     runner.run_trial(2)
@@ -728,6 +730,8 @@ def dispatch_counts(runner: TrialRunner) -> tuple[float, float, float]:
                 for (caller_file, _, caller), counts in callers.items()
                 if caller_file == "~" and "pydrake" in caller
             )
+    if not evals:
+        return None
     return callbacks / evaluations, evals / evaluations, others / evaluations
 
 
@@ -896,8 +900,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     loggers = logger_cost(runner)
     integrator = integrator_parts(runner)
     callback, per_eval = dispatch_unit_costs(repetitions)
-    callbacks, evals, others = dispatch_counts(runner)
-    dispatch = callbacks * callback + evals * per_eval
+    counts = dispatch_counts(runner)
     accessor = accessor_cost(repetitions)
     arithmetic = kernel_arithmetic(runner, repetitions)
     compute = sum(cost * per for cost, per in arithmetic.values())
@@ -914,28 +917,40 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"systems, {integrator['one LeafSystem alone']:.1f} in one LeafSystem alone (no "
         "Diagram)"
     )
-    print(
-        f"      Drake's dispatch: {callbacks:.1f} Python callbacks and {evals:.1f} Evals per "
-        f"derivative evaluation, at {callback:.2f} and {per_eval:.2f} µs each: "
-        f"{dispatch:.1f} µs per evaluation ({dispatch * evaluations / 1e3:.1f} ms per trial)"
-    )
+    if counts is None:
+        print(
+            "      Drake's dispatch and the other pydrake calls: not counted on this Python "
+            "(its profiler does not see pydrake's functions); a Python callback costs "
+            f"{callback:.2f} µs, an Eval {per_eval:.2f}, an accessor about {accessor:.2f}"
+        )
+        callbacks = evals = others = 0.0
+    else:
+        callbacks, evals, others = counts
+    dispatch = callbacks * callback + evals * per_eval
+    if counts is not None:
+        print(
+            f"      Drake's dispatch: {callbacks:.1f} Python callbacks and {evals:.1f} Evals per "
+            f"derivative evaluation, at {callback:.2f} and {per_eval:.2f} µs each: "
+            f"{dispatch:.1f} µs per evaluation ({dispatch * evaluations / 1e3:.1f} ms per trial)"
+        )
     print(
         f"      the monitor's Python body: {monitor:.1f} µs per step ({monitor * steps / 1e3:.1f} "
         f"ms per trial; Drake's call of it is one of the callbacks); the loggers on their own: "
         f"{loggers:.1f} µs per step ({loggers * steps / 1e3:.1f} ms per trial)"
     )
-    print(
-        f"      the Python systems' other calls of pydrake: {others:.1f} per derivative "
-        f"evaluation (SetFromVector, get_value, context accessors, ...), at about "
-        f"{accessor:.2f} µs each: {others * accessor * evaluations / 1e3:.1f} ms per trial"
-    )
+    if counts is not None:
+        print(
+            f"      the Python systems' other calls of pydrake: {others:.1f} per derivative "
+            f"evaluation (SetFromVector, get_value, context accessors, ...), at about "
+            f"{accessor:.2f} µs each: {others * accessor * evaluations / 1e3:.1f} ms per trial"
+        )
     known = integrator["C++ systems in a Diagram"] * steps
     known += (dispatch + others * accessor) * evaluations
     rest = floor - (known + (monitor + loggers) * steps) / 1e6
     print(
         f"      the whole diagram with its math replaced by constants (framework_floor): "
         f"{floor:.3f} s per trial; of it, besides the above, {1e3 * rest:.1f} ms (the systems' "
-        "Python code itself, the Simulator's steps)"
+        f"Python code itself, the Simulator's steps{'' if counts else ', the dispatch'})"
     )
     print(
         "      the compiled kernels' arithmetic alone (called from a compiled loop: no "
