@@ -6,6 +6,7 @@ one."""
 
 import concurrent.futures
 import json
+import sys
 
 import pytest
 
@@ -36,6 +37,11 @@ def test_a_missing_or_stale_stamp_runs_every_team_kind_once(stamped, capsys):
     assert warmed == 2 * list(precompile.WARM_CONFIGS)
     precompile.main(["--force", "--workers", "1"])
     assert len(warmed) == 3 * len(precompile.WARM_CONFIGS)
+
+
+def test_each_python_version_keeps_its_own_stamp():
+    """The 3.11 and 3.12 lanes share the cache folder; neither set-up makes the other's stale."""
+    assert f"py{sys.version_info.major}{sys.version_info.minor}" in precompile.STAMP_NAME
 
 
 def test_the_stamp_lies_in_numbas_cache_of_the_package(monkeypatch, tmp_path):

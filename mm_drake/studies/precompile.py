@@ -8,7 +8,7 @@ the spatial pair).
     python -m mm_drake.studies.precompile --workers 1  # one team kind after the other
 
 scripts/setup.sh runs the first form. It returns at once when the stamp beside the cache
-(mm_drake-precompiled.json in kernel_cache.cache_directory()) records this source's
+(mm_drake-precompiled-pyXY.json in kernel_cache.cache_directory()) records this source's
 KERNEL_DIGEST, numba's and Python's versions; else it runs, for each team kind (WARM_CONFIGS), what
 `mm-drake run --trials 1` runs (the experiment, claims.md and the figures, into a temporary
 directory) with a trial of a few steps, then writes the stamp.
@@ -45,7 +45,9 @@ WARM_CONFIGS = ("working", "three-arms", "spatial-pair")
 # the order the workers of a parallel warm-up take them in, the longest alone first: on 2 cores
 # spatial-pair in one process (about 70 s), the planar kinds after one another in the other
 LONGEST_FIRST = ("spatial-pair", "working", "three-arms")
-STAMP_NAME = "mm_drake-precompiled.json"
+# one stamp per Python version: two lanes (3.11, 3.12) share the package's cache folder, in which
+# numba keeps each version's files apart, and each lane's set-up keeps its own stamp fresh
+STAMP_NAME = f"mm_drake-precompiled-py{sys.version_info.major}{sys.version_info.minor}.json"
 WARM_OVERRIDES = ("trials=1", "simulation.trial_duration=0.05", "simulation.publish_period=0.01")
 
 
