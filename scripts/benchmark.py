@@ -778,8 +778,14 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
     n = team.sizes.joints
 
     def inputs(system, *names):
+        """The ports' values in the diagram; zeros for one left unconnected (v without a
+        compensator: the controller reads zeros then)."""
         context = system.GetMyContextFromRoot(root)
-        return [np.array(system.GetInputPort(name).Eval(context), float) for name in names]
+        ports = [system.GetInputPort(name) for name in names]
+        return [
+            np.array(port.Eval(context), float) if port.HasValue(context) else np.zeros(port.size())
+            for port in ports
+        ]
 
     x, r, v = inputs(controller, "state", "reference", "v")
     acceleration, lambda_ = inputs(controller, "acceleration", "lambda")
