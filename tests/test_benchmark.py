@@ -112,3 +112,17 @@ def test_the_cold_probe_reports_a_command(benchmark, tmp_path):
     (nothing is compiled for --version)."""
     run = benchmark["_probe_run"](["--version"], None, tmp_path, "version")
     assert run["code"] == 0 and run["compiled"] == 0 and run["wall"] > 0, run
+
+
+@pytest.mark.slow
+def test_the_kernel_arithmetic_runs_without_a_network(benchmark):
+    """The uncompensated loop leaves the controller's v unconnected: its kernels read zeros."""
+    config = benchmark["load_config"]("spatial-pair", ["network.enabled=false"])
+    runner = benchmark["TrialRunner"](config)
+    runner.run_trial(1)
+    costs = benchmark["kernel_arithmetic"](runner, repetitions=5)
+    assert sorted(costs) == sorted(
+        ["controller: Newton + eq. 3 + eq. 6", "plant: M, h, J, Jdot v + KKT",
+         "controller: eq. 7", "plant: residual"]
+    )  # fmt: skip
+    assert all(cost > 0 for cost, _ in costs.values()), costs
