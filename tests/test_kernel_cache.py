@@ -124,3 +124,38 @@ def test_an_edit_of_a_callee_in_another_file_recompiles_the_caller(tmp_path):
     dynamics.write_text(text.replace("    m33 = c1\n", "    m33 = c1 + 1.0\n"))
     edited = probe()
     assert edited["m33"] == 2.0 and "terms" in edited["compiled"]
+
+
+def test_two_saves_of_one_function_at_once_keep_both_entries(tmp_path, monkeypatch):
+    """Two savers (processes of the precompile, a sweep's workers; threads here) adding
+    overloads of one kernel at once: each key keeps its own data file (numba alone can give
+    both one file, the index naming one key's file with the other's code)."""
+    import threading
+    import time
+
+    from numba.core import caching
+
+    load_index = caching.IndexDataCacheFile._load_index
+
+    def slow_load_index(self):  # widens the window between reading the index and writing it
+        overloads = load_index(self)
+        time.sleep(0.2)
+        return overloads
+
+    monkeypatch.setattr(caching.IndexDataCacheFile, "_load_index", slow_load_index)
+    stamp = ("source", kernel_cache.KERNEL_DIGEST)
+    barrier = threading.Barrier(2)
+
+    def save(key):
+        cache = caching.IndexDataCacheFile(str(tmp_path), "kernel", stamp)
+        barrier.wait()
+        cache.save(key, f"code of {key}")
+
+    threads = [threading.Thread(target=save, args=(key,)) for key in ("a", "b")]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    cache = caching.IndexDataCacheFile(str(tmp_path), "kernel", stamp)
+    assert [cache.load(key) for key in ("a", "b")] == ["code of a", "code of b"]
+    assert len(set(load_index(cache).values())) == 2

@@ -12,11 +12,21 @@ stays where numba puts it ($NUMBA_CACHE_DIR, else mm_drake/__pycache__, else the
 
 Every kernel module imports this module before its first `@numba.njit(cache=True)`
 (tests/test_kernel_cache.py checks it); `python -m mm_drake.studies.precompile` fills the cache.
+
+Processes that fill the cache at once (the precompile's workers, a sweep's on a cold cache) take
+turns to save: numba saves an entry by reading a function's index, adding the entry under the
+first free data-file name and writing both back, with no lock, and its load does not check that
+a data file holds the key the index names. Two processes saving two overloads of one function
+at once could so give both keys one file, and a later run one overload's machine code for the
+other's. Here the package's saves hold an exclusive lock on a file in the cache folder
+(`_locked_save`).
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
+import os
 import pathlib
 
 import numba.core.caching as _caching
@@ -83,6 +93,25 @@ def cache_directory() -> pathlib.Path:
     raise RuntimeError(f"numba has no writable cache directory for {PACKAGE}")
 
 
+LOCK_NAME = "mm_drake-cache.lock"
+# numba's own save (also when this module is imported again after it replaced it)
+_numba_save = getattr(
+    _caching.IndexDataCacheFile.save, "__wrapped__", _caching.IndexDataCacheFile.save
+)
+
+
+def _locked_save(self, key, data) -> None:
+    """numba's IndexDataCacheFile.save, for the package's kernels (their source stamp holds
+    KERNEL_DIGEST) under an exclusive lock on LOCK_NAME in the cache folder: the index read, the
+    data file's name chosen and both written by one process at a time."""
+    stamp = self._source_stamp
+    if not (isinstance(stamp, tuple) and KERNEL_DIGEST in stamp):
+        return _numba_save(self, key, data)
+    with open(os.path.join(self._cache_path, LOCK_NAME), "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        return _numba_save(self, key, data)
+
+
 def _install() -> None:
     classes = _locator_classes()
     if any(getattr(c, "mm_drake", False) for c in classes):
@@ -91,6 +120,8 @@ def _install() -> None:
     for c in stamped:
         c.mm_drake = True
     classes[:0] = stamped
+    _locked_save.__wrapped__ = _numba_save
+    _caching.IndexDataCacheFile.save = _locked_save
 
 
 _install()

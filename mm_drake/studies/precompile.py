@@ -15,9 +15,10 @@ directory) with a trial of a few steps, then writes the stamp.
 
 The kinds warm up in `--workers` fresh processes at once (default: one per core, at most one per
 kind): on the 2-core machine 73 s wall against 110 s in one process (the spatial pair alone in
-one process, the planar kinds in the other). numba writes each cache file whole (a temporary
-file renamed), so two processes that compile a shared kernel write the same entry twice; a
-warm-up in one process afterwards loads every kernel and compiles none. The cache itself is
+one process, the planar kinds in the other). Their saves into the cache take turns
+(kernel_cache's lock): two processes that compile a shared kernel save its entry twice, and
+two overloads of one kernel keep a data file each. A warm-up in one process afterwards loads
+every kernel and compiles none. The cache itself is
 numba's: kernel_cache stamps every entry with the digest of the kernel modules, so an edit
 recompiles.
 """
