@@ -269,6 +269,17 @@ class _EmptySystem(LeafSystem):
         derivatives.SetFromVector(self._zero)
 
 
+def _integrator_steps(system, config, steps: int) -> float:
+    """µs per step of config's integrator on `system` (a Diagram or a lone LeafSystem), over
+    `steps` of its step (config's fixed step: the configs run without error control)."""
+    simulator = Simulator(system)
+    ApplySimulatorConfig(config.simulation.simulator, simulator)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(steps * config.simulation.step)
+    return 1e6 * (time.perf_counter() - start) / steps
+
+
 def integrator_floor(runner: TrialRunner, steps: int = 4000) -> float:
     """µs per step of the configured integrator on empty Python systems with the continuous
     state sizes of the diagram's subsystems, in a Diagram, without loggers or monitor."""
@@ -277,13 +288,7 @@ def integrator_floor(runner: TrialRunner, steps: int = 4000) -> float:
         n = system.GetMyContextFromRoot(runner.context).num_continuous_states()
         if n:
             builder.AddSystem(_EmptySystem(n))
-    simulator = Simulator(builder.Build())
-    s = runner.config.simulation
-    ApplySimulatorConfig(s.simulator, simulator)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(steps * s.step)
-    return 1e6 * (time.perf_counter() - start) / steps
+    return _integrator_steps(builder.Build(), runner.config, steps)
 
 
 def math_cost(runner: TrialRunner, repetitions: int) -> float:
@@ -582,22 +587,15 @@ def spatial_benchmark(overrides, trials: int, repetitions: int, name: str = "spa
 # kernels' arithmetic alone; together a lower bound of this design's trial on this machine.
 
 
-def _integrator_steps(system, config, steps: int) -> float:
-    """µs per step of config's integrator on `system` (a Diagram or a lone LeafSystem)."""
-    simulator = Simulator(system)
-    ApplySimulatorConfig(config.simulation.simulator, simulator)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(steps * config.simulation.step)
-    return 1e6 * (time.perf_counter() - start) / steps
-
-
-def integrator_parts(runner: TrialRunner, steps: int = 2000, repeats: int = 5) -> dict[str, float]:
+def integrator_parts(
+    runner: TrialRunner, steps: int = 2000, repeats: int = 5
+) -> tuple[dict[str, float], int]:
     """µs per step of the configured integrator on the diagram's continuous states, three ways:
     in a Diagram of C++ systems (an Integrator per stateful subsystem, fed a constant: no
     Python call at all), in a Diagram of empty Python systems (integrator_floor), and all of the
     states in one LeafSystem simulated alone (no Diagram: its state is one BasicVector rather
-    than the Diagram's Supervector of the subsystems' states). Each the best of `repeats`."""
+    than the Diagram's Supervector of the subsystems' states). Each the best of `repeats`;
+    with the number of states."""
     sizes = [
         system.GetMyContextFromRoot(runner.context).num_continuous_states()
         for system in runner.diagram.GetSystems()
@@ -616,8 +614,7 @@ def integrator_parts(runner: TrialRunner, steps: int = 2000, repeats: int = 5) -
     }
     # in rounds, each of the three once a round: a slow stretch of the host falls on all three
     rounds = [{name: measure() for name, measure in measures.items()} for _ in range(repeats)]
-    best = {name: min(r[name] for r in rounds) for name in measures}
-    return {**best, "states": float(sum(sizes))}
+    return {name: min(r[name] for r in rounds) for name in measures}, sum(sizes)
 
 
 def monitor_cost(runner: TrialRunner, repetitions: int) -> float:
@@ -626,11 +623,12 @@ def monitor_cost(runner: TrialRunner, repetitions: int) -> float:
     return 1e6 * _best_per_call(lambda _: runner._monitor(runner.context), repetitions)
 
 
-def logger_cost(runner: TrialRunner, steps: int = 2000) -> float:
+def logger_cost(runner: TrialRunner, steps: int = 2000, repeats: int = 5) -> float:
     """µs per step that the diagram's loggers cost on their own: the same loggers (sizes and
-    publish period) on C++ sources beside an Integrator, less the Integrator alone, best of 3.
-    What they log is computed anyway: the state after a step, where the loggers read it, is
-    where the integrator's next step evaluates first, from the same cache."""
+    publish period) on C++ sources beside an Integrator, less the Integrator alone, each the
+    best of `repeats` taken in turn. What they log is computed anyway: the state after a step,
+    where the loggers read it, is where the integrator's next step evaluates first, from the
+    same cache."""
     config = runner.config
     sizes = [
         system.get_input_port(0).size()
@@ -638,7 +636,7 @@ def logger_cost(runner: TrialRunner, steps: int = 2000) -> float:
         if system.get_name().endswith("_log")
     ]
 
-    def per_step(logged: bool) -> float:
+    def diagram(logged: bool):
         builder = DiagramBuilder()
         integrator = builder.AddSystem(Integrator(1))
         one = builder.AddSystem(ConstantVectorSource(np.ones(1)))
@@ -646,23 +644,27 @@ def logger_cost(runner: TrialRunner, steps: int = 2000) -> float:
         for n in sizes if logged else ():
             source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
             LogVectorOutput(source.get_output_port(), builder, config.simulation.publish_period)
-        diagram = builder.Build()
-        return min(_integrator_steps(diagram, config, steps) for _ in range(3))
+        return builder.Build()
 
-    return max(per_step(True) - per_step(False), 0.0)
+    logged, bare = diagram(True), diagram(False)
+    rounds = [
+        (_integrator_steps(logged, config, steps), _integrator_steps(bare, config, steps))
+        for _ in range(repeats)
+    ]
+    return min(r[0] for r in rounds) - min(r[1] for r in rounds)
 
 
 class _Source(LeafSystem):
-    """A state and one output computed in Python from it."""
+    """A state and one output whose Python calc does nothing (the callback alone: the calls a
+    real one makes, such as SetFromVector, are priced apart)."""
 
     def __init__(self, n: int):
         super().__init__()
         self._zero = np.zeros(n)
         self.DeclareContinuousState(n)
         self.DeclareVectorOutputPort(
-            "y", n, lambda context, out: out.SetFromVector(self._zero),
-            prerequisites_of_calc={self.xc_ticket()},
-        )  # fmt: skip
+            "y", n, lambda context, out: None, prerequisites_of_calc={self.xc_ticket()}
+        )
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         derivatives.get_mutable_vector().SetFromVector(self._zero)
@@ -709,30 +711,47 @@ def dispatch_unit_costs(repetitions: int, n: int = 12) -> tuple[float, float]:
 def dispatch_counts(runner: TrialRunner) -> tuple[float, float, float] | None:
     """(Python callbacks Drake makes, Evals the Python systems make, their other calls of
     pydrake: SetFromVector, get_value, context accessors, ...) per derivative evaluation in one
-    trial, from a cProfile of it: a callback is a call of a Python function by one of pydrake's
-    built-ins (AdvanceTo, Eval, ...). None where the profiler does not see pydrake's
-    built-ins at all (Python 3.12 with drake 1.58's pybind11: its functions are no C functions
-    to cProfile)."""
+    trial, from a cProfile of it: a callback is a call of a Python function by one of
+    pydrake's built-ins (AdvanceTo, Eval, ...). The monitor's own calls are left out (its body
+    is timed whole: monitor_cost). Read from the profiler's raw entries: pstats merges the
+    three Evals (of an input port, an output port, a cache entry), which share one name. None
+    where the profiler does not see pydrake's built-ins at all (Python 3.12 with drake 1.58's
+    pybind11: its functions are no C functions to cProfile)."""
     profile = cProfile.Profile()
     profile.enable()
     runner.run_trial(2)
     profile.disable()
     evaluations = runner.simulator.get_integrator().get_num_derivative_evaluations()
     callbacks = evals = others = 0
-    for (filename, _, name), (_, calls, _, _, callers) in pstats.Stats(profile).stats.items():
-        if filename == "~" and name.endswith("pydrake.systems.framework.Eval>"):
-            evals += calls
-        elif filename == "~" and "pydrake" in name and "AdvanceTo" not in name:
-            others += calls
-        elif filename != "~":
+
+    def pydrake_calls(entry):
+        """(Evals, other pydrake calls) among the direct calls of a profiler entry."""
+        subs = [sub for sub in entry.calls or () if isinstance(sub.code, str)]
+        subs = [sub for sub in subs if "pydrake" in sub.code]
+        eval_calls = sum(sub.callcount for sub in subs if _is_eval(sub.code))
+        return eval_calls, sum(sub.callcount for sub in subs) - eval_calls
+
+    for entry in profile.getstats():
+        code = entry.code
+        if isinstance(code, str) and "pydrake" in code:
+            if _is_eval(code):
+                evals += entry.callcount
+            elif "AdvanceTo" not in code:
+                others += entry.callcount
             callbacks += sum(
-                counts[1]
-                for (caller_file, _, caller), counts in callers.items()
-                if caller_file == "~" and "pydrake" in caller
+                sub.callcount for sub in entry.calls or () if not isinstance(sub.code, str)
             )
+        elif not isinstance(code, str) and code.co_name == "_monitor":
+            monitor_evals, monitor_others = pydrake_calls(entry)
+            evals -= monitor_evals
+            others -= monitor_others
     if not evals:
         return None
     return callbacks / evaluations, evals / evaluations, others / evaluations
+
+
+def _is_eval(name: str) -> bool:
+    return name.endswith("pydrake.systems.framework.Eval>")
 
 
 def accessor_cost(repetitions: int, n: int = 12) -> float:
@@ -748,14 +767,17 @@ def accessor_cost(repetitions: int, n: int = 12) -> float:
         lambda _: context.get_continuous_state_vector().get_value(),
         lambda _: output.SetFromVector(value),
     )
-    costs = [_best_per_call(call, repetitions) for call in calls]
-    # the second holds the first's call too
-    return 1e6 * (costs[0] + (costs[1] - costs[0]) + costs[2]) / 3
+    _, both, setting = (_best_per_call(call, repetitions) for call in calls)
+    # the second timing holds the first call too: (first + (both - first) + setting) / 3
+    return 1e6 * (both + setting) / 3
 
 
 def _kernel_loop(kernel):
     """A compiled loop calling `kernel(*arguments)` `count` times: the kernel's arithmetic with
-    no numba dispatch, no boxing of its results and no Python between the calls."""
+    no numba dispatch, no boxing of its results and no Python between the calls. Valid for
+    kernels that allocate their results, as every kernel here does (an allocation is a call
+    LLVM keeps): the call of a pure kernel that allocates nothing could be hoisted out of the
+    loop."""
     import numba
 
     @numba.njit
@@ -764,6 +786,20 @@ def _kernel_loop(kernel):
             kernel(*arguments)
 
     return loop
+
+
+def _eq7_arguments(runner: TrialRunner) -> tuple:
+    """closed_chain.controller_error's arguments as the controller passes them, at the
+    runner's context: its cached control (M~, J1, x, r), gains, the estimate and the force."""
+    controller = runner.controller
+    inside = controller.GetMyContextFromRoot(runner.context)
+    control = controller._control.Eval(inside)
+    measured = [controller.GetInputPort(name).Eval(inside) for name in ("acceleration", "lambda")]
+    return tuple(
+        np.array(a)
+        for a in (control.M_reduced, control.J1, controller._independent, controller._kp,
+                  controller._kv, controller._kf, control.x, control.r, *measured)
+    )  # fmt: skip
 
 
 def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[float, float]]:
@@ -788,14 +824,19 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
         ]
 
     x, r, v = inputs(controller, "state", "reference", "v")
-    acceleration, lambda_ = inputs(controller, "acceleration", "lambda")
+    (acceleration,) = inputs(controller, "acceleration")
     tau, gain = inputs(plant, "tau", "force_gain")
     kp, kv, kf = controller._gains
     true = np.array(plant.parameters(plant.GetMyContextFromRoot(root)), float)
-    q, _, _, Mr, J1 = team.controller_model(x, r, v, x[:n], controller._params, controller._gains)
+    q = team.controller_model(x, r, v, x[:n], controller._params, controller._gains)[0]
     control = (team._tree, x, r, v, q + 1e-4, controller._params, kp, kv, kf,
                team._dependent, team._independent, team._tolerance, team._iterations)  # fmt: skip
-    steps_per_evaluation = 1.0 / 3.0  # the residual output: once per step of RK3's three
+    s = runner.config.simulation
+    steps = round(s.trial_duration / s.step)
+    # the residual output: once per step (the evaluations of the last trial)
+    steps_per_evaluation = (
+        steps / runner.simulator.get_integrator().get_num_derivative_evaluations()
+    )
     calls = {
         "controller: Newton + eq. 3 + eq. 6": (spatial._controller_model, control, 1.0),
         "plant: M, h, J, Jdot v + KKT": (
@@ -803,11 +844,7 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
             (team._tree, x, tau, gain.reshape(n, -1), true, plant._stabilization),
             1.0,
         ),
-        "controller: eq. 7": (
-            closed_chain.controller_error,
-            (Mr, J1, team._independent, kp, kv, kf, x, r, acceleration, lambda_),
-            1.0,
-        ),
+        "controller: eq. 7": (closed_chain.controller_error, _eq7_arguments(runner), 1.0),
         "plant: residual": (
             spatial._call_residual_and_jacobian,
             (team._tree, x[:n].copy(), team.sizes.constraints),
@@ -817,20 +854,14 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
     if isinstance(compensator, NeuralCompensator):
         fast = compensator._fast
         weights = np.array(runner.weights(), float)
-        z = network.normalized_inputs(
-            x, acceleration, compensator._q2, compensator._q2dot, compensator._centre,
-            compensator._scale,
-        )  # fmt: skip
+        input_arguments = (x, acceleration, compensator._q2, compensator._q2dot,
+                           compensator._centre, compensator._scale)  # fmt: skip
+        z = network.normalized_inputs(*input_arguments)
         _, trace = fast.forward(weights, z)
         context = compensator.GetMyContextFromRoot(root)
         (delta_v,) = inputs(compensator, "delta_v")
         shape = (fast._sizes, fast._unit_scale, fast._biases)
-        calls["network inputs"] = (
-            network.normalized_inputs,
-            (x, acceleration, compensator._q2, compensator._q2dot, compensator._centre,
-             compensator._scale),
-            1.0,
-        )  # fmt: skip
+        calls["network inputs"] = (network.normalized_inputs, input_arguments, 1.0)
         calls["network forward"] = (network.network_forward, (weights, z, *shape), 1.0)
         calls["network weight rate"] = (
             network.network_rate,
@@ -852,16 +883,8 @@ def call_overhead(runner: TrialRunner, repetitions: int) -> tuple[float, float, 
     from Python in a loop (+ numba's dispatch and the boxing of its result), and from Python
     with the plant's evaluation (its own context, inputs fixed) between the calls, as in a
     trial (+ the caches that other code leaves cold)."""
-    controller, plant = runner.controller, runner.plant
-    inside = controller.GetMyContextFromRoot(runner.context)
-    control = controller._control.Eval(inside)
-    arguments = tuple(
-        np.array(a)
-        for a in (control.M_reduced, control.J1, controller._independent, controller._kp,
-                  controller._kv, controller._kf, control.x, control.r,
-                  controller.GetInputPort("acceleration").Eval(inside),
-                  controller.GetInputPort("lambda").Eval(inside))
-    )  # fmt: skip
+    plant = runner.plant
+    arguments = _eq7_arguments(runner)
     kernel = closed_chain.controller_error
     loop = _kernel_loop(kernel)
     loop(1, arguments)
@@ -897,16 +920,16 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     runner.run_trial(1)
     s = config.simulation
     steps = round(s.trial_duration / s.step)
-    evaluations = trial_times(runner, 1)[2][0]
     # the fastest of the trials, here and in every part: what the machine gives without
     # interference (a shared host slows some stretches of a run down by 2x)
     floor = framework_floor(config, max(trials, 3), statistic=np.min)
-    trial = float(np.min(trial_times(runner, max(trials, 3))[0]))
+    walls, _, counts, _ = trial_times(runner, max(trials, 3))
+    trial, evaluations = float(np.min(walls)), counts[-1]
     monitor = monitor_cost(runner, repetitions)
     loggers = logger_cost(runner)
-    integrator = integrator_parts(runner)
+    integrator, states = integrator_parts(runner)
     callback, per_eval = dispatch_unit_costs(repetitions)
-    counts = dispatch_counts(runner)
+    dispatch_counted = dispatch_counts(runner)
     accessor = accessor_cost(repetitions)
     arithmetic = kernel_arithmetic(runner, repetitions)
     compute = sum(cost * per for cost, per in arithmetic.values())
@@ -916,14 +939,14 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         "derivative evaluations per trial; each figure the fastest of its repeats):"
     )
     print(
-        f"      the integrator's arithmetic on the {integrator['states']:.0f} continuous "
+        f"      the integrator's arithmetic on the {states} continuous "
         f"states, µs per step: {integrator['C++ systems in a Diagram']:.1f} in a Diagram of "
         f"C++ systems ({integrator['C++ systems in a Diagram'] * steps / 1e3:.1f} ms per "
         f"trial), {integrator['empty Python systems in a Diagram']:.1f} with empty Python "
         f"systems, {integrator['one LeafSystem alone']:.1f} in one LeafSystem alone (no "
         "Diagram)"
     )
-    if counts is None:
+    if dispatch_counted is None:
         print(
             "      Drake's dispatch and the other pydrake calls: not counted on this Python "
             "(its profiler does not see pydrake's functions); a Python callback costs "
@@ -931,9 +954,9 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         )
         callbacks = evals = others = 0.0
     else:
-        callbacks, evals, others = counts
+        callbacks, evals, others = dispatch_counted
     dispatch = callbacks * callback + evals * per_eval
-    if counts is not None:
+    if dispatch_counted is not None:
         print(
             f"      Drake's dispatch: {callbacks:.1f} Python callbacks and {evals:.1f} Evals per "
             f"derivative evaluation, at {callback:.2f} and {per_eval:.2f} µs each: "
@@ -944,7 +967,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"ms per trial; Drake's call of it is one of the callbacks); the loggers on their own: "
         f"{loggers:.1f} µs per step ({loggers * steps / 1e3:.1f} ms per trial)"
     )
-    if counts is not None:
+    if dispatch_counted is not None:
         print(
             f"      the Python systems' other calls of pydrake: {others:.1f} per derivative "
             f"evaluation (SetFromVector, get_value, context accessors, ...), at about "
@@ -956,7 +979,8 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     print(
         f"      the whole diagram with its math replaced by constants (framework_floor): "
         f"{floor:.3f} s per trial; of it, besides the above, {1e3 * rest:.1f} ms (the systems' "
-        f"Python code itself, the Simulator's steps{'' if counts else ', the dispatch'})"
+        f"Python code itself, the Simulator's steps"
+        f"{', the dispatch and the other pydrake calls' if dispatch_counted is None else ''})"
     )
     print(
         "      the compiled kernels' arithmetic alone (called from a compiled loop: no "

@@ -64,10 +64,9 @@ def spatial_runner(benchmark):
 def test_the_integrator_floor_steps_every_continuous_state_of_the_diagram(
     benchmark, spatial_runner
 ):
-    parts = benchmark["integrator_parts"](spatial_runner, steps=50)
-    assert parts["states"] == spatial_runner.context.num_continuous_states() > 1000
-    costs = [cost for name, cost in parts.items() if name != "states"]
-    assert len(costs) == 3 and all(cost > 0 for cost in costs), parts
+    parts, states = benchmark["integrator_parts"](spatial_runner, steps=50, repeats=2)
+    assert states == spatial_runner.context.num_continuous_states() > 1000
+    assert len(parts) == 3 and all(cost > 0 for cost in parts.values()), parts
 
 
 def test_the_dispatch_count_sees_each_python_system_at_every_evaluation(benchmark, spatial_runner):
@@ -75,7 +74,7 @@ def test_the_dispatch_count_sees_each_python_system_at_every_evaluation(benchmar
     Python callbacks at least) and their Evals of their inputs."""
     assert benchmark["accessor_cost"](repetitions=50) > 0
     callback, per_eval = benchmark["dispatch_unit_costs"](repetitions=50)
-    assert callback > 0 and per_eval > 0, (callback, per_eval)
+    assert callback >= 0 and per_eval >= 0, (callback, per_eval)  # differences of timings
     counts = benchmark["dispatch_counts"](spatial_runner)
     if counts is None and sys.version_info >= (3, 12):
         pytest.skip("cProfile does not see drake 1.58's pybind11 functions (no counts there)")
@@ -84,7 +83,8 @@ def test_the_dispatch_count_sees_each_python_system_at_every_evaluation(benchmar
 
 
 def test_the_compiled_loop_calls_its_kernel_count_times(benchmark):
-    """kernel_arithmetic's loop runs the kernel itself, every time (not folded away)."""
+    """kernel_arithmetic's loop runs the kernel `count` times (a kernel with an effect; a pure
+    one that allocates nothing could be hoisted: _kernel_loop's docstring)."""
     import numba
 
     @numba.njit

@@ -41,7 +41,9 @@ def test_a_missing_or_stale_stamp_runs_every_team_kind_once(stamped, capsys):
 
 def test_each_python_version_keeps_its_own_stamp():
     """The 3.11 and 3.12 lanes share the cache folder; neither set-up makes the other's stale."""
-    assert f"py{sys.version_info.major}{sys.version_info.minor}" in precompile.STAMP_NAME
+    assert precompile.stamp_name((3, 11)) != precompile.stamp_name((3, 12))
+    assert precompile.STAMP_NAME == precompile.stamp_name(sys.version_info)
+    assert precompile.stamp_path().name == precompile.STAMP_NAME
 
 
 def test_the_stamp_lies_in_numbas_cache_of_the_package(monkeypatch, tmp_path):
@@ -68,9 +70,11 @@ def test_the_workers_warm_every_kind_once_and_a_failure_writes_no_stamp(
         warmed.append(name)
 
     monkeypatch.setattr(precompile, "warm", broken)
+    warmed.clear()
     with pytest.raises(RuntimeError, match="no compiler"):
         with concurrent.futures.ThreadPoolExecutor(2) as pool:
             precompile.warm_all(tmp_path, 2, executor=pool)
+    assert sorted(warmed) == ["spatial-pair", "working"]  # the others ended first
     monkeypatch.setattr(
         precompile, "warm_all", lambda folder, workers: precompile._warm_timed("three-arms", folder)
     )

@@ -46,9 +46,16 @@ WARM_CONFIGS = ("working", "three-arms", "spatial-pair")
 # the order the workers of a parallel warm-up take them in, the longest alone first: on 2 cores
 # spatial-pair in one process (about 70 s), the planar kinds after one another in the other
 LONGEST_FIRST = ("spatial-pair", "working", "three-arms")
+
+
 # one stamp per Python version: two lanes (3.11, 3.12) share the package's cache folder, in which
 # numba keeps each version's files apart, and each lane's set-up keeps its own stamp fresh
-STAMP_NAME = f"mm_drake-precompiled-py{sys.version_info.major}{sys.version_info.minor}.json"
+def stamp_name(version=sys.version_info) -> str:
+    """The stamp's file name for a Python version (major, minor, ...)."""
+    return f"mm_drake-precompiled-py{version[0]}{version[1]}.json"
+
+
+STAMP_NAME = stamp_name()
 WARM_OVERRIDES = ("trials=1", "simulation.trial_duration=0.05", "simulation.publish_period=0.01")
 
 
@@ -141,14 +148,15 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers: {args.workers} is not allowed; a whole number >= 1")
+    workers = min(args.workers, len(WARM_CONFIGS))  # one kind a process at most
     if not args.force and is_fresh():
         print(f"precompile: the kernel cache is fresh ({stamp_path()})")
         return 0
     total = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="mm_drake_precompile_") as tmp:
-        cpu = warm_all(pathlib.Path(tmp), args.workers)
+        cpu = warm_all(pathlib.Path(tmp), workers)
     stamp_path().write_text(json.dumps(stamp(), indent=1) + "\n")
-    processes = f"{args.workers} processes" if args.workers > 1 else "one process"
+    processes = f"{workers} processes" if workers > 1 else "one process"
     print(
         f"precompile: the kernels of {', '.join(WARM_CONFIGS)} cached in {cache_directory()} "
         f"in {time.perf_counter() - total:.1f} s ({cpu:.1f} s CPU in {processes})"
