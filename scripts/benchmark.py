@@ -934,6 +934,8 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     arithmetic = kernel_arithmetic(runner, repetitions)
     compute = sum(cost * per for cost, per in arithmetic.values())
     overhead = call_overhead(runner, repetitions)
+    # again at the end, some 30 s later: a slow stretch of the host can outlast one batch
+    floor = min(floor, framework_floor(config, max(trials, 3), statistic=np.min))
     print(
         f"    where {name}'s trial goes with its math free ({steps} steps, {evaluations} "
         "derivative evaluations per trial; each figure the fastest of its repeats):"
