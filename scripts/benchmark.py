@@ -135,13 +135,9 @@ def _used_outputs(diagram, system):
     return [system.get_output_port(i) for i in sorted(used)]
 
 
-def system_cost(runner: TrialRunner, name: str, repetitions: int) -> float | None:
-    """µs per evaluation of one system: its derivatives (if it has state) and the outputs the
-    diagram uses, on a stand-alone context whose inputs hold their values in the diagram."""
-    diagram = runner.diagram
-    if not diagram.HasSubsystemNamed(name):
-        return None
-    system = diagram.GetSubsystemByName(name)
+def _standalone_context(runner: TrialRunner, system):
+    """(a context of `system` alone with the time, state and parameters it has in the
+    diagram and each connected input fixed to its value there, [(port, value)] fixed)."""
     inside = system.GetMyContextFromRoot(runner.context)
     context = system.CreateDefaultContext()
     context.SetTimeStateAndParametersFrom(inside)
@@ -152,6 +148,17 @@ def system_cost(runner: TrialRunner, name: str, repetitions: int) -> float | Non
             value = np.array(port.Eval(inside), dtype=float)
             fixed.append((port, value))
             port.FixValue(context, value)
+    return context, fixed
+
+
+def system_cost(runner: TrialRunner, name: str, repetitions: int) -> float | None:
+    """µs per evaluation of one system: its derivatives (if it has state) and the outputs the
+    diagram uses, on a stand-alone context whose inputs hold their values in the diagram."""
+    diagram = runner.diagram
+    if not diagram.HasSubsystemNamed(name):
+        return None
+    system = diagram.GetSubsystemByName(name)
+    context, fixed = _standalone_context(runner, system)
     outputs = _used_outputs(diagram, system)
     has_state = context.num_continuous_states() > 0
     t0 = context.get_time()
@@ -280,14 +287,33 @@ def _integrator_steps(system, config, steps: int) -> float:
     return 1e6 * (time.perf_counter() - start) / steps
 
 
+def _steps_per_trial(config) -> int:
+    s = config.simulation
+    return round(s.trial_duration / s.step)
+
+
+def _state_sizes(runner: TrialRunner) -> list[int]:
+    """The continuous-state sizes of the diagram's stateful subsystems."""
+    sizes = [
+        system.GetMyContextFromRoot(runner.context).num_continuous_states()
+        for system in runner.diagram.GetSystems()
+    ]
+    return [n for n in sizes if n]
+
+
+def _add_integrator(builder, n: int) -> None:
+    """A C++ Integrator of n states fed a constant (no Python call when simulated)."""
+    integrator = builder.AddSystem(Integrator(n))
+    source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
+    builder.Connect(source.get_output_port(), integrator.get_input_port())
+
+
 def integrator_floor(runner: TrialRunner, steps: int = 4000) -> float:
     """µs per step of the configured integrator on empty Python systems with the continuous
     state sizes of the diagram's subsystems, in a Diagram, without loggers or monitor."""
     builder = DiagramBuilder()
-    for system in runner.diagram.GetSystems():
-        n = system.GetMyContextFromRoot(runner.context).num_continuous_states()
-        if n:
-            builder.AddSystem(_EmptySystem(n))
+    for n in _state_sizes(runner):
+        builder.AddSystem(_EmptySystem(n))
     return _integrator_steps(builder.Build(), runner.config, steps)
 
 
@@ -381,7 +407,7 @@ def benchmark(
         f"{total / trials:.4f} s per trial (min {walls.min():.4f}, median {per_trial:.4f}), "
         f"real-time factor {simulated / total:.2f}; peak residual {residual:.2e}"
     )
-    steps = round(s.trial_duration / s.step)
+    steps = _steps_per_trial(config)
     print(
         f"    per trial: {evaluations[0]} derivative evaluations ~ {1e3 * derivatives:.1f} ms, "
         f"the rest (integrator, monitor, loggers: {steps} steps) ~ "
@@ -596,16 +622,10 @@ def integrator_parts(
     states in one LeafSystem simulated alone (no Diagram: its state is one BasicVector rather
     than the Diagram's Supervector of the subsystems' states). Each the best of `repeats`;
     with the number of states."""
-    sizes = [
-        system.GetMyContextFromRoot(runner.context).num_continuous_states()
-        for system in runner.diagram.GetSystems()
-    ]
-    sizes = [n for n in sizes if n]
+    sizes = _state_sizes(runner)
     builder = DiagramBuilder()
     for n in sizes:
-        integrator = builder.AddSystem(Integrator(n))
-        source = builder.AddSystem(ConstantVectorSource(np.zeros(n)))
-        builder.Connect(source.get_output_port(), integrator.get_input_port())
+        _add_integrator(builder, n)
     diagram, leaf = builder.Build(), _EmptySystem(sum(sizes))
     measures = {
         "C++ systems in a Diagram": lambda: _integrator_steps(diagram, runner.config, steps),
@@ -638,9 +658,7 @@ def logger_cost(runner: TrialRunner, steps: int = 2000, repeats: int = 5) -> flo
 
     def diagram(logged: bool):
         builder = DiagramBuilder()
-        integrator = builder.AddSystem(Integrator(1))
-        one = builder.AddSystem(ConstantVectorSource(np.ones(1)))
-        builder.Connect(one.get_output_port(), integrator.get_input_port())
+        _add_integrator(builder, 1)
         for n in sizes if logged else ():
             source = builder.AddSystem(ConstantVectorSource(np.ones(n)))
             LogVectorOutput(source.get_output_port(), builder, config.simulation.publish_period)
@@ -654,20 +672,15 @@ def logger_cost(runner: TrialRunner, steps: int = 2000, repeats: int = 5) -> flo
     return min(r[0] for r in rounds) - min(r[1] for r in rounds)
 
 
-class _Source(LeafSystem):
-    """A state and one output whose Python calc does nothing (the callback alone: the calls a
-    real one makes, such as SetFromVector, are priced apart)."""
+class _Source(_EmptySystem):
+    """An empty system with one output whose Python calc does nothing (the callback alone: the
+    calls a real one makes, such as SetFromVector, are priced apart)."""
 
     def __init__(self, n: int):
-        super().__init__()
-        self._zero = np.zeros(n)
-        self.DeclareContinuousState(n)
+        super().__init__(n)
         self.DeclareVectorOutputPort(
             "y", n, lambda context, out: None, prerequisites_of_calc={self.xc_ticket()}
         )
-
-    def DoCalcTimeDerivatives(self, context, derivatives):
-        derivatives.get_mutable_vector().SetFromVector(self._zero)
 
 
 class _Reader(_EmptySystem):
@@ -831,12 +844,9 @@ def kernel_arithmetic(runner: TrialRunner, repetitions: int) -> dict[str, tuple[
     q = team.controller_model(x, r, v, x[:n], controller._params, controller._gains)[0]
     control = (team._tree, x, r, v, q + 1e-4, controller._params, kp, kv, kf,
                team._dependent, team._independent, team._tolerance, team._iterations)  # fmt: skip
-    s = runner.config.simulation
-    steps = round(s.trial_duration / s.step)
     # the residual output: once per step (the evaluations of the last trial)
-    steps_per_evaluation = (
-        steps / runner.simulator.get_integrator().get_num_derivative_evaluations()
-    )
+    evaluations = runner.simulator.get_integrator().get_num_derivative_evaluations()
+    steps_per_evaluation = _steps_per_trial(runner.config) / evaluations
     calls = {
         "controller: Newton + eq. 3 + eq. 6": (spatial._controller_model, control, 1.0),
         "plant: M, h, J, Jdot v + KKT": (
@@ -890,13 +900,7 @@ def call_overhead(runner: TrialRunner, repetitions: int) -> tuple[float, float, 
     loop(1, arguments)
     alone = _best_per_call(lambda _: loop(repetitions, arguments), 1, rounds=20) / repetitions
     hot = _best_per_call(lambda _: kernel(*arguments), repetitions)
-    context = plant.CreateDefaultContext()
-    context.SetTimeStateAndParametersFrom(plant.GetMyContextFromRoot(runner.context))
-    for port in ("tau", "force_gain"):
-        plant.GetInputPort(port).FixValue(
-            context,
-            np.array(plant.GetInputPort(port).Eval(plant.GetMyContextFromRoot(runner.context))),
-        )
+    context, _ = _standalone_context(runner, plant)
     x0 = context.get_continuous_state_vector().CopyToVector()
     states = (x0, x0 * (1.0 + 1e-12))
     spent = []
@@ -918,8 +922,7 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
     trial of this design (the floor plus the kernels' arithmetic alone) on this machine."""
     runner = TrialRunner(config)
     runner.run_trial(1)
-    s = config.simulation
-    steps = round(s.trial_duration / s.step)
+    steps = _steps_per_trial(config)
     # the fastest of the trials, here and in every part: what the machine gives without
     # interference (a shared host slows some stretches of a run down by 2x)
     floor = framework_floor(config, max(trials, 3), statistic=np.min)
@@ -948,17 +951,15 @@ def design_floor(config, name: str, trials: int, repetitions: int) -> None:
         f"systems, {integrator['one LeafSystem alone']:.1f} in one LeafSystem alone (no "
         "Diagram)"
     )
+    callbacks, evals, others = dispatch_counted or (0.0, 0.0, 0.0)
+    dispatch = callbacks * callback + evals * per_eval
     if dispatch_counted is None:
         print(
             "      Drake's dispatch and the other pydrake calls: not counted on this Python "
             "(its profiler does not see pydrake's functions); a Python callback costs "
             f"{callback:.2f} µs, an Eval {per_eval:.2f}, an accessor about {accessor:.2f}"
         )
-        callbacks = evals = others = 0.0
     else:
-        callbacks, evals, others = dispatch_counted
-    dispatch = callbacks * callback + evals * per_eval
-    if dispatch_counted is not None:
         print(
             f"      Drake's dispatch: {callbacks:.1f} Python callbacks and {evals:.1f} Evals per "
             f"derivative evaluation, at {callback:.2f} and {per_eval:.2f} µs each: "

@@ -18,9 +18,8 @@ kind): on the 2-core machine 73 s wall against 110 s in one process (the spatial
 one process, the planar kinds in the other). Their saves into the cache take turns
 (kernel_cache's lock): two processes that compile a shared kernel save its entry twice, and
 two overloads of one kernel keep a data file each. A warm-up in one process afterwards loads
-every kernel and compiles none. The cache itself is
-numba's: kernel_cache stamps every entry with the digest of the kernel modules, so an edit
-recompiles.
+every kernel and compiles none. The cache itself is numba's: kernel_cache stamps every entry
+with the digest of the kernel modules, so an edit recompiles.
 """
 
 from __future__ import annotations
