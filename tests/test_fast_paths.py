@@ -14,7 +14,7 @@ from mm_drake.paper import appendix_g, dynamics, kinematics
 from mm_drake.paper.table_i import TABLE_I_ESTIMATED, TABLE_I_TRUE
 from mm_drake.systems.compensator import NeuralCompensator
 from mm_drake.systems.cooperative import CooperativeController, CooperativePlant
-from mm_drake.systems.reference import make_reference
+from mm_drake.systems.reference import ReferenceParameters, make_reference, set_task
 from mm_drake.teams.planar import PAPER_TEAM
 
 import oracle
@@ -260,7 +260,10 @@ def fix_inputs(system, context, values):
 
 
 def test_reference_outputs(rng):
-    reference = make_reference(INITIAL_Q2, FINAL_Q2, [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0)
+    task = ReferenceParameters.of_task(
+        INITIAL_Q2, [FINAL_Q2], [0.0], [0.0, 1.0, -2.0], [5.0, 0.0, 0.5], 5.0
+    )
+    reference = make_reference(task)
     context = reference.CreateDefaultContext()
     for t in np.r_[0.0, rng.uniform(0, 3, 30)]:
         context.SetTime(t)
@@ -270,6 +273,45 @@ def test_reference_outputs(rng):
             reference.GetOutputPort("reference").Eval(context),
             np.r_[y, ydot, yddot, lam],
             rtol=1e-14,
+        )
+
+
+def _via_path(t, start, poses, starts, alpha):
+    """A slower, readable form of a path through via-points: the exponential of each segment
+    (third_order_exponential from 0 to its step), shifted to its start, summed; zero before."""
+    points = [np.asarray(start, float), *(np.asarray(p, float) for p in poses)]
+    total = [np.array(points[0]), np.zeros(len(start)), np.zeros(len(start))]
+    for a, b, t_j in zip(points[:-1], points[1:], starts):
+        if t >= t_j:
+            parts = third_order_exponential(t - t_j, np.zeros(len(a)), b - a, alpha)
+            total = [x + y for x, y in zip(total, parts)]
+    return total
+
+
+def test_a_reference_through_via_points_and_a_task_set_per_trial(rng):
+    """The reference built for one task follows another once set_task gives it: q2 through two
+    via-points (three segments, at 0, 0.7 and 1.3 s), its derivatives, and lambda^d."""
+    built = ReferenceParameters.of_task(
+        INITIAL_Q2, [FINAL_Q2, FINAL_Q2, FINAL_Q2], [0.0, 0.7, 1.3], [0.0] * 3, [5.0, 0, 0], 5.0
+    )
+    poses = [np.radians([80.0, 40.0]), np.radians([75.0, 50.0]), np.radians([72.0, 58.0])]
+    starts = [0.0, 0.7, 1.3]
+    task = ReferenceParameters.of_task(INITIAL_Q2, poses, starts, [0.0] * 3, [7.0, 1, 0], 4.0)
+    reference = make_reference(built)
+    context = reference.CreateDefaultContext()
+    set_task(reference, context, built, task)
+    port = reference.GetOutputPort("reference")
+    for t in np.r_[0.0, 0.7, 1.3, rng.uniform(0, 3, 30)]:
+        context.SetTime(t)
+        y, ydot, yddot = _via_path(t, INITIAL_Q2, poses, starts, 4.0)
+        lam = third_order_exponential(t, [0.0] * 3, [7.0, 1.0, 0.0], 4.0)[0]
+        np.testing.assert_allclose(port.Eval(context), np.r_[y, ydot, yddot, lam], 1e-12, 1e-13)
+    with pytest.raises(ValueError, match="another segment count"):
+        set_task(
+            reference,
+            context,
+            built,
+            ReferenceParameters.of_task(INITIAL_Q2, [FINAL_Q2], [0.0], [0.0] * 3, [5.0, 0, 0], 5.0),
         )
 
 

@@ -86,6 +86,7 @@ def test_the_runners_public_attributes_are_documented():
             "controller",
             "compensator",
             "initial_pose",
+            "plan",
         ]
     )
     page = PAGE.read_text()

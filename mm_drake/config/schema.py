@@ -210,6 +210,118 @@ class TrajectoryConfig(_Section):
 
 
 @dc.dataclass
+class TasksConfig(_Section):
+    """The task of each trial (mm_drake.config.tasks): fixed, the trajectory section's task in
+    every trial (the paper); or family, a task drawn per trial by seed around it: the goal,
+    via-points (pick, carry, place), the speed, the squeeze force and the payload. The last
+    `held_out` trials run tasks held out of training, with learning frozen."""
+
+    kind: str = setting(
+        "fixed",
+        choices=("fixed", "family"),
+        doc="fixed: every trial runs the trajectory section's task; family: each trial's task "
+        "is drawn (reproducibly, by tasks.seed) from the ranges below",
+    )
+    seed: int = setting(0, low=0, high=2**31 - 1, doc="seed of the task draws")
+    train_tasks: int = setting(
+        0,
+        unit="tasks",
+        low=0,
+        high=100000,
+        doc="family: how many training tasks are drawn and run in turn (trial p runs task "
+        "((p - 1) mod N) + 1); 0: a new task every training trial",
+    )
+    held_out: int = setting(
+        0,
+        unit="trials",
+        low=0,
+        high=100000,
+        doc="family: the last held_out trials run tasks drawn apart from the training tasks, "
+        "with learning frozen (the compensator's state fixed at the end of training)",
+    )
+    goal_offset_deg: list[float] = setting(
+        [0.0, 0.0],
+        unit="deg",
+        low=-360,
+        high=360,
+        size=2,
+        doc="[low, high]: each independent joint's goal is trajectory.q2_final_deg (or a pose "
+        "of goals_deg) plus an offset drawn uniformly from this range",
+    )
+    goals_deg: list[float] = setting(
+        [],
+        unit="deg",
+        low=-360,
+        high=360,
+        doc="a list of goal poses, k values each (k independent joints), laid end to end; "
+        "each task's goal is one of them, drawn uniformly; none: trajectory.q2_final_deg",
+    )
+    via_points: int = setting(
+        0,
+        low=0,
+        high=3,
+        doc="poses the path passes on its way to the goal (pick, carry, place: 1 or 2); "
+        "segment j of via_points + 1 starts at j T / (via_points + 1), T the trial's length",
+    )
+    via_offset_deg: list[float] = setting(
+        [0.0, 0.0],
+        unit="deg",
+        low=-360,
+        high=360,
+        size=2,
+        doc="[low, high]: via-point i is the point i / (via_points + 1) of the way from the "
+        "start to the goal, each joint offset by a draw from this range",
+    )
+    alpha_scale: list[float] = setting(
+        [1.0, 1.0],
+        low=0,
+        high=100,
+        low_open=True,
+        size=2,
+        doc="[low, high]: the task's speed is trajectory.alpha times a draw from this range",
+    )
+    lambda_scale: list[float] = setting(
+        [1.0, 1.0],
+        low=-100,
+        high=100,
+        size=2,
+        doc="[low, high]: the task's lambda^d as t -> infinity is trajectory.lambda_final "
+        "times a draw from this range",
+    )
+    payload_kg: list[float] = setting(
+        [0.0, 0.0],
+        unit="kg",
+        low=0,
+        high=100,
+        size=2,
+        doc="[low, high]: a point mass at the held object drawn from this range (added to "
+        "the scenario's payload)",
+    )
+    held_out_widen: float = setting(
+        1.0,
+        low=1,
+        high=100,
+        doc="the held-out tasks' ranges are the training ranges widened about their centres "
+        "by this factor (1: the same family)",
+    )
+    singular_margin: float = setting(
+        0.5,
+        low=0,
+        high=10,
+        doc="a draw is refused where its path comes closer to a singular pose than this "
+        "times the trajectory section's task does (the smallest singular value of the "
+        "dependent joints' block J1 of the constraint Jacobian along the path)",
+    )
+    attempts: int = setting(
+        50,
+        low=1,
+        high=10000,
+        doc="draws tried per task before the task is refused as infeasible (unreachable, "
+        "singular, outside the joint or effort limits)",
+    )
+
+
+@dc.dataclass
 class EstimatorConfig(_Section):
     """The acceleration estimator (mm_drake.systems.estimator)."""
 
@@ -522,6 +634,7 @@ class Config(_Section):
     controller_parameters: ParameterConfig = dc.field(default_factory=_estimated)
     gains: GainConfig = dc.field(default_factory=GainConfig)
     trajectory: TrajectoryConfig = dc.field(default_factory=TrajectoryConfig)
+    tasks: TasksConfig = dc.field(default_factory=TasksConfig)
     estimator: EstimatorConfig = dc.field(default_factory=EstimatorConfig)
     force_sensor: ForceSensorConfig = dc.field(default_factory=ForceSensorConfig)
     network: NetworkConfig = dc.field(default_factory=NetworkConfig)
@@ -1069,6 +1182,15 @@ def _check_consistency(c: Config, team) -> None:
                 "the true ones)"
             )
     _check_path_reachable(c.trajectory, team)
+    if c.tasks.kind == "family":
+        from .tasks import check_tasks
+
+        check_tasks(c, team)
+    elif c.tasks != TasksConfig():
+        raise ConfigError(
+            "tasks.kind: 'fixed' runs the trajectory section's task in every trial; the other "
+            "tasks fields need tasks.kind: family"
+        )
     _check_simulator(c)
     _check_sensor_stability(c)
     n = c.network

@@ -21,14 +21,15 @@ from ..chain import network
 from ..chain.closed_chain import Gains
 from ..chain.learning_law import LearningLaw, layer_weight_scale
 from ..config.schema import Config, ConfigError, as_config
+from ..config.tasks import segment_starts, task_force, task_motion, task_plan
 from ..core.layout import reference_layout
-from ..core.trajectory import third_order_exponential
 from ..systems.adaptive import AdaptiveCompensator
 from ..systems.compensator import NeuralCompensator
 from ..systems.cooperative import CooperativeController, CooperativePlant
 from ..systems.estimator import make_acceleration_estimator
 from ..systems.faults import JointFriction
 from ..systems.ilc import IterativeLearningCompensator
+from ..systems.reference import ReferenceParameters
 from ..systems.reference import make_reference as make_reference_system
 
 # The loggers every diagram has: name -> (subsystem, output port).
@@ -42,36 +43,49 @@ LOGS = {
 }
 
 
-def make_reference(config: Config):
-    """The reference system of the config's task (mm_drake.systems.reference)."""
+def reference_parameters(config: Config, task=None) -> ReferenceParameters:
+    """The reference's task (systems.reference.ReferenceParameters) of `task` (a
+    config.tasks.TrialTask; default: trial 1's of the config's plan)."""
+    task = task_plan(config).task(1) if task is None else task
     t = config.trajectory
-    return make_reference_system(
+    return ReferenceParameters.of_task(
         np.radians(t.q2_initial_deg),
-        np.radians(t.q2_final_deg),
+        [*(np.radians(via) for via in task.via_deg), np.radians(task.goal_deg)],
+        segment_starts(config),
         t.lambda_initial,
-        t.lambda_final,
-        t.alpha,
+        task.lambda_final,
+        task.alpha,
     )
 
 
-def desired_motion(config: Config, time: float):
-    """(q2^d, q2dot^d, q2ddot^d) at `time`, arrays."""
-    t = config.trajectory
-    return third_order_exponential(
-        time, np.radians(t.q2_initial_deg), np.radians(t.q2_final_deg), t.alpha
-    )
+def make_reference(config: Config):
+    """The reference system of the config's tasks, at trial 1's (mm_drake.systems.reference)."""
+    return make_reference_system(reference_parameters(config))
 
 
-def desired_force(config: Config, time: float) -> np.ndarray:
-    """lambda^d at `time`."""
-    t = config.trajectory
-    return third_order_exponential(time, t.lambda_initial, t.lambda_final, t.alpha)[0]
+def desired_motion(config: Config, time: float, task=None):
+    """(q2^d, q2dot^d, q2ddot^d) at `time`, arrays, of `task` (default: trial 1's)."""
+    return task_motion(config, task_plan(config).task(1) if task is None else task, time)
+
+
+def desired_force(config: Config, time: float, task=None) -> np.ndarray:
+    """lambda^d at `time` of `task` (default: trial 1's)."""
+    return task_force(config, task_plan(config).task(1) if task is None else task, time)
 
 
 def input_normalization(config: Config):
-    """(centre, half range) of each network input over the desired task: q2, q2dot, q2ddot."""
+    """(centre, half range) of each network input over the desired task (over every training
+    task of a task family, never the held-out ones): q2, q2dot, q2ddot."""
     times = np.linspace(0.0, config.simulation.trial_duration, 401)
-    samples = np.array([np.concatenate(desired_motion(config, t)) for t in times])
+    plan = task_plan(config)
+    tasks = {task for task, phase in zip(plan.tasks, plan.phases) if phase != "held_out"}
+    samples = np.array(
+        [
+            np.concatenate(desired_motion(config, t, task))
+            for task in sorted(tasks, key=plan.tasks.index)
+            for t in times
+        ]
+    )
     low, high = samples.min(axis=0), samples.max(axis=0)
     half = 0.5 * (high - low)
     return 0.5 * (high + low), np.where(half > 1e-12, half, 1.0)
@@ -230,9 +244,11 @@ def initial_pose(config: Config) -> np.ndarray:
 
 
 def trial_payload(config: Config, trial: int) -> float:
-    """The payload (kg) at the held object in trial `trial` (scenario.payload_trial on)."""
+    """The payload (kg) at the held object in trial `trial`: the scenario's (from
+    scenario.payload_trial on) and the trial's task's (config.tasks)."""
     sc = config.scenario
-    return sc.payload_mass if sc.payload_trial and trial >= sc.payload_trial else 0.0
+    scenario = sc.payload_mass if sc.payload_trial and trial >= sc.payload_trial else 0.0
+    return scenario + task_plan(config).task(trial).payload
 
 
 def make_plant_and_controller(config: Config):

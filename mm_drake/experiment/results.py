@@ -9,6 +9,9 @@
   run.lock                held by the one process writing the directory (mm_drake.core.out_dir)
   weights/trial_NNNN.npy  what the compensator learned (Theta, the ILC table), end of every trial
   logs/trial_NNNN.npz     full logs of the kept trials (config.keep_logs and the last)
+  tasks.csv               a task family's plan: every trial's phase and task (tasks_csv_text)
+  transfer.csv            its held-out trials against the uncompensated loop on the same tasks
+                          (mm_drake.experiment.transfer), once every trial is finished
 
 A trial's weights and log reach the disk (synced and renamed) before its CSV row, so a row
 means the trial is complete; config.yaml is written the same way. What reads the directory
@@ -320,6 +323,7 @@ class ResultsDirectory:
             for path in leftovers(self.root):
                 refuse_links(self.root, path).unlink()
             self.save_config(config, origin or "given from Python")
+            self.save_tasks(config)
             with open_for_writing(self.root, self.csv, "wb") as handle:
                 handle.write((",".join(self.columns) + "\r\n").encode())
         except OSError as error:
@@ -328,11 +332,45 @@ class ResultsDirectory:
             ) from None
         return 0
 
+    def save_tasks(self, config: Config) -> None:
+        """tasks.csv, the task of every trial (a task family's: config.tasks.task_plan)."""
+        path = self.root / TASKS_CSV
+        if config.tasks.kind == "fixed":
+            return
+        text = tasks_csv_text(config)
+        atomic_save(path, lambda f: f.write(text.encode()), self.root)
+
+    def check_tasks(self, config: Config) -> None:
+        """On resume: the trials tasks.csv lists ran the tasks (and phases) this config draws
+        for them, to the digit; then tasks.csv is written for the config's trials (a run
+        extended with --trials lists its new trials too)."""
+        path = self.root / TASKS_CSV
+        if config.tasks.kind == "fixed":
+            return
+        if not path.is_file():
+            raise ResultsError(f"--resume: {path} is missing (the run's task family's plan)")
+        written, drawn = path.read_text().splitlines(), tasks_csv_text(config).splitlines()
+        for line, (a, b) in enumerate(zip(written, drawn), start=1):
+            if a != b:
+                raise ResultsError(
+                    f"--resume: {path} line {line}: not the task and phase this config draws "
+                    "for that trial (the file edited, another version's draw, or another "
+                    "--trials that moves the held-out trials); resume into a new --out"
+                )
+        self.save_tasks(config)
+
     def refuse_links(self) -> None:
         """Before anything is run or written: no link where a run writes (ResultsError)."""
         if not self.root.is_dir():
             return
-        for name in ("config.yaml", "trials.csv", provenance.COPY_NAME, "weights", "logs"):
+        for name in (
+            "config.yaml",
+            "trials.csv",
+            TASKS_CSV,
+            provenance.COPY_NAME,
+            "weights",
+            "logs",
+        ):
             refuse_links(self.root, self.root / name)
         for folder in ("weights", "logs"):
             refuse_links_in(self.root, self.root / folder)
@@ -363,6 +401,7 @@ class ResultsDirectory:
             repair_trials_csv(self.csv, self.columns, self.root)
         except ResultsError as error:
             raise ResultsError(f"--resume: {error}; resume into a new --out") from None
+        self.check_tasks(config)
         rows = read_trials_csv(self.csv)
         done = rows[-1]["trial"] if rows else 0
         if done > config.trials:
@@ -436,9 +475,52 @@ class ResultsDirectory:
             raise
 
 
+TASKS_CSV = "tasks.csv"
+
+
+def tasks_csv_text(config: Config) -> str:
+    """tasks.csv of a task family: one row per trial (config.tasks.TaskPlan.rows), numbers in
+    full (repr)."""
+    from ..config.tasks import task_plan
+
+    rows = task_plan(config).rows()
+    lines = [",".join(rows[0])]
+    for row in rows:
+        lines.append(",".join(v if isinstance(v, str) else repr(v) for v in row.values()))
+    return "\r\n".join(lines) + "\r\n"
+
+
+def read_tasks_csv(root) -> list[dict] | None:
+    """tasks.csv of a results directory as rows (numbers as floats, trial and task as ints),
+    None where the run had a fixed task; ResultsError when it is not as written."""
+    path = pathlib.Path(root) / TASKS_CSV
+    if not path.is_file():
+        return None
+    rows = []
+    with open(path, newline="") as handle:
+        for number, row in enumerate(csv.DictReader(handle), start=2):
+            try:
+                rows.append(
+                    {
+                        k: (v if k == "phase" else int(v) if k in ("trial", "task") else float(v))
+                        for k, v in row.items()
+                    }
+                )
+            except (TypeError, ValueError):
+                raise ResultsError(f"{path} line {number}: not a row of numbers") from None
+            if rows[-1]["phase"] not in ("train", "held_out"):
+                raise ResultsError(
+                    f"{path} line {number}: phase must be train or held_out, "
+                    f"got {rows[-1]['phase']!r}"
+                )
+    return rows
+
+
 # What a run writes, as globs in a results directory: a fresh run clears these (`leftovers`).
 OWNED = (
     "claims.md",
+    TASKS_CSV,
+    "transfer.csv",  # mm_drake.experiment.transfer
     "*.partial",
     "weights/trial_*.npy",
     "weights/*.partial",

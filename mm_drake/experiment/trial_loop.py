@@ -14,8 +14,9 @@ import numpy as np
 
 from ..config.schema import Config, as_config
 from ..systems.custom import with_compensator
-from .results import ResultsDirectory, ResultsError, atomic_save, writer
+from .results import ResultsDirectory, ResultsError, atomic_save, read_trials_csv, writer
 from .sensitivity import probe_preconditioner
+from .transfer import write_transfer
 from .trial_runner import TrialDiverged, TrialRunner
 
 __all__ = ["TrialDiverged", "diverged_log_path", "run_trials"]
@@ -63,7 +64,10 @@ def run_trials(
                 )
             results.check_weights(done, theta)
             runner.set_weights(theta)
-        return _trials(config, runner, results, done, progress, keep_last, on_log)
+        rows = _trials(config, runner, results, done, progress, keep_last, on_log)
+        if config.tasks.held_out:  # every trial is on disk: the held-out tasks' reference
+            write_transfer(out_dir, config, read_trials_csv(results.csv))
+        return rows
 
 
 def _trials(config, runner, results, done, progress, keep_last, on_log) -> list[dict]:

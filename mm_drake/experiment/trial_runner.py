@@ -15,12 +15,21 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.framework import EventStatus
 
 from ..config.schema import Config, as_config
+from ..config.tasks import task_plan
 from ..core.layout import reference_layout
 from ..core.metrics import trial_metrics
 from ..systems import faults
 from ..systems.custom import learned_state, set_learned_state, with_compensator
+from ..systems.reference import set_task
 from ..teams.planar import Team
-from .diagram import build_diagram, initial_pose, make_simulator, plant_parameters, trial_payload
+from .diagram import (
+    build_diagram,
+    initial_pose,
+    make_simulator,
+    plant_parameters,
+    reference_parameters,
+    trial_payload,
+)
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
 LOGGERS = {
@@ -125,10 +134,18 @@ class TrialRunner:
       ``compensator``: the system in the compensator's place, None without one.
     - ``initial_pose``: q (rad) where each trial starts, at rest (mm_drake.experiment.diagram
       .initial_pose: q2^d(0) plus scenario.initial_offset_deg, closed).
+    - ``plan``: the task of every trial (mm_drake.config.tasks.TaskPlan): the trajectory
+      section's in each (tasks.kind fixed), or a task family's draws, the last tasks.held_out
+      of them held out with learning frozen.
 
     `run_trial(p)` resets time, the plant, the estimator and the force sensor, applies trial
-    p's scenario (friction, payload, noise draws), runs config.simulation.trial_duration and
-    returns the TrialLog; `collect()` the logs of the last trial; `weights()` /
+    p's scenario (friction, payload, noise draws) and its task (the reference's path and force,
+    the task's payload), runs config.simulation.trial_duration and returns the TrialLog. In a
+    held-out trial the learning is frozen: the compensator starts from its state at the end of
+    training, its `set_learning(context, False)` is called where it has one (the networks:
+    their weights' rate is 0), `end_trial` is not called (ILC's table stays) and its state is
+    set back to that at the end of the trial (whatever a custom law changed within it).
+    `collect()` the logs of the last trial; `weights()` /
     `set_weights(theta)` what the compensator has learned."""
 
     def __init__(
@@ -158,6 +175,11 @@ class TrialRunner:
         if initial_weights is not None:
             self.set_weights(initial_weights)
         self.initial_pose = initial_pose(config)
+        self.plan = task_plan(config)
+        self._family = config.tasks.kind == "family"
+        self._reference = self.diagram.GetSubsystemByName("reference")
+        self._default_task = reference_parameters(config)
+        self._frozen = None  # the compensator's state at the end of training
         self._trial = 0
         self._stop = None  # (time, reason) when the monitor stopped the trial
         self._residual_port = self.diagram.GetOutputPort("constraint_residual")
@@ -191,6 +213,7 @@ class TrialRunner:
     # ---- one trial
     def _reset(self) -> None:
         self._apply_scenario(max(self._trial, 1))
+        self._apply_task(max(self._trial, 1))
         self.context.SetTime(0.0)
         self.plant.SetPose(self.plant.GetMyMutableContextFromRoot(self.context), self.initial_pose)
         if hasattr(self.controller, "reset_guess"):  # Newton's warm start, trial by trial
@@ -215,7 +238,7 @@ class TrialRunner:
                 np.multiply(k, sc.friction_viscous),
                 np.multiply(k, sc.friction_coulomb),
             )
-        if sc.payload_trial:
+        if sc.payload_trial or self._family:
             self.plant.set_parameters(
                 self.plant.GetMyMutableContextFromRoot(self.context),
                 plant_parameters(self.config, payload=trial_payload(self.config, trial)),
@@ -227,6 +250,31 @@ class TrialRunner:
                     source.GetMyMutableContextFromRoot(self.context),
                     RandomGenerator(sc.noise_seed * 100003 + trial),
                 )
+
+    def _apply_task(self, trial: int) -> None:
+        """Trial `trial`'s task (config.tasks.task_plan) into the reference; the learning
+        frozen in a held-out trial, from the state it had at the end of training."""
+        plan = self.plan
+        set_task(
+            self._reference,
+            self.context,
+            self._default_task,
+            reference_parameters(self.config, plan.task(trial)),
+        )
+        held_out = plan.phase(trial) == "held_out"
+        if self.compensator is None:
+            return
+        if held_out and self._frozen is None:  # the first held-out trial: training is over
+            self._frozen = self.weights()
+        elif held_out:  # each held-out task starts from what training left
+            self.set_weights(self._frozen)
+        if hasattr(self.compensator, "set_learning"):
+            self.compensator.set_learning(self._compensator_context(), not held_out)
+
+    @property
+    def learning(self) -> bool:
+        """Whether the trial run last (or next) learns: False in a held-out trial."""
+        return self.plan.phase(max(self._trial, 1)) != "held_out"
 
     def _monitor(self, root_context):
         """Fails the simulation (EventStatus.Failed, through the Diagram) on NaN, a constraint
@@ -268,7 +316,9 @@ class TrialRunner:
             reason = " ".join(str(error).split()) or type(error).__name__
             raise TrialDiverged(trial, self.context.get_time(), reason) from None
         log = self.collect()
-        if hasattr(self.compensator, "end_trial"):  # learning between trials (ILC)
+        if self.compensator is not None and not self.learning:  # held out: nothing learned
+            self.set_weights(self._frozen)
+        elif hasattr(self.compensator, "end_trial"):  # learning between trials (ILC)
             self.compensator.end_trial(self._compensator_context(), log.times, log.delta_v)
         return log
 

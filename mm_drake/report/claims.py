@@ -27,6 +27,11 @@ are the named constants below, each with its source:
   trial by more than NOISE (relative), and at least one fall by more than NOISE; with neither,
   "fails: mu does not move". n/a with a single trial.
 - The conjecture (position and force errors fall): both last / first ratios below 1 - NOISE.
+- Transfer (a task family with held-out tasks, config.tasks.held_out): the learned compensation
+  transfers when the held-out trials' error, learning frozen, is at most TRANSFER_BOUND of the
+  uncompensated loop's on the same tasks (the geometric mean over the held-out trials of
+  sqrt(position ratio x force ratio): mm_drake.experiment.transfer, transfer.csv). Fails where
+  a held-out trial diverged or the run stopped before them; only for a run with held-out tasks.
 """
 
 from __future__ import annotations
@@ -39,11 +44,16 @@ import numpy as np
 
 from ..core.metrics import NOISE, mu_rises
 from ..experiment.results import Results, ResultsDirectory, ResultsError, load_log, load_results
+from ..experiment.transfer import read_transfer_csv, transfer_score
 
 # Proposition 1: "<<" read as at least one order of magnitude smaller (a convention: the paper
 # gives no number); below LESS the difference is at least smaller than the change itself.
 MUCH_LESS = 0.1
 LESS = 1.0
+
+# Transfer: the held-out error at most half the uncompensated loop's (a convention: the paper
+# claims no transfer; "at least halves the error on a task it did not train on").
+TRANSFER_BOUND = 0.5
 
 # What each kind of compensator learns (the CSV's weight_norm, max_weight_change): (name, entry).
 LEARNED = {
@@ -156,7 +166,31 @@ def evaluate(results_dir) -> dict:
         "position_ratio": _ratio(last["position_error"], first["position_error"]),
         "force_ratio": _ratio(last["force_error"], first["force_error"]),
         "wall_time": sum(r["wall_time"] for r in rows),
+        "held_out": config.tasks.held_out,
+        "transfer": _transfer(results_dir, config),
     }
+
+
+def _transfer(results_dir, config):
+    """(score, held-out trials measured, median distance) from transfer.csv; None without
+    held-out tasks or before transfer.csv is written."""
+    if not config.tasks.held_out:
+        return None
+    table = read_transfer_csv(results_dir)
+    if table is None:
+        return None
+    return (
+        transfer_score(table),
+        len(table),
+        float(np.median([r["distance"] for r in table])) if table else math.nan,
+    )
+
+
+def _transfer_verdict(m: dict) -> str:
+    if m["transfer"] is None:
+        return "fails"  # held-out tasks asked, not measured: the run stopped before them
+    score = m["transfer"][0]
+    return "holds" if math.isfinite(score) and score <= TRANSFER_BOUND else "fails"
 
 
 def _theorem_1(m: dict) -> str:
@@ -232,13 +266,32 @@ def verdicts(m: dict) -> list[tuple[str, str, str]]:
         f"previous mu; mu_last / mu_1 = {fmt(m['mu_ratio'])}"
     )
     conjecture = f"last / first: position {fmt(m['position_ratio'])}, force {fmt(m['force_ratio'])}"
-    return [
+    rows = [
         ("Theorem 1: all signals bounded", theorem_1, _theorem_1(m)),
         ("Corollary 3: weights bounded within a trial", corollary_3, _corollary_3(m)),
         ("Proposition 1: successive weight changes nearly equal", proposition_1, _proposition_1(m)),
         ("Theorem 2: mu_p strictly decreasing", theorem_2, _theorem_2(m)),
         ("Conjecture: position and force errors fall", conjecture, _conjecture(m)),
     ]
+    if m.get("held_out"):
+        if m["transfer"] is None:
+            measured = f"the {m['held_out']} held-out trials did not all finish"
+        else:
+            score, count, distance = m["transfer"]
+            measured = (
+                f"held-out error {score:.3g} of the uncompensated loop's on the same "
+                f"{count} tasks (geometric mean of sqrt(position ratio x force ratio), learning "
+                f"frozen; median distance from the training tasks {distance:.3g}); holds at "
+                f"most {TRANSFER_BOUND:g}"
+            )
+        rows.append(
+            (
+                "Transfer: the learned compensation serves held-out tasks",
+                measured,
+                _transfer_verdict(m),
+            )
+        )
+    return rows
 
 
 def report(results_dir) -> str:
@@ -271,8 +324,8 @@ def claims_table(results_dirs) -> str:
     names = [pathlib.Path(d).name for d in results_dirs]
     lines = ["| claim | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     rows = [verdicts(m) for m in measured]
-    for index, (claim, _, _) in enumerate(rows[0]):
-        cells = [f"**{r[index][2]}**: {r[index][1]}" for r in rows]
+    for index, (claim, _, _) in enumerate(max(rows, key=len)):
+        cells = [f"**{r[index][2]}**: {r[index][1]}" if index < len(r) else "n/a" for r in rows]
         lines.append(f"| {claim} | " + " | ".join(cells) + " |")
     for p in (1, 2, 5, 10, 50, 100, 250):
         if not any(p in m["mu"] for m in measured):

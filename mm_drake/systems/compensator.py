@@ -39,6 +39,8 @@ class LearningCompensator(LeafSystem):
     (v, trace)`, computed once per context in a cache entry, and `weight_rates(weights, trace,
     delta_v)`.
 
+    `set_learning(context, False)` freezes the weights (numeric parameter, 1 by default).
+
     per_trial: the weights hold still within a trial while their rate accumulates in a second
     half of the state, applied at the trial's end (`end_trial`): the setting of Theorem 2's
     proof, in which the weights change only from trial to trial. The ``weights`` port then
@@ -74,6 +76,8 @@ class LearningCompensator(LeafSystem):
             )
         else:
             state = self.DeclareContinuousState(BasicVector(weights0))
+        # 1: the weights learn; 0: frozen (a held-out trial: set_learning)
+        self._learning = self.DeclareNumericParameter(BasicVector([1.0]))
         self._forward = self.DeclareCacheEntry(
             "forward",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_forward),
@@ -134,7 +138,15 @@ class LearningCompensator(LeafSystem):
     def _calc_forward(self, context, value) -> None:
         value.set_value(self.forward_pass(self._weights(context), self.inputs(context)))
 
+    def set_learning(self, context, learning: bool) -> None:
+        """Lets the weights learn (True) or holds them still (False: their rate is 0, the
+        learning frozen, as in a held-out trial of a task family)."""
+        context.get_mutable_numeric_parameter(self._learning).SetAtIndex(0, float(learning))
+
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        if not context.get_numeric_parameter(self._learning).GetAtIndex(0):
+            derivatives.get_mutable_vector().SetFromVector(np.zeros(derivatives.size()))
+            return
         rates = self.learning_rates(
             context,
             self._weights(context),
