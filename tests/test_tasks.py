@@ -62,7 +62,7 @@ def test_every_accepted_task_keeps_the_nominal_model_definite_and_some_draws_are
     plan = task_plan(family("tasks.goal_offset_deg=[-12, 12]", trials=30, held_out=5))
     rejected = dict(plan.rejected)
     assert list(rejected) == list(REJECTIONS)
-    assert rejected["nominal_indefinite"] > 0
+    assert rejected["nominal_singular"] > 0
     assert len(plan.tasks) == 30
 
 

@@ -309,8 +309,10 @@ class TasksConfig(_Section):
         low=0,
         high=10,
         doc="a draw is refused where its path comes closer to a singular pose than this "
-        "times the trajectory section's task does (the smallest singular value of the "
-        "dependent joints' block J1 of the constraint Jacobian along the path)",
+        "times the trajectory section's task does: of the chain (the smallest singular value "
+        "of the dependent joints' block J1 of the constraint Jacobian) or of the controller's "
+        "model (the least |eigenvalue| of eq. 3's M~, which eq. 7 inverts; its number of "
+        "negative eigenvalues must not change along the path)",
     )
     attempts: int = setting(
         50,

@@ -15,11 +15,12 @@ A draw is refused when its path leaves the closed chain's reach, passes near a s
 outside a joint limit (the team's `check_path`, 101 poses over the trial and the goal), comes
 closer to a singular pose than tasks.singular_margin times the trajectory section's own task
 does (the smallest singular value of the dependent joints' block J1 of the constraint Jacobian:
-the closed loop fails well before the chain's own singularity), where the reduced inertia of
-the controller's model (the independent joints' block of eq. 3's M~, on the nominal
-parameters) comes below tasks.singular_margin times its least along the trajectory section's
-task (the paper's estimated parameters are not a physical set: away from its path the
-controller's model turns indefinite and the loop unstable, whatever compensates), or when
+the closed loop fails well before the chain's own singularity), where the controller's model
+M~ (eq. 3 on the parameters the controller believes, n x n) changes its number of negative
+eigenvalues or has one smaller in magnitude than tasks.singular_margin times its least along
+the trajectory section's task (the paper's estimated parameters are not a physical set: its M~ is indefinite, and where
+a path takes it through a singular pose eq. 7's Delta_v = M~^-1 [...] is unbounded there; the
+networks learn from Delta_v), or when
 the torque that holds the chain at a pose of the path with its lambda^d and payload exceeds an
 effort limit of the team's model files (mm_drake.teams.limits; the acceleration's share is left
 out); each refusal is counted by its reason, and the draw is tried again (tasks.attempts times).
@@ -37,7 +38,7 @@ from ..core.trajectory import segment_profile
 
 PHASES = ("fixed", "train", "held_out")
 # The reasons a draw is refused, in the order they are reported.
-REJECTIONS = ("unreachable", "singular", "nominal_indefinite", "joint_limits", "effort_limits")
+REJECTIONS = ("unreachable", "singular", "nominal_singular", "joint_limits", "effort_limits")
 PATH_SAMPLES = 101
 _PLANS: dict = {}
 
@@ -295,14 +296,22 @@ def _infeasible(config, team, limits, task: TrialTask):
         )
     model = _controller_team(config, team)
     params = _controller_parameters(config, model)
-    least = min(_reduced_inertia(model, q, params) for q in poses)
-    floor = config.tasks.singular_margin * _fixed_inertia(config, team)
-    if least < floor:
-        return "nominal_indefinite", (
-            f"along the path the controller's model has a reduced inertia (the independent "
-            f"joints' block of T^T M T) of smallest eigenvalue {least:.3g}, below "
-            f"tasks.singular_margin {config.tasks.singular_margin:g} x the trajectory "
-            f"section's own task's, {floor:.3g}"
+    spectra = np.array([_model_eigenvalues(model, q, params) for q in poses])
+    signs = (spectra < 0).sum(axis=1)
+    least = float(np.abs(spectra).min())
+    floor = config.tasks.singular_margin * _fixed_least(config, team)
+    if (signs != signs[0]).any() or least < floor:
+        return "nominal_singular", (
+            "along the path the controller's model M~ (eq. 3, the parameters the controller "
+            "believes) "
+            + (
+                "changes its number of negative eigenvalues: it passes a singular pose, where "
+                "eq. 7's Delta_v = M~^-1 [...] is unbounded"
+                if (signs != signs[0]).any()
+                else f"has an eigenvalue of magnitude {least:.3g}, below "
+                f"tasks.singular_margin {config.tasks.singular_margin:g} x the trajectory "
+                f"section's own task's least, {floor:.3g}"
+            )
         )
     if limits is None:
         return None, ""
@@ -343,21 +352,22 @@ def _controller_parameters(config, model):
     return model.parameters() if config.controller_model == "exact" else model.nominal_parameters
 
 
-def _reduced_inertia(model, q, params) -> float:
-    """The smallest eigenvalue of the reduced inertia at q (eq. 3's M~, its independent block)."""
-    m = model.sizes.constraints
-    M = model.manifold_model(q, np.zeros(model.sizes.independent), params)[0][m:, m:]
-    return float(np.linalg.eigvalsh(0.5 * (M + M.T)).min())
+def _model_eigenvalues(model, q, params) -> np.ndarray:
+    """The eigenvalues of eq. 3's M~ (n x n, x order; symmetric) of `params` at q."""
+    M = model.manifold_model(q, np.zeros(model.sizes.independent), params)[0]
+    return np.linalg.eigvalsh(0.5 * (M + M.T))
 
 
-def _fixed_inertia(config, team) -> float:
-    """The least reduced inertia of the controller's model along the trajectory section's task."""
+def _fixed_least(config, team) -> float:
+    """The least |eigenvalue| of the controller's M~ along the trajectory section's task."""
     model = _controller_team(config, team)
     params = _controller_parameters(config, model)
     task = fixed_task(config)
     times = np.linspace(0.0, config.simulation.trial_duration, PATH_SAMPLES)
     path = [task_motion(config, task, time)[0] for time in times]
-    return min(_reduced_inertia(model, q, params) for q in team.poses_along(path))
+    return min(
+        float(np.abs(_model_eigenvalues(model, q, params)).min()) for q in team.poses_along(path)
+    )
 
 
 def _effort_limits(team):

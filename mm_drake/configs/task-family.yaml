@@ -10,9 +10,9 @@ tasks:
   kind: family
   seed: 0
   held_out: 10
-  goal_offset_deg: [-8.0, 8.0]
+  goal_offset_deg: [0.0, 8.0]
   via_points: 1
-  via_offset_deg: [-4.0, 4.0]
+  via_offset_deg: [0.0, 4.0]
   alpha_scale: [0.8, 1.25]
   lambda_scale: [0.5, 1.5]
   payload_kg: [0.0, 0.5]
