@@ -18,9 +18,9 @@ does (the smallest singular value of the dependent joints' block J1 of the const
 the closed loop fails well before the chain's own singularity), where the controller's model
 M~ (eq. 3 on the parameters the controller believes, n x n) changes its number of negative
 eigenvalues or has one smaller in magnitude than tasks.singular_margin times its least along
-the trajectory section's task (the paper's estimated parameters are not a physical set: its M~ is indefinite, and where
-a path takes it through a singular pose eq. 7's Delta_v = M~^-1 [...] is unbounded there; the
-networks learn from Delta_v), or when
+the trajectory section's task (the paper's estimated parameters are not a physical set: its M~
+is indefinite, and where a path takes it through a singular pose eq. 7's Delta_v = M~^-1 [...]
+is unbounded there; the networks learn from Delta_v), or when
 the torque that holds the chain at a pose of the path with its lambda^d and payload exceeds an
 effort limit of the team's model files (mm_drake.teams.limits; the acceleration's share is left
 out); each refusal is counted by its reason, and the draw is tried again (tasks.attempts times).
