@@ -1188,7 +1188,7 @@ def _check_consistency(c: Config, team) -> None:
         from .tasks import check_tasks
 
         check_tasks(c, team)
-    elif c.tasks != TasksConfig():
+    elif dc.replace(c.tasks, seed=0) != TasksConfig():  # the seed may be set (--seed sets it)
         raise ConfigError(
             "tasks.kind: 'fixed' runs the trajectory section's task in every trial; the other "
             "tasks fields need tasks.kind: family"

@@ -30,4 +30,4 @@ EXIT_CODES = f"""exit codes:
        on disk (at once on a second signal); continue with --resume"""
 
 # What --seed sets: every random part of a run.
-SEEDS = ("network.seed", "baseline.adaptive_seed", "scenario.noise_seed")
+SEEDS = ("network.seed", "baseline.adaptive_seed", "scenario.noise_seed", "tasks.seed")

@@ -52,6 +52,9 @@ PROJECT_LAWS = {
 # What a run is measured by (mm_drake.studies.bench): the columns of every cell
 MEASURES = ("mu_ratio", "rises", "position_ratio", "force_ratio", "peak_torque", "wall_per_trial")
 SUITE_KEYS = ("suite", "teams", "scenarios", "seeds")
+OPTIONAL_SUITE_KEYS = ("transfer",)
+TRANSFER_KEYS = ("name", "trials", "held_out", "set")
+TRANSFER = "transfer"  # the scenario name of the transfer runs
 TEAM_KEYS = ("name", "config", "trials", "set")
 SCENARIO_KEYS = ("name", "scenario", "set")
 
@@ -72,6 +75,18 @@ class Scenario:
 
 
 @dc.dataclass(frozen=True)
+class TransferTeam:
+    """A team of the suite trained on a task family and tested on held-out tasks: `trials`
+    trials, the last `held_out` of them held out with learning frozen, the family's settings
+    (tasks.*) in `overrides`; on the ideal plant, the task draws seeded by the suite's seed."""
+
+    name: str
+    trials: int
+    held_out: int
+    overrides: tuple
+
+
+@dc.dataclass(frozen=True)
 class Suite:
     name: str  # quick, standard, full (the file's stem)
     version: str  # e.g. quick-1
@@ -79,6 +94,7 @@ class Suite:
     scenarios: tuple
     seeds: tuple
     digest: str  # sha256 of the suite file
+    transfer: tuple = ()  # TransferTeam: the transfer column (none before quick-2, standard-3)
 
 
 @dc.dataclass(frozen=True)
@@ -102,8 +118,15 @@ def load_suite(name: str) -> Suite:
     path = SUITE_DIR / f"{name}.yaml"
     spec = read_yaml_file(path, "suite")
     where = f"suite {name}"
-    if not isinstance(spec, dict) or set(spec) != set(SUITE_KEYS):
-        raise ConfigError(f"{where}: must be a mapping with the keys {', '.join(SUITE_KEYS)}")
+    if (
+        not isinstance(spec, dict)
+        or not set(SUITE_KEYS) <= set(spec)
+        or not set(spec) <= set(SUITE_KEYS + OPTIONAL_SUITE_KEYS)
+    ):
+        raise ConfigError(
+            f"{where}: must be a mapping with the keys {', '.join(SUITE_KEYS)} (and, from "
+            "quick-2 and standard-3, transfer)"
+        )
     version = spec["suite"]
     if not isinstance(version, str) or not version.startswith(f"{name}-"):
         raise ConfigError(f"{where}.suite: must be '{name}-N', got {version!r}")
@@ -132,6 +155,25 @@ def load_suite(name: str) -> Suite:
         raise ConfigError(f"{where}.seeds: must be a list of whole numbers, got {seeds!r}")
     for item in [t.name for t in teams] + [s.name for s in scenarios]:
         check_name(item, where)
+    if TRANSFER in [s.name for s in scenarios]:
+        raise ConfigError(f"{where}.scenarios: {TRANSFER!r} names the transfer runs")
+    transfer = []
+    for index, entry in enumerate(spec.get("transfer") or []):
+        at = f"{where}.transfer[{index}]"
+        if not isinstance(entry, dict) or not {"name", "trials", "held_out"} <= set(entry):
+            raise ConfigError(f"{at}: needs name, trials and held_out, got {entry!r}")
+        _known(entry, TRANSFER_KEYS, at)
+        if entry["name"] not in [t.name for t in teams]:
+            raise ConfigError(
+                f"{at}.name: {entry['name']!r} is not a team of the suite "
+                f"({', '.join(t.name for t in teams)})"
+            )
+        for key in ("trials", "held_out"):
+            if not isinstance(entry[key], int) or isinstance(entry[key], bool) or entry[key] < 1:
+                raise ConfigError(f"{at}.{key}: must be a whole number >= 1, got {entry[key]!r}")
+        transfer.append(
+            TransferTeam(entry["name"], entry["trials"], entry["held_out"], _set(entry, at))
+        )
     return Suite(
         name,
         version,
@@ -139,6 +181,7 @@ def load_suite(name: str) -> Suite:
         tuple(scenarios),
         tuple(seeds),
         hashlib.sha256(path.read_bytes()).hexdigest(),
+        tuple(transfer),
     )
 
 
@@ -345,6 +388,43 @@ def suite_tasks(suite: Suite, laws) -> list[Task]:
                             (("network.seed", seed),),
                         )
                     )
+    return tasks + transfer_tasks(suite, laws)
+
+
+def transfer_tasks(suite: Suite, laws) -> list[Task]:
+    """The transfer runs: per transfer team, law and seed, LAW@TEAM@transfer__seed=S: the
+    team's config with the law's settings, the task family, its trials and held-out trials and
+    every seed (the task draws' too) on the ideal plant."""
+    teams = {team.name: team for team in suite.teams}
+    tasks = []
+    for entry in suite.transfer:
+        team = teams[entry.name]
+        try:
+            sizes = load_config(team.config, list(team.overrides)).team().sizes
+        except ConfigError as error:
+            raise ConfigError(f"suite {suite.version} team {team.name}: {error}") from None
+        for law in laws:
+            settings = fit_settings(law, team, sizes)
+            for seed in suite.seeds:
+                overrides = (
+                    *team.overrides,
+                    *settings,
+                    "tasks.kind=family",
+                    *entry.overrides,
+                    f"tasks.held_out={entry.held_out}",
+                    f"trials={entry.trials}",
+                    *(f"{key}={seed}" for key in SEEDS),
+                )
+                tasks.append(
+                    Task(
+                        task_name(law.name, team.name, TRANSFER, seed),
+                        law.name,
+                        f"{team.name}@{TRANSFER}",
+                        team.config,
+                        overrides,
+                        (("network.seed", seed),),
+                    )
+                )
     return tasks
 
 

@@ -86,15 +86,19 @@ def markdown(data: dict, command: str = "") -> str:
         + (f" Command: `{command}`." if command else ""),
         "",
         f"Score: {data['score_formula']}.",
+        *(["", f"Transfer: {data['transfer_formula']}."] if "transfer_cells" in data else []),
         "",
-        "| rank | law | score | runs | note | what it is |",
-        "|---|---|---|---|---|---|",
+        "| rank | law | score | "
+        + ("transfer | " if "transfer_cells" in data else "")
+        + "runs | note | what it is |",
+        "|---|---|---|" + ("---|" if "transfer_cells" in data else "") + "---|---|---|",
     ]
     about = {law["name"]: law for law in data["laws"]}
     for rank, name, entry in ranking(data):
         lines.append(
-            f"| {rank or '-'} | {name} | {number(entry['score'])} | {entry['runs']} | "
-            f"{_status(entry)} | {about[name]['about']} |"
+            f"| {rank or '-'} | {name} | {number(entry['score'])} | "
+            + (f"{_transfer_text(entry)} | " if "transfer_cells" in data else "")
+            + f"{entry['runs']} | {_status(entry)} | {about[name]['about']} |"
         )
     lines += [
         "",
@@ -119,11 +123,55 @@ def markdown(data: dict, command: str = "") -> str:
             + " | ".join(spread_text(cell[m]) for m in MEASURES)
             + f" | {diverged or '-'} |"
         )
+    lines += transfer_lines(data, order)
     lines += [
         "",
         "Config digests (sha256 of each run's resolved config) and every run's trials: bench.json.",
     ]
     return "\n".join(lines) + "\n"
+
+
+def _transfer_text(entry: dict) -> str:
+    """A law's transfer score, with its divergences; '-' before quick-2 / standard-3."""
+    transfer = entry.get("transfer")
+    if not transfer:
+        return "-"
+    if not transfer["ranked"]:
+        return f"- ({transfer['unfinished'] + transfer['unmeasured']} runs unmeasured)"
+    note = (
+        f" ({transfer['diverged']} of {transfer['runs']} diverged)" if transfer["diverged"] else ""
+    )
+    return number(transfer["score"]) + note
+
+
+def transfer_lines(data: dict, order: dict) -> list[str]:
+    """The transfer cells: per team and law, the runs' transfer ratio (median [min, max] over
+    the seeds), the held-out tasks' median distance from training, the divergences."""
+    if "transfer_cells" not in data:
+        return []
+    lines = [
+        "",
+        "Transfer (per team: "
+        + ", ".join(
+            f"{t['team']} {t['trials']} trials, the last {t['held_out']} held out"
+            for t in data["transfer"]
+        )
+        + "; ideal plant): the held-out error over the uncompensated loop's on the same tasks.",
+        "",
+        "| team | law | transfer ratio | held-out distance | diverged |",
+        "|---|---|---|---|---|",
+    ]
+    for cell in sorted(data["transfer_cells"], key=lambda c: (c["team"], order[c["law"]])):
+        distances = [r.get("distance") for r in cell["runs"] if r.get("distance") is not None]
+        distance = number(sorted(distances)[len(distances) // 2]) if distances else "-"
+        diverged = "; ".join(
+            f"seed {d['seed']} trial {d['trial']}: {d['reason']}" for d in cell["divergences"]
+        )
+        lines.append(
+            f"| {cell['team']} | {cell['law']} | {spread_text(cell['transfer_ratio'])} | "
+            f"{distance} | {diverged or '-'} |"
+        )
+    return lines
 
 
 def mu_figure(data: dict, team: str, scenario: str) -> str:
@@ -181,17 +229,36 @@ def html_page(data: dict, command: str = "") -> str:
         f"<p>mm_drake {esc(data['package_version'])}, {esc(data['created'])}. "
         + (f"Command: <code>{esc(command)}</code>. " if command else "")
         + f"Score: {esc(data['score_formula'])}.</p>",
-        "<table><tr><th>rank</th><th>law</th><th>score</th><th>runs</th><th>note</th>"
-        "<th>what it is</th></tr>",
+        *(
+            [f"<p>Transfer: {esc(data['transfer_formula'])}.</p>"]
+            if "transfer_cells" in data
+            else []
+        ),
+        "<table><tr><th>rank</th><th>law</th><th>score</th>"
+        + ("<th>transfer</th>" if "transfer_cells" in data else "")
+        + "<th>runs</th><th>note</th><th>what it is</th></tr>",
     ]
     about = {law["name"]: law for law in data["laws"]}
     for rank, name, entry in ranking(data):
         parts.append(
             f"<tr><td>{rank or '-'}</td><td>{esc(name)}</td><td>{number(entry['score'])}</td>"
-            f"<td>{entry['runs']}</td><td>{esc(_status(entry))}</td>"
+            + (f"<td>{esc(_transfer_text(entry))}</td>" if "transfer_cells" in data else "")
+            + f"<td>{entry['runs']}</td><td>{esc(_status(entry))}</td>"
             f"<td>{esc(about[name]['about'])}</td></tr>"
         )
     parts.append("</table>")
+    order = {name: index for index, (_, name, _) in enumerate(ranking(data))}
+    rows = transfer_lines(data, order)
+    if rows:
+        parts.append(f"<h2>Transfer</h2><p>{esc(rows[1])}</p><table>")
+        parts.append(
+            "<tr><th>team</th><th>law</th><th>transfer ratio</th><th>held-out distance</th>"
+            "<th>diverged</th></tr>"
+        )
+        for row in rows[5:]:
+            cells = [c.strip() for c in row.strip("|").split(" | ")]
+            parts.append("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in cells) + "</tr>")
+        parts.append("</table>")
     for team in data["teams"]:
         for scenario in data["scenarios"]:
             parts.append(f"<h2>{esc(team['name'])}, {esc(scenario)}</h2>")
@@ -254,11 +321,16 @@ def compare(a: dict, b: dict, a_name: str = "A", b_name: str = "B") -> str:
                 else "changed (its settings, files or factory source)"
             )
             lines.append(f"- law {name}: {state}")
-    lines += ["", "| law | score A | score B | change |", "|---|---|---|---|"]
+    lines += [
+        "",
+        "| law | score A | score B | change | transfer A | transfer B |",
+        "|---|---|---|---|---|---|",
+    ]
     for name in sorted(set(a["scores"]) | set(b["scores"])):
         sa, sb = a["scores"].get(name, {}).get("score"), b["scores"].get(name, {}).get("score")
         change = f"{(sb / sa - 1) * 100:+.1f} %" if sa and sb else "-"
-        lines.append(f"| {name} | {number(sa)} | {number(sb)} | {change} |")
+        ta, tb = (_transfer_text(x["scores"].get(name, {})) for x in (a, b))
+        lines.append(f"| {name} | {number(sa)} | {number(sb)} | {change} | {ta} | {tb} |")
     cells_b = {(c["law"], c["team"], c["scenario"]): c for c in b["cells"]}
     changed = []
     for cell in a["cells"]:

@@ -329,6 +329,7 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
                         "runs": [_clean(r) for r in runs],
                     }
                 )
+    transfer_cells, transfer_of = _transfer_cells(suite, laws, by_name, digests, out)
     scores = {}
     for law in laws:
         runs = runs_of[law.name]
@@ -345,6 +346,8 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
             "unmeasured": unmeasured,
             "diverged": sum(bool(r.get("diverged_at")) for r in runs),
         }
+        if suite.transfer:
+            scores[law.name]["transfer"] = _transfer_score(transfer_of[law.name])
     return {
         "bench": BENCH_FORMAT,
         "suite": suite.version,
@@ -370,6 +373,100 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
         ],
         "scores": scores,
         "cells": cells,
+        **(
+            {
+                "transfer_formula": TRANSFER_FORMULA,
+                "transfer": [
+                    {"team": t.name, "trials": t.trials, "held_out": t.held_out}
+                    for t in suite.transfer
+                ],
+                "transfer_cells": transfer_cells,
+            }
+            if suite.transfer
+            else {}
+        ),
+    }
+
+
+TRANSFER_FORMULA = (
+    "train on the team's task family, then run its held-out tasks with learning frozen; a "
+    "run's transfer ratio is the geometric mean over the held-out trials of sqrt(position "
+    "ratio x force ratio) against the uncompensated loop on the same tasks (transfer.csv); a "
+    f"diverged run counts {DIVERGED_SCORE:g}; the law's transfer score is the geometric mean "
+    "over its transfer runs; lower is better, the uncompensated loop scores 1"
+)
+
+
+def _transfer_cells(suite, laws, by_name, digests, out: pathlib.Path):
+    """(cells, law -> runs) of the transfer runs: per law and transfer team, each seed's run
+    with its transfer ratio (mm_drake.experiment.transfer) and where it diverged."""
+    from ..experiment.bench_suite import TRANSFER
+    from ..experiment.transfer import read_transfer_csv, transfer_score
+
+    cells, runs_of = [], {law.name: [] for law in laws}
+    for law in laws:
+        for entry in suite.transfer:
+            runs = []
+            for seed in suite.seeds:
+                name = f"{law.name}@{entry.name}@{TRANSFER}__seed={seed}"
+                result = by_name.get(name)
+                run = {"seed": seed, "task": name, "config_digest": digests.get(name)}
+                if result is None:
+                    run.update(status="not run", complete=False, transfer_ratio=math.nan)
+                else:
+                    status = result["status"]
+                    diverged = status.startswith("diverged")
+                    done = status == "done" and len(result["rows"]) == entry.trials
+                    run.update(status=status, reason=result.get("reason", ""))
+                    run["complete"] = done or diverged
+                    run["diverged_at"] = int(status.split()[3].rstrip(",")) if diverged else None
+                    run["held_out_diverged"] = bool(
+                        diverged and run["diverged_at"] > entry.trials - entry.held_out
+                    )
+                    table = read_transfer_csv(out / "tasks" / name) if done else None
+                    if diverged:
+                        run["transfer_ratio"] = DIVERGED_SCORE
+                    elif table:
+                        run["transfer_ratio"] = transfer_score(table)
+                        run["distance"] = float(np.median([r["distance"] for r in table]))
+                        run["held_out"] = [_clean(r) for r in table]
+                    else:
+                        run["transfer_ratio"] = math.nan
+                    run["mu"] = [r["mu"] for r in result["rows"]]
+                runs.append(run)
+                runs_of[law.name].append(run)
+            cells.append(
+                {
+                    "law": law.name,
+                    "team": entry.name,
+                    "scenario": TRANSFER,
+                    "complete": all(r["complete"] for r in runs),
+                    "transfer_ratio": spread(
+                        [r["transfer_ratio"] for r in runs if r.get("diverged_at") is None]
+                    ),
+                    "divergences": [
+                        {"seed": r["seed"], "trial": r["diverged_at"], "reason": r["reason"]}
+                        for r in runs
+                        if r.get("diverged_at")
+                    ],
+                    "runs": [_clean(r) for r in runs],
+                }
+            )
+    return cells, runs_of
+
+
+def _transfer_score(runs) -> dict:
+    values = [r["transfer_ratio"] for r in runs]
+    missing = sum(not r["complete"] for r in runs)
+    unmeasured = sum(not math.isfinite(v) for v in values)
+    ranked = missing == 0 and unmeasured == 0 and bool(values)
+    return {
+        "score": math.exp(statistics.fmean(math.log(v) for v in values)) if ranked else None,
+        "ranked": ranked,
+        "runs": len(runs),
+        "unfinished": missing,
+        "unmeasured": unmeasured,
+        "diverged": sum(bool(r.get("diverged_at")) for r in runs),
     }
 
 

@@ -4,7 +4,12 @@
 # five seeds; trials per team sized to the hour (standard-1 gave the paper's pair its 250 trials
 # with three teams; with six, 100). The payload (1 kg at the held object) arrives at the middle
 # trial of each team's run. Changing anything here is a new version.
-suite: standard-2
+# standard-3 adds the transfer column (fixed before any law was scored on it): the paper's pair
+# (60 trials, task-family's family) and the UR5 pair (30 trials: the goal within 5 deg of its
+# task's per joint, one via-point within 3 deg of the way, alpha x 0.8 to 1.25, the squeeze x
+# 0.5 to 1.5, 0 to 1 kg), the last 10 trials held out with learning frozen, on the ideal plant,
+# the draws seeded by the suite's seeds.
+suite: standard-3
 teams:
   - {name: paper, config: working, trials: 100}
   - {name: three-arms, config: three-arms, trials: 40}
@@ -18,3 +23,24 @@ scenarios:
   - wear
   - {name: payload, scenario: payload, set: ["scenario.payload_trial={middle}"]}
 seeds: [0, 1, 2, 3, 4]
+transfer:
+  - name: paper
+    trials: 60
+    held_out: 10
+    set:
+      - "tasks.goal_offset_deg=[0.0, 8.0]"
+      - "tasks.via_points=1"
+      - "tasks.via_offset_deg=[0.0, 4.0]"
+      - "tasks.alpha_scale=[0.8, 1.25]"
+      - "tasks.lambda_scale=[0.5, 1.5]"
+      - "tasks.payload_kg=[0.0, 0.5]"
+  - name: ur5-pair
+    trials: 30
+    held_out: 10
+    set:
+      - "tasks.goal_offset_deg=[-5.0, 5.0]"
+      - "tasks.via_points=1"
+      - "tasks.via_offset_deg=[-3.0, 3.0]"
+      - "tasks.alpha_scale=[0.8, 1.25]"
+      - "tasks.lambda_scale=[0.5, 1.5]"
+      - "tasks.payload_kg=[0.0, 1.0]"
