@@ -52,7 +52,7 @@ def animate_trial(
         frames.append(len(times) - 1)
     frame_rate = 1.0 / (step * dt)
     frames += [frames[-1]] * int(round(hold_s * frame_rate))  # pause on the final pose
-    desired = desired_task(results.config, times)["tip"]
+    desired = desired_task(results.config, times, trial)["tip"]
 
     drawings = [team.drawing(p) for p in q.T]
     points = np.vstack(

@@ -13,6 +13,8 @@ mm_drake.studies.run) and writes PNG and SVG files into results_dir/figures/:
   fig12_tip_path              the tip path at trial 1 and the last trial, with the desired one
   fig13_lambda1 .. fig15_lambda3   lambda1..3 at trial 1 and the last trial, with the desired
   summary_errors              position and force errors (L2 norms) against the trial
+  transfer                    a task family's held-out trials: errors against trial with the
+                              uncompensated loop's on the same tasks, ratio against distance
 
 and, with animate=True, arms_trial_NNNN.gif for the first and the last logged trial
 (mm_drake.report.animation) and trial_NNNN.html, a Meshcat recording, for every logged trial
@@ -44,6 +46,7 @@ from .plotting import (
     draw_ground,
     new_figure,
     save_figure,
+    task_label,
 )
 
 FORCE_COLORS = ("tab:red", "tab:orange", "tab:cyan", "tab:olive", "tab:pink", "tab:gray")
@@ -266,7 +269,7 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     if not trials:
         return []
     reference_times = results.log(trials[0])["times"]
-    d = desired_task(results.config, reference_times)
+    d = desired_task(results.config, reference_times, trials[0])
     fig, axes = new_figure(10.0, 4.4, 1, 2, width_ratios=(1.0, 1.1))
     ax, ax_err = axes[0, 0], axes[0, 1]
     ax.plot(*d["tip"][:2], **DESIRED, label="desired", zorder=5)  # a 3D path: from above
@@ -275,10 +278,14 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
     for trial, style in zip(trials, (FIRST, LAST)):
         log = results.log(trial)
         tips = log["tips"]
-        desired = desired_task(results.config, log["times"])["tip"]
-        error_mm = 1000 * np.linalg.norm(tips - desired, axis=0)
+        desired = desired_task(results.config, log["times"], trial)
+        if trial != trials[0]:  # a task family: each trial its own desired path
+            ax.plot(*desired["tip"][:2], **{**DESIRED, "alpha": 0.5})
+        error_mm = 1000 * np.linalg.norm(tips - desired["tip"], axis=0)
         row = results.row(trial)
         extra = f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})" if row else ""
+        label = task_label(results.config, trial)
+        extra = f", {label}{extra}" if label else extra
         ax.plot(*tips[:2], **style, label=f"trial {trial}{extra}")
         ax_err.plot(
             log["times"], error_mm, **style, label=f"trial {trial}: peak {error_mm.max():.3g} mm"
@@ -327,6 +334,10 @@ def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
             if row
             else ""
         )
+        label = task_label(results.config, trial)
+        extra = f", {label}{extra}" if label else extra
+        if trial != trials[0] and results.config.tasks.kind == "family":
+            ax.plot(log["times"], log["lambda_desired"][component], **{**DESIRED, "alpha": 0.5})
         ax.plot(log["times"], log["lambda"][component], **style, label=f"trial {trial}{extra}")
     ax.set_xlabel("time within the trial (s)")
     ax.set_ylabel(f"$\\lambda_{component + 1}$ ({unit})")
@@ -414,6 +425,7 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     for component in range(results.config.team().sizes.constraints):
         paths += fig_lambda(results, component)
     paths += summary_errors(results)
+    paths += transfer_figures(results)
     drawn = _first_last(results)
     remove_stale_animations(results.figures_dir, drawn)
     team = results.config.team()
@@ -425,13 +437,79 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     if animate:
         from ..viewer.meshcat_scene import write_recordings
 
-        # trial_NNNN.html of every kept trial
+        # trial_NNNN.html of every kept trial; a task family's trials each show their own
+        # desired path (the object point along the logged q2^d) and say which task they ran
+        family = results.config.tasks.kind == "family"
         paths += write_recordings(
             results.root,
             team,
-            desired_path=lambda times: desired_task(results.config, times)["tip"],
+            desired_path=None
+            if family
+            else (lambda times: desired_task(results.config, times)["tip"]),
+            captions={t: task_caption(results.config, t) for t in results.logged_trials}
+            if family
+            else None,
         )
     return paths
+
+
+def task_caption(config, trial: int) -> str:
+    """The line a family's recording shows: trial, phase and task, its goal and payload."""
+    from ..config.tasks import task_plan
+
+    task = task_plan(config).task(trial)
+    goal = ", ".join(f"{x:.1f}" for x in task.goal_deg)
+    return (
+        f"trial {trial}: {task_label(config, trial)} (goal q2 = ({goal}) deg, "
+        f"{len(task.via_deg)} via-point(s), alpha {task.alpha:.3g} 1/s, lambda^d "
+        f"{task.lambda_final[0]:.3g}, payload {task.payload:.3g} kg)"
+    )
+
+
+def transfer_figures(results: Results) -> list[pathlib.Path]:
+    """A task family with held-out tasks: (a) the position and force errors against trial,
+    training then held out (learning frozen), with the uncompensated loop's on the held-out
+    tasks; (b) each held-out task's error ratio against its distance from the training tasks
+    (transfer.csv)."""
+    from ..experiment.transfer import read_transfer_csv, transfer_score
+
+    table = read_transfer_csv(results.root)
+    if not table or not results.rows:
+        return []
+    rows = results.rows
+    trials = np.array([r["trial"] for r in rows])
+    held = np.array([r["trial"] for r in table])
+    fig, axes = new_figure(13.0, 4.2, 1, 3)
+    for ax, column, title in (
+        (axes[0, 0], "position_error", f"(a) position error (rad {SQRT_S})"),
+        (axes[0, 1], "force_error", f"(b) force error (N {SQRT_S})"),
+    ):
+        ax.axvspan(held.min() - 0.5, held.max() + 0.5, color="0.9", label="held out, frozen")
+        ax.plot(trials, [r[column] for r in rows], color="black", marker=".", label="this law")
+        ax.plot(
+            held,
+            [r[f"uncompensated_{column}"] for r in table],
+            "x",
+            color="tab:red",
+            label="uncompensated, same tasks",
+        )
+        ax.set_xlabel("trial p (each its own task)")
+        ax.set_title(title, fontsize=9)
+        ax.set_ylim(bottom=0.0)
+        ax.legend(fontsize=8)
+    ax = axes[0, 2]
+    ax.plot([r["distance"] for r in table], [r["ratio"] for r in table], "o", color="black")
+    ax.axhline(1.0, color="0.5", linewidth=0.8, label="uncompensated")
+    ax.set_xlabel("distance of the held-out task from the training tasks")
+    ax.set_ylabel("sqrt(position ratio x force ratio)")
+    ax.set_title(
+        f"(c) held-out / uncompensated error (geometric mean {transfer_score(table):.3g})",
+        fontsize=9,
+    )
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8)
+    fig.suptitle("Transfer: training on a task family, then held-out tasks with learning frozen")
+    return save_figure(fig, results.figures_dir, "transfer")
 
 
 def remove_stale_animations(figures_dir: pathlib.Path, trials) -> list[pathlib.Path]:

@@ -21,19 +21,23 @@ COMMON_COLOR = "0.35"
 SQRT_S = r"s$^{1/2}$"
 
 
-def desired_task(config: Config, times=None) -> dict:
-    """The desired task sampled at `times` (default: the trial at the publish period):
-    times, q2 (k, samples) rad, tip (2, samples) m (the object's reference point through the
-    closed chain), lambda (m, samples)."""
+def desired_task(config: Config, times=None, trial: int = 1) -> dict:
+    """The desired task of trial `trial` (config.tasks: a task family's trials each have their
+    own) sampled at `times` (default: the trial at the publish period): times, q2 (k, samples)
+    rad, tip (2, samples) m (the object's reference point through the closed chain), lambda
+    (m, samples)."""
+    from ..config.tasks import task_plan
     from ..experiment.diagram import desired_force, desired_motion
+
+    task = task_plan(config).task(min(trial, config.trials))
 
     s = config.simulation
     if times is None:
         count = int(round(s.trial_duration / s.publish_period))
         times = np.linspace(0.0, count * s.publish_period, count + 1)
     team = config.team()
-    q2 = np.array([desired_motion(config, t)[0] for t in times]).T
-    lam = np.array([desired_force(config, t) for t in times]).T
+    q2 = np.array([desired_motion(config, t, task)[0] for t in times]).T
+    lam = np.array([desired_force(config, t, task) for t in times]).T
     tip = np.array([team.object_point(q) for q in team.poses_along(q2.T)]).T
     return {"times": np.asarray(times, float), "q2": q2, "tip": tip, "lambda": lam}
 
@@ -98,3 +102,15 @@ def draw_ground(ax, team=None):
     for x, y in team.bases:
         ax.plot([x], [y], marker="^", markersize=11, color="black", zorder=5)
     ax.axhline(min(y for _, y in team.bases), color="black", linewidth=0.8, zorder=0)
+
+
+def task_label(config: Config, trial: int) -> str:
+    """Which task trial `trial` ran: '' for the trajectory section's (tasks.kind fixed), else
+    e.g. 'training task 7' or 'held-out task 2' (tasks.csv)."""
+    if config.tasks.kind == "fixed":
+        return ""
+    from ..config.tasks import task_plan
+
+    plan = task_plan(config)
+    phase = "held-out" if plan.phase(trial) == "held_out" else "training"
+    return f"{phase} task {plan.numbers[trial - 1]}"

@@ -502,12 +502,18 @@ def recording_path(results_dir, trial: int) -> pathlib.Path:
 
 
 def write_recording(
-    results_dir, trial: int, team: Team | None = None, desired_path=None, log_path=None
+    results_dir,
+    trial: int,
+    team: Team | None = None,
+    desired_path=None,
+    log_path=None,
+    caption: str = "",
 ) -> pathlib.Path:
     """results_dir/figures/trial_NNNN.html from logs/trial_NNNN.npz (read by
     results.read_log); returns its path. desired_path: a function of the log's times giving
     the desired object path (dimension, samples) (default: the team's object point along
-    q2_desired); team: default the paper's pair."""
+    q2_desired); team: default the paper's pair; caption: a line shown over the scene (a task
+    family's trial: which task it ran), escaped as text."""
     team = team if team is not None else PAPER_TEAM
     if log_path is None:
         log_path = results.kept_logs(results_dir).get(trial)
@@ -526,6 +532,15 @@ def write_recording(
     except GeometryError as error:
         raise results.ResultsError(f"{log_path}: {error}") from None
     html, _ = recording_html(replay, team)
+    if caption:
+        import html as html_text
+
+        banner = (
+            "<div id='mm-drake-caption' style='position:fixed;top:4px;left:8px;z-index:10;"
+            "font:13px sans-serif;background:rgba(255,255,255,0.8);padding:2px 6px'>"
+            f"{html_text.escape(caption)}</div>"
+        )
+        html = html.replace("<body>", "<body>" + banner, 1)
     path = recording_path(results_dir, trial)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(path.name + ".partial")
@@ -535,14 +550,18 @@ def write_recording(
 
 
 def write_recordings(
-    results_dir, team: Team | None = None, desired_path=None, trials=None
+    results_dir, team: Team | None = None, desired_path=None, trials=None, captions=None
 ) -> list[pathlib.Path]:
     """A recording for each kept trial (default: every log in results_dir/logs); returns the
-    paths written."""
+    paths written. captions: trial -> the line its page shows (write_recording)."""
     logs = results.kept_logs(results_dir)
     trials = sorted(logs) if trials is None else list(trials)
+    captions = captions or {}
     return [
-        write_recording(results_dir, trial, team, desired_path, logs.get(trial)) for trial in trials
+        write_recording(
+            results_dir, trial, team, desired_path, logs.get(trial), captions.get(trial, "")
+        )
+        for trial in trials
     ]
 
 
