@@ -26,6 +26,57 @@ seeds: [0, 1]
 """
 
 
+TINY_TRANSFER = (
+    TINY.replace("tiny-1", "tiny-2")
+    + """transfer:
+  - name: paper
+    trials: 4
+    held_out: 2
+    set: ["tasks.goal_offset_deg=[0, 8]", "tasks.payload_kg=[0, 0.5]"]
+"""
+)
+
+
+@pytest.fixture
+def tiny_transfer(tmp_path, monkeypatch):
+    folder = tmp_path / "suites"
+    folder.mkdir()
+    (folder / "tiny.yaml").write_text(TINY_TRANSFER)
+    monkeypatch.setattr(bench_suite, "SUITE_DIR", folder)
+    return "tiny"
+
+
+def test_a_suites_transfer_runs_train_on_a_family_and_hold_out_its_last_trials(tiny_transfer):
+    suite, laws, tasks = bench.plan([], tiny_transfer)
+    transfer = [t for t in tasks if "@transfer__" in t.name]
+    laws = len(bench_suite.PROJECT_LAWS)
+    assert len(tasks) == laws * 2 * 2 + laws * 2 and len(transfer) == laws * 2
+    config = load_config(transfer[0].config, transfer[0].overrides)
+    assert config.tasks.kind == "family" and config.tasks.held_out == 2 and config.trials == 4
+    assert config.tasks.goal_offset_deg == [0.0, 8.0] and config.simulation.trial_duration == 0.5
+    seeds = {load_config(t.config, t.overrides).tasks.seed for t in transfer}
+    assert seeds == {0, 1}  # the suite's seed draws the tasks
+    assert config.scenario == load_config("working").scenario  # the ideal plant
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ("  - {name: nobody, trials: 4, held_out: 2}", "transfer[0].name: 'nobody' is not a team"),
+        ("  - {name: paper, trials: 4}", "transfer[0]: needs name, trials and held_out"),
+        ("  - {name: paper, trials: 4, held_out: 0}", "transfer[0].held_out: must be a whole"),
+        ("  - {name: paper, trials: 4, held_out: 2, seed: 3}", "unknown key 'seed'"),
+    ],
+)
+def test_a_bad_transfer_entry_is_named(tmp_path, monkeypatch, entry, message):
+    folder = tmp_path / "suites"
+    folder.mkdir()
+    (folder / "tiny.yaml").write_text(TINY + "transfer:\n" + entry + "\n")
+    monkeypatch.setattr(bench_suite, "SUITE_DIR", folder)
+    with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        bench_suite.load_suite("tiny")
+
+
 @pytest.fixture
 def tiny(tmp_path, monkeypatch):
     folder = tmp_path / "suites"
@@ -46,7 +97,9 @@ def test_the_shipped_suites_load_and_state_their_version():
     teams = ["paper", "three-arms", "spatial-pair", "ur5-pair", "panda-pair", "baxter"]
     assert [t.name for t in standard.teams] == teams  # the real robots since standard-2
     assert [s.name for s in standard.scenarios] == ["ideal", "noise", "wear", "payload"]
-    assert len(standard.seeds) == 5 and standard.version == "standard-2"
+    assert len(standard.seeds) == 5 and standard.version == "standard-3"
+    assert [t.name for t in standard.transfer] == ["paper", "ur5-pair"]  # since standard-3
+    assert quick.version == "quick-2" and [t.name for t in quick.transfer] == ["paper"]
     full = bench_suite.load_suite("full")
     assert [t.name for t in full.teams] == teams and full.version == "full-2"
 
@@ -54,7 +107,7 @@ def test_the_shipped_suites_load_and_state_their_version():
 def test_the_project_laws_are_always_on_the_table(tiny):
     suite, laws, tasks = bench.plan([], tiny)
     assert [law.name for law in laws] == list(bench_suite.PROJECT_LAWS)
-    assert len(tasks) == 6 * 2 * 2
+    assert len(tasks) == len(bench_suite.PROJECT_LAWS) * 2 * 2
     used = {
         "ilc@paper@ideal__seed=1",
         "exact-model@paper@ideal__seed=0",
@@ -343,6 +396,31 @@ def test_a_tiny_suite_end_to_end_with_a_custom_law(tiny, tmp_path, capsys):
     assert "laws differs" in capsys.readouterr().err
     assert cli.main(["bench", "--compare", str(out / "bench.json"), str(out / "bench.json")]) == 0
     assert "No cell's median changed" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_a_tiny_suite_measures_transfer_end_to_end(tiny_transfer, tmp_path):
+    """The transfer column from real runs: the uncompensated loop scores 1 exactly on its own
+    held-out tasks, the exact model far below, every law has a transfer score, the boards show
+    the column, and --compare reads an old board (no transfer) beside it."""
+    out = tmp_path / "b"
+    argv = ["bench", "--suite", tiny_transfer, "--out", str(out), "--workers", "2"]
+    assert cli.main(argv) == 0
+    data = json.loads((out / "bench.json").read_text())
+    transfer = {name: s["transfer"] for name, s in data["scores"].items()}
+    assert all(t["ranked"] for t in transfer.values())
+    assert transfer["no-compensator"]["score"] == 1.0
+    assert transfer["exact-model"]["score"] < 0.2
+    assert "Transfer: train on the team's task family" in (out / "leaderboard.md").read_text()
+    assert "| paper | ilc |" in (out / "leaderboard.md").read_text()
+    old = dict(data)
+    for key in ("transfer", "transfer_cells", "transfer_formula"):
+        old.pop(key)
+    old["scores"] = {
+        n: {k: v for k, v in s.items() if k != "transfer"} for n, s in data["scores"].items()
+    }
+    text = bench_board.compare(old, data)
+    assert "| no-compensator | 1 | 1 | +0.0 % | - | 1 |" in text
 
 
 @pytest.mark.slow

@@ -48,6 +48,7 @@ PROJECT_LAWS = {
     "adaptive": ("Lewis's on-line adaptive network (`adaptive`)", "adaptive"),
     UNCOMPENSATED: ("v = 0: the nominal controller alone (`no-compensator`)", UNCOMPENSATED),
     "exact-model": ("v = 0, the controller given the plant's own model", "exact"),
+    "transfer": ("`robust` at a tenth of its rate, harmonic schedule (`transfer`)", "transfer"),
 }
 # What a run is measured by (mm_drake.studies.bench): the columns of every cell
 MEASURES = ("mu_ratio", "rises", "position_ratio", "force_ratio", "peak_torque", "wall_per_trial")
