@@ -37,13 +37,18 @@ TINY_TRANSFER = (
 )
 
 
-@pytest.fixture
-def tiny_transfer(tmp_path, monkeypatch):
+def shipped_as_tiny(tmp_path, monkeypatch, text: str) -> str:
+    """`text` as the suite file tiny.yaml of a suites folder the bench reads instead."""
     folder = tmp_path / "suites"
     folder.mkdir()
-    (folder / "tiny.yaml").write_text(TINY_TRANSFER)
+    (folder / "tiny.yaml").write_text(text)
     monkeypatch.setattr(bench_suite, "SUITE_DIR", folder)
     return "tiny"
+
+
+@pytest.fixture
+def tiny_transfer(tmp_path, monkeypatch):
+    return shipped_as_tiny(tmp_path, monkeypatch, TINY_TRANSFER)
 
 
 def test_a_suites_transfer_runs_train_on_a_family_and_hold_out_its_last_trials(tiny_transfer):
@@ -69,21 +74,14 @@ def test_a_suites_transfer_runs_train_on_a_family_and_hold_out_its_last_trials(t
     ],
 )
 def test_a_bad_transfer_entry_is_named(tmp_path, monkeypatch, entry, message):
-    folder = tmp_path / "suites"
-    folder.mkdir()
-    (folder / "tiny.yaml").write_text(TINY + "transfer:\n" + entry + "\n")
-    monkeypatch.setattr(bench_suite, "SUITE_DIR", folder)
+    shipped_as_tiny(tmp_path, monkeypatch, TINY + "transfer:\n" + entry + "\n")
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
         bench_suite.load_suite("tiny")
 
 
 @pytest.fixture
 def tiny(tmp_path, monkeypatch):
-    folder = tmp_path / "suites"
-    folder.mkdir()
-    (folder / "tiny.yaml").write_text(TINY)
-    monkeypatch.setattr(bench_suite, "SUITE_DIR", folder)
-    return "tiny"
+    return shipped_as_tiny(tmp_path, monkeypatch, TINY)
 
 
 def test_the_shipped_suites_load_and_state_their_version():
