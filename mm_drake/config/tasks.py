@@ -139,10 +139,25 @@ def task_force(config, task: TrialTask, time) -> np.ndarray:
     return segment_profile(time, start, [step], (0.0,), task.alpha)[0]
 
 
+def _plan_key(config) -> str:
+    """What a plan depends on: the tasks, the trajectory section, the trials and their length,
+    the system and the paper's parameter tables; not the law (every law draws the same)."""
+    parts = (
+        config.tasks,
+        config.trajectory,
+        config.trials,
+        config.simulation.trial_duration,
+        config.system,
+        config.plant_parameters,
+        config.controller_parameters,
+    )
+    return repr(parts)
+
+
 def task_plan(config) -> TaskPlan:
-    """The plan of a validated config's trials (computed once per config in a process).
+    """The plan of a validated config's trials (computed once per plan key in a process).
     ConfigError when a task has no feasible draw."""
-    key = config.to_yaml()
+    key = _plan_key(config)
     if key not in _PLANS:
         if len(_PLANS) > 256:
             _PLANS.clear()
@@ -170,7 +185,7 @@ def check_tasks(config, team) -> None:
             f"tasks.held_out: must be below trials ({config.trials}): the trials before it "
             f"train, got {s.held_out}"
         )
-    key = config.to_yaml()
+    key = _plan_key(config)
     if key not in _PLANS:
         _PLANS[key] = _make_plan(config, team)
 
@@ -349,7 +364,9 @@ def _controller_team(config, team):
 
 
 def _controller_parameters(config, model):
-    return model.parameters() if config.controller_model == "exact" else model.nominal_parameters
+    """The nominal model, whatever the law's controller_model: the tasks a family draws are the
+    same for every law (and for the uncompensated loop they are measured against)."""
+    return model.nominal_parameters
 
 
 def _model_eigenvalues(model, q, params) -> np.ndarray:
