@@ -411,6 +411,10 @@ def test_a_tiny_suite_measures_transfer_end_to_end(tiny_transfer, tmp_path):
     assert transfer["exact-model"]["score"] < 0.2
     assert "Transfer: train on the team's task family" in (out / "leaderboard.md").read_text()
     assert "| paper | ilc |" in (out / "leaderboard.md").read_text()
+    page = (out / "leaderboard.html").read_text()
+    assert page.count("alt='train and held-out errors'") == 1
+    runs = [r for c in data["transfer_cells"] for r in c["runs"]]
+    assert all(len(r["error"]) == 4 for r in runs if r["status"] == "done")
     old = dict(data)
     for key in ("transfer", "transfer_cells", "transfer_formula"):
         old.pop(key)

@@ -177,6 +177,23 @@ def transfer_lines(data: dict, order: dict) -> list[str]:
 def mu_figure(data: dict, team: str, scenario: str) -> str:
     """mu against trial for every law on one team and scenario: the median over the seeds as a
     line, min to max as a band; a PNG as base64 text."""
+    cells = [c for c in data["cells"] if c["team"] == team and c["scenario"] == scenario]
+    return _series_figure(cells, "mu", "mu (rad s^-1.5)", f"{team}, {scenario}")
+
+
+def transfer_figure(data: dict, team: str) -> str:
+    """The train and held-out curves of every law on one transfer team: sqrt(position error x
+    force error) against trial (median over the seeds, band min-max), the held-out trials
+    shaded; a PNG as base64 text."""
+    cells = [c for c in data.get("transfer_cells", []) if c["team"] == team]
+    entry = next(t for t in data["transfer"] if t["team"] == team)
+    held = (entry["trials"] - entry["held_out"] + 0.5, entry["trials"] + 0.5)
+    return _series_figure(
+        cells, "error", "sqrt(position x force error)", f"{team}, transfer", shade=held
+    )
+
+
+def _series_figure(cells, key: str, ylabel: str, title: str, shade=None) -> str:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -184,10 +201,10 @@ def mu_figure(data: dict, team: str, scenario: str) -> str:
     import numpy as np
 
     figure, axes = plt.subplots(figsize=(6.4, 3.6))
-    for cell in data["cells"]:
-        if cell["team"] != team or cell["scenario"] != scenario:
-            continue
-        series = [r.get("mu") or [] for r in cell["runs"]]
+    if shade is not None:
+        axes.axvspan(*shade, color="0.9", label="held out, frozen")
+    for cell in cells:
+        series = [r.get(key) or [] for r in cell["runs"]]
         length = max((len(s) for s in series), default=0)
         if not length:
             continue
@@ -206,8 +223,8 @@ def mu_figure(data: dict, team: str, scenario: str) -> str:
         axes.fill_between(trials, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
     axes.set_yscale("log")
     axes.set_xlabel("trial")
-    axes.set_ylabel("mu (rad s^-1.5)")
-    axes.set_title(f"{team}, {scenario}: median over seeds, band min-max")
+    axes.set_ylabel(ylabel)
+    axes.set_title(f"{title}: median over seeds, band min-max")
     axes.legend(fontsize=7, ncol=2)
     figure.tight_layout()
     buffer = io.BytesIO()
@@ -259,6 +276,11 @@ def html_page(data: dict, command: str = "") -> str:
             cells = [c.strip() for c in row.strip("|").split(" | ")]
             parts.append("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in cells) + "</tr>")
         parts.append("</table>")
+        for entry in data["transfer"]:
+            image = transfer_figure(data, entry["team"])
+            parts.append(
+                f"<img alt='train and held-out errors' src='data:image/png;base64,{image}'>"
+            )
     for team in data["teams"]:
         for scenario in data["scenarios"]:
             parts.append(f"<h2>{esc(team['name'])}, {esc(scenario)}</h2>")

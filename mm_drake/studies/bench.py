@@ -433,6 +433,9 @@ def _transfer_cells(suite, laws, by_name, digests, out: pathlib.Path):
                     else:
                         run["transfer_ratio"] = math.nan
                     run["mu"] = [r["mu"] for r in result["rows"]]
+                    run["error"] = [
+                        math.sqrt(r["position_error"] * r["force_error"]) for r in result["rows"]
+                    ]
                 runs.append(run)
                 runs_of[law.name].append(run)
             cells.append(
