@@ -423,7 +423,10 @@ def _transfer_cells(suite, laws, by_name, digests, out: pathlib.Path):
                     run["held_out_diverged"] = bool(
                         diverged and run["diverged_at"] > entry.trials - entry.held_out
                     )
-                    table = read_transfer_csv(out / "tasks" / name) if done else None
+                    try:
+                        table = read_transfer_csv(out / "tasks" / name) if done else None
+                    except ResultsError as error:  # damaged: the run is not measured
+                        table, run["reason"] = None, str(error)
                     if diverged:
                         run["transfer_ratio"] = DIVERGED_SCORE
                     elif table:
