@@ -431,7 +431,7 @@ def _bench(args) -> int:
     if args.check:
         from .studies.bench import check_laws
 
-        suite, laws, tasks = plan(args.laws, args.suite)
+        suite, laws, tasks = plan(args.laws, args.suite, args.only)
         check_laws(tasks)
         names = ", ".join(law.name for law in laws)
         print(
@@ -448,10 +448,13 @@ def _bench(args) -> int:
         resume=args.resume,
         connect_timeout=args.connect_timeout,
         worker_timeout=args.worker_timeout,
+        only=args.only,
     )
     from .report.bench_board import ranking
 
     for rank, name, entry in ranking(data):
+        if data.get("only") == "transfer":
+            entry = entry["transfer"]
         score = f"{entry['score']:.3g}" if entry["ranked"] else "not ranked"
         print(f"bench: {rank or '-'} {name}: {score}")
     print(f"wrote {args.out / 'leaderboard.md'}, leaderboard.html and bench.json")
@@ -785,6 +788,11 @@ def parser() -> argparse.ArgumentParser:
     where.add_argument("--scheduler", help="address of a Dask scheduler, tcp://HOST:PORT")
     _cluster_options(bench)
     bench.add_argument("--resume", action="store_true", help="continue the bench in --out")
+    bench.add_argument(
+        "--only",
+        choices=("repetition", "transfer"),
+        help="one column of the suite: its scenarios' runs (repetition) or its transfer runs",
+    )
     bench.add_argument(
         "--check", action="store_true", help="check the laws and every run's config, then stop"
     )

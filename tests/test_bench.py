@@ -64,6 +64,18 @@ def test_a_suites_transfer_runs_train_on_a_family_and_hold_out_its_last_trials(t
     assert config.scenario == load_config("working").scenario  # the ideal plant
 
 
+def test_only_one_column_of_a_suite(tiny_transfer):
+    _, _, tasks = bench.plan([], tiny_transfer, only="transfer")
+    assert tasks and all("@transfer__" in t.name for t in tasks)
+    _, _, tasks = bench.plan([], tiny_transfer, only="repetition")
+    assert tasks and not any("@transfer__" in t.name for t in tasks)
+
+
+def test_only_transfer_needs_a_suite_with_transfer_runs(tiny):
+    with pytest.raises(ConfigError, match="^--only transfer: suite tiny-1 has no transfer runs"):
+        bench.plan([], tiny, only="transfer")
+
+
 @pytest.mark.parametrize(
     "entry, message",
     [

@@ -74,6 +74,7 @@ def test_config_prints_the_resolved_yaml(capsys, tmp_path):
             "network.seed=4",
             "baseline.adaptive_seed=4",
             "scenario.noise_seed=4",
+            "tasks.seed=4",
         ],
     )
     assert printed == expected

@@ -636,12 +636,12 @@ class Config(_Section):
     controller_parameters: ParameterConfig = dc.field(default_factory=_estimated)
     gains: GainConfig = dc.field(default_factory=GainConfig)
     trajectory: TrajectoryConfig = dc.field(default_factory=TrajectoryConfig)
-    tasks: TasksConfig = dc.field(default_factory=TasksConfig)
     estimator: EstimatorConfig = dc.field(default_factory=EstimatorConfig)
     force_sensor: ForceSensorConfig = dc.field(default_factory=ForceSensorConfig)
     network: NetworkConfig = dc.field(default_factory=NetworkConfig)
     baseline: BaselineConfig = dc.field(default_factory=BaselineConfig)
     scenario: ScenarioConfig = dc.field(default_factory=ScenarioConfig)
+    tasks: TasksConfig = dc.field(default_factory=TasksConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
     trials: int = setting(250, low=1, high=100000, doc="number of trials")
     keep_logs: list[int] = setting(

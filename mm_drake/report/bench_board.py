@@ -44,14 +44,19 @@ def ranking(data: dict) -> list[tuple]:
     """(rank or None, law, its score entry) in board order: ranked laws by score, then the
     unranked."""
     scores = data["scores"]
+    if data.get("only") == "transfer":  # a board of the transfer column alone
+        scores = {name: entry["transfer"] for name, entry in scores.items()}
     ranked = sorted((n for n, s in scores.items() if s["ranked"]), key=lambda n: scores[n]["score"])
     others = [n for n in scores if not scores[n]["ranked"]]
+    scores = data["scores"]
     return [(i + 1, n, scores[n]) for i, n in enumerate(ranked)] + [
         (None, n, scores[n]) for n in others
     ]
 
 
 def _status(entry: dict) -> str:
+    if entry["runs"] == 0:
+        return "repetition not run (--only transfer)"
     if entry["ranked"]:
         parts = [
             f"{entry['diverged']} of {entry['runs']} runs diverged" if entry["diverged"] else "",

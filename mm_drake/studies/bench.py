@@ -27,6 +27,7 @@ is not ranked.
 from __future__ import annotations
 
 import csv
+import dataclasses as dc
 import json
 import math
 import os
@@ -64,9 +65,14 @@ def package_version() -> str:
         return "unknown (not installed)"
 
 
-def plan(laws=(), suite: str = "quick"):
+ONLY = ("repetition", "transfer")  # --only: one column of a suite
+
+
+def plan(laws=(), suite: str = "quick", only: str | None = None):
     """(suite, laws, tasks) of a bench: the project's laws and the ones named, the suite's
-    tasks; ConfigError (one line) on a bad law, suite or task."""
+    tasks (`only`: those of one column, repetition or transfer: the suite without its
+    scenarios or without its transfer teams); ConfigError (one line) on a bad law, suite or
+    task."""
     chosen = project_laws()
     for text in laws:
         law = resolve_law(text)
@@ -74,6 +80,17 @@ def plan(laws=(), suite: str = "quick"):
             raise ConfigError(f"LAW {text!r}: a law named {law.name!r} is already on the table")
         chosen.append(law)
     the_suite = load_suite(suite)
+    if only is not None and only not in ONLY:
+        raise ConfigError(f"--only: must be one of {', '.join(ONLY)}, got {only!r}")
+    if only == "transfer":
+        if not the_suite.transfer:
+            raise ConfigError(
+                f"--only transfer: suite {the_suite.version} has no transfer runs (from "
+                "quick-2 and standard-3 on)"
+            )
+        the_suite = dc.replace(the_suite, scenarios=())
+    elif only == "repetition":
+        the_suite = dc.replace(the_suite, transfer=())
     return the_suite, chosen, suite_tasks(the_suite, chosen)
 
 
@@ -129,6 +146,7 @@ def run_bench(
     progress=print,
     connect_timeout: float = 30.0,
     worker_timeout: float = 60.0,
+    only: str | None = None,
 ) -> dict:
     """Runs (or resumes) the bench into out_dir and writes bench.json, leaderboard.md and
     leaderboard.html; returns the bench.json data."""
@@ -137,10 +155,10 @@ def run_bench(
 
     if scheduler:
         check_address(scheduler)
-    the_suite, chosen, tasks = plan(laws, suite)
+    the_suite, chosen, tasks = plan(laws, suite, only)
     digests = check_laws(tasks)
     out = pathlib.Path(out_dir)
-    _check_plan(out, the_suite, chosen, digests, resume)
+    _check_plan(out, the_suite, chosen, digests, resume, only)
     started = time.perf_counter()
     stopped = None
     try:
@@ -159,6 +177,8 @@ def run_bench(
             raise
         stopped, results = error, error.results
     data = measure(the_suite, chosen, tasks, results, digests, out)
+    if only:
+        data["only"] = only
     data["wall_time"] = round(time.perf_counter() - started, 1)
     _write_json(out / "bench.json", data)
     write_csv_cells(data, out / "cells.csv")
@@ -174,7 +194,7 @@ def _write_json(path: pathlib.Path, data) -> None:
     os.replace(temporary, path)
 
 
-def _check_plan(out: pathlib.Path, suite, laws, digests, resume: bool) -> None:
+def _check_plan(out: pathlib.Path, suite, laws, digests, resume: bool, only=None) -> None:
     """OUT/bench-plan.json: what this directory runs. A fresh bench refuses a directory that
     holds another run's tasks; --resume refuses one that holds another plan."""
     path = out / "bench-plan.json"
@@ -183,14 +203,15 @@ def _check_plan(out: pathlib.Path, suite, laws, digests, resume: bool) -> None:
         "suite_digest": suite.digest,
         "laws": {law.name: law.digest for law in laws},
         "configs": digests,
+        **({"only": only} if only else {}),
     }
     if resume:
         if not path.is_file():
             raise ResultsError(f"--resume: {out} holds no bench run (no bench-plan.json)")
         theirs = json.loads(path.read_text())
-        for key in ("suite", "suite_digest", "laws", "configs"):
-            if theirs.get(key) != mine[key]:
-                what = _difference(theirs.get(key), mine[key])
+        for key in ("suite", "suite_digest", "laws", "configs", "only"):
+            if theirs.get(key) != mine.get(key):
+                what = _difference(theirs.get(key), mine.get(key))
                 raise ResultsError(
                     f"--resume: {out} holds another bench ({key} differs: {what}); run it into "
                     "a new --out"
