@@ -161,10 +161,12 @@ def transfer_lines(data: dict, order: dict) -> list[str]:
             f"{t['team']} {t['trials']} trials, the last {t['held_out']} held out"
             for t in data["transfer"]
         )
-        + "; ideal plant): the held-out error over the uncompensated loop's on the same tasks.",
+        + "; ideal plant): the held-out error over the uncompensated loop's on the same tasks; "
+        "team score: the geometric mean over the seeds (a diverged run 10), transfer ratio: "
+        "median [min, max] of the finished runs.",
         "",
-        "| team | law | transfer ratio | held-out distance | diverged |",
-        "|---|---|---|---|---|",
+        "| team | law | team score | transfer ratio | held-out distance | diverged |",
+        "|---|---|---|---|---|---|",
     ]
     for cell in sorted(data["transfer_cells"], key=lambda c: (c["team"], order[c["law"]])):
         distances = [r.get("distance") for r in cell["runs"] if r.get("distance") is not None]
@@ -173,10 +175,19 @@ def transfer_lines(data: dict, order: dict) -> list[str]:
             f"seed {d['seed']} trial {d['trial']}: {d['reason']}" for d in cell["divergences"]
         )
         lines.append(
-            f"| {cell['team']} | {cell['law']} | {spread_text(cell['transfer_ratio'])} | "
-            f"{distance} | {diverged or '-'} |"
+            f"| {cell['team']} | {cell['law']} | {number(team_transfer_score(cell))} | "
+            f"{spread_text(cell['transfer_ratio'])} | {distance} | {diverged or '-'} |"
         )
     return lines
+
+
+def team_transfer_score(cell: dict):
+    """The geometric mean of a transfer cell's runs' ratios over the seeds (a diverged run
+    counts as it does in the law's transfer score); None where a run is unmeasured."""
+    ratios = [r.get("transfer_ratio") for r in cell["runs"]]
+    if not ratios or any(v is None or not v > 0 for v in ratios):
+        return None
+    return math.exp(sum(math.log(v) for v in ratios) / len(ratios))
 
 
 def mu_figure(data: dict, team: str, scenario: str) -> str:
@@ -274,8 +285,8 @@ def html_page(data: dict, command: str = "") -> str:
     if rows:
         parts.append(f"<h2>Transfer</h2><p>{esc(rows[1])}</p><table>")
         parts.append(
-            "<tr><th>team</th><th>law</th><th>transfer ratio</th><th>held-out distance</th>"
-            "<th>diverged</th></tr>"
+            "<tr><th>team</th><th>law</th><th>team score</th><th>transfer ratio</th>"
+            "<th>held-out distance</th><th>diverged</th></tr>"
         )
         for row in rows[5:]:
             cells = [c.strip() for c in row.strip("|").split(" | ")]
