@@ -5,7 +5,8 @@
 # prints the claims table, then runs the method on the other shipped teams (three planar arms
 # holding a bar, two 6-joint arms in 3D holding a box, and the real robots of example-robot-data:
 # two UR5s, two Pandas, Baxter's two arms; 30 trials each), the paper's pair on a task family
-# with held-out tasks (`task-family`), and copies the README's pictures. Interrupted runs continue where they stopped when run again.
+# with held-out tasks (`task-family`), and copies the README's pictures. Interrupted runs
+# continue where they stopped when run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -19,7 +20,8 @@ OUT=${OUT:-results}
 .venv/bin/mm-drake run --config panda-pair --trials 30 --out "$OUT/panda-pair" --resume --quiet
 .venv/bin/mm-drake run --config baxter --trials 30 --out "$OUT/baxter" --resume --quiet
 .venv/bin/mm-drake table claims "$OUT/three-arms" "$OUT/spatial-pair" "$OUT/ur5-pair" "$OUT/panda-pair" "$OUT/baxter" | tee "$OUT/teams.md"
-# tasks that change: the paper's pair on task-family's family, the last 10 of 60 trials held out
+# tasks that change: the `transfer` network on task-family's family of the paper's pair, the last
+# 10 of 60 trials held out
 # (tasks.csv, transfer.csv, the claims' Transfer line, figures/transfer.png)
 .venv/bin/mm-drake run --config task-family --out "$OUT/task-family" --resume --quiet
 bash scripts/publish_figures.sh "$OUT/working" "$OUT/paper" "$OUT/three-arms" "$OUT/spatial-pair"
