@@ -482,3 +482,52 @@ def test_a_bench_that_loses_every_worker_writes_its_board_unranked(tiny, tmp_pat
     assert data["scores"]["no-compensator"]["ranked"]
     assert not data["scores"]["ilc"]["ranked"] and data["scores"]["ilc"]["score"] is None
     assert "(partial: 1 unfinished)" in (out / "leaderboard.md").read_text()
+
+
+def test_transfer_cells_from_transfer_csv_a_divergence_and_a_damaged_file(tmp_path):
+    """The transfer column from the files a worker writes: a run's ratio is its transfer.csv's
+    geometric mean, a diverged run counts 10, a damaged transfer.csv leaves its run unmeasured
+    (named) and its law unranked, the others ranked."""
+    from mm_drake.experiment.transfer import TRANSFER_COLUMNS
+
+    suite = bench_suite.Suite(
+        "tiny",
+        "tiny-2",
+        (bench_suite.Team("paper", "working", 2),),
+        (),
+        (0,),
+        "0" * 64,
+        (bench_suite.TransferTeam("paper", 4, 2, ()),),
+    )
+    laws = [bench_suite.resolve_law(name) for name in ("ilc", "robust", "no-compensator")]
+    ratios = {"ilc": [0.25, 1.0], "robust": None, "no-compensator": [1.0, 1.0]}
+    results = []
+    for law in laws:
+        name = f"{law.name}@paper@transfer__seed=0"
+        folder = tmp_path / "tasks" / name
+        folder.mkdir(parents=True)
+        status = "done"
+        if law.name == "robust":
+            status = "diverged at trial 3, t = 0.1 s"
+        else:
+            lines = [",".join(TRANSFER_COLUMNS)]
+            for trial, ratio in zip((3, 4), ratios[law.name]):
+                lines.append(f"{trial},{trial - 2},0.5,1.0,1.0,1.0,1.0,{ratio}")
+            (folder / "transfer.csv").write_text("\r\n".join(lines) + "\r\n")
+        made = result(name, [1, 1, 1, 1], [1] * 4, [1] * 4, status)
+        if status != "done":
+            made["rows"] = made["rows"][:2]
+        made["task"] = Task(name, law.name, "paper@transfer", "working", (), ())
+        results.append(made)
+    data = bench.measure(suite, laws, [], results, {}, tmp_path)
+    scores = {name: s["transfer"] for name, s in data["scores"].items()}
+    assert scores["ilc"]["score"] == pytest.approx(0.5)  # sqrt(0.25 x 1)
+    assert scores["robust"]["score"] == pytest.approx(10.0) and scores["robust"]["diverged"] == 1
+    assert scores["no-compensator"]["score"] == pytest.approx(1.0)
+    (tmp_path / "tasks" / "ilc@paper@transfer__seed=0" / "transfer.csv").write_text("x,y\r\n")
+    data = bench.measure(suite, laws, [], results, {}, tmp_path)
+    ilc = data["scores"]["ilc"]["transfer"]
+    assert not ilc["ranked"] and ilc["unmeasured"] == 1
+    run = next(c for c in data["transfer_cells"] if c["law"] == "ilc")["runs"][0]
+    assert "transfer.csv line 1" in run["reason"]
+    assert data["scores"]["no-compensator"]["transfer"]["ranked"]
