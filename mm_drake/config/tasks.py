@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -154,14 +155,15 @@ def _plan_key(config) -> str:
     return repr(parts)
 
 
-def task_plan(config) -> TaskPlan:
-    """The plan of a validated config's trials (computed once per plan key in a process).
-    ConfigError when a task has no feasible draw."""
+def task_plan(config, team=None) -> TaskPlan:
+    """The plan of a validated config's trials (computed once per plan key in a process;
+    `team`: the config's, when the caller has it). ConfigError when a task has no feasible
+    draw."""
     key = _plan_key(config)
     if key not in _PLANS:
         if len(_PLANS) > 256:
             _PLANS.clear()
-        _PLANS[key] = _make_plan(config, config.team())
+        _PLANS[key] = _make_plan(config, config.team() if team is None else team)
     return _PLANS[key]
 
 
@@ -185,9 +187,7 @@ def check_tasks(config, team) -> None:
             f"tasks.held_out: must be below trials ({config.trials}): the trials before it "
             f"train, got {s.held_out}"
         )
-    key = _plan_key(config)
-    if key not in _PLANS:
-        _PLANS[key] = _make_plan(config, team)
+    task_plan(config, team)
 
 
 def _make_plan(config, team) -> TaskPlan:
@@ -202,16 +202,11 @@ def _make_plan(config, team) -> TaskPlan:
             tuple((reason, 0) for reason in REJECTIONS),
         )
     rejected = dict.fromkeys(REJECTIONS, 0)
-    limits = _effort_limits(team)
+    checker = _Checker.of(config, team)
     training = trials - s.held_out
     count = s.train_tasks or training
-    drawn = [
-        _draw(config, team, limits, "train", number, rejected) for number in range(1, count + 1)
-    ]
-    held = [
-        _draw(config, team, limits, "held_out", number, rejected)
-        for number in range(1, s.held_out + 1)
-    ]
+    drawn = [_draw(config, checker, "train", n, rejected) for n in range(1, count + 1)]
+    held = [_draw(config, checker, "held_out", n, rejected) for n in range(1, s.held_out + 1)]
     phases = ("train",) * training + ("held_out",) * s.held_out
     numbers = tuple((p % count) + 1 for p in range(training)) + tuple(range(1, s.held_out + 1))
     tasks = tuple(drawn[(p % count)] for p in range(training)) + tuple(held)
@@ -236,8 +231,8 @@ def task_distances(training, held) -> list[float]:
     return out
 
 
-def _draw(config, team, limits, phase: str, number: int, rejected: dict) -> TrialTask:
-    s, t = config.tasks, config.trajectory
+def _draw(config, checker, phase: str, number: int, rejected: dict) -> TrialTask:
+    s, t, team = config.tasks, config.trajectory, checker.team
     widen = s.held_out_widen if phase == "held_out" else 1.0
     rng = np.random.default_rng([s.seed, PHASES.index(phase), number])
     k = team.sizes.independent
@@ -268,7 +263,7 @@ def _draw(config, team, limits, phase: str, number: int, rejected: dict) -> Tria
             tuple(float(scale * x) for x in t.lambda_final),
             payload,
         )
-        reason, last = _infeasible(config, team, limits, task)
+        reason, last = _infeasible(config, checker, task)
         if reason is None:
             return task
         rejected[reason] += 1
@@ -286,61 +281,102 @@ def _uniform(rng, bounds, widen: float, count: int) -> np.ndarray:
     return rng.uniform(middle - half, middle + half, count)
 
 
-def _infeasible(config, team, limits, task: TrialTask):
+class _Checker(NamedTuple):
+    """What every draw of a plan is checked against, computed once per plan: the team, the
+    controller's model of it (the nominal parameters, whatever the law's controller_model: the
+    tasks a family draws are the same for every law and for the uncompensated loop they are
+    measured against), the effort limits (None where the model files give none) and the two
+    singular-pose floors, tasks.singular_margin times the trajectory section's own task's."""
+
+    team: object
+    model: object
+    params: np.ndarray
+    limits: np.ndarray | None
+    chain_floor: float  # the smallest singular value of J1
+    model_floor: float  # the least |eigenvalue| of the controller's M~
+
+    @classmethod
+    def of(cls, config, team):
+        model = team.with_tables(
+            config.plant_parameters.build(), config.controller_parameters.build()
+        )
+        params = model.nominal_parameters
+        poses = team.poses_along(_path(config, fixed_task(config))[1])
+        margin = config.tasks.singular_margin
+        return cls(
+            team,
+            model,
+            params,
+            _effort_limits(team),
+            margin * min(_smallest_singular_value(team, q) for q in poses),
+            margin * min(float(np.abs(_model_eigenvalues(model, q, params)).min()) for q in poses),
+        )
+
+
+def _path(config, task: TrialTask):
+    """(times, q2 along the task's path): PATH_SAMPLES over the trial."""
+    times = np.linspace(0.0, config.simulation.trial_duration, PATH_SAMPLES)
+    return times, [task_motion(config, task, time)[0] for time in times]
+
+
+def _poses(team, path) -> list[np.ndarray]:
+    """Each q2 of `path` closed (the team's check_pose, each from the pose before: reach,
+    singular poses, joint limits), in one pass; PoseError at the first that cannot be taken."""
+    poses, guess = [], team.start
+    for q2 in path:
+        guess = team.check_pose(q2, guess)
+        poses.append(guess)
+    return poses
+
+
+def _infeasible(config, checker: _Checker, task: TrialTask):
     """(reason, message) of a task that cannot be run, (None, '') of one that can."""
     from ..paper.kinematics import PoseError
 
-    times = np.linspace(0.0, config.simulation.trial_duration, PATH_SAMPLES)
-    path = [task_motion(config, task, time)[0] for time in times]
-    path.append(np.radians(task.goal_deg))
+    team, margin = checker.team, config.tasks.singular_margin
+    times, path = _path(config, task)
     try:
-        team.check_path(path)
+        poses = _poses(team, [*path, np.radians(task.goal_deg)])[:-1]
     except PoseError as error:
         text = str(error)
         if "outside its limits" in text:
             return "joint_limits", text
         return ("singular" if "singular" in text else "unreachable"), text
-    poses = team.poses_along(path[:-1])
     smallest = min(_smallest_singular_value(team, q) for q in poses)
-    floor = config.tasks.singular_margin * _fixed_smallest(config, team)
-    if smallest < floor:
+    if smallest < checker.chain_floor:
         return "singular", (
             f"the path comes within {smallest:.3g} of a singular pose (the smallest singular "
             f"value of the dependent joints' block J1), below tasks.singular_margin "
-            f"{config.tasks.singular_margin:g} x the trajectory section's own {floor:.3g}"
+            f"{margin:g} x the trajectory section's own, {checker.chain_floor:.3g}"
         )
-    model = _controller_team(config, team)
-    params = _controller_parameters(config, model)
-    spectra = np.array([_model_eigenvalues(model, q, params) for q in poses])
+    spectra = np.array([_model_eigenvalues(checker.model, q, checker.params) for q in poses])
     signs = (spectra < 0).sum(axis=1)
     least = float(np.abs(spectra).min())
-    floor = config.tasks.singular_margin * _fixed_least(config, team)
-    if (signs != signs[0]).any() or least < floor:
+    if (signs != signs[0]).any():
         return "nominal_singular", (
             "along the path the controller's model M~ (eq. 3, the parameters the controller "
-            "believes) "
-            + (
-                "changes its number of negative eigenvalues: it passes a singular pose, where "
-                "eq. 7's Delta_v = M~^-1 [...] is unbounded"
-                if (signs != signs[0]).any()
-                else f"has an eigenvalue of magnitude {least:.3g}, below "
-                f"tasks.singular_margin {config.tasks.singular_margin:g} x the trajectory "
-                f"section's own task's least, {floor:.3g}"
-            )
+            "believes) changes its number of negative eigenvalues: it passes a singular pose, "
+            "where eq. 7's Delta_v = M~^-1 [...] is unbounded"
         )
-    if limits is None:
+    if least < checker.model_floor:
+        return "nominal_singular", (
+            f"along the path the controller's model M~ (eq. 3) has an eigenvalue of magnitude "
+            f"{least:.3g}, below tasks.singular_margin {margin:g} x the trajectory section's "
+            f"own task's least, {checker.model_floor:.3g}"
+        )
+    if checker.limits is None:
         return None, ""
     params = team.parameters(payload=task.payload)
     zero = np.zeros(team.sizes.joints)
     for time, q in zip(times[::5], poses[::5]):
         _, h, _, J, _ = team.terms(q, zero, params)
         torque = np.abs(h + J.T @ task_force(config, task, time))
-        over = np.flatnonzero(torque > limits)
+        over = np.flatnonzero(torque > checker.limits)
         if over.size:
             j = over[0]
             return "effort_limits", (
                 f"at t = {time:.2f} s joint {team.joint_names[j]} holds {torque[j]:.3g} N m, "
-                f"over its effort limit {limits[j]:.3g} N m"
+                f"over its effort limit {checker.limits[j]:.3g} N m"
             )
     return None, ""
 
@@ -350,41 +386,10 @@ def _smallest_singular_value(team, q) -> float:
     return float(np.linalg.svd(J[:, list(team.dependent)], compute_uv=False).min())
 
 
-def _fixed_smallest(config, team) -> float:
-    """The smallest singular value of J1 along the trajectory section's own task."""
-    task = fixed_task(config)
-    times = np.linspace(0.0, config.simulation.trial_duration, PATH_SAMPLES)
-    path = [task_motion(config, task, time)[0] for time in times]
-    return min(_smallest_singular_value(team, q) for q in team.poses_along(path))
-
-
-def _controller_team(config, team):
-    """The team with the config's parameter tables (the paper's pair reads them)."""
-    return team.with_tables(config.plant_parameters.build(), config.controller_parameters.build())
-
-
-def _controller_parameters(config, model):
-    """The nominal model, whatever the law's controller_model: the tasks a family draws are the
-    same for every law (and for the uncompensated loop they are measured against)."""
-    return model.nominal_parameters
-
-
 def _model_eigenvalues(model, q, params) -> np.ndarray:
     """The eigenvalues of eq. 3's M~ (n x n, x order; symmetric) of `params` at q."""
     M = model.manifold_model(q, np.zeros(model.sizes.independent), params)[0]
     return np.linalg.eigvalsh(0.5 * (M + M.T))
-
-
-def _fixed_least(config, team) -> float:
-    """The least |eigenvalue| of the controller's M~ along the trajectory section's task."""
-    model = _controller_team(config, team)
-    params = _controller_parameters(config, model)
-    task = fixed_task(config)
-    times = np.linspace(0.0, config.simulation.trial_duration, PATH_SAMPLES)
-    path = [task_motion(config, task, time)[0] for time in times]
-    return min(
-        float(np.abs(_model_eigenvalues(model, q, params)).min()) for q in team.poses_along(path)
-    )
 
 
 def _effort_limits(team):

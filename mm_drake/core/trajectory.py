@@ -23,9 +23,7 @@ def exponential_profile(t, alpha: float, exp=math.exp) -> tuple:
 def third_order_exponential(t: float, y0, yf, alpha: float):
     """(y, y', y'') at time t of the exponential from y0 to yf (arrays of any size)."""
     y0 = np.asarray(y0, dtype=float)
-    delta = np.asarray(yf, dtype=float) - y0
-    f, fdot, fddot = exponential_profile(t, alpha)
-    return y0 + delta - delta * f, delta * fdot, delta * fddot
+    return segment_profile(t, y0, [np.asarray(yf, dtype=float) - y0], (0.0,), alpha)
 
 
 def segment_profile(t, start, steps, starts, alpha: float, exp=math.exp, clamp=None):

@@ -149,13 +149,11 @@ def _transfer_text(entry: dict) -> str:
     return number(transfer["score"]) + note
 
 
-def transfer_lines(data: dict, order: dict) -> list[str]:
-    """The transfer cells: per team and law, the runs' transfer ratio (median [min, max] over
-    the seeds), the held-out tasks' median distance from training, the divergences."""
-    if "transfer_cells" not in data:
-        return []
-    lines = [
-        "",
+TRANSFER_HEADINGS = ("team", "law", "team score", "transfer ratio", "held-out distance", "diverged")
+
+
+def transfer_caption(data: dict) -> str:
+    return (
         "Transfer (per team: "
         + ", ".join(
             f"{t['team']} {t['trials']} trials, the last {t['held_out']} held out"
@@ -163,21 +161,41 @@ def transfer_lines(data: dict, order: dict) -> list[str]:
         )
         + "; ideal plant): the held-out error over the uncompensated loop's on the same tasks; "
         "team score: the geometric mean over the seeds (a diverged run 10), transfer ratio: "
-        "median [min, max] of the finished runs.",
-        "",
-        "| team | law | team score | transfer ratio | held-out distance | diverged |",
-        "|---|---|---|---|---|---|",
-    ]
+        "median [min, max] of the finished runs."
+    )
+
+
+def transfer_rows(data: dict, order: dict) -> list[tuple]:
+    """The transfer cells as rows of TRANSFER_HEADINGS: per team and law, the team score, the
+    runs' transfer ratio (median [min, max] over the seeds), the held-out tasks' median
+    distance from training, the divergences."""
+    rows = []
     for cell in sorted(data["transfer_cells"], key=lambda c: (c["team"], order[c["law"]])):
         distances = [r.get("distance") for r in cell["runs"] if r.get("distance") is not None]
         distance = number(sorted(distances)[len(distances) // 2]) if distances else "-"
         diverged = "; ".join(
             f"seed {d['seed']} trial {d['trial']}: {d['reason']}" for d in cell["divergences"]
         )
-        lines.append(
-            f"| {cell['team']} | {cell['law']} | {number(team_transfer_score(cell))} | "
-            f"{spread_text(cell['transfer_ratio'])} | {distance} | {diverged or '-'} |"
+        rows.append(
+            (
+                cell["team"],
+                cell["law"],
+                number(team_transfer_score(cell)),
+                spread_text(cell["transfer_ratio"]),
+                distance,
+                diverged or "-",
+            )
         )
+    return rows
+
+
+def transfer_lines(data: dict, order: dict) -> list[str]:
+    """The transfer section of leaderboard.md (none before quick-2 / standard-3)."""
+    if "transfer_cells" not in data:
+        return []
+    lines = ["", transfer_caption(data), ""]
+    lines += ["| " + " | ".join(TRANSFER_HEADINGS) + " |", "|---" * len(TRANSFER_HEADINGS) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in transfer_rows(data, order)]
     return lines
 
 
@@ -280,17 +298,12 @@ def html_page(data: dict, command: str = "") -> str:
             f"<td>{esc(about[name]['about'])}</td></tr>"
         )
     parts.append("</table>")
-    order = {name: index for index, (_, name, _) in enumerate(ranking(data))}
-    rows = transfer_lines(data, order)
-    if rows:
-        parts.append(f"<h2>Transfer</h2><p>{esc(rows[1])}</p><table>")
-        parts.append(
-            "<tr><th>team</th><th>law</th><th>team score</th><th>transfer ratio</th>"
-            "<th>held-out distance</th><th>diverged</th></tr>"
-        )
-        for row in rows[5:]:
-            cells = [c.strip() for c in row.strip("|").split(" | ")]
-            parts.append("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in cells) + "</tr>")
+    if "transfer_cells" in data:
+        order = {name: index for index, (_, name, _) in enumerate(ranking(data))}
+        parts.append(f"<h2>Transfer</h2><p>{esc(transfer_caption(data))}</p><table>")
+        parts.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in TRANSFER_HEADINGS) + "</tr>")
+        for row in transfer_rows(data, order):
+            parts.append("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in row) + "</tr>")
         parts.append("</table>")
         for entry in data["transfer"]:
             image = transfer_figure(data, entry["team"])

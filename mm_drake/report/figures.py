@@ -284,8 +284,7 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
         error_mm = 1000 * np.linalg.norm(tips - desired["tip"], axis=0)
         row = results.row(trial)
         extra = f" (‖q2$^d$ − q2‖ = {row['position_error']:.3g} rad {SQRT_S})" if row else ""
-        label = task_label(results.config, trial)
-        extra = f", {label}{extra}" if label else extra
+        extra = _with_task(results.config, trial, extra)
         ax.plot(*tips[:2], **style, label=f"trial {trial}{extra}")
         ax_err.plot(
             log["times"], error_mm, **style, label=f"trial {trial}: peak {error_mm.max():.3g} mm"
@@ -308,6 +307,12 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
         + " and ".join(f"trial {t}" for t in trials)
     )
     return save_figure(fig, results.figures_dir, "fig12_tip_path")
+
+
+def _with_task(config, trial: int, extra: str) -> str:
+    """A legend's text after 'trial p': the task it ran (a task family's), then `extra`."""
+    label = task_label(config, trial)
+    return f", {label}{extra}" if label else extra
 
 
 def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
@@ -334,8 +339,7 @@ def fig_lambda(results: Results, component: int) -> list[pathlib.Path]:
             if row
             else ""
         )
-        label = task_label(results.config, trial)
-        extra = f", {label}{extra}" if label else extra
+        extra = _with_task(results.config, trial, extra)
         if trial != trials[0] and results.config.tasks.kind == "family":
             ax.plot(log["times"], log["lambda_desired"][component], **{**DESIRED, "alpha": 0.5})
         ax.plot(log["times"], log["lambda"][component], **style, label=f"trial {trial}{extra}")

@@ -247,7 +247,7 @@ def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict)
         "reason": result.get("reason", ""),
         "trials": len(rows),
         "complete": finished or diverged,
-        "diverged_at": int(status.split()[3].rstrip(",")) if diverged else None,
+        "diverged_at": _diverged_at(status),
     }
     mu = [r["mu"] for r in rows]
     out["mu_ratio"] = mu[-1] / mu[0] if rows and mu[0] > 0 else math.nan
@@ -276,6 +276,11 @@ def run_measures(result: dict, trials: int, reference: dict | None, peaks: dict)
     else:
         out["run_score"] = math.nan
     return out
+
+
+def _diverged_at(status: str) -> int | None:
+    """The trial a run's status 'diverged at trial P, ...' names; None for any other status."""
+    return int(status.split()[3].rstrip(",")) if status.startswith("diverged") else None
 
 
 def _diverged(reference) -> bool:
@@ -440,7 +445,7 @@ def _transfer_cells(suite, laws, by_name, digests, out: pathlib.Path):
                     done = status == "done" and len(result["rows"]) == entry.trials
                     run.update(status=status, reason=result.get("reason", ""))
                     run["complete"] = done or diverged
-                    run["diverged_at"] = int(status.split()[3].rstrip(",")) if diverged else None
+                    run["diverged_at"] = _diverged_at(status)
                     run["held_out_diverged"] = bool(
                         diverged and run["diverged_at"] > entry.trials - entry.held_out
                     )

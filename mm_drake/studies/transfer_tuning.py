@@ -9,6 +9,7 @@ import concurrent.futures
 import math
 
 from ..config.schema import load_config
+from ..core.exits import SEEDS
 from ..experiment.bench_suite import Team, fit_settings, resolve_law
 from ..experiment.sensitivity import probe_preconditioner
 from ..experiment.transfer import transfer_score, transfer_table, uncompensated_rows
@@ -23,7 +24,7 @@ def variant_config(base: str, law: str, settings, seed: int, extra=()):
     variant's, every seed at `seed` (the task draws' too)."""
     sizes = load_config(base).team().sizes
     laid = fit_settings(resolve_law(law), Team(base, base, 0), sizes)
-    seeds = [f"{key}={seed}" for key in ("network.seed", "baseline.adaptive_seed", "tasks.seed")]
+    seeds = [f"{key}={seed}" for key in SEEDS]
     return load_config(base, [*laid, *settings, *seeds, *extra])
 
 
