@@ -279,7 +279,7 @@ def fig12_tip_path(results: Results) -> list[pathlib.Path]:
         log = results.log(trial)
         tips = log["tips"]
         desired = desired_task(results.config, log["times"], trial)
-        if trial != trials[0]:  # a task family: each trial its own desired path
+        if trial != trials[0] and results.config.tasks.kind == "family":  # its own path
             ax.plot(*desired["tip"][:2], **{**DESIRED, "alpha": 0.5})
         error_mm = 1000 * np.linalg.norm(tips - desired["tip"], axis=0)
         row = results.row(trial)
