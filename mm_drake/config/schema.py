@@ -324,6 +324,107 @@ class TasksConfig(_Section):
 
 
 @dc.dataclass
+class LoopConfig(_Section):
+    """The real control loop (mm_drake.config.loop, mm_drake/LOOP.md): a sampled controller,
+    delays, torque saturation, quantized encoders, a biased force sensor and joint friction in
+    the true plant. Every default is the paper's ideal, continuous loop."""
+
+    rate: str = setting(
+        "continuous",
+        choices=("continuous", "sampled"),
+        doc="continuous: the controller and the network run in continuous time (the paper); "
+        "sampled: the controller, the compensator's output and the sensors are sampled every "
+        "loop.period with ZeroOrderHold, and eq. 16 is stepped at the samples (mm_drake/LOOP.md)",
+    )
+    period: float = setting(
+        0.001,
+        unit="s",
+        low=0,
+        low_open=True,
+        doc="with rate: sampled, the controller's sample period (at most the trial's duration)",
+    )
+    measurement_delay: float = setting(
+        0.0,
+        unit="s",
+        low=0,
+        doc="with rate: sampled, the sensors' delay (DiscreteTimeDelay): a whole number of periods",
+    )
+    actuation_delay: float = setting(
+        0.0,
+        unit="s",
+        low=0,
+        doc="with rate: sampled, from a sample to its torque at the joints (a ZeroOrderHold of "
+        "one period, a DiscreteTimeDelay beyond): a whole number of periods",
+    )
+    saturation: str = setting(
+        "none",
+        choices=("none", "urdf", "given"),
+        doc="torque saturation (Saturation): none; urdf, the model files' effort limits "
+        "(a team whose files give none is not limited: the paper's pair); given, "
+        "loop.effort_limits",
+    )
+    effort_limits: list[float] = setting(
+        [],
+        unit="N m",
+        low=0,
+        low_open=True,
+        doc="with saturation: given, the limit of each joint (n values)",
+    )
+    anti_windup: str = setting(
+        "freeze",
+        choices=("freeze", "none"),
+        doc="freeze: the network's learning (eq. 16) holds still while any joint's torque is "
+        "at its limit; none: it learns on",
+    )
+    quantization: str = setting(
+        "none",
+        choices=("none", "encoder"),
+        doc="encoder: each measured joint angle is rounded to the encoder's count",
+    )
+    encoder_counts: int = setting(
+        131072, unit="counts/rev", low=2, high=2**40, doc="the encoder's counts per revolution"
+    )
+    force_noise: float = setting(
+        0.0, unit="N (N m)", low=0, high=100, doc="std of the force sensor's white noise"
+    )
+    force_bias: list[float] = setting(
+        [0.0, 0.0, 0.0],
+        unit="N (N m)",
+        low=-1e3,
+        high=1e3,
+        size="constraints",
+        doc="the force sensor's constant bias, per entry of lambda",
+    )
+    friction: str = setting(
+        "none",
+        choices=("none", "urdf", "given"),
+        doc="joint friction in the true plant (never in the controller's model): none; urdf, "
+        "each joint's <dynamics damping friction> (viscous N m s/rad, Coulomb N m); given, "
+        "loop.friction_viscous and loop.friction_coulomb",
+    )
+    friction_viscous: list[float] = setting(
+        [0.0] * 5,
+        unit="N m s/rad",
+        low=0,
+        high=100,
+        size="joints",
+        doc="with friction: given, viscous friction per joint",
+    )
+    friction_coulomb: list[float] = setting(
+        [0.0] * 5,
+        unit="N m",
+        low=0,
+        high=100,
+        size="joints",
+        doc="with friction: given, Coulomb friction per joint",
+    )
+
+    @property
+    def sampled(self) -> bool:
+        return self.rate == "sampled"
+
+
+@dc.dataclass
 class EstimatorConfig(_Section):
     """The acceleration estimator (mm_drake.systems.estimator)."""
 
@@ -642,6 +743,7 @@ class Config(_Section):
     baseline: BaselineConfig = dc.field(default_factory=BaselineConfig)
     scenario: ScenarioConfig = dc.field(default_factory=ScenarioConfig)
     tasks: TasksConfig = dc.field(default_factory=TasksConfig)
+    loop: LoopConfig = dc.field(default_factory=LoopConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
     trials: int = setting(250, low=1, high=100000, doc="number of trials")
     keep_logs: list[int] = setting(
@@ -1195,6 +1297,9 @@ def _check_consistency(c: Config, team) -> None:
         )
     _check_simulator(c)
     _check_sensor_stability(c)
+    from .loop import check_loop
+
+    check_loop(c, team)
     n = c.network
     if n.enabled and c.estimator.kind == "exact" and n.acceleration_input == "estimated":
         raise ConfigError(
@@ -1232,7 +1337,7 @@ def _check_consistency(c: Config, team) -> None:
                 f"is {b.kind!r}), got {b.parameters!r}"
             )
     sc = c.scenario
-    if sc.noise_lambda > 0 and c.force_sensor.time_constant == 0:
+    if sc.noise_lambda > 0 and c.force_sensor.time_constant == 0 and not c.loop.sampled:
         raise ConfigError(
             "scenario.noise_lambda: force noise enters through the force sensor; "
             "set force_sensor.time_constant > 0 (e.g. 0.03)"

@@ -36,6 +36,16 @@ def trial_metrics(times, q2, q2_desired, lambda_, lambda_desired, delta_v, resid
     return metrics
 
 
+def limit_time_metrics(time_at_limit) -> dict:
+    """A trial's time at the effort limits (s per joint, a real loop's saturation): the longest
+    of any joint (`time_at_limit`) and each joint's (`time_at_limit_j1` ...)."""
+    times = np.asarray(time_at_limit, dtype=float)
+    metrics = {"time_at_limit": float(times.max()) if times.size else 0.0}
+    for index, value in enumerate(times, start=1):
+        metrics[f"time_at_limit_j{index}"] = float(value)
+    return metrics
+
+
 def mu_rises(mu) -> np.ndarray:
     """Where mu rises over the previous trial by more than NOISE (relative): a mask of
     len(mu) - 1 entries, entry i for the step from trial i + 1 to trial i + 2."""

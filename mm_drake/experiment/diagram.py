@@ -11,15 +11,21 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
+    ConstantVectorSource,
+    DiscreteTimeDelay,
+    Integrator,
     LinearSystem,
     LogVectorOutput,
     MatrixGain,
     RandomSource,
+    Saturation,
+    ZeroOrderHold,
 )
 
 from ..chain import network
 from ..chain.closed_chain import Gains
 from ..chain.learning_law import LearningLaw, layer_weight_scale
+from ..config.loop import LoopPlan, explicit_force_law, loop_plan
 from ..config.schema import Config, ConfigError, as_config
 from ..config.tasks import segment_starts, task_force, task_motion, task_plan
 from ..core.layout import reference_layout
@@ -27,8 +33,9 @@ from ..systems.adaptive import AdaptiveCompensator
 from ..systems.compensator import NeuralCompensator
 from ..systems.cooperative import CooperativeController, CooperativePlant
 from ..systems.estimator import make_acceleration_estimator
-from ..systems.faults import JointFriction
+from ..systems.faults import JointFriction, friction_scale
 from ..systems.ilc import IterativeLearningCompensator
+from ..systems.loop import EffortMonitor, Quantizer
 from ..systems.reference import ReferenceParameters
 from ..systems.reference import make_reference as make_reference_system
 
@@ -41,6 +48,21 @@ LOGS = {
     "reference_log": ("reference", "reference"),
     "tau_log": ("controller", "tau"),  # the controller's torques (mm-drake bench's peak torque)
 }
+
+# The real loop's blocks that hold a sample (mm_drake/LOOP.md), in the order a trial's start
+# fills them: the sensors (a hold, or a delay that also samples), the reference, the
+# compensator's output (a compensator that does not sample itself), the actuation delay.
+SAMPLERS = (
+    "hold_state",
+    "delay_state",
+    "hold_acceleration",
+    "delay_acceleration",
+    "hold_lambda",
+    "delay_lambda",
+    "hold_reference",
+    "hold_v",
+    "actuation_delay",
+)
 
 
 def reference_parameters(config: Config, task=None) -> ReferenceParameters:
@@ -127,6 +149,48 @@ def _add_noise(builder, signal, std, name: str, period: float):
     return total.get_output_port()
 
 
+def _sample(builder, signal, size: int, name: str, loop: LoopPlan):
+    """`signal` sampled every loop.period: a ZeroOrderHold ``hold_NAME``, or with a measurement
+    delay of d periods a DiscreteTimeDelay ``delay_NAME`` (it samples too: its output is the
+    sample of d periods before)."""
+    if loop.measurement_steps:
+        block = DiscreteTimeDelay(loop.period, loop.measurement_steps, size)
+        system = builder.AddNamedSystem(f"delay_{name}", block)
+    else:
+        system = builder.AddNamedSystem(f"hold_{name}", ZeroOrderHold(loop.period, size))
+    builder.Connect(signal, system.get_input_port())
+    return system.get_output_port()
+
+
+def _actuation(builder, tau, joints: int, loop: LoopPlan):
+    """The motors' torque from the controller's: the actuation delay (the torque of a sample
+    reaches the joints d periods later: a ZeroOrderHold ``actuation_delay`` for d = 1, which
+    samples the controller's held output, i.e. the previous sample's torque, a DiscreteTimeDelay
+    of d - 1 periods beyond), then the saturation at the effort limits (``saturation``) with
+    its monitor (``effort_monitor``) and the time each joint spends at its limit
+    (``time_at_limit``, an Integrator)."""
+    steps = loop.actuation_steps
+    if steps:
+        block = (
+            ZeroOrderHold(loop.period, joints)
+            if steps == 1
+            else DiscreteTimeDelay(loop.period, steps - 1, joints)
+        )
+        delay = builder.AddNamedSystem("actuation_delay", block)
+        builder.Connect(tau, delay.get_input_port())
+        tau = delay.get_output_port()
+    if loop.effort_limits is None:
+        return tau
+    limits = loop.effort_limits
+    saturation = builder.AddNamedSystem("saturation", Saturation(-limits, limits))
+    monitor = builder.AddNamedSystem("effort_monitor", EffortMonitor(limits))
+    clock = builder.AddNamedSystem("time_at_limit", Integrator(joints))
+    builder.Connect(tau, saturation.get_input_port())
+    builder.Connect(tau, monitor.get_input_port())
+    builder.Connect(monitor.get_output_port(), clock.get_input_port())
+    return saturation.get_output_port()
+
+
 def learning_law(config: Config, preconditioner=None) -> LearningLaw:
     """The modifications of eq. (16) that config.network turns on. `preconditioner`: what
     network.preconditioner (probe, probe_time) asks for, measured on the closed loop
@@ -180,6 +244,9 @@ def make_compensator(config: Config, compensator=None, preconditioner=None):
             **where,
             law=learning_law(config, preconditioner),
             leakage_target=theta0 if config.network.leakage_target == "initial" else None,
+            sample_period=loop_plan(config).period,
+            anti_windup=config.loop.anti_windup == "freeze"
+            and loop_plan(config).effort_limits is not None,
         )
     if b.kind == "ilc":
         return IterativeLearningCompensator(
@@ -216,6 +283,17 @@ def config_team(config: Config):
     has its own."""
     return config.team().with_tables(
         config.plant_parameters.build(), config.controller_parameters.build()
+    )
+
+
+def friction_coefficients(config: Config, trial: int = 1):
+    """(viscous, Coulomb) joint friction of the true plant in trial `trial`: the real loop's
+    (loop.friction, constant) plus the scenario's wear (growing by scenario.friction_growth)."""
+    sc, lp = config.scenario, loop_plan(config)
+    k = friction_scale(trial, sc.friction_growth)
+    return (
+        lp.viscous + np.multiply(k, sc.friction_viscous),
+        lp.coulomb + np.multiply(k, sc.friction_coulomb),
     )
 
 
@@ -267,7 +345,7 @@ def make_plant_and_controller(config: Config):
         team,
         gains,
         controller_parameters(config),
-        implicit_force_loop=config.force_sensor.time_constant == 0,
+        implicit_force_loop=not explicit_force_law(config),
     )
     controller.reset_guess(start)
     return plant, controller
@@ -295,15 +373,16 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
     config = config.validate()
     team = config.team()
     sizes = team.sizes
+    loop = loop_plan(config, team)
     builder = DiagramBuilder()
     plant_system, controller_system = make_plant_and_controller(config)
     plant = builder.AddNamedSystem("plant", plant_system)
     reference = builder.AddNamedSystem("reference", make_reference(config))
-    implicit = config.force_sensor.time_constant == 0
+    implicit = not explicit_force_law(config)
     controller = builder.AddNamedSystem("controller", controller_system)
 
     sc = config.scenario
-    period = config.simulation.step
+    period = loop.period if loop.sampled else config.simulation.step
     measured_state = _add_noise(
         builder,
         plant.GetOutputPort("state"),
@@ -311,13 +390,23 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
         "state",
         period,
     )
+    if loop.counts:  # encoders
+        encoders = builder.AddNamedSystem("encoders", Quantizer(sizes.joints, loop.counts))
+        builder.Connect(measured_state, encoders.get_input_port())
+        measured_state = encoders.get_output_port()
     measured_lambda = _add_noise(
         builder,
         plant.GetOutputPort("lambda"),
-        [sc.noise_lambda] * sizes.constraints,
+        [float(np.hypot(sc.noise_lambda, loop.force_noise))] * sizes.constraints,
         "lambda",
         period,
     )
+    if loop.force_bias.any():
+        bias = builder.AddNamedSystem("force_bias", ConstantVectorSource(loop.force_bias))
+        biased = builder.AddNamedSystem("biased_lambda", Adder(2, sizes.constraints))
+        builder.Connect(measured_lambda, biased.get_input_port(0))
+        builder.Connect(bias.get_output_port(), biased.get_input_port(1))
+        measured_lambda = biased.get_output_port()
 
     if config.estimator.kind == "kalman":
         estimator = builder.AddNamedSystem(
@@ -332,32 +421,43 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
         estimator = builder.AddNamedSystem("estimator", MatrixGain(select))
         builder.Connect(plant.GetOutputPort("qddot"), estimator.get_input_port())
     acceleration = estimator.get_output_port()
-
-    if any(sc.friction_viscous) or any(sc.friction_coulomb):  # wear and tear, in the plant
-        friction = builder.AddNamedSystem(
-            "friction", JointFriction(sc.friction_viscous, sc.friction_coulomb)
-        )
-        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))
-        builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
-        builder.Connect(controller.GetOutputPort("tau"), joint_torque.get_input_port(0))
-        builder.Connect(friction.GetOutputPort("tau_friction"), joint_torque.get_input_port(1))
-        builder.Connect(joint_torque.get_output_port(), plant.GetInputPort("tau"))
-    else:
-        builder.Connect(controller.GetOutputPort("tau"), plant.GetInputPort("tau"))
-    builder.Connect(measured_state, controller.GetInputPort("state"))
-    builder.Connect(acceleration, controller.GetInputPort("acceleration"))
-    builder.Connect(reference.GetOutputPort("reference"), controller.GetInputPort("reference"))
-    if implicit:
-        builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
-        builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
-    else:
+    if config.force_sensor.time_constant > 0:
         tf, m = config.force_sensor.time_constant, sizes.constraints
         sensor = builder.AddNamedSystem(
             "force_sensor",
             LinearSystem(A=-np.eye(m) / tf, B=np.eye(m) / tf, C=np.eye(m), D=np.zeros((m, m))),
         )
         builder.Connect(measured_lambda, sensor.get_input_port())
-        builder.Connect(sensor.get_output_port(), controller.GetInputPort("lambda"))
+        measured_lambda = sensor.get_output_port()
+
+    desired = reference.GetOutputPort("reference")
+    if loop.sampled:  # what the controller reads, sampled (and delayed) every loop.period
+        measured_state = _sample(builder, measured_state, sizes.state, "state", loop)
+        acceleration = _sample(builder, acceleration, sizes.independent, "acceleration", loop)
+        measured_lambda = _sample(builder, measured_lambda, sizes.constraints, "lambda", loop)
+        hold = builder.AddNamedSystem("hold_reference", ZeroOrderHold(loop.period, sizes.reference))
+        builder.Connect(desired, hold.get_input_port())
+        desired = hold.get_output_port()
+
+    motor = _actuation(builder, controller.GetOutputPort("tau"), sizes.joints, loop)
+    viscous, coulomb = friction_coefficients(config)
+    if any(viscous) or any(coulomb):  # in the true plant only
+        friction = builder.AddNamedSystem("friction", JointFriction(viscous, coulomb))
+        joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))
+        builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("state"))
+        builder.Connect(motor, joint_torque.get_input_port(0))
+        builder.Connect(friction.GetOutputPort("tau_friction"), joint_torque.get_input_port(1))
+        builder.Connect(joint_torque.get_output_port(), plant.GetInputPort("tau"))
+    else:
+        builder.Connect(motor, plant.GetInputPort("tau"))
+    builder.Connect(measured_state, controller.GetInputPort("state"))
+    builder.Connect(acceleration, controller.GetInputPort("acceleration"))
+    builder.Connect(desired, controller.GetInputPort("reference"))
+    if implicit:
+        builder.Connect(controller.GetOutputPort("force_gain"), plant.GetInputPort("force_gain"))
+        builder.Connect(plant.GetOutputPort("lambda"), controller.GetInputPort("lambda"))
+    else:
+        builder.Connect(measured_lambda, controller.GetInputPort("lambda"))
 
     logs = dict(LOGS)
     compensator = make_compensator(config, compensator, preconditioner)
@@ -369,21 +469,30 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
             else:  # q2ddot^d, selected from the reference
                 select = np.zeros((sizes.independent, sizes.reference))
                 select[:, reference_layout(sizes).q2ddot] = np.eye(sizes.independent)
-                desired = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
-                builder.Connect(reference.GetOutputPort("reference"), desired.get_input_port())
-                network_acceleration = desired.get_output_port()
+                chosen = builder.AddNamedSystem("desired_acceleration", MatrixGain(select))
+                builder.Connect(desired, chosen.get_input_port())
+                network_acceleration = chosen.get_output_port()
         sources = {
             "state": measured_state,
             "acceleration": network_acceleration
             if compensator.HasInputPort("acceleration")
             else None,
             "delta_v": controller.GetOutputPort("delta_v"),
-            "reference": reference.GetOutputPort("reference"),
+            "reference": desired,
         }
+        if builder.HasSubsystemNamed("effort_monitor"):
+            sources["at_limit"] = builder.GetSubsystemByName("effort_monitor").GetOutputPort(
+                "at_limit"
+            )
         for name, source in sources.items():  # by name, where the compensator declares it
             if compensator.HasInputPort(name):
                 builder.Connect(source, compensator.GetInputPort(name))
-        builder.Connect(compensator.GetOutputPort("v"), controller.GetInputPort("v"))
+        v = compensator.GetOutputPort("v")
+        if loop.sampled and not getattr(compensator, "sampled", False):
+            hold = builder.AddNamedSystem("hold_v", ZeroOrderHold(loop.period, sizes.joints))
+            builder.Connect(v, hold.get_input_port())
+            v = hold.get_output_port()
+        builder.Connect(v, controller.GetInputPort("v"))
         builder.ExportOutput(compensator.GetOutputPort("v"), "v")
         logs["v_log"] = ("compensator", "v")
         if compensator.HasOutputPort("weights"):

@@ -17,13 +17,14 @@ from pydrake.systems.framework import EventStatus
 from ..config.schema import Config, as_config
 from ..config.tasks import task_plan
 from ..core.layout import reference_layout
-from ..core.metrics import trial_metrics
-from ..systems import faults
+from ..core.metrics import limit_time_metrics, trial_metrics
 from ..systems.custom import learned_state, set_learned_state, with_compensator
 from ..systems.reference import set_task
 from ..teams.planar import Team
 from .diagram import (
+    SAMPLERS,
     build_diagram,
+    friction_coefficients,
     initial_pose,
     make_simulator,
     plant_parameters,
@@ -70,6 +71,8 @@ class TrialLog:
     v: np.ndarray | None = None
     weights: np.ndarray | None = None
     tau: np.ndarray | None = None  # the controller's joint torques (not in the saved logs)
+    # s each joint's torque was at its effort limit (a real loop with a saturation)
+    time_at_limit: np.ndarray | None = None
 
     @property
     def q2_desired(self) -> np.ndarray:
@@ -80,7 +83,9 @@ class TrialLog:
         return self.reference[reference_layout(self.team.sizes).lambda_]
 
     def metrics(self) -> dict:
-        return trial_metrics(
+        """trial_metrics, and with a saturation the time at the effort limits
+        (limit_time_metrics)."""
+        metrics = trial_metrics(
             self.times,
             self.state[list(self.team.q2_state)],
             self.q2_desired,
@@ -89,6 +94,9 @@ class TrialLog:
             self.delta_v,
             self.residual,
         )
+        if self.time_at_limit is not None:
+            metrics.update(limit_time_metrics(self.time_at_limit))
+        return metrics
 
     def tips(self) -> np.ndarray:
         """The held object's reference point (x, y) at every sample, (2, samples): the common
@@ -185,6 +193,11 @@ class TrialRunner:
         self._residual_port = self.diagram.GetOutputPort("constraint_residual")
         self._state_port = self.diagram.GetOutputPort("state")
         self._lambda_port = self.diagram.GetOutputPort("lambda")
+        # A sampled loop's monitor leaves lambda out: evaluating it after each step would solve
+        # the plant once more per step (the sample that follows changes the torque), a third
+        # of a 1 kHz loop's cost; the logged lambda is checked at the trial's end instead, and
+        # a force out of bounds shows in the state within a sample.
+        self._monitor_lambda = not config.loop.sampled
         self._residual_bound = config.simulation.residual_bound
         self._signal_bound = config.simulation.signal_bound
         self.simulator.set_monitor(self._monitor)
@@ -224,19 +237,45 @@ class TrialRunner:
                 sub = system.GetMyMutableContextFromRoot(self.context)
                 if sub.num_continuous_states():
                     sub.SetContinuousState(np.zeros(sub.num_continuous_states()))
+        if self.diagram.HasSubsystemNamed("time_at_limit"):
+            clock = self.diagram.GetSubsystemByName("time_at_limit")
+            clock.GetMyMutableContextFromRoot(self.context).SetContinuousState(
+                np.zeros(self.team.sizes.joints)
+            )
+        self._fill_samplers()
         for logger in self._loggers.values():
             logger.FindMutableLog(self.context).Clear()
+
+    def _fill_samplers(self) -> None:
+        """A sampled loop's holds and delays at a trial's start, as if the arms had rested at the
+        start for a while: each filled with its input's value now, in SAMPLERS' order (the
+        sensors, the reference, the compensator's held output, the actuation delay), twice,
+        starting from zeros (the torque held in the actuation delay and the measured force
+        depend on each other), so that it never depends on what the trial before left."""
+        samplers = [
+            self.diagram.GetSubsystemByName(name)
+            for name in SAMPLERS
+            if self.diagram.HasSubsystemNamed(name)
+        ]
+        if not samplers:
+            return
+        contexts = [s.GetMyMutableContextFromRoot(self.context) for s in samplers]
+        for sub in contexts:
+            sub.SetDiscreteState(np.zeros(sub.get_discrete_state_vector().size()))
+        for _ in range(2):
+            for system, sub in zip(samplers, contexts):
+                value = system.get_input_port().Eval(sub)
+                size = sub.get_discrete_state_vector().size()
+                sub.SetDiscreteState(np.tile(value, size // len(value)))
 
     def _apply_scenario(self, trial: int) -> None:
         """What the scenario changes from trial to trial: friction, payload, noise draws."""
         sc = self.config.scenario
         if self.diagram.HasSubsystemNamed("friction"):
             friction = self.diagram.GetSubsystemByName("friction")
-            k = faults.friction_scale(trial, sc.friction_growth)
             friction.set_coefficients(
                 friction.GetMyMutableContextFromRoot(self.context),
-                np.multiply(k, sc.friction_viscous),
-                np.multiply(k, sc.friction_coulomb),
+                *friction_coefficients(self.config, trial),
             )
         if sc.payload_trial or self._family:
             self.plant.set_parameters(
@@ -282,9 +321,8 @@ class TrialRunner:
         every step: plain Python comparisons on the ports' values, which the loggers have
         already computed)."""
         residual = self._residual_port.Eval(root_context).tolist()
-        signals = (
-            self._state_port.Eval(root_context).tolist()
-            + self._lambda_port.Eval(root_context).tolist()
+        signals = self._state_port.Eval(root_context).tolist() + (
+            self._lambda_port.Eval(root_context).tolist() if self._monitor_lambda else []
         )
         r, s = self._residual_bound, self._signal_bound
         # NaN fails every comparison and falls through
@@ -299,6 +337,19 @@ class TrialRunner:
             reason = f"a signal exceeds the bound {s:g}"
         self._stop = (root_context.get_time(), reason)
         return EventStatus.Failed(self.diagram, reason)  # never a Python leaf: it segfaults
+
+    def _check_logged_force(self, trial: int, log: TrialLog) -> None:
+        """TrialDiverged where the logged lambda is NaN or over the signal bound (the sampled
+        loop's monitor does not read it)."""
+        bad = ~(np.abs(log.lambda_) <= self._signal_bound).all(axis=0)
+        if bad.any():
+            first = int(np.argmax(bad))
+            reason = (
+                "a signal is NaN or infinite"
+                if not np.isfinite(log.lambda_[:, first]).all()
+                else f"a signal exceeds the bound {self._signal_bound:g}"
+            )
+            raise TrialDiverged(trial, float(log.times[first]), reason)
 
     def run_trial(self, trial: int) -> TrialLog:
         """Runs trial `trial` (1-based); raises TrialDiverged when it stops early."""
@@ -316,6 +367,8 @@ class TrialRunner:
             reason = " ".join(str(error).split()) or type(error).__name__
             raise TrialDiverged(trial, self.context.get_time(), reason) from None
         log = self.collect()
+        if not self._monitor_lambda:
+            self._check_logged_force(trial, log)
         if self.compensator is not None and not self.learning:  # held out: nothing learned
             self.set_weights(self._frozen)
         elif hasattr(self.compensator, "end_trial"):  # learning between trials (ILC)
@@ -326,4 +379,11 @@ class TrialRunner:
         """The logs of the trial run last (up to where it stopped)."""
         logs = {field: logger.FindLog(self.context) for field, logger in self._loggers.items()}
         data = {field: log.data().copy() for field, log in logs.items()}
+        if self.diagram.HasSubsystemNamed("time_at_limit"):
+            clock = self.diagram.GetSubsystemByName("time_at_limit")
+            data["time_at_limit"] = (
+                clock.GetMyContextFromRoot(self.context)
+                .get_continuous_state_vector()
+                .CopyToVector()
+            )
         return TrialLog(team=self.team, times=logs["state"].sample_times().copy(), **data)

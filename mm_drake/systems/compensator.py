@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
 from ..chain.learning_law import LearningLaw, project_weights
 from ..chain.network import NetworkEvaluator, NetworkSpec, normalized_inputs
@@ -23,6 +23,7 @@ class LearningCompensator(LeafSystem):
         - state
         - acceleration
         - delta_v
+        - at_limit (optional)
         output_ports:
         - v
         - weights
@@ -33,6 +34,8 @@ class LearningCompensator(LeafSystem):
     - ``v`` (5, rad/s^2): depends on the weights, q2, q2dot and the acceleration, not on
       delta_v.
     - ``weights``: the weights (the continuous state).
+    - ``at_limit`` (n, with `anti_windup`): 1 where a joint's torque is at its effort limit
+      (mm_drake.systems.loop.EffortMonitor); while any is, the weights' rate is 0.
 
     The network reads Z = (q21, q22, q21', q22', q21'', q22'') (layout.NETWORK_INPUT),
     normalised as (Z - centre) / half_range. Subclasses give `forward_pass(weights, z) ->
@@ -44,7 +47,15 @@ class LearningCompensator(LeafSystem):
     per_trial: the weights hold still within a trial while their rate accumulates in a second
     half of the state, applied at the trial's end (`end_trial`): the setting of Theorem 2's
     proof, in which the weights change only from trial to trial. The ``weights`` port then
-    gives the weights alone."""
+    gives the weights alone.
+
+    sample_period > 0 (a sampled controller, loop.period): the network is part of the digital
+    controller. Its weights are then discrete state, and eq. (16) is discretized by forward
+    Euler at the controller's period T: over the interval from sample k to k + 1, v comes from
+    Theta_k and the inputs held at sample k (by the diagram's holds), and at sample k + 1
+    Theta_{k+1} = Theta_k + T rate(Theta_k, Z_k, Delta_v_k), the rate of eq. (16) (and of the
+    law's modifications) at the held values. The last interval's update, due at the trial's
+    end, is applied by `end_trial` (mm_drake/LOOP.md)."""
 
     def __init__(
         self,
@@ -55,6 +66,8 @@ class LearningCompensator(LeafSystem):
         sizes=PAPER,
         q2_state=STATE.q2,
         q2dot_state=STATE.q2dot,
+        sample_period: float = 0.0,
+        anti_windup: bool = False,
     ):
         super().__init__()
         inputs = sizes.network_inputs
@@ -70,19 +83,31 @@ class LearningCompensator(LeafSystem):
         weights0 = np.asarray(weights0, dtype=float)
         self._n = len(weights0)
         self._per_trial = per_trial
-        if per_trial:  # (weights, what the trial has accumulated for them)
-            state = self.DeclareContinuousState(
-                BasicVector(np.concatenate([weights0, np.zeros(self._n)]))
-            )
+        self._period = float(sample_period)
+        self._sampled = sample_period > 0
+        # per_trial: (weights, what the trial has accumulated for them)
+        start = np.concatenate([weights0, np.zeros(self._n)]) if per_trial else weights0
+        if self._sampled:  # a digital controller's weights: updated at each sample
+            state = self.DeclareDiscreteState(BasicVector(start))
+            # the update of the interval that ends at a sample, from its held values: at the
+            # holds' own sample times (offset 0: the same floating-point times, so no extra
+            # step), none at t = 0 (no interval ends there), the last interval's at the trial's
+            # end (end_trial)
+            self.DeclarePeriodicDiscreteUpdateEvent(sample_period, 0.0, self._update)
+            weights_ticket = self.xd_ticket()
         else:
-            state = self.DeclareContinuousState(BasicVector(weights0))
+            state = self.DeclareContinuousState(BasicVector(start))
+            weights_ticket = self.xc_ticket()
         # 1: the weights learn; 0: frozen (a held-out trial: set_learning)
         self._learning = self.DeclareNumericParameter(BasicVector([1.0]))
+        self._at_limit = (
+            self.DeclareVectorInputPort("at_limit", sizes.joints) if anti_windup else None
+        )
         self._forward = self.DeclareCacheEntry(
             "forward",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_forward),
             prerequisites_of_calc={
-                self.xc_ticket(),
+                weights_ticket,
                 self.input_port_ticket(self._state.get_index()),
                 self.input_port_ticket(self._accel.get_index()),
             },
@@ -98,21 +123,68 @@ class LearningCompensator(LeafSystem):
                 "weights",
                 self._n,
                 lambda c, out: out.SetFromVector(self._weights(c)),
-                prerequisites_of_calc={self.xc_ticket()},
+                prerequisites_of_calc={weights_ticket},
             )
         else:
             self.DeclareStateOutputPort("weights", state)
 
+    @property
+    def sampled(self) -> bool:
+        """Whether the network runs at the controller's samples (sample_period > 0): its
+        weights are then discrete state, v and the update computed once per sample."""
+        return self._sampled
+
+    def _state_vector(self, context):
+        if self._sampled:
+            return context.get_discrete_state_vector().get_value()
+        return context.get_continuous_state_vector().get_value()
+
     def _weights(self, context):
-        return context.get_continuous_state_vector().get_value()[: self._n]
+        return self._state_vector(context)[: self._n]
+
+    def _update(self, context, discrete_state):
+        """At a sample t_k: Theta_k = Theta_{k-1} + T rate(Theta_{k-1}, Z_{k-1}, Delta_v_{k-1}),
+        every value as held over the interval that ends now (the context before the update).
+        None at t = 0: the trial's first interval starts there."""
+        if context.get_time() <= 0.0:
+            return EventStatus.DidNothing()
+        state = self._state_vector(context) + self._period * self._state_rates(context)
+        discrete_state.get_mutable_vector().SetFromVector(state)
+        return EventStatus.Succeeded()
+
+    def rate_time(self, context) -> float:
+        """The time the weights' rate is evaluated at: now, or in a sampled network's update
+        the start of the interval it integrates."""
+        if self._sampled:
+            return context.get_time() - self._period
+        return context.get_time()
+
+    def learned_state(self, context) -> np.ndarray:
+        """What is learned: the weights (with per_trial, and their accumulated change)."""
+        return np.array(self._state_vector(context))
+
+    def set_learned_state(self, context, values) -> None:
+        values = np.asarray(values, dtype=float).reshape(-1)
+        size = len(self._state_vector(context))
+        if len(values) != size:
+            raise ValueError(f"the compensator's state has {size} values, got {len(values)}")
+        if self._sampled:
+            context.SetDiscreteState(values)
+        else:
+            context.SetContinuousState(values)
 
     def end_trial(self, context, times, delta_v) -> None:
-        """With per_trial updates, the trial's accumulated change is applied now."""
+        """A sampled network's last update (that of the trial's last interval, due at its
+        end, which the Simulator leaves for a next step); with per_trial updates, the trial's
+        accumulated change is applied now."""
+        if self._sampled and context.get_numeric_parameter(self._learning).GetAtIndex(0):
+            state = self._state_vector(context) + self._period * self._state_rates(context)
+            self.set_learned_state(context, state)
         if self._per_trial:
-            state = context.get_continuous_state_vector().CopyToVector()
+            state = self.learned_state(context)
             state[: self._n] += state[self._n :]
             state[self._n :] = 0.0
-            context.SetContinuousState(state)
+            self.set_learned_state(context, state)
 
     def inputs(self, context) -> np.ndarray:
         """Z normalised, laid out as layout.NETWORK_INPUT."""
@@ -143,10 +215,12 @@ class LearningCompensator(LeafSystem):
         learning frozen, as in a held-out trial of a task family)."""
         context.get_mutable_numeric_parameter(self._learning).SetAtIndex(0, float(learning))
 
-    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        if not context.get_numeric_parameter(self._learning).GetAtIndex(0):
-            derivatives.get_mutable_vector().SetFromVector(np.zeros(derivatives.size()))
-            return
+    def _state_rates(self, context) -> np.ndarray:
+        """The continuous state's rate: the weights' (or, per_trial, their accumulated
+        change's), 0 while the learning is frozen or a joint is at its limit (anti-windup)."""
+        frozen = not context.get_numeric_parameter(self._learning).GetAtIndex(0)
+        if frozen or (self._at_limit is not None and self._at_limit.Eval(context).any()):
+            return np.zeros(len(self._state_vector(context)))
         rates = self.learning_rates(
             context,
             self._weights(context),
@@ -155,7 +229,11 @@ class LearningCompensator(LeafSystem):
         )
         if self._per_trial:  # the weights hold still; the change accumulates
             rates = np.concatenate([np.zeros(self._n), rates])
-        derivatives.get_mutable_vector().SetFromVector(rates)
+        return rates
+
+    def DoCalcTimeDerivatives(self, context, derivatives) -> None:
+        if not self._sampled:  # a sampled network has no continuous state
+            derivatives.get_mutable_vector().SetFromVector(self._state_rates(context))
 
 
 class NeuralCompensator(LearningCompensator):
@@ -191,8 +269,20 @@ class NeuralCompensator(LearningCompensator):
         q2dot_state=STATE.q2dot,
         law: LearningLaw | None = None,
         leakage_target=None,
+        sample_period: float = 0.0,
+        anti_windup: bool = False,
     ):
-        super().__init__(theta0, centre, half_range, per_trial, sizes, q2_state, q2dot_state)
+        super().__init__(
+            theta0,
+            centre,
+            half_range,
+            per_trial,
+            sizes,
+            q2_state,
+            q2dot_state,
+            sample_period=sample_period,
+            anti_windup=anti_windup,
+        )
         self._spec = spec
         self._fast = NetworkEvaluator(spec)
         self._rate = float(learning_rate)
@@ -240,14 +330,14 @@ class NeuralCompensator(LearningCompensator):
             delta_v,
             lambda error: self._fast.weight_rate(weights, trace, error, rate),
             rate,
-            context.get_time(),
+            self.rate_time(context),
         )
 
     def end_trial(self, context, times, delta_v) -> None:
         super().end_trial(context, times, delta_v)
         if self._per_trial and self._law.weight_bound > 0:  # the discrete projection
-            state = context.get_continuous_state_vector().CopyToVector()
+            state = self.learned_state(context)
             state[: self._n] = self._theta_ref + project_weights(
                 state[: self._n] - self._theta_ref, self._law.weight_bound
             )
-            context.SetContinuousState(state)
+            self.set_learned_state(context, state)

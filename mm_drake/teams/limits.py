@@ -1,6 +1,8 @@
-"""A team's joint limits from its model files: the velocity and effort limits that Drake keeps,
-else a URDF joint's `<limit effort=...>` (mm_drake.report.joint_limits reports the peaks against
-them; mm_drake.config.tasks rejects a task whose holding torque exceeds them)."""
+"""A team's joint limits and friction from its model files: the velocity and effort limits that
+Drake keeps, else a URDF joint's `<limit effort=...>` (mm_drake.report.joint_limits reports the
+peaks against them; mm_drake.config.tasks rejects a task whose holding torque exceeds them; the
+real loop's saturation, mm_drake.config.loop, applies them), and a URDF joint's
+`<dynamics damping friction>` (the real loop's joint friction)."""
 
 from __future__ import annotations
 
@@ -27,6 +29,50 @@ def joint_limits(team) -> tuple[np.ndarray, np.ndarray]:
             speed.append(joint.velocity_upper_limits()[0])
             torque.append(effort.get(joint.index(), urdf.get(joint.name(), math.inf)))
     return np.array(speed, float), np.array(torque, float)
+
+
+def has_model_files(team) -> bool:
+    """Whether the team comes from model files (a description of URDF/SDFormat arms)."""
+    return (
+        getattr(team, "model", None) is not None and getattr(team, "description", None) is not None
+    )
+
+
+def joint_friction(team) -> tuple[np.ndarray, np.ndarray]:
+    """(viscous N m s/rad, Coulomb N m) per team joint from a URDF joint's `<dynamics
+    damping=... friction=...>` (0 where the file gives none, and for a team without model
+    files)."""
+    n = team.sizes.joints
+    if not has_model_files(team):
+        return np.zeros(n), np.zeros(n)
+    viscous, coulomb = [], []
+    d = team.description
+    for arm, model in zip(d.arms, team.model.arms):
+        dynamics = _urdf_dynamics(d.model_path(arm))
+        for joint in model.joints:
+            damping, friction = dynamics.get(joint.name(), (0.0, 0.0))
+            viscous.append(damping)
+            coulomb.append(friction)
+    return np.array(viscous, float), np.array(coulomb, float)
+
+
+def _urdf_dynamics(path: pathlib.Path) -> dict:
+    """joint name -> (damping, friction) of a URDF's `<dynamics>` elements."""
+    if path.suffix.lower() != ".urdf":
+        return {}
+    out = {}
+    for joint in ET.parse(path).getroot().iter("joint"):
+        dynamics = joint.find("dynamics")
+        if dynamics is None:
+            continue
+        values = []
+        for key in ("damping", "friction"):
+            try:
+                values.append(max(float(dynamics.get(key, 0.0)), 0.0))
+            except ValueError:
+                values.append(0.0)
+        out[joint.get("name")] = tuple(values)
+    return out
 
 
 def _urdf_efforts(path: pathlib.Path) -> dict:
