@@ -162,3 +162,23 @@ def check_loop(config, team) -> None:
                     "force loop is closed inside the plant: set loop.rate: sampled or "
                     "force_sensor.time_constant > 0"
                 )
+
+
+def force_loop_radius(config) -> float:
+    """The spectral radius of the sampled force loop's linear model (< 1: stable;
+    mm_drake/LOOP.md). With the force law tau = tau_0 - G lambda_m on the measured lambda_m,
+    the plant's force answers the torque at once, lambda_k = c - Kf s_(k-D), where s is the
+    force sensor's output (a first-order filter of time constant tf: e = exp(-T / tf), 0 for
+    none) and D the loop's delay in periods (measurement + actuation). Sampled every T, s
+    obeys s_(k+1) = e s_k + (1 - e) lambda_k: the characteristic polynomial is
+    z^(D+1) - e z^D + (1 - e) Kf, with Kf the largest force gain. Nan for a continuous loop."""
+    if not config.loop.sampled:
+        return float("nan")
+    plan = loop_plan(config)
+    tf = config.force_sensor.time_constant
+    e = math.exp(-plan.period / tf) if tf > 0 else 0.0
+    delay = plan.measurement_steps + plan.actuation_steps
+    poly = np.zeros(delay + 2)
+    poly[0], poly[1] = 1.0, -e
+    poly[-1] += (1.0 - e) * max(config.gains.kf)
+    return float(np.abs(np.roots(poly)).max())
