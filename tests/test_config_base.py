@@ -126,7 +126,10 @@ def test_base_is_not_a_set_override():
 
 
 def test_named_scenarios_are_the_comparison_sweeps_and_size_to_the_system():
-    assert list(SCENARIOS) == ["ideal", "noise", "wear", "payload", "start-pose"]
+    assert list(SCENARIOS) == [
+        *("ideal", "noise", "wear", "payload", "start-pose"),  # the comparison sweep's
+        *("real-loop", "ideal-loop"),  # the control loop's (mm_drake/LOOP.md)
+    ]
     three = load_config("three-arms")
     sizes = three.team().sizes
     for name in SCENARIOS:

@@ -315,3 +315,48 @@ def test_the_diagram_shows_the_hold_delay_and_saturation_blocks(tmp_path):
         s.get_name() for s in TrialRunner(load_config("working", [SHORT])).diagram.GetSystems()
     }
     assert not {n for n in plain if n.startswith(("hold_", "delay_", "saturation"))}
+
+
+def test_a_saturating_run_records_the_time_at_the_limits_in_rows_claims_and_figures(tmp_path):
+    out = tmp_path / "run"
+    args = ["run", "--config", "working", "--set", SHORT, "--quiet", "--out", str(out)]
+    for setting in (*SAMPLED, "loop.saturation=given", "loop.effort_limits=[40, 40, 40, 40, 0.5]"):
+        args += ["--set", setting]
+    assert cli.main([*args, "--trials", "2", "--no-animation"]) == 0
+    rows = read_trials_csv(out / "trials.csv")
+    assert [k for k in rows[0] if k.startswith("time_at_limit")] == [
+        "time_at_limit",
+        *(f"time_at_limit_j{j}" for j in range(1, 6)),
+    ]
+    for r in rows:
+        assert r["time_at_limit"] == max(r[f"time_at_limit_j{j}"] for j in range(1, 6))
+        assert r["time_at_limit_j5"] > 0 and r["time_at_limit_j2"] == 0
+    claims = (out / "claims.md").read_text()
+    assert (
+        "Effort limits: the torques stay within the motors' limits: fails (2 of 2 trials" in claims
+    )
+    assert (out / "figures" / "time_at_limit.png").exists()
+    assert cli.main([*args, "--trials", "3", "--resume", "--no-figures"]) == 0
+    assert len(read_trials_csv(out / "trials.csv")) == 3
+    plain = tmp_path / "plain"
+    plain_args = ["run", "--config", "working", "--set", SHORT, "--quiet", "--no-figures"]
+    assert cli.main([*plain_args, "--out", str(plain), "--trials", "1"]) == 0
+    assert "time_at_limit" not in read_trials_csv(plain / "trials.csv")[0]
+    assert "Effort limits" not in (plain / "claims.md").read_text()
+
+
+@pytest.mark.parametrize("name", ["ur5-pair", "panda-pair", "baxter"])
+def test_the_real_robot_configs_ship_the_real_loop_and_ideal_loop_sets_it_back(name):
+    from mm_drake.config.scenarios import scenario_overrides
+
+    shipped = load_config(name)
+    assert shipped.loop == load_config(name, scenario_overrides("real-loop")).loop
+    assert shipped.force_sensor == load_config(name, scenario_overrides("real-loop")).force_sensor
+    ideal = load_config(name, scenario_overrides("ideal-loop"))
+    plan = loop_plan(ideal)
+    assert plan.period == 0 and plan.measurement_steps == plan.actuation_steps == 0
+    assert plan.effort_limits is None and plan.counts == 0 and plan.force_noise == 0
+    assert not plan.viscous.any() and not plan.coulomb.any()
+    assert ideal.force_sensor.time_constant == 0
+    assert loop_plan(shipped).effort_limits is not None  # its URDF's limits
+    assert load_config("paper").loop.rate == "continuous"  # the paper's stays literal

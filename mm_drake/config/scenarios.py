@@ -54,6 +54,44 @@ SCENARIOS = {
 }
 
 
+# The real control loop that the real-robot configs ship (mm_drake/LOOP.md, mm_drake/ROBOTS.md)
+REAL_LOOP = [
+    "loop.rate=sampled",
+    "loop.period=0.001",
+    "loop.measurement_delay=0.001",
+    "loop.actuation_delay=0.001",
+    "loop.saturation=urdf",
+    "loop.quantization=encoder",
+    "loop.encoder_counts=131072",
+    "loop.force_noise=0.05",
+    "loop.friction=urdf",
+    "force_sensor.time_constant=0.03",
+]
+# The paper's ideal loop: continuous, exact sensors, no limits, no joint friction
+IDEAL_LOOP = [
+    "loop.rate=continuous",
+    "loop.measurement_delay=0.0",
+    "loop.actuation_delay=0.0",
+    "loop.saturation=none",
+    "loop.quantization=none",
+    "loop.encoder_counts=131072",
+    "loop.force_noise=0.0",
+    "loop.friction=none",
+    "force_sensor.time_constant=0.0",
+]
+SCENARIOS["real-loop"] = (
+    "the real-robot configs' control loop: sampled at 1 kHz, 1 ms measurement and 1 ms "
+    "actuation delay, torques saturated at the URDF effort limits, 2^17-count encoders, 0.05 N "
+    "force noise through a 30 ms sensor, the URDF's joint damping and friction (a team without "
+    "model files, such as the paper's pair, has neither limits nor friction from them)",
+    lambda s: list(REAL_LOOP),
+)
+SCENARIOS["ideal-loop"] = (
+    "the paper's continuous, ideal loop (for a real-robot config, whose loop is real-loop's)",
+    lambda s: list(IDEAL_LOOP),
+)
+
+
 def scenario_names() -> list[str]:
     return list(SCENARIOS)
 

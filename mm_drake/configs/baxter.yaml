@@ -24,3 +24,18 @@ network:
   normalize_inputs: true
   learning_rate: 5.0e-4
 trials: 30
+# The real control loop (mm_drake/LOOP.md; where each number comes from: mm_drake/ROBOTS.md,
+# "The real loop"). `--set loop.rate=continuous` with the delays, saturation, quantization,
+# friction and force noise set back (mm_drake/LOOP.md, "The ideal loop") gives the paper's.
+loop:
+  rate: sampled
+  period: 0.001            # 1 kHz: Franka's FCI; faster than UR's RTDE (500 Hz e-Series)
+  measurement_delay: 0.001 # one sample: the joint and force readings reach the controller late
+  actuation_delay: 0.001   # one sample: the torque computed at t_k acts from t_k+1
+  saturation: urdf         # the URDF's <limit effort>
+  quantization: encoder
+  encoder_counts: 131072   # 2^17 counts per revolution (17-bit absolute encoders)
+  force_noise: 0.05        # N (N m), white, on top of the scenario's
+  friction: urdf           # the URDF's <dynamics damping friction>, unmodelled
+force_sensor:
+  time_constant: 0.03      # a first-order F/T filter; the explicit force law reads it

@@ -53,9 +53,12 @@ from . import provenance
 __all__ = ["ResultsError", "writer"]  # defined in mm_drake.core.out_dir, used from here
 
 
-def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
+def csv_columns(independent: int = 2, constraints: int = 3, limited: int = 0) -> tuple:
     """The columns of trials.csv for k independent joints and m constraints: the errors in total
-    and per component (position_error_q21.., force_error_lambda1..)."""
+    and per component (position_error_q21.., force_error_lambda1..); with `limited` joints (a
+    real loop that saturates at the effort limits, mm_drake/LOOP.md) the time at the limits, the
+    longest (time_at_limit) and each joint's (time_at_limit_j1..)."""
+    limits = ("time_at_limit", *(f"time_at_limit_j{i}" for i in range(1, limited + 1)))
     return (
         "trial",
         "mu",
@@ -68,8 +71,19 @@ def csv_columns(independent: int = 2, constraints: int = 3) -> tuple:
         "weight_norm",
         "max_weight_change",
         "peak_residual",
+        *(limits if limited else ()),
         "wall_time",
     )
+
+
+def config_columns(config: Config) -> tuple:
+    """The trials.csv columns of `config`'s runs."""
+    from ..config.loop import effort_limits
+
+    team = config.team()
+    sizes = team.sizes
+    limited = sizes.joints if effort_limits(config, team) is not None else 0
+    return csv_columns(sizes.independent, sizes.constraints, limited)
 
 
 CSV_COLUMNS = csv_columns()  # the paper's pair
@@ -103,7 +117,10 @@ def _columns_of(header) -> tuple:
     """The csv_columns a header names (the sizes counted from it), or the paper's."""
     independent = sum(1 for name in header if re.fullmatch(r"position_error_q2\d+", name))
     constraints = sum(1 for name in header if re.fullmatch(r"force_error_lambda\d+", name))
-    return csv_columns(independent, constraints) if independent and constraints else CSV_COLUMNS
+    limited = sum(1 for name in header if re.fullmatch(r"time_at_limit_j\d+", name))
+    if not (independent and constraints):
+        return CSV_COLUMNS
+    return csv_columns(independent, constraints, limited)
 
 
 def _check_lines(path, handle, columns, rows=None) -> None:
@@ -306,8 +323,7 @@ class ResultsDirectory:
         start records where the config came from (`origin`) and the digests of its inputs
         (mm_drake.experiment.provenance) and clears what an earlier run left (`leftovers`); a resume
         refuses another config, and inputs changed since the run unless `accept_changed`."""
-        sizes = config.team().sizes
-        self.columns = csv_columns(sizes.independent, sizes.constraints)
+        self.columns = config_columns(config)
         if self.root.exists() and not self.root.is_dir():
             raise ResultsError(f"--out: {self.root} is a file, not a directory")
         self.refuse_links()

@@ -168,7 +168,25 @@ def evaluate(results_dir) -> dict:
         "wall_time": sum(r["wall_time"] for r in rows),
         "held_out": config.tasks.held_out,
         "transfer": _transfer(results_dir, config),
+        "at_limit": _at_limit(rows),
     }
+
+
+def _at_limit(rows):
+    """A saturating real loop's time at the effort limits (trials.csv's time_at_limit
+    columns): (trials that reached a limit, the longest time s, its trial, its joint number),
+    None for a loop without limits."""
+    if "time_at_limit" not in rows[0]:
+        return None
+    worst = max(rows, key=lambda r: r["time_at_limit"])
+    joints = sorted(k for k in worst if k.startswith("time_at_limit_j"))
+    joint = max(joints, key=lambda k: worst[k]) if joints else ""
+    return (
+        sum(1 for r in rows if r["time_at_limit"] > 0),
+        worst["time_at_limit"],
+        worst["trial"],
+        int(joint.removeprefix("time_at_limit_j") or 0),
+    )
 
 
 def _transfer(results_dir, config):
@@ -273,6 +291,21 @@ def verdicts(m: dict) -> list[tuple[str, str, str]]:
         ("Theorem 2: mu_p strictly decreasing", theorem_2, _theorem_2(m)),
         ("Conjecture: position and force errors fall", conjecture, _conjecture(m)),
     ]
+    if m.get("at_limit") is not None:
+        reached, longest, trial, joint = m["at_limit"]
+        measured = (
+            f"no joint's torque at its effort limit in {m['trials']} trials"
+            if not reached
+            else f"{reached} of {m['trials']} trials reach a limit; longest {longest:.3g} s "
+            f"(joint {joint}, trial {trial})"
+        )
+        rows.append(
+            (
+                "Effort limits: the torques stay within the motors' limits",
+                measured,
+                "holds" if not reached else "fails",
+            )
+        )
     if m.get("held_out"):
         if m["transfer"] is None:
             measured = f"the {m['held_out']} held-out trials did not all finish"

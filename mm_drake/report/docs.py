@@ -281,7 +281,11 @@ def results_directory() -> str:
         "lambda^d - lambda (N s^0.5); peak_position_error_deg the largest |q2^d - q2| (deg); "
         "weight_norm the 2-norm of what the compensator learned at the trial's end, "
         "max_weight_change the largest change of one of its entries within the trial; "
-        "peak_residual the largest constraint residual; wall_time s.",
+        "peak_residual the largest constraint residual; wall_time s. A real loop that "
+        "saturates at the effort limits (loop.saturation, mm_drake/LOOP.md) adds, before "
+        "wall_time, `time_at_limit` (s: the longest any joint's commanded torque spent at or "
+        "beyond its limit in the trial) and `time_at_limit_j1` .. `time_at_limit_jN` (each "
+        "joint's, in the team's joint order).",
         "",
         "**logs/trial_NNNN.npz** (numpy `np.load`), for the trials in `keep_logs` and the last:",
         "",

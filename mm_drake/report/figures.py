@@ -409,6 +409,33 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
     return save_figure(fig, results.figures_dir, "summary_errors")
 
 
+def time_at_limit(results: Results) -> list[pathlib.Path]:
+    """A saturating real loop (mm_drake/LOOP.md): the time each joint's commanded torque spent
+    at its effort limit, trial by trial (trials.csv's time_at_limit_jN), and the limits."""
+    rows = results.rows
+    if not rows or "time_at_limit" not in rows[0]:
+        return []
+    team = results.config.team()
+    trials = np.array([r["trial"] for r in rows])
+    duration = results.config.simulation.trial_duration
+    fig, axes = new_figure(8.0, 4.2)
+    ax = axes[0, 0]
+    for j, name in enumerate(team.joint_names, start=1):
+        values = np.array([r[f"time_at_limit_j{j}"] for r in rows])
+        if values.any():
+            ax.plot(trials, values, marker=".", label=name)
+    if not any(r["time_at_limit"] for r in rows):
+        ax.text(0.5, 0.5, "no joint at its limit", transform=ax.transAxes, ha="center")
+    else:
+        ax.legend(fontsize=8)
+    ax.set_ylim(0.0, duration)
+    ax.set_xlim(trials[0] - 0.5, trials[-1] + 0.5)
+    ax.set_xlabel("trial p")
+    ax.set_ylabel("time at the effort limit (s of the trial)")
+    ax.set_title(f"Time at the effort limits, each joint ({len(team.joint_names)} joints)")
+    return save_figure(fig, results.figures_dir, "time_at_limit")
+
+
 # ---------------------------------------------------------------- all of them
 
 
@@ -429,6 +456,7 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
     for component in range(results.config.team().sizes.constraints):
         paths += fig_lambda(results, component)
     paths += summary_errors(results)
+    paths += time_at_limit(results)
     paths += transfer_figures(results)
     drawn = _first_last(results)
     remove_stale_animations(results.figures_dir, drawn)
