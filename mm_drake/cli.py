@@ -807,9 +807,10 @@ def parser() -> argparse.ArgumentParser:
     table = sub.add_parser("table", help="print a README table (markdown) from results directories")
     table.add_argument(
         "kind",
-        choices=("claims", "comparison", "ambition"),
+        choices=("claims", "comparison", "ambition", "delay"),
         help="claims: the paper's claims per run directory; comparison and "
-        "ambition: a sweep's summary (its --out directory)",
+        "ambition: a sweep's summary (its --out directory); delay: a sweep over the real "
+        "loop's delays (scripts/delay_sweep.yaml), each run's learning against its total delay",
     )
     table.add_argument("dirs", nargs="+", type=pathlib.Path, metavar="DIR")
     _accept_changed(table)

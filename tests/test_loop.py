@@ -360,3 +360,27 @@ def test_the_real_robot_configs_ship_the_real_loop_and_ideal_loop_sets_it_back(n
     assert ideal.force_sensor.time_constant == 0
     assert loop_plan(shipped).effort_limits is not None  # its URDF's limits
     assert load_config("paper").loop.rate == "continuous"  # the paper's stays literal
+
+
+def test_the_delay_study_names_where_the_loop_breaks(tmp_path, capsys):
+    """A sweep over the actuation delay: 1 ms learns on, 20 ms diverges (the run's status and
+    its log kept, never a traceback), as the force loop's linear model says; the table and the
+    figure come from the sweep's directory."""
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(
+        "trials: 2\nworkers: 1\nvariants:\n  - name: pair\n    config: working\n"
+        '    set: ["simulation.trial_duration=1", "loop.rate=sampled", '
+        '"force_sensor.time_constant=0.03"]\n'
+        "    grid:\n      loop.actuation_delay: [0.02, 0.001]\nscenarios: [ideal]\n"
+    )
+    out = tmp_path / "out"
+    assert cli.main(["sweep", str(sweep), "--out", str(out)]) == 0
+    assert (out / "figures" / "delay_study.png").exists()
+    capsys.readouterr()
+    assert cli.main(["table", "delay", str(out)]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()[2:]
+    assert len(lines) == 2
+    short, long = ([c.strip() for c in line.split("|")[1:-1]] for line in lines)
+    assert short[1] == "1" and float(short[2]) < 1 and short[3] == "2" and short[7] == "done"
+    assert long[1] == "20" and float(long[2]) > 1 and long[7].startswith("diverged at trial 1")
+    assert any((out / "tasks" / "pair@ideal__actuation_delay=0.02" / "logs").glob("diverged_*"))

@@ -13,6 +13,7 @@ from ..experiment.seeds import (
     stats,
 )
 from .claims import claims_table
+from .delay_study import delay_table
 
 
 def _spread(values, digits: str = ".3g") -> str:
@@ -111,4 +112,9 @@ def ambition_table(out_dirs) -> str:
     return "\n".join(lines)
 
 
-TABLES = {"claims": claims_table, "comparison": comparison_table, "ambition": ambition_table}
+TABLES = {
+    "claims": claims_table,
+    "comparison": comparison_table,
+    "ambition": ambition_table,
+    "delay": delay_table,
+}
