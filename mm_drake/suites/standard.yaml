@@ -9,19 +9,43 @@
 # task's per joint, one via-point within 3 deg of the way, alpha x 0.8 to 1.25, the squeeze x
 # 0.5 to 1.5, 0 to 1 kg), the last 10 trials held out with learning frozen, on the ideal plant,
 # the draws seeded by the suite's seeds.
-suite: standard-3
+# standard-4 adds the real-loop column (fixed before any law was scored on it): every team under
+# the named scenario real-loop (mm_drake/LOOP.md: 1 kHz, 1 + 1 ms delay, the URDF effort limits
+# and joint friction where the team has model files, 2^17-count encoders, a 30 ms force sensor
+# with 0.05 N noise). The real-robot configs ship that loop since standard-4; their other
+# columns pin the paper's ideal loop (the teams' `set`), as standard-3 ran them. baxter's task
+# moved within its effort limits (mm_drake/ROBOTS.md), so its rows differ from standard-3's.
+suite: standard-4
 teams:
   - {name: paper, config: working, trials: 100}
   - {name: three-arms, config: three-arms, trials: 40}
   - {name: spatial-pair, config: spatial-pair, trials: 20}
-  - {name: ur5-pair, config: ur5-pair, trials: 20}
-  - {name: panda-pair, config: panda-pair, trials: 20}
-  - {name: baxter, config: baxter, trials: 20}
+  - name: ur5-pair
+    config: ur5-pair
+    trials: 20
+    set: &ideal-loop  # the paper's loop (the named scenario ideal-loop)
+      - "loop.rate=continuous"
+      - "loop.measurement_delay=0.0"
+      - "loop.actuation_delay=0.0"
+      - "loop.saturation=none"
+      - "loop.quantization=none"
+      - "loop.force_noise=0.0"
+      - "loop.friction=none"
+      - "force_sensor.time_constant=0.0"
+  - name: panda-pair
+    config: panda-pair
+    trials: 20
+    set: *ideal-loop
+  - name: baxter
+    config: baxter
+    trials: 20
+    set: *ideal-loop
 scenarios:
   - ideal
   - noise
   - wear
   - {name: payload, scenario: payload, set: ["scenario.payload_trial={middle}"]}
+  - real-loop
 seeds: [0, 1, 2, 3, 4]
 transfer:
   - name: paper

@@ -9,8 +9,8 @@
 # `mm-drake pose baxter --xyz 0.7 0 0.45 --starts 40`'s: the box 0.1 m nearer and 0.15 m higher
 # than before, because at the earlier 0.8 0 0.3 the shoulders (left.1, right.1, Baxter's s1)
 # needed 56 N m against their URDF effort limit of 50 N m just to hold the arms and the box
-# (ROBOTS.md); here the largest share of a limit is 0.86 over the task. The nominal model scales each link's mass and
-# rotational inertia by 0.6 to 1.5.
+# (ROBOTS.md); here the largest share of a limit is 0.86 over the task. The nominal model scales
+# each link's mass and rotational inertia by 0.6 to 1.5.
 kind: spatial
 name: baxter
 gravity: [0.0, 0.0, -9.81]
