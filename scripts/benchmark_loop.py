@@ -79,8 +79,10 @@ def main(argv=None) -> None:
     parser.add_argument("--trials", type=int, default=5, help="trials timed per case (default 5)")
     args = parser.parse_args(argv)
     print(f"{args.config}: s per trial (median of {args.trials}), per trial counts\n")
-    print("| loop | s / trial | x the paper's loop | controller evaluations | plant solves | "
-          "integrator steps | mu (last trial) |")
+    print(
+        "| loop | s / trial | x the paper's loop | controller evaluations | plant solves | "
+        "integrator steps | mu (last trial) |"
+    )
     print("|---|---|---|---|---|---|---|")
     base = None
     for label, overrides in CASES.items():

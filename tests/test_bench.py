@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from mm_drake import cli
+from mm_drake.config.loop import loop_plan
 from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.experiment import bench_suite
 from mm_drake.experiment.sweep import Task
@@ -106,12 +107,21 @@ def test_the_shipped_suites_load_and_state_their_version():
     standard = bench_suite.load_suite("standard")
     teams = ["paper", "three-arms", "spatial-pair", "ur5-pair", "panda-pair", "baxter"]
     assert [t.name for t in standard.teams] == teams  # the real robots since standard-2
-    assert [s.name for s in standard.scenarios] == ["ideal", "noise", "wear", "payload"]
-    assert len(standard.seeds) == 5 and standard.version == "standard-3"
+    assert [s.name for s in standard.scenarios] == [
+        *("ideal", "noise", "wear", "payload"),
+        "real-loop",  # since standard-4
+    ]
+    assert len(standard.seeds) == 5 and standard.version == "standard-4"
     assert [t.name for t in standard.transfer] == ["paper", "ur5-pair"]  # since standard-3
     assert quick.version == "quick-2" and [t.name for t in quick.transfer] == ["paper"]
     full = bench_suite.load_suite("full")
-    assert [t.name for t in full.teams] == teams and full.version == "full-2"
+    assert [t.name for t in full.teams] == teams and full.version == "full-3"
+    assert full.scenarios[-1].name == "real-loop"
+    # the real teams' other columns run the paper's loop, as before standard-4
+    for suite in (standard, full):
+        for team in suite.teams[3:]:
+            plan = loop_plan(load_config(team.config, list(team.overrides)))
+            assert plan.period == 0 and plan.effort_limits is None and plan.counts == 0
 
 
 def test_the_project_laws_are_always_on_the_table(tiny):

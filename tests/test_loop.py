@@ -384,3 +384,17 @@ def test_the_delay_study_names_where_the_loop_breaks(tmp_path, capsys):
     assert short[1] == "1" and float(short[2]) < 1 and short[3] == "2" and short[7] == "done"
     assert long[1] == "20" and float(long[2]) > 1 and long[7].startswith("diverged at trial 1")
     assert any((out / "tasks" / "pair@ideal__actuation_delay=0.02" / "logs").glob("diverged_*"))
+
+
+def test_the_digital_estimator_is_the_kalman_filter_held_over_each_sample():
+    """discretize against the eigen-decomposition of A (a diagonalizable filter): exp(A T)
+    and the held input's integral A^-1 (exp(A T) - I) B."""
+    from mm_drake.systems.estimator import discretize, estimator_matrices
+
+    A, B, _, _ = estimator_matrices(40.0)
+    for T in (0.001, 0.01, 0.2):
+        Ad, Bd = discretize(A, B, T)
+        w, V = np.linalg.eig(A)
+        want = (V @ np.diag(np.exp(w * T)) @ np.linalg.inv(V)).real
+        np.testing.assert_allclose(Ad, want, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(Bd, np.linalg.solve(A, (want - np.eye(len(A))) @ B), atol=1e-10)

@@ -35,7 +35,7 @@ from ..systems.cooperative import CooperativeController, CooperativePlant
 from ..systems.estimator import make_acceleration_estimator
 from ..systems.faults import JointFriction, friction_scale
 from ..systems.ilc import IterativeLearningCompensator
-from ..systems.loop import EffortMonitor, Quantizer
+from ..systems.loop import EffortMonitor, LimitClock, Quantizer
 from ..systems.reference import ReferenceParameters
 from ..systems.reference import make_reference as make_reference_system
 
@@ -168,7 +168,7 @@ def _actuation(builder, tau, joints: int, loop: LoopPlan):
     samples the controller's held output, i.e. the previous sample's torque, a DiscreteTimeDelay
     of d - 1 periods beyond), then the saturation at the effort limits (``saturation``) with
     its monitor (``effort_monitor``) and the time each joint spends at its limit
-    (``time_at_limit``, an Integrator)."""
+    (``time_at_limit``: a LimitClock in a sampled loop, an Integrator in a continuous one)."""
     steps = loop.actuation_steps
     if steps:
         block = (
@@ -184,7 +184,9 @@ def _actuation(builder, tau, joints: int, loop: LoopPlan):
     limits = loop.effort_limits
     saturation = builder.AddNamedSystem("saturation", Saturation(-limits, limits))
     monitor = builder.AddNamedSystem("effort_monitor", EffortMonitor(limits))
-    clock = builder.AddNamedSystem("time_at_limit", Integrator(joints))
+    clock = builder.AddNamedSystem(
+        "time_at_limit", LimitClock(joints, loop.period) if loop.sampled else Integrator(joints)
+    )
     builder.Connect(tau, saturation.get_input_port())
     builder.Connect(tau, monitor.get_input_port())
     builder.Connect(monitor.get_output_port(), clock.get_input_port())
@@ -412,7 +414,10 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
         estimator = builder.AddNamedSystem(
             "estimator",
             make_acceleration_estimator(
-                config.estimator.bandwidth, _index(team.q2dot_state), sizes.state
+                config.estimator.bandwidth,
+                _index(team.q2dot_state),
+                sizes.state,
+                sample_period=loop.period,  # 0: continuous; a sampled loop's is digital
             ),
         )
         builder.Connect(measured_state, estimator.GetInputPort("state"))

@@ -19,6 +19,7 @@ from ..config.tasks import task_plan
 from ..core.layout import reference_layout
 from ..core.metrics import limit_time_metrics, trial_metrics
 from ..systems.custom import learned_state, set_learned_state, with_compensator
+from ..systems.loop import LimitClock
 from ..systems.reference import set_task
 from ..teams.planar import Team
 from .diagram import (
@@ -237,11 +238,15 @@ class TrialRunner:
                 sub = system.GetMyMutableContextFromRoot(self.context)
                 if sub.num_continuous_states():
                     sub.SetContinuousState(np.zeros(sub.num_continuous_states()))
+                if sub.num_discrete_state_groups():  # a sampled loop's digital estimator
+                    sub.SetDiscreteState(np.zeros(sub.get_discrete_state_vector().size()))
         if self.diagram.HasSubsystemNamed("time_at_limit"):
             clock = self.diagram.GetSubsystemByName("time_at_limit")
-            clock.GetMyMutableContextFromRoot(self.context).SetContinuousState(
-                np.zeros(self.team.sizes.joints)
-            )
+            sub = clock.GetMyMutableContextFromRoot(self.context)
+            if isinstance(clock, LimitClock):
+                clock.reset(sub)
+            else:
+                sub.SetContinuousState(np.zeros(self.team.sizes.joints))
         self._fill_samplers()
         for logger in self._loggers.values():
             logger.FindMutableLog(self.context).Clear()
@@ -381,9 +386,10 @@ class TrialRunner:
         data = {field: log.data().copy() for field, log in logs.items()}
         if self.diagram.HasSubsystemNamed("time_at_limit"):
             clock = self.diagram.GetSubsystemByName("time_at_limit")
+            sub = clock.GetMyContextFromRoot(self.context)
             data["time_at_limit"] = (
-                clock.GetMyContextFromRoot(self.context)
-                .get_continuous_state_vector()
-                .CopyToVector()
+                clock.time_at_limit(sub)
+                if isinstance(clock, LimitClock)
+                else sub.get_continuous_state_vector().CopyToVector()
             )
         return TrialLog(team=self.team, times=logs["state"].sample_times().copy(), **data)

@@ -42,9 +42,35 @@ def estimator_matrices(bandwidth: float, q2dot_state=STATE.q2dot, state_size=PAP
     return A, B, C, np.zeros((k, state_size))
 
 
-def make_acceleration_estimator(bandwidth: float, q2dot_state=STATE.q2dot, state_size=PAPER.state):
+def discretize(A, B, period: float, terms: int = 30):
+    """(Ad, Bd) of x' = A x + B u with u held over each `period` (zero-order hold): Ad =
+    exp(A T), Bd = (integral_0^T exp(A s) ds) B, by their Taylor series after scaling A T below
+    1/2 and squaring back (Ad_2T = Ad_T^2, Bd_2T = (Ad_T + I) Bd_T)."""
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    n = A.shape[0]
+    halvings = max(0, int(np.ceil(np.log2(max(np.abs(A).sum(axis=1).max() * period, 1e-300) * 2))))
+    T = period / 2**halvings
+    term, Ad, S = np.eye(n), np.eye(n), np.eye(n) * T  # S: integral of exp(A s), 0..T
+    for k in range(1, terms):
+        term = term @ A * (T / k)
+        Ad = Ad + term
+        S = S + term * (T / (k + 1))
+    for _ in range(halvings):
+        S = S + Ad @ S
+        Ad = Ad @ Ad
+    return Ad, S @ B
+
+
+def make_acceleration_estimator(
+    bandwidth: float, q2dot_state=STATE.q2dot, state_size=PAPER.state, sample_period: float = 0.0
+):
     """A Diagram wrapping the C++ LinearSystem with named ports. Its 2 k states start at zero
     (the arms start at rest).
+
+    sample_period > 0 (a sampled loop: the estimator is part of the digital controller): the
+    filter discretized with its input held over each period (discretize), updated at each
+    sample t_k from the measurement of t_k; its output is the estimate that includes that
+    measurement (C Ad x_k + C Bd u_k), as the continuous filter's output at t_k is.
 
     .. pydrake_system::
 
@@ -57,9 +83,13 @@ def make_acceleration_estimator(bandwidth: float, q2dot_state=STATE.q2dot, state
     ``state`` (2 n): the measured q, qdot; ``acceleration`` (k): the estimate of q2'' (rad/s^2;
     q21'', q22'' for the paper)."""
     builder = DiagramBuilder()
-    kalman = builder.AddNamedSystem(
-        "kalman", LinearSystem(*estimator_matrices(bandwidth, q2dot_state, state_size))
-    )
+    A, B, C, D = estimator_matrices(bandwidth, q2dot_state, state_size)
+    if sample_period > 0:
+        Ad, Bd = discretize(A, B, sample_period)
+        system = LinearSystem(Ad, Bd, C @ Ad, C @ Bd, time_period=sample_period)
+    else:
+        system = LinearSystem(A, B, C, D)
+    kalman = builder.AddNamedSystem("kalman", system)
     builder.ExportInput(kalman.get_input_port(), "state")
     builder.ExportOutput(kalman.get_output_port(), "acceleration")
     return builder.Build()

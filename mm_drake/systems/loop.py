@@ -84,3 +84,45 @@ def at_limit(tau, limits) -> np.ndarray:
     tau = np.asarray(tau, dtype=float)
     limits = np.asarray(limits, dtype=float)
     return (np.abs(tau) >= (limits if tau.ndim == 1 else limits[:, None])).astype(float)
+
+
+class LimitClock(LeafSystem):
+    """A sampled loop's clock of the time each joint spends at its effort limit.
+
+    .. pydrake_system::
+
+        name: LimitClock
+        input_ports:
+        - at_limit
+
+    ``at_limit`` (n): EffortMonitor's flags. In a sampled loop the commanded torque, and with
+    it the flags, hold still between samples t_k = k T: at each sample the clock adds the
+    interval that ends there, (t_k - t_(k-1)) times the flags held over it, in its discrete
+    state (n times, then the time of its last sample). `time_at_limit(context)` adds the
+    interval under way, so that a trial's end (or an early stop) between or at samples counts
+    whole. A continuous loop's clock is Drake's Integrator instead (mm_drake.experiment.diagram):
+    this one evaluates the flags once per sample, not at every integrator stage."""
+
+    def __init__(self, joints: int, period: float):
+        super().__init__()
+        self._n = joints
+        self._flags = self.DeclareVectorInputPort("at_limit", joints)
+        self.DeclareDiscreteState(joints + 1)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+
+    def _update(self, context, discrete_state) -> None:
+        discrete_state.get_mutable_vector().SetFromVector(self._advanced(context))
+
+    def _advanced(self, context) -> np.ndarray:
+        x = context.get_discrete_state_vector().CopyToVector()
+        t = context.get_time()
+        x[: self._n] += (t - x[self._n]) * self._flags.Eval(context)
+        x[self._n] = t
+        return x
+
+    def time_at_limit(self, context) -> np.ndarray:
+        """s each joint has spent at its limit since the trial's start, up to now."""
+        return self._advanced(context)[: self._n]
+
+    def reset(self, context) -> None:
+        context.SetDiscreteState(np.zeros(self._n + 1))
