@@ -17,6 +17,25 @@ def test_committed_closed_loop_graphviz_matches_the_code():
     assert committed == current, "diagrams/closed_loop.dot is stale: run mm-drake diagram"
 
 
+def test_committed_real_loop_graphviz_matches_the_code_and_shows_its_blocks():
+    """The real loop's diagram (ur5-pair's shipped loop): the holds, the delays and the
+    saturation appear as Drake's blocks."""
+    committed = (DIAGRAMS / "real_loop" / "closed_loop.dot").read_text()
+    current = graphviz_string(build_diagram(load_config("ur5-pair")), max_depth=1)
+    assert committed == current, (
+        "diagrams/real_loop/closed_loop.dot is stale: run "
+        "mm-drake diagram --config ur5-pair --out diagrams/real_loop"
+    )
+    for block, kind in (
+        ("hold_reference", "ZeroOrderHold"),
+        ("delay_state", "DiscreteTimeDelay"),
+        ("delay_lambda", "DiscreteTimeDelay"),
+        ("actuation_delay", "ZeroOrderHold"),
+        ("saturation", "Saturation"),
+    ):
+        assert f"<B>{kind}</B><BR/>\nname={block}\n" in current, block
+
+
 @pytest.mark.parametrize("name", ["paper", "working", "no-compensator", "exact-model"])
 def test_named_subsystems_and_no_algebraic_loop(name):
     diagram = build_diagram(load_config(name))  # Build() refuses an algebraic loop

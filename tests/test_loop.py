@@ -381,8 +381,9 @@ def test_the_delay_study_names_where_the_loop_breaks(tmp_path, capsys):
     lines = capsys.readouterr().out.strip().splitlines()[2:]
     assert len(lines) == 2
     short, long = ([c.strip() for c in line.split("|")[1:-1]] for line in lines)
-    assert short[1] == "1" and float(short[2]) < 1 and short[3] == "2" and short[7] == "done"
-    assert long[1] == "20" and float(long[2]) > 1 and long[7].startswith("diverged at trial 1")
+    assert short[1] == "1" and float(short[2]) < 1 and short[3] == "2" and short[8] == "done"
+    assert long[1] == "20" and float(long[2]) > 1 and long[8].startswith("diverged at trial 1")
+    assert short[7] == long[7] == "-"  # no saturation in this loop
     assert any((out / "tasks" / "pair@ideal__actuation_delay=0.02" / "logs").glob("diverged_*"))
 
 

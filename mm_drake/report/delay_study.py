@@ -26,6 +26,7 @@ class DelayRun(NamedTuple):
     status: str  # done, or "diverged at trial p, t = ..."
     mu_first: float
     mu_last: float
+    at_limit: float  # s: the longest any joint spent at its effort limit in a trial (nan: none)
 
     @property
     def ratio(self) -> float:
@@ -56,6 +57,9 @@ def delay_runs(out_dir) -> list[DelayRun]:
                 row["status"],
                 rows[0]["mu"] if rows else math.nan,
                 rows[-1]["mu"] if rows else math.nan,
+                max((r["time_at_limit"] for r in rows), default=math.nan)
+                if rows and "time_at_limit" in rows[0]
+                else math.nan,
             )
         )
     return sorted(runs, key=lambda r: (r.delay, r.task))
@@ -65,14 +69,15 @@ def delay_table(out_dirs) -> str:
     """Markdown: one row per run, by total delay."""
     lines = [
         "| run | total delay (ms) | force loop's radius (model) | trials | mu_1 | mu_last | "
-        "mu_last / mu_1 | end |",
-        "|---|---|---|---|---|---|---|---|",
+        "mu_last / mu_1 | longest time at an effort limit (s) | end |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for out_dir in out_dirs:
         for r in delay_runs(out_dir):
             lines.append(
                 f"| {r.task} | {r.delay * 1e3:g} | {r.radius:.3f} | {r.trials} | "
-                f"{r.mu_first:.4g} | {r.mu_last:.4g} | {r.ratio:.3f} | {r.status} |"
+                f"{r.mu_first:.4g} | {r.mu_last:.4g} | {r.ratio:.3f} | "
+                f"{'-' if math.isnan(r.at_limit) else f'{r.at_limit:.3g}'} | {r.status} |"
             )
     return "\n".join(lines)
 
@@ -81,7 +86,7 @@ def delay_figure(out_dir) -> list[pathlib.Path]:
     runs = delay_runs(out_dir)
     if not runs:
         return []
-    fig, axes = new_figure(12.0, 4.2, 1, 2)
+    fig, axes = new_figure(16.0, 4.2, 1, 3)
     ax = axes[0, 0]
     done = [r for r in runs if not r.diverged]
     ax.plot([r.delay * 1e3 for r in done], [r.ratio for r in done], "o-", label="finished")
@@ -102,5 +107,11 @@ def delay_figure(out_dir) -> list[pathlib.Path]:
     ax.set_xlabel("total loop delay (ms)")
     ax.set_ylabel("spectral radius (> 1: unstable)")
     ax.set_title("(b) the sampled force loop's linear model", fontsize=9)
+    ax = axes[0, 2]
+    limited = [r for r in runs if not math.isnan(r.at_limit)]
+    ax.plot([r.delay * 1e3 for r in limited], [r.at_limit for r in limited], "^-", color="tab:red")
+    ax.set_xlabel("total loop delay (ms)")
+    ax.set_ylabel("longest time at an effort limit in a trial (s)")
+    ax.set_title("(c) saturation (anti-windup freezes learning there)", fontsize=9)
     fig.suptitle("How much delay breaks it: " + runs[0].task.split("@")[0])
     return save_figure(fig, pathlib.Path(out_dir) / "figures", "delay_study")
