@@ -1634,8 +1634,23 @@ def main(argv=None) -> None:
         help="instead: how far spatial-pair's mu over N trials moves when only rounding "
         "changes (true inertias x (1 + 1e-15), MultibodyPlant path)",
     )
+    parser.add_argument(
+        "--loop",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: the real control loop's cost (scripts/benchmark_loop.py): the first "
+        "--config (default ur5-pair) continuous and sampled at 1 kHz, N trials each",
+    )
     add_cold_and_scale_arguments(parser)
     args = parser.parse_args(argv)
+    if args.loop:
+        import benchmark_loop  # scripts/, beside this file
+
+        benchmark_loop.main(
+            ["--config", (args.config or ["ur5-pair"])[0], "--trials", str(args.loop)]
+        )
+        return
     if cold_and_scale(args):
         return
     if args.rounding:
