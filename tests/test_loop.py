@@ -263,15 +263,20 @@ def test_the_sampled_loop_tends_to_the_continuous_one_as_the_period_shrinks():
 
 def test_the_force_loop_radius_predicts_the_sampled_force_loops_stability():
     """The linear model of the sampled force loop (mm_drake.config.loop.force_loop_radius):
-    stable for tf = 0 and Kf < 1, unstable beyond; a measured run agrees on both sides."""
+    with no sensor filter the radius is Kf (Kf < 1 runs; Kf >= 1 is refused in one line,
+    whatever the delay); with the 30 ms sensor, stable at 1 ms of delay, unstable at 20 ms, and
+    a run agrees on both sides."""
     stable = sampled("force_sensor.time_constant=0", "gains.kf=[0.5, 0.5, 0.5]")
-    unstable = sampled("force_sensor.time_constant=0", "gains.kf=[1.5, 1.5, 1.5]")
     assert force_loop_radius(stable) == pytest.approx(0.5)
-    assert force_loop_radius(unstable) == pytest.approx(1.5)
-    log = TrialRunner(stable).run_trial(1)
-    assert np.isfinite(log.metrics()["mu"])
+    assert np.isfinite(TrialRunner(stable).run_trial(1).metrics()["mu"])
+    with pytest.raises(ConfigError, match=r"^force_sensor\.time_constant: .* Kf >= 1"):
+        sampled("force_sensor.time_constant=0", "gains.kf=[1.5, 1.5, 1.5]")
+    short = sampled("simulation.trial_duration=0.5", "loop.actuation_delay=0.001")
+    long = sampled("simulation.trial_duration=0.5", "loop.actuation_delay=0.02")
+    assert force_loop_radius(short) < 1 < force_loop_radius(long)
+    assert np.isfinite(TrialRunner(short).run_trial(1).metrics()["mu"])
     with pytest.raises(Exception, match="trial 1"):
-        TrialRunner(unstable).run_trial(1)
+        TrialRunner(long).run_trial(1)
 
 
 def test_a_sampled_run_resumes_identically(tmp_path):

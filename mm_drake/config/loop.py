@@ -150,6 +150,16 @@ def check_loop(config, team) -> None:
             f"loop.encoder_counts: only used with loop.quantization: encoder (it is 'none'), "
             f"got {loop.encoder_counts!r}"
         )
+    kf = max(config.gains.kf, default=0.0)
+    if loop.sampled and config.force_sensor.time_constant == 0 and kf >= 1:
+        # the force law on the raw sampled force: force_loop_radius is Kf^(1 / (D + 1)) >= 1
+        # for any delay D (mm_drake/LOOP.md), an unstable loop by construction
+        raise ConfigError(
+            "force_sensor.time_constant: a sampled loop closes the force law on the sampled "
+            f"force, and with no sensor filter (0) it is unstable for Kf >= 1 (largest "
+            f"gains.kf {kf:g}); set force_sensor.time_constant > 0 (e.g. 0.03) or every "
+            "gains.kf < 1"
+        )
     if not explicit_force_law(config):
         for name, given in (
             ("saturation", loop.saturation != "none"),
