@@ -583,8 +583,8 @@ def _docs(args) -> int:
 
 def _diagram(args) -> int:
     from .config.schema import load_config
-    from .experiment.diagram import build_diagram
-    from .experiment.open_loop import build_open_loop_diagram
+    from .diagram.closed_loop import build_diagram
+    from .diagram.open_loop import build_open_loop_diagram
     from .report.graphviz import write_graphviz
 
     _check_out(args.out)

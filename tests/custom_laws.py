@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from mm_drake.config.schema import BaselineConfig, load_config
-from mm_drake.experiment.diagram import make_compensator
+from mm_drake.diagram.closed_loop import make_compensator
 
 
 def working_network(config):

@@ -362,7 +362,7 @@ def recording_law(config):
 
 @pytest.mark.parametrize("system", ["working", "three-arms"])
 def test_a_law_is_given_the_nominal_model_only(system):
-    from mm_drake.experiment.diagram import build_diagram, plant_parameters
+    from mm_drake.diagram.closed_loop import build_diagram, plant_parameters
 
     overrides = ["scenario.payload_mass=1.5", "scenario.friction_growth=0.02"]
     config = load_config(system, overrides)

@@ -5,7 +5,7 @@ import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 
 from mm_drake.config import load_config
-from mm_drake.experiment.diagram import build_diagram
+from mm_drake.diagram.closed_loop import build_diagram
 from mm_drake.paper.table_i import TABLE_I_ESTIMATED, TABLE_I_TRUE
 from mm_drake.studies.run import TrialDiverged, TrialRunner
 from mm_drake.systems.estimator import kalman_gain

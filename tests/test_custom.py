@@ -10,9 +10,9 @@ import pytest
 
 from mm_drake import cli
 from mm_drake.config.schema import ConfigError, load_config
+from mm_drake.diagram.closed_loop import build_diagram
 from mm_drake.examples import integral
 from mm_drake.examples.integral import IntegralCompensator
-from mm_drake.experiment.diagram import build_diagram
 from mm_drake.experiment.results import read_trials_csv
 from mm_drake.experiment.sweep import run_sweep
 from mm_drake.studies.run import TrialRunner, run_experiment

@@ -5,7 +5,7 @@ import pytest
 
 from mm_drake.config import load_config
 from mm_drake.core.trajectory import third_order_exponential
-from mm_drake.experiment.diagram import build_diagram
+from mm_drake.diagram.closed_loop import build_diagram
 from mm_drake.report.graphviz import graphviz_string
 
 DIAGRAMS = pathlib.Path(__file__).parents[1] / "diagrams"

@@ -2,7 +2,7 @@
 (in the order of PACKAGES, lowest first) imports only packages of its own layer or below (lazy
 imports inside functions included); no module imports a private name of another module; there is
 no import cycle between modules; every module lives in a package of the order (cli, the entry
-point, and the shims of old public imports, which only re-export, are the top-level modules)."""
+point, is the only top-level module)."""
 
 import ast
 import pathlib
@@ -18,6 +18,7 @@ PACKAGES = [
     "teams",
     "config",
     "systems",
+    "diagram",
     "experiment",
     "viewer",
     "report",
@@ -27,13 +28,10 @@ PACKAGES = [
     "examples",
 ]
 LAYER = {name: layer for layer, name in enumerate(PACKAGES)}
-# mm_drake/<old>.py modules kept for code written before the move: they re-export, nothing imports
-# them (tests/test_public_imports.py).
-SHIMS = {"diagram", "team", "trials", "team_systems"}
 
 
 def module_of(path: pathlib.Path) -> str:
-    """The dotted name under mm_drake: "experiment.diagram", "cli", "config" (an __init__)."""
+    """The dotted name under mm_drake: "diagram.closed_loop", "cli", "config" (an __init__)."""
     parts = list(path.relative_to(PACKAGE).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts.pop()
@@ -78,7 +76,7 @@ def imports(module: str):
 
 
 def test_every_module_is_in_a_package_of_the_order():
-    stray = sorted(m for m in MODULES if package_of(m) not in LAYER and m not in SHIMS)
+    stray = sorted(m for m in MODULES if package_of(m) not in LAYER)
     assert not stray, f"mm_drake/: modules outside the packages of PACKAGES: {stray}"
     folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and any(p.glob("*.py"))}
     assert folders <= set(PACKAGES), f"add to PACKAGES: {sorted(folders - set(PACKAGES))}"
@@ -92,10 +90,6 @@ def test_imports_flow_down_and_stay_public(module):
     for imported, names in imports(module):
         if imported not in MODULES:
             continue  # mm_drake itself
-        shim = package_of(imported) in SHIMS
-        assert not shim or module in SHIMS, f"{module} imports the shim {imported}"
-        if module in SHIMS:
-            continue
         mine, theirs = package_of(module), package_of(imported)
         assert theirs in LAYER, f"{module} imports {imported}, outside the layers"
         assert LAYER[theirs] <= LAYER[mine], (

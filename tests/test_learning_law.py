@@ -12,7 +12,7 @@ from mm_drake.chain import learning_law as ll
 from mm_drake.chain.network import NetworkEvaluator, initial_weights, make_spec
 from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.core.layout import PAPER
-from mm_drake.experiment.diagram import learning_law, make_compensator
+from mm_drake.diagram.closed_loop import learning_law, make_compensator
 from mm_drake.systems.compensator import NeuralCompensator
 
 # D = d(Delta_v)/dv of the nominal closed loop averaged over the trial (mm_drake/AMBITION.md,

@@ -1,23 +1,17 @@
-"""The public imports issue 22 keeps across the move into packages: the config package
-re-exports load_config; the old modules diagram, trials, team_systems and team are shims that
-re-export their names with a DeprecationWarning (tests/test_layers.py: nothing imports a shim)."""
+"""The public imports: the config package re-exports load_config; the diagram package (the
+assembly's home) re-exports build_diagram; the old top-level shims trials, team_systems and team
+are gone, their names where the shims pointed."""
 
 import importlib
 import sys
 
 import pytest
 
-SHIMS = {
-    "diagram": ["build_diagram"],
-    "trials": ["TrialRunner", "run_experiment"],
-    "team_systems": ["CooperativePlant"],
-    "team": ["PAPER_TEAM", "load_team"],
-}
+# The old top-level modules, removed (mm_drake/CHANGES.md): where their names live
 MOVED = {
-    "diagram": "mm_drake.experiment.diagram",
-    "trials": "mm_drake.studies.run",
-    "team_systems": "mm_drake.systems.cooperative",
-    "team": "mm_drake.teams.planar",
+    "trials": ("mm_drake.studies.run", ["TrialRunner", "run_experiment"]),
+    "team_systems": ("mm_drake.systems.cooperative", ["CooperativePlant"]),
+    "team": ("mm_drake.teams.planar", ["PAPER_TEAM", "load_team"]),
 }
 
 
@@ -28,11 +22,26 @@ def test_load_config_is_the_config_package_s():
     assert load_config is the_one
 
 
-@pytest.mark.parametrize("old", sorted(SHIMS))
-def test_each_shim_warns_and_re_exports(old):
+@pytest.mark.parametrize("old", sorted(MOVED))
+def test_the_old_shims_are_gone_and_their_names_live_on(old):
     sys.modules.pop(f"mm_drake.{old}", None)
-    with pytest.warns(DeprecationWarning, match=f"mm_drake.{old} is deprecated"):
-        shim = importlib.import_module(f"mm_drake.{old}")
-    new = importlib.import_module(MOVED[old])
-    for name in SHIMS[old]:
-        assert getattr(shim, name) is getattr(new, name), name
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module(f"mm_drake.{old}")
+    new, names = MOVED[old]
+    module = importlib.import_module(new)
+    assert all(hasattr(module, name) for name in names)
+
+
+def test_the_diagram_package_is_the_assembly_and_keeps_the_old_import():
+    """mm_drake.diagram, once a shim of mm_drake.experiment.diagram, is the assembly's own
+    package: `from mm_drake.diagram import build_diagram` works as before, without a warning."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        from mm_drake.diagram import build_diagram, make_simulator
+        from mm_drake.diagram.closed_loop import build_diagram as the_one
+
+    assert build_diagram is the_one and callable(make_simulator)
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("mm_drake.experiment.diagram")

@@ -13,7 +13,7 @@ from pydrake.systems.framework import LeafSystem
 
 from mm_drake import cli
 from mm_drake.config import load_config
-from mm_drake.experiment.diagram import (
+from mm_drake.diagram.closed_loop import (
     build_diagram,
     initial_pose,
     make_simulator,

@@ -520,7 +520,7 @@ def test_peak_torques_are_the_applied_ones_reconstructed_from_a_log():
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-    from mm_drake.experiment.diagram import make_simulator
+    from mm_drake.diagram.closed_loop import make_simulator
     from mm_drake.report.joint_limits import joint_limits, limits_lines, log_peaks
     from mm_drake.systems.cooperative import CooperativePlant
 

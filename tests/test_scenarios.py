@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from mm_drake.config.schema import ConfigError, load_config
-from mm_drake.experiment.diagram import build_diagram
+from mm_drake.diagram.closed_loop import build_diagram
 from mm_drake.paper import dynamics, kinematics
 from mm_drake.paper.table_i import TABLE_I_TRUE
 from mm_drake.studies.run import TrialRunner

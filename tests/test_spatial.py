@@ -17,7 +17,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from mm_drake.chain import closed_chain
 from mm_drake.config.schema import ConfigError, load_config
-from mm_drake.experiment.diagram import make_simulator
+from mm_drake.diagram.closed_loop import make_simulator
 from mm_drake.studies.run import run_experiment
 from mm_drake.systems.cooperative import CooperativePlant
 from mm_drake.teams.description import TEAM_DIR

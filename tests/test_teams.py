@@ -20,7 +20,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from mm_drake.config.schema import ConfigError, load_config
-from mm_drake.experiment.diagram import make_simulator
+from mm_drake.diagram.closed_loop import make_simulator
 from mm_drake.paper import kinematics, table_i
 from mm_drake.paper.dynamics import bias_term, mass_matrix
 from mm_drake.studies.run import run_experiment

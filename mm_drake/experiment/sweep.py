@@ -336,7 +336,7 @@ def check_custom_compensators(tasks) -> None:
     that its factory exists, only building sees its ports (mm_drake.systems.custom's contract); a
     bad
     one is refused here, before any task runs. Raises ConfigError naming the task."""
-    from .diagram import build_diagram
+    from ..diagram.closed_loop import build_diagram
 
     for task in tasks:
         config = load_config(task.config, task.overrides)

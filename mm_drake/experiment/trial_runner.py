@@ -18,11 +18,7 @@ from ..config.schema import Config, as_config
 from ..config.tasks import task_plan
 from ..core.layout import reference_layout
 from ..core.metrics import limit_time_metrics, trial_metrics
-from ..systems.custom import learned_state, set_learned_state, with_compensator
-from ..systems.loop import LimitClock
-from ..systems.reference import set_task
-from ..teams.planar import Team
-from .diagram import (
+from ..diagram.closed_loop import (
     SAMPLERS,
     build_diagram,
     friction_coefficients,
@@ -32,6 +28,10 @@ from .diagram import (
     reference_parameters,
     trial_payload,
 )
+from ..systems.custom import learned_state, set_learned_state, with_compensator
+from ..systems.loop import LimitClock
+from ..systems.reference import set_task
+from ..teams.planar import Team
 
 # The loggers a trial reads: TrialLog field -> logger subsystem.
 LOGGERS = {
@@ -133,7 +133,7 @@ class TrialRunner:
 
     - ``config``: the resolved Config (validated, frozen) the diagram was built from.
     - ``team``: the cooperative system (``config.team()``): sizes, joint names, poses.
-    - ``diagram``: the closed loop (mm_drake.experiment.diagram.build_diagram); subsystems by name
+    - ``diagram``: the closed loop (mm_drake.diagram.closed_loop.build_diagram); subsystems by name
       (``plant``, ``controller``, ``compensator``, ``reference``, ``estimator``, the loggers).
     - ``simulator``: the one Drake Simulator of every trial, with config.simulation.simulator
       applied and the monitor that stops a diverging trial set.
@@ -141,7 +141,7 @@ class TrialRunner:
       end, and the compensator's state in it carries over to the next trial.
     - ``plant``, ``controller``: the CooperativePlant and CooperativeController subsystems;
       ``compensator``: the system in the compensator's place, None without one.
-    - ``initial_pose``: q (rad) where each trial starts, at rest (mm_drake.experiment.diagram
+    - ``initial_pose``: q (rad) where each trial starts, at rest (mm_drake.diagram.closed_loop
       .initial_pose: q2^d(0) plus scenario.initial_offset_deg, closed).
     - ``plan``: the task of every trial (mm_drake.config.tasks.TaskPlan): the trajectory
       section's in each (tasks.kind fixed), or a task family's draws, the last tasks.held_out

@@ -141,7 +141,7 @@ def _weight_index(spec, which: str):
 def network_spec(config):
     """The compensator's NetworkSpec (diagram.network_spec; no initial weights drawn), None
     without the paper's network."""
-    from ..experiment.diagram import network_spec as spec
+    from ..diagram.closed_loop import network_spec as spec
 
     return spec(config) if config.network.enabled else None
 

@@ -27,7 +27,7 @@ def desired_task(config: Config, times=None, trial: int = 1) -> dict:
     rad, tip (2, samples) m (the object's reference point through the closed chain), lambda
     (m, samples)."""
     from ..config.tasks import task_plan
-    from ..experiment.diagram import desired_force, desired_motion
+    from ..diagram.closed_loop import desired_force, desired_motion
 
     task = task_plan(config).task(min(trial, config.trials))
 

@@ -45,7 +45,7 @@ class CooperativePlant(LeafSystem):
         - tau_applied
 
     State (2 n, continuous): q (rad), then qdot (rad/s); in the default context `start` (the
-    team's start pose when not given: mm_drake.experiment.diagram.build_diagram gives the task's) at
+    team's start pose when not given: mm_drake.diagram.build_diagram gives the task's) at
     rest. Numeric parameter 0: the true
     parameters (the paper's lumped constants c1..c6, c4..c6; a team's link-pair coefficients
     and gravity, planar.pack_parameters), so a scenario changes them in the Context.

@@ -1,7 +1,7 @@
 """The blocks of the real control loop that Drake's primitives do not give (mm_drake/LOOP.md):
 encoders that count, and a monitor of the joints at their effort limit. The sampling, the delays
 and the saturation are Drake's own ZeroOrderHold, DiscreteTimeDelay and Saturation
-(mm_drake.experiment.diagram wires them)."""
+(mm_drake.diagram.closed_loop wires them)."""
 
 from __future__ import annotations
 
@@ -100,7 +100,7 @@ class LimitClock(LeafSystem):
     interval that ends there, (t_k - t_(k-1)) times the flags held over it, in its discrete
     state (n times, then the time of its last sample). `time_at_limit(context)` adds the
     interval under way, so that a trial's end (or an early stop) between or at samples counts
-    whole. A continuous loop's clock is Drake's Integrator instead (mm_drake.experiment.diagram):
+    whole. A continuous loop's clock is Drake's Integrator instead (mm_drake.diagram.closed_loop):
     this one evaluates the flags once per sample, not at every integrator stage."""
 
     def __init__(self, joints: int, period: float):

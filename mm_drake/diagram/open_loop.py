@@ -12,7 +12,7 @@ from ..paper.dynamics import parameter_constants
 from ..paper.table_i import TABLE_I_TRUE, ModelParameters
 from ..systems.cooperative import CooperativePlant
 from ..teams.planar import PAPER_TEAM
-from .diagram import make_simulator
+from .closed_loop import make_simulator
 
 INITIAL_Q2 = np.radians([90.0, 30.0])
 
