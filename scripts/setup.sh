@@ -5,7 +5,7 @@
 # pyproject.toml installs nothing, and with unchanged kernel modules compiles nothing. PYTHON
 # (default python3.11) and VENV (default .venv) set up another lane, e.g. Python 3.12 with
 # drake 1.58 (mm_drake/PYTHON_API.md):
-#   PYTHON=~/.pyenv/versions/3.12.1/bin/python VENV=.venv312 bash scripts/setup.sh
+#   PYTHON=python3.12 VENV=.venv312 bash scripts/setup.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3.11}

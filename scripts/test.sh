@@ -2,7 +2,7 @@
 # Sets up ./.venv (scripts/setup.sh), checks lint and format with ruff and runs the test suite;
 # extra arguments go to pytest (e.g. -m "not slow" for the fast subset, -n 0 for one process).
 # PYTHON and VENV as in scripts/setup.sh:
-#   PYTHON=~/.pyenv/versions/3.12.1/bin/python VENV=.venv312 bash scripts/test.sh
+#   PYTHON=python3.12 VENV=.venv312 bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export VENV=${VENV:-.venv}
