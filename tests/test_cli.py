@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
+from mm_drake.cli import signals
 from mm_drake.config.schema import CONFIG_DIR, Config, load_config
 from mm_drake.core.metrics import mu_rises
 from mm_drake.experiment.results import CSV_COLUMNS, ResultsDirectory, read_trials_csv
@@ -336,12 +337,12 @@ def test_rises_of_mu_above_noise():
 
 
 def test_a_signal_stops_the_run_after_the_current_trial_and_a_second_at_once():
-    stop = cli._StopAfterTrial()
+    stop = signals.StopAfterTrial()
     stop.check()  # nothing asked yet
     stop(signal.SIGTERM, None)  # the handler returns: the trial in progress goes on
-    with pytest.raises(cli._Interrupted):
+    with pytest.raises(signals.Interrupted):
         stop.check()  # at the end of that trial
-    with pytest.raises(cli._Interrupted):
+    with pytest.raises(signals.Interrupted):
         stop(signal.SIGINT, None)  # a second signal
 
 

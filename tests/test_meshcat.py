@@ -12,6 +12,7 @@ import pytest
 from PIL import Image
 
 from mm_drake import cli
+from mm_drake.cli import commands
 from mm_drake.experiment.results import ResultsError
 from mm_drake.paper import kinematics
 from mm_drake.teams.planar import PAPER_TEAM, load_team
@@ -490,7 +491,7 @@ def test_browser_shows_three_arms_in_the_live_view(tmp_path):
     """The live view of three-arms, served by its Meshcat server: every link of the three
     arms in its colour where the trial's last pose puts it."""
     config, log = _short_trial("three-arms")
-    live = cli._live_view(config)
+    live = commands.live_view(config)
     assert live.offer(1, log)
     png = browser.screenshot(live.url, tmp_path / "live.png", size=WINDOW)
     team, q_last = live.team, log.state[: config.team().sizes.joints, -1]
