@@ -1,4 +1,4 @@
-# The search for a setting in which Theorem 2 visibly holds (mm_drake/AMBITION.md):
+# The search for a setting in which Theorem 2 visibly holds (docs/AMBITION.md):
 # `mm-drake sweep scripts/ambition_sweep.yaml --out results/ambition`, then `mm-drake table
 # ambition results/ambition`. First, each over 5 seeds of the initial weights: `working`
 # itself, `working` with each robust modification of eq. (16) (mm_drake.chain.learning_law), and

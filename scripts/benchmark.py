@@ -51,7 +51,7 @@ then `python -m mm_drake.studies.precompile` (what scripts/setup.sh runs) into a
 the
 first `mm-drake run --trials 3` after it. --scale N times N trials of generated planar pairs
 (4 to 14 joints), the shipped teams and the working config at widths 10 to 200, then a sweep of
-4 tasks with --workers 1 and 2 (mm_drake/PERFORMANCE_COLD.md shows the figures).
+4 tasks with --workers 1 and 2 (docs/PERFORMANCE_COLD.md shows the figures).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""What the real control loop costs (mm_drake/PERFORMANCE.md, "The real loop"): s per trial of
+"""What the real control loop costs (docs/PERFORMANCE.md, "The real loop"): s per trial of
 one team's loop, continuous and sampled, in the same process one after the other, with how many
 times the controller's model and the plant's solve run per trial and how many integrator steps
 a trial takes. Prints figures, asserts nothing.

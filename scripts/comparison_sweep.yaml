@@ -1,4 +1,4 @@
-# The comparison of mm_drake/BASELINES.md (controllers x scenarios): `mm-drake sweep
+# The comparison of docs/BASELINES.md (controllers x scenarios): `mm-drake sweep
 # scripts/comparison_sweep.yaml --out results/comparison`, then `mm-drake table comparison
 # results/comparison` prints the table (median [min, max] over the seeds where a variant has
 # several; OUT/seeds.csv holds the same aggregate). none, exact and ilc have no random draw;

@@ -1,4 +1,4 @@
-# The delay study of mm_drake/ROBOTS.md ("How much delay breaks it"): ur5-pair with its shipped
+# The delay study of docs/ROBOTS.md ("How much delay breaks it"): ur5-pair with its shipped
 # real loop (1 kHz, 1 ms measurement delay, saturation, encoders, URDF friction, force noise),
 # the actuation delay from 1 ms to 12 ms, 10 trials each. The linear model of the sampled force
 # loop (mm_drake.config.loop.force_loop_radius) puts the edge at a total delay of about 5 ms

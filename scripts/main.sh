@@ -21,8 +21,8 @@ OUT=${OUT:-results}
 .venv/bin/mm-drake run --config panda-pair --trials 30 --out "$OUT/panda-pair" --resume --quiet
 .venv/bin/mm-drake run --config baxter --trials 30 --out "$OUT/baxter" --resume --quiet
 .venv/bin/mm-drake table claims "$OUT/three-arms" "$OUT/spatial-pair" "$OUT/ur5-pair" "$OUT/panda-pair" "$OUT/baxter" | tee "$OUT/teams.md"
-# the real robots on the paper's ideal loop (their configs ship the real loop: mm_drake/LOOP.md),
-# and the delay study of mm_drake/ROBOTS.md (ur5-pair's actuation delay 1 to 12 ms)
+# the real robots on the paper's ideal loop (their configs ship the real loop: docs/LOOP.md),
+# and the delay study of docs/ROBOTS.md (ur5-pair's actuation delay 1 to 12 ms)
 for team in ur5-pair panda-pair baxter; do
     .venv/bin/mm-drake run --config "$team" --trials 30 --scenario ideal-loop --out "$OUT/$team-ideal-loop" --resume --quiet
 done

@@ -1,4 +1,4 @@
-# Why `robust` is set as it is (mm_drake/BASELINES.md): each variant changes one of its
+# Why `robust` is set as it is (docs/BASELINES.md): each variant changes one of its
 # settings, in the named scenario where that setting matters (seed 0; mm_drake/config/scenarios.py,
 # the scenarios of scripts/comparison_sweep.yaml). `mm-drake sweep
 # scripts/robust_ablation_sweep.yaml --out results/robust-ablation`, then `mm-drake table

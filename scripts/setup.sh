@@ -4,7 +4,7 @@
 # numba's cache (python -m mm_drake.studies.precompile). Idempotent: a second run with an unchanged
 # pyproject.toml installs nothing, and with unchanged kernel modules compiles nothing. PYTHON
 # (default python3.11) and VENV (default .venv) set up another lane, e.g. Python 3.12 with
-# drake 1.58 (mm_drake/PYTHON_API.md):
+# drake 1.58 (docs/PYTHON_API.md):
 #   PYTHON=python3.12 VENV=.venv312 bash scripts/setup.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."

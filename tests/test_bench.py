@@ -449,13 +449,13 @@ def test_a_tiny_suite_measures_transfer_end_to_end(tiny_transfer, tmp_path):
 
 @pytest.mark.slow
 def test_the_benchmark_page_s_commands_are_valid(monkeypatch, capsys):
-    """Every `mm-drake bench` command in mm_drake/BENCHMARK.md's code blocks passes --check."""
+    """Every `mm-drake bench` command in docs/BENCHMARK.md's code blocks passes --check."""
     import re
     import shlex
 
     root = pathlib.Path(__file__).parents[1]
     monkeypatch.chdir(root)
-    text = (root / "mm_drake" / "BENCHMARK.md").read_text()
+    text = (root / "docs" / "BENCHMARK.md").read_text()
     blocks = re.findall(r"^```\n(.*?)^```", text, flags=re.M | re.S)
     commands = [
         line for block in blocks for line in block.splitlines() if line.startswith("mm-drake")

@@ -128,7 +128,7 @@ def test_base_is_not_a_set_override():
 def test_named_scenarios_are_the_comparison_sweeps_and_size_to_the_system():
     assert list(SCENARIOS) == [
         *("ideal", "noise", "wear", "payload", "start-pose"),  # the comparison sweep's
-        *("real-loop", "ideal-loop"),  # the control loop's (mm_drake/LOOP.md)
+        *("real-loop", "ideal-loop"),  # the control loop's (docs/LOOP.md)
     ]
     three = load_config("three-arms")
     sizes = three.team().sizes

@@ -304,7 +304,7 @@ def test_a_sweep_refuses_a_bad_compensator_before_running(tmp_path, capsys):
         "mm-drake: error: sweep task bad: compensator"
     ), err
     assert not (tmp_path / "o").exists()
-    # --check imports no factory (its code would run: mm_drake/TRUST.md): the spelling and the
+    # --check imports no factory (its code would run: docs/TRUST.md): the spelling and the
     # file pass, the ports are the run's to check
     assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--check"]) == 0
     assert not (tmp_path / "o").exists()

@@ -15,7 +15,7 @@ from mm_drake.core.layout import PAPER
 from mm_drake.diagram.closed_loop import learning_law, make_compensator
 from mm_drake.systems.compensator import NeuralCompensator
 
-# D = d(Delta_v)/dv of the nominal closed loop averaged over the trial (mm_drake/AMBITION.md,
+# D = d(Delta_v)/dv of the nominal closed loop averaged over the trial (docs/AMBITION.md,
 # `mm-drake sensitivity`): its symmetric part has a positive eigenvalue.
 D_MEASURED = np.array(
     [
@@ -362,7 +362,7 @@ def test_run_experiment_runs_a_probe_config_with_the_measured_preconditioner():
     from mm_drake.experiment.trial_runner import TrialRunner
     from mm_drake.studies.run import run_experiment
 
-    # working+probe leaves the workspace at t = 0.16 s (mm_drake/AMBITION.md): 0.1 s trials
+    # working+probe leaves the workspace at t = 0.16 s (docs/AMBITION.md): 0.1 s trials
     config = load_config(
         "working", ["network.preconditioner=probe", "trials=1", "simulation.trial_duration=0.1"]
     )

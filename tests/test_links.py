@@ -1,4 +1,4 @@
-"""Every relative link and image of the README and its pages (mm_drake/*.md, the reference
+"""Every relative link and image of the README and its pages (docs/*.md, the reference
 included) points at a file of the repository, resolved from the page's own folder, and every
 `#anchor` at a heading of the page it names (GitHub's anchors: lower case, punctuation dropped,
 spaces as hyphens)."""
@@ -9,7 +9,7 @@ import re
 import pytest
 
 ROOT = pathlib.Path(__file__).parents[1]
-DOCS = [ROOT / "README.md", *sorted((ROOT / "mm_drake").glob("*.md"))]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 # Pages written on parallel branches that the README links to before they are merged. Once such a
 # page exists, test_pending_pages_are_still_missing fails: take it off this list.
@@ -64,7 +64,7 @@ def test_every_relative_link_resolves(doc):
 
 def test_the_readme_links_its_pages():
     linked = set(links((ROOT / "README.md").read_text()))
-    pages = {f"mm_drake/{p.name}" for p in DOCS[1:]}
+    pages = {f"docs/{p.name}" for p in DOCS[1:]}
     assert not pages - linked, f"pages the README does not link: {sorted(pages - linked)}"
 
 

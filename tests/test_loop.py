@@ -1,4 +1,4 @@
-"""The real control loop (the `loop:` section, mm_drake/LOOP.md): bad input named, the sampled
+"""The real control loop (the `loop:` section, docs/LOOP.md): bad input named, the sampled
 controller evaluated once per sample, the delays' timing, eq. (16) stepped by forward Euler at
 the samples, anti-windup, the saturation and its clock, encoders, URDF friction, the sampled
 loop tending to the continuous one, resume, and the diagram's blocks."""

@@ -1,4 +1,4 @@
-"""Facts about the controller's model that mm_drake/MODEL.md states, measured along the desired
+"""Facts about the controller's model that docs/MODEL.md states, measured along the desired
 path.
 
 The path: q2 of the `working` config's trajectory (third-order exponential from (90, 30) to
@@ -110,6 +110,6 @@ def test_eta_maxima_without_compensation():
     notes = np.array([7.1, 11.2, 10.7, 0.74, 5.3])
     half_unit = np.array([0.05, 0.05, 0.05, 0.005, 0.05])
     assert (np.abs(eta_max - notes) <= half_unit).all(), eta_max
-    # what the output scales of mm_drake/CHANGES.md rest on: 15 is above every |eta_i|, and the
+    # what the output scales of docs/CHANGES.md rest on: 15 is above every |eta_i|, and the
     # paper's c3 = 5 is below eta3
     assert eta_max.max() < 15.0 and eta_max[2] > 5.0

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-# The old top-level modules, removed (mm_drake/CHANGES.md): where their names live
+# The old top-level modules, removed (docs/CHANGES.md): where their names live
 MOVED = {
     "trials": ("mm_drake.studies.run", ["TrialRunner", "run_experiment"]),
     "team_systems": ("mm_drake.systems.cooperative", ["CooperativePlant"]),

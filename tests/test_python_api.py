@@ -1,4 +1,4 @@
-"""The Python API as a Drake user tries it (mm_drake/PYTHON_API.md): a built diagram's default
+"""The Python API as a Drake user tries it (docs/PYTHON_API.md): a built diagram's default
 context is the task's start, so a plain Simulator runs trial 1 as the runner does; the runner's
 public attributes are the documented ones; run_experiment writes what `mm-drake run` writes;
 the page's Python blocks run and print what it shows."""
@@ -22,7 +22,7 @@ from mm_drake.diagram.closed_loop import (
 from mm_drake.experiment.trial_runner import TrialRunner
 from mm_drake.studies.run import TrialDiverged, run_experiment
 
-PAGE = pathlib.Path(__file__).parents[1] / "mm_drake" / "PYTHON_API.md"
+PAGE = pathlib.Path(__file__).parents[1] / "docs" / "PYTHON_API.md"
 SHORT = ["simulation.trial_duration=0.2", "trials=2"]
 
 

@@ -1,7 +1,7 @@
-"""The README and its pages (mm_drake/*.md) as a newcomer uses them: every `mm-drake` command in
+"""The README and its pages (docs/*.md) as a newcomer uses them: every `mm-drake` command in
 them parses and, where it names a config or a sweep, loads and validates (`--check`: nothing
 simulated); every script they name exists; the README's Python quick start runs. And the
-reference (mm_drake/REFERENCE.md, generated: its commands are placeholders) is current."""
+reference (docs/REFERENCE.md, generated: its commands are placeholders) is current."""
 
 import contextlib
 import io
@@ -18,8 +18,8 @@ from mm_drake.report.docs import REFERENCE_PATH, reference
 ROOT = pathlib.Path(__file__).parents[1]
 README = (ROOT / "README.md").read_text()
 # The pages beside the reference, found by name, so that a page added later is covered.
-PAGES = sorted(p for p in (ROOT / "mm_drake").glob("*.md") if p.name != "REFERENCE.md")
-DOCS = {"README.md": README} | {f"mm_drake/{p.name}": p.read_text() for p in PAGES}
+PAGES = sorted(p for p in (ROOT / "docs").glob("*.md") if p.name != "REFERENCE.md")
+DOCS = {"README.md": README} | {f"docs/{p.name}": p.read_text() for p in PAGES}
 
 
 def readme_commands(text: str) -> list[str]:
@@ -71,10 +71,10 @@ COMMANDS = [(doc, command) for doc, text in DOCS.items() for command in commands
 def test_the_readme_and_its_pages_have_their_commands():
     assert len(COMMANDS) >= 30
     assert "mm-drake run --trials 3 --out results/first" in commands(README)
-    assert "mm_drake/BASELINES.md" in DOCS, "the pages are not found"
+    assert "docs/BASELINES.md" in DOCS, "the pages are not found"
     assert any(
         c.startswith("mm-drake sweep scripts/comparison_sweep.yaml")
-        for c in commands(DOCS["mm_drake/BASELINES.md"])
+        for c in commands(DOCS["docs/BASELINES.md"])
     )
 
 
@@ -112,7 +112,7 @@ def test_every_readme_command_is_valid(doc, command, monkeypatch):
 def test_every_script_the_readme_names_exists(doc):
     """Paths in the text are relative to the repository root, as commands are (links, relative to
     their page, are tests/test_links.py's)."""
-    pattern = r"\b((?:scripts|tests|mm_drake)/[\w/.-]+\.(?:py|sh|yaml|md))"
+    pattern = r"\b((?:scripts|tests|mm_drake|docs)/[\w/.-]+\.(?:py|sh|yaml|md))"
     named = set(re.findall(pattern, re.sub(r"\[[^\]]*\]\([^)]*\)", "", DOCS[doc])))
     assert named or doc != "README.md"
     missing = sorted(path for path in named if not (ROOT / path).exists())
@@ -132,7 +132,7 @@ def test_the_python_quick_start_runs(tmp_path, monkeypatch, capsys):
 
 def test_the_committed_reference_is_current():
     assert REFERENCE_PATH.read_text() == reference(), (
-        "mm_drake/REFERENCE.md is stale: run `mm-drake docs > mm_drake/REFERENCE.md`"
+        "docs/REFERENCE.md is stale: run `mm-drake docs > docs/REFERENCE.md`"
     )
 
 

@@ -1,4 +1,4 @@
-"""What a results directory can and cannot do (issue 25, mm_drake/TRUST.md), through the real
+"""What a results directory can and cannot do (issue 25, docs/TRUST.md), through the real
 CLI (`mm_drake.cli.main` in process, a second process where a second writer is the case):
 
 - security: reading a results directory (claims, figures, table claims, resume) imports no

@@ -57,7 +57,7 @@ def test_the_wheel_installs_and_runs_outside_the_repository(tmp_path):
     assert "quick-2" in _run([tool, "bench", "--check", "--out", "b"], work, env)
     configs = _run([tool, "configs"], work, env)
     assert all(name in configs for name in ("working", "ur5-pair", "baxter", "task-family"))
-    assert _run([tool, "docs"], work, env) == (REPO / "mm_drake" / "REFERENCE.md").read_text()
+    assert _run([tool, "docs"], work, env) == (REPO / "docs" / "REFERENCE.md").read_text()
     args = ["run", "--config", "ur5-pair", "--trials", "1", "--out", "u", "--quiet"]
     _run([tool, *args, "--no-figures"], work, env)
     assert (work / "u" / "trials.csv").read_text().count("\n") == 2

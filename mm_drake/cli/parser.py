@@ -131,7 +131,7 @@ def parser() -> argparse.ArgumentParser:
         "--trust-factory",
         action="store_true",
         help="with --resume and a results directory whose config names a factory "
-        "(baseline.kind: custom): import it, i.e. run its code (mm_drake/TRUST.md)",
+        "(baseline.kind: custom): import it, i.e. run its code (docs/TRUST.md)",
     )
     run.add_argument(
         "--accept-changed",
@@ -184,7 +184,7 @@ def parser() -> argparse.ArgumentParser:
     claims.set_defaults(func=commands.claims_command)
     sweep = sub.add_parser("sweep", help="run a sweep file's configs in parallel on Dask")
     sweep.add_argument(
-        "file", type=pathlib.Path, help="the sweep YAML (mm_drake/REFERENCE.md, the sweep file)"
+        "file", type=pathlib.Path, help="the sweep YAML (docs/REFERENCE.md, the sweep file)"
     )
     sweep.add_argument("--out", required=True, type=pathlib.Path, help="results directory")
     sweep.add_argument(
@@ -206,7 +206,7 @@ def parser() -> argparse.ArgumentParser:
     sweep.set_defaults(func=commands.sweep_command)
     bench = sub.add_parser(
         "bench",
-        help="rank learning laws on a fixed suite (mm_drake/BENCHMARK.md): leaderboard.md, "
+        help="rank learning laws on a fixed suite (docs/BENCHMARK.md): leaderboard.md, "
         "leaderboard.html, bench.json",
         epilog=EXIT_CODES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -270,7 +270,7 @@ def parser() -> argparse.ArgumentParser:
     sensitivity = sub.add_parser(
         "sensitivity",
         help="measure D = d(Delta_v)/dv of the closed "
-        "loop with constant v probes (mm_drake/AMBITION.md)",
+        "loop with constant v probes (docs/AMBITION.md)",
     )
     sensitivity.add_argument("--config", default="no-compensator")
     sensitivity.add_argument(
@@ -290,7 +290,7 @@ def parser() -> argparse.ArgumentParser:
         "docs",
         help="print the reference (every config field, the sweep file, "
         "the results directory, your own compensator) as markdown: "
-        "mm_drake/REFERENCE.md",
+        "docs/REFERENCE.md",
     )
     docs.set_defaults(func=commands.docs_command)
     _pose_parser(sub)

@@ -1,6 +1,6 @@
 """The real control loop's settings (the `loop:` section, schema.LoopConfig) resolved for a team:
 the delays in samples, the effort limits and the joint friction; and the checks of the section
-that involve other fields (mm_drake/LOOP.md)."""
+that involve other fields (docs/LOOP.md)."""
 
 from __future__ import annotations
 
@@ -153,7 +153,7 @@ def check_loop(config, team) -> None:
     kf = max(config.gains.kf, default=0.0)
     if loop.sampled and config.force_sensor.time_constant == 0 and kf >= 1:
         # the force law on the raw sampled force: force_loop_radius is Kf^(1 / (D + 1)) >= 1
-        # for any delay D (mm_drake/LOOP.md), an unstable loop by construction
+        # for any delay D (docs/LOOP.md), an unstable loop by construction
         raise ConfigError(
             "force_sensor.time_constant: a sampled loop closes the force law on the sampled "
             f"force, and with no sensor filter (0) it is unstable for Kf >= 1 (largest "
@@ -176,7 +176,7 @@ def check_loop(config, team) -> None:
 
 def force_loop_radius(config) -> float:
     """The spectral radius of the sampled force loop's linear model (< 1: stable;
-    mm_drake/LOOP.md). With the force law tau = tau_0 - G lambda_m on the measured lambda_m,
+    docs/LOOP.md). With the force law tau = tau_0 - G lambda_m on the measured lambda_m,
     the plant's force answers the torque at once, lambda_k = c - Kf s_(k-D), where s is the
     force sensor's output (a first-order filter of time constant tf: e = exp(-T / tf), 0 for
     none) and D the loop's delay in periods (measurement + actuation). Sampled every T, s

@@ -1,4 +1,4 @@
-"""The robustness scenarios by name (mm_drake/BASELINES.md): `ideal`, `noise`, `wear`,
+"""The robustness scenarios by name (docs/BASELINES.md): `ideal`, `noise`, `wear`,
 `payload`, `start-pose`, each a list of `key.path=value` overrides of the `scenario` (and
 `force_sensor`) sections, defined here once. `mm-drake run --scenario wear` applies one before
 the `--set` overrides; a sweep file's `scenarios:` may name them (`- wear`).
@@ -54,7 +54,7 @@ SCENARIOS = {
 }
 
 
-# The real control loop that the real-robot configs ship (mm_drake/LOOP.md, mm_drake/ROBOTS.md)
+# The real control loop that the real-robot configs ship (docs/LOOP.md, docs/ROBOTS.md)
 REAL_LOOP = [
     "loop.rate=sampled",
     "loop.period=0.001",

@@ -325,7 +325,7 @@ class TasksConfig(_Section):
 
 @dc.dataclass
 class LoopConfig(_Section):
-    """The real control loop (mm_drake.config.loop, mm_drake/LOOP.md): a sampled controller,
+    """The real control loop (mm_drake.config.loop, docs/LOOP.md): a sampled controller,
     delays, torque saturation, quantized encoders, a biased force sensor and joint friction in
     the true plant. Every default is the paper's ideal, continuous loop."""
 
@@ -334,7 +334,7 @@ class LoopConfig(_Section):
         choices=("continuous", "sampled"),
         doc="continuous: the controller and the network run in continuous time (the paper); "
         "sampled: the controller, the compensator's output and the sensors are sampled every "
-        "loop.period with ZeroOrderHold, and eq. 16 is stepped at the samples (mm_drake/LOOP.md)",
+        "loop.period with ZeroOrderHold, and eq. 16 is stepped at the samples (docs/LOOP.md)",
     )
     period: float = setting(
         0.001,

@@ -1,5 +1,5 @@
 """The task of each trial: the config's `tasks:` section made into a plan of tasks, drawn
-reproducibly by seed (mm_drake/REFERENCE.md, tasks).
+reproducibly by seed (docs/REFERENCE.md, tasks).
 
 A task (`TrialTask`) is what the reference generator follows and the plant carries in one trial:
 the goal of the independent joints q2, the via-points on the way (pick, carry, place), the speed
@@ -89,7 +89,7 @@ class TaskPlan:
         return self.phases[trial - 1]
 
     def rows(self) -> list[dict]:
-        """tasks.csv: one row per trial (mm_drake/REFERENCE.md, the results directory)."""
+        """tasks.csv: one row per trial (docs/REFERENCE.md, the results directory)."""
         rows = []
         for p, (phase, number, task, distance) in enumerate(
             zip(self.phases, self.numbers, self.tasks, self.distances), start=1

@@ -24,9 +24,9 @@ network:
   normalize_inputs: true
   learning_rate: 5.0e-4
 trials: 30
-# The real control loop (mm_drake/LOOP.md; where each number comes from: mm_drake/ROBOTS.md,
+# The real control loop (docs/LOOP.md; where each number comes from: docs/ROBOTS.md,
 # "The real loop"). `--set loop.rate=continuous` with the delays, saturation, quantization,
-# friction and force noise set back (mm_drake/LOOP.md, "The ideal loop") gives the paper's.
+# friction and force noise set back (docs/LOOP.md, "The ideal loop") gives the paper's.
 loop:
   rate: sampled
   period: 0.001            # 1 kHz: Franka's FCI; faster than UR's RTDE (500 Hz e-Series)

@@ -1,4 +1,4 @@
-# The paper's network with a learning law that survives wear and noise (mm_drake/BASELINES.md, "A
+# The paper's network with a learning law that survives wear and noise (docs/BASELINES.md, "A
 # learning law that survives wear and noise"). Deviations from `working`, each measured:
 # - output_scale 500 on all five outputs: under `wear` the compensation v reaches 119 rad/s^2
 #   at trial 250 (capped at 15, `working` stops in trial 1; at 60, the run stops at trial 196);

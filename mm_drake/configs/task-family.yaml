@@ -5,7 +5,7 @@
 # the common tip; the last 10 trials run held-out tasks from the same family with learning
 # frozen, measured against the uncompensated loop on the same tasks (transfer.csv, the claims'
 # Transfer line). Above (70, 60): below it the uncompensated loop on the paper's estimated model
-# diverges within 2 deg (mm_drake/BASELINES.md, tasks that change).
+# diverges within 2 deg (docs/BASELINES.md, tasks that change).
 base: transfer
 trials: 60
 tasks:

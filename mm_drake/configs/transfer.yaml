@@ -1,4 +1,4 @@
-# The network for tasks that change (mm_drake/BASELINES.md, tasks that change): `robust` at a
+# The network for tasks that change (docs/BASELINES.md, tasks that change): `robust` at a
 # tenth of its rate, halved by trial 11 and slower after (the harmonic schedule, n = 10), so
 # that the weights settle on what the task family shares instead of chasing each new task.
 # Chosen by scripts/transfer_tuning.py on the tuning seeds 100 and 101 of task-family's family

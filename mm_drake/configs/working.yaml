@@ -1,5 +1,5 @@
-# The best setting found for the paper's experiment (mm_drake/CHANGES.md).
-# Deviations from `paper`, each motivated by a measurement (sweeps in mm_drake/AMBITION.md):
+# The best setting found for the paper's experiment (docs/CHANGES.md).
+# Deviations from `paper`, each motivated by a measurement (sweeps in docs/AMBITION.md):
 # - init glorot for the hidden layers, 0 for the output layer: the paper's all-small weights
 #   are a saddle point of a bias-free network (its weights change by ~3e-12 per trial and mu
 #   does not move).
@@ -7,7 +7,7 @@
 #   task): each input then spans [-1, 1] and the tanh units are not saturated.
 # - output_scale (15, 15, 15, 3, 3): 15 is above max |eta| ~ 11 without compensation, so no
 #   output clips (the paper's c3 = 5 clips eta3 ~ 10.7); the motion outputs at 3 learn slower,
-#   which removed nearly all rises of mu (mm_drake/AMBITION.md, the table: at lr 8e-3, 1 rise in 250
+#   which removed nearly all rises of mu (docs/AMBITION.md, the table: at lr 8e-3, 1 rise in 250
 #   trials with 3, 22 with 5, 30 with 8, 17 with all five at 15).
 # - learning_rate 8e-3 (160 x the paper's): the network learns much within trial 1; with it mu
 #   rises only once (trial 2) in 250 trials and falls to 0.18 of trial 1.

@@ -1,7 +1,7 @@
 """The closed loop of Figure 1 as one Drake Diagram, built from a Config, and the Simulator
 that runs it. The diagram's default context is the task's start (trial 1's): the plant at rest
 at `initial_pose(config)`, so `Simulator(build_diagram(config)).AdvanceTo(t)` runs the first
-trial (mm_drake/PYTHON_API.md)."""
+trial (docs/PYTHON_API.md)."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ LOGS = {
     "tau_log": ("controller", "tau"),  # the controller's torques (mm-drake bench's peak torque)
 }
 
-# The real loop's blocks that hold a sample (mm_drake/LOOP.md), in the order a trial's start
+# The real loop's blocks that hold a sample (docs/LOOP.md), in the order a trial's start
 # fills them: the sensors (a hold, or a delay that also samples), the reference, the
 # compensator's output (a compensator that does not sample itself), the actuation delay.
 SAMPLERS = (

@@ -3,7 +3,7 @@
 Since Delta_v = eta - v (eq. 7), v' = k (eta - v): v follows the model error eta with the time
 constant 1/k. The state (v) carries over from trial to trial like the network's weights: it is
 what this law "learns", saved after every trial in weights/ and restored by --resume.
-mm_drake/BASELINES.md ("Your own compensator against the network") measures it against the
+docs/BASELINES.md ("Your own compensator against the network") measures it against the
 network.
 
 Run it: `mm-drake run --config mm_drake/examples/integral.yaml --trials 10 --out results/integral`

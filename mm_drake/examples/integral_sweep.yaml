@@ -1,4 +1,4 @@
-# The integral law of mm_drake/examples/integral.py against the network (mm_drake/BASELINES.md,
+# The integral law of mm_drake/examples/integral.py against the network (docs/BASELINES.md,
 # "Your own compensator against the network"): `mm-drake sweep mm_drake/examples/integral_sweep.yaml --out results/integral`,
 # then `mm-drake table comparison results/integral`.
 trials: 50

@@ -56,7 +56,7 @@ __all__ = ["ResultsError", "writer"]  # defined in mm_drake.core.out_dir, used f
 def csv_columns(independent: int = 2, constraints: int = 3, limited: int = 0) -> tuple:
     """The columns of trials.csv for k independent joints and m constraints: the errors in total
     and per component (position_error_q21.., force_error_lambda1..); with `limited` joints (a
-    real loop that saturates at the effort limits, mm_drake/LOOP.md) the time at the limits, the
+    real loop that saturates at the effort limits, docs/LOOP.md) the time at the limits, the
     longest (time_at_limit) and each joint's (time_at_limit_j1..)."""
     limits = ("time_at_limit", *(f"time_at_limit_j{i}" for i in range(1, limited + 1)))
     return (

@@ -12,7 +12,7 @@ from ..core.exits import SEEDS
 from .results import ResultsError
 
 # The ambition's threshold: mu, position and force errors at the last trial each at most this
-# fraction of trial 1's (the project's visible form of Theorem 2, mm_drake/AMBITION.md).
+# fraction of trial 1's (the project's visible form of Theorem 2, docs/AMBITION.md).
 AMBITION_THRESHOLD = 0.35
 
 

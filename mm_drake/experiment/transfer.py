@@ -6,7 +6,7 @@ baseline, controller_model nominal), run here on each held-out trial's task: the
 scenario and task, so the ratio isolates what the learned compensation does on a task it did
 not train on. transfer.csv holds one row per held-out trial (TRANSFER_COLUMNS); the transfer
 ratio of a trial is sqrt(position ratio x force ratio), the bench's measure
-(mm_drake/BENCHMARK.md), and of a run the geometric mean over its held-out trials."""
+(docs/BENCHMARK.md), and of a run the geometric mean over its held-out trials."""
 
 from __future__ import annotations
 

@@ -106,7 +106,7 @@ class TrialLog:
         return np.array([self.team.object_point(q) for q in self.state[:n].T]).T
 
     def arrays(self) -> dict:
-        """The arrays of logs/trial_NNNN.npz (mm_drake/REFERENCE.md, the results directory)."""
+        """The arrays of logs/trial_NNNN.npz (docs/REFERENCE.md, the results directory)."""
         arrays = {
             "times": self.times,
             "state": self.state,

@@ -1,4 +1,4 @@
-"""The delay study (mm_drake/ROBOTS.md, scripts/delay_sweep.yaml): a sweep over the real loop's
+"""The delay study (docs/ROBOTS.md, scripts/delay_sweep.yaml): a sweep over the real loop's
 delays, each run's learning (mu_last / mu_1) and its end (done, or diverged at a trial)
 against the loop's total delay, beside the sampled force loop's linear model
 (mm_drake.config.loop.force_loop_radius). `mm-drake table delay OUT` prints it; `mm-drake sweep`

@@ -3,8 +3,8 @@ meaning), config files and their bases, the named configs and scenarios, the swe
 results directory (files, CSV columns, npz keys, state order, reference layout), your own
 compensator and the exit codes.
 
-`mm-drake docs` prints it; the committed copy is mm_drake/REFERENCE.md (regenerate:
-`mm-drake docs > mm_drake/REFERENCE.md`; tests/test_readme.py fails when it is stale).
+`mm-drake docs` prints it; the committed copy is docs/REFERENCE.md (regenerate:
+`mm-drake docs > docs/REFERENCE.md`; tests/test_readme.py fails when it is stale).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from ..config.schema import (
 from ..core.checks import range_text
 from ..core.layout import PAPER, network_input_layout, reference_layout
 
-REFERENCE_PATH = pathlib.Path(__file__).parents[1] / "REFERENCE.md"
+REFERENCE_PATH = pathlib.Path(__file__).parents[2] / "docs" / "REFERENCE.md"  # in the repository
 
 # Drake's SimulatorConfig fields as the config checks them (config._check_simulator).
 SIMULATOR_FIELDS = {
@@ -282,7 +282,7 @@ def results_directory() -> str:
         "weight_norm the 2-norm of what the compensator learned at the trial's end, "
         "max_weight_change the largest change of one of its entries within the trial; "
         "peak_residual the largest constraint residual; wall_time s. A real loop that "
-        "saturates at the effort limits (loop.saturation, mm_drake/LOOP.md) adds, before "
+        "saturates at the effort limits (loop.saturation, docs/LOOP.md) adds, before "
         "wall_time, `time_at_limit` (s: the longest any joint's commanded torque spent at or "
         "beyond its limit in the trial) and `time_at_limit_j1` .. `time_at_limit_jN` (each "
         "joint's, in the team's joint order).",

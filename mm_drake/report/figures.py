@@ -410,7 +410,7 @@ def summary_errors(results: Results) -> list[pathlib.Path]:
 
 
 def time_at_limit(results: Results) -> list[pathlib.Path]:
-    """A saturating real loop (mm_drake/LOOP.md): the time each joint's commanded torque spent
+    """A saturating real loop (docs/LOOP.md): the time each joint's commanded torque spent
     at its effort limit, trial by trial (trials.csv's time_at_limit_jN), and the limits."""
     rows = results.rows
     if not rows or "time_at_limit" not in rows[0]:

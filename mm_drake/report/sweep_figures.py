@@ -54,6 +54,6 @@ def sweep_figures(out, results, summary) -> list[pathlib.Path]:
         axes[0].legend(fontsize=8)
         fig.suptitle(f"Final errors against {key}")
         written += save_figure(fig, folder, f"sweep_final_vs_{key.replace('.', '_')}")
-    if varies_a_delay(summary):  # the delay study (mm_drake/ROBOTS.md)
+    if varies_a_delay(summary):  # the delay study (docs/ROBOTS.md)
         written += delay_figure(out)
     return written

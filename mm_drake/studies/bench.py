@@ -1,7 +1,7 @@
 """`mm-drake bench`: every law on a fixed suite (mm_drake.experiment.bench_suite), run on the sweep
 machinery (mm_drake.experiment.sweep.run_tasks: resumable task by task, a lost worker survived),
 measured
-per cell and ranked by one score (mm_drake/BENCHMARK.md).
+per cell and ranked by one score (docs/BENCHMARK.md).
 
 Per run (a law on a team, a scenario and a seed):
 - mu_ratio: mu at the last trial / mu at trial 1;

@@ -6,7 +6,7 @@ stop in logs/diverged_trial_NNNN.npz), then claims.md (mm_drake.report.claims) a
 figures (mm_drake.report.figures). It takes `compensator=` (a system or a callable of the config) to
 put
 your own in the compensator's place (mm_drake.systems.custom). The runner of the trials is
-mm_drake.experiment.trial_runner.TrialRunner (mm_drake/PYTHON_API.md)."""
+mm_drake.experiment.trial_runner.TrialRunner (docs/PYTHON_API.md)."""
 
 from __future__ import annotations
 

@@ -10,11 +10,11 @@
 # 0.5 to 1.5, 0 to 1 kg), the last 10 trials held out with learning frozen, on the ideal plant,
 # the draws seeded by the suite's seeds.
 # standard-4 adds the real-loop column (fixed before any law was scored on it): every team under
-# the named scenario real-loop (mm_drake/LOOP.md: 1 kHz, 1 + 1 ms delay, the URDF effort limits
+# the named scenario real-loop (docs/LOOP.md: 1 kHz, 1 + 1 ms delay, the URDF effort limits
 # and joint friction where the team has model files, 2^17-count encoders, a 30 ms force sensor
 # with 0.05 N noise). The real-robot configs ship that loop since standard-4; their other
 # columns pin the paper's ideal loop (the teams' `set`), as standard-3 ran them. baxter's task
-# moved within its effort limits (mm_drake/ROBOTS.md), so its rows differ from standard-3's.
+# moved within its effort limits (docs/ROBOTS.md), so its rows differ from standard-3's.
 suite: standard-4
 teams:
   - {name: paper, config: working, trials: 100}

@@ -55,7 +55,7 @@ class LearningCompensator(LeafSystem):
     Theta_k and the inputs held at sample k (by the diagram's holds), and at sample k + 1
     Theta_{k+1} = Theta_k + T rate(Theta_k, Z_k, Delta_v_k), the rate of eq. (16) (and of the
     law's modifications) at the held values. The last interval's update, due at the trial's
-    end, is applied by `end_trial` (mm_drake/LOOP.md)."""
+    end, is applied by `end_trial` (docs/LOOP.md)."""
 
     def __init__(
         self,

@@ -67,7 +67,7 @@ built with it (mm_drake.core.factories.load_factory): `mm-drake run` and `mm-dra
 config that names it, and `mm-drake run --resume` of such a run only with ``--trust-factory``
 or the ``--config`` that names it (and not when its source changed since the run). `mm-drake
 config`, `run --check` (a zero compensator stands in), `sweep --check` and everything that
-reads a results directory check its spelling and file and import nothing (mm_drake/TRUST.md).
+reads a results directory check its spelling and file and import nothing (docs/TRUST.md).
 
 Worked examples: mm_drake/examples/integral.py (v' = k Delta_v, with state) and
 mm_drake/examples/feedback.py (extra PD feedback, without state).
@@ -237,7 +237,7 @@ def set_learned_state(system, context, values) -> None:
 def stand_in(sizes):
     """A system meeting the contract with v = 0 (no inputs, no state): what `run --check`
     builds in the place of a factory's compensator, which it does not import (its code would
-    run; mm_drake/TRUST.md)."""
+    run; docs/TRUST.md)."""
     from pydrake.systems.framework import BasicVector, LeafSystem
 
     class StandIn(LeafSystem):

@@ -1,4 +1,4 @@
-"""The blocks of the real control loop that Drake's primitives do not give (mm_drake/LOOP.md):
+"""The blocks of the real control loop that Drake's primitives do not give (docs/LOOP.md):
 encoders that count, and a monitor of the joints at their effort limit. The sampling, the delays
 and the saturation are Drake's own ZeroOrderHold, DiscreteTimeDelay and Saturation
 (mm_drake.diagram.closed_loop wires them)."""
