@@ -11,6 +11,11 @@ cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3.11}
 VENV=${VENV:-.venv}
 command -v "$PYTHON" >/dev/null || PYTHON=python3
+if ! "$PYTHON" -c "import sys" >/dev/null 2>&1; then  # e.g. a pyenv shim of a version not selected
+    echo "setup: PYTHON=$PYTHON does not run here; give the interpreter's path" \
+         "(e.g. PYTHON=\$(pyenv root)/versions/3.12.1/bin/python) or select it (PYENV_VERSION=3.12.1)" >&2
+    exit 2
+fi
 if [ ! -x "$VENV/bin/python" ]; then
     "$PYTHON" -m venv "$VENV"
 fi
