@@ -235,6 +235,7 @@ def make_compensator(config: Config, compensator=None, preconditioner=None):
     )
     b = config.baseline
     if config.network.enabled:
+        loop = loop_plan(config, team)
         spec, theta0 = make_network(config)
         n = config.network
         return NeuralCompensator(
@@ -246,9 +247,8 @@ def make_compensator(config: Config, compensator=None, preconditioner=None):
             **where,
             law=learning_law(config, preconditioner),
             leakage_target=theta0 if config.network.leakage_target == "initial" else None,
-            sample_period=loop_plan(config).period,
-            anti_windup=config.loop.anti_windup == "freeze"
-            and loop_plan(config).effort_limits is not None,
+            sample_period=loop.period,
+            anti_windup=loop.anti_windup and loop.effort_limits is not None,
         )
     if b.kind == "ilc":
         return IterativeLearningCompensator(
@@ -288,10 +288,11 @@ def config_team(config: Config):
     )
 
 
-def friction_coefficients(config: Config, trial: int = 1):
+def friction_coefficients(config: Config, trial: int = 1, plan: LoopPlan | None = None):
     """(viscous, Coulomb) joint friction of the true plant in trial `trial`: the real loop's
-    (loop.friction, constant) plus the scenario's wear (growing by scenario.friction_growth)."""
-    sc, lp = config.scenario, loop_plan(config)
+    (loop.friction, constant: `plan`, the config's loop_plan, resolved once by the caller that
+    has it) plus the scenario's wear (growing by scenario.friction_growth)."""
+    sc, lp = config.scenario, loop_plan(config) if plan is None else plan
     k = friction_scale(trial, sc.friction_growth)
     return (
         lp.viscous + np.multiply(k, sc.friction_viscous),
@@ -445,7 +446,7 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
         desired = hold.get_output_port()
 
     motor = _actuation(builder, controller.GetOutputPort("tau"), sizes.joints, loop)
-    viscous, coulomb = friction_coefficients(config)
+    viscous, coulomb = friction_coefficients(config, plan=loop)
     if any(viscous) or any(coulomb):  # in the true plant only
         friction = builder.AddNamedSystem("friction", JointFriction(viscous, coulomb))
         joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))

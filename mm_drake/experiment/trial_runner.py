@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.framework import EventStatus
 
+from ..config.loop import loop_plan
 from ..config.schema import Config, as_config
 from ..config.tasks import task_plan
 from ..core.layout import reference_layout
@@ -166,6 +167,7 @@ class TrialRunner:
     ):
         self.config = config = with_compensator(as_config(config), compensator).validate()
         self.team = config.team()
+        self._loop = loop_plan(config, self.team)  # the real loop, resolved once
         self.diagram = build_diagram(config, compensator, preconditioner)
         self.simulator = make_simulator(self.diagram, config.simulation.simulator)
         self.context = self.simulator.get_mutable_context()
@@ -198,7 +200,7 @@ class TrialRunner:
         # the plant once more per step (the sample that follows changes the torque), a third
         # of a 1 kHz loop's cost; the logged lambda is checked at the trial's end instead, and
         # a force out of bounds shows in the state within a sample.
-        self._monitor_lambda = not config.loop.sampled
+        self._monitor_lambda = not self._loop.sampled
         self._residual_bound = config.simulation.residual_bound
         self._signal_bound = config.simulation.signal_bound
         self.simulator.set_monitor(self._monitor)
@@ -280,7 +282,7 @@ class TrialRunner:
             friction = self.diagram.GetSubsystemByName("friction")
             friction.set_coefficients(
                 friction.GetMyMutableContextFromRoot(self.context),
-                *friction_coefficients(self.config, trial),
+                *friction_coefficients(self.config, trial, self._loop),
             )
         if sc.payload_trial or self._family:
             self.plant.set_parameters(

@@ -63,8 +63,9 @@ class EffortMonitor(LeafSystem):
         - at_limit
 
     ``tau`` (n, N m): the torque commanded to the motors, before the saturation; ``at_limit``
-    (n): 1 where |tau| >= the joint's limit, else 0. Integrated (an Integrator), it is the time
-    each joint spends at its limit; the network's anti-windup reads it (loop.anti_windup)."""
+    (n): 1 where |tau| >= the joint's limit, else 0. Its clock (LimitClock in a sampled loop, an
+    Integrator in a continuous one) sums the time each joint spends at its limit; the network's
+    anti-windup reads it (loop.anti_windup)."""
 
     def __init__(self, limits):
         super().__init__()
@@ -80,10 +81,8 @@ class EffortMonitor(LeafSystem):
 
 
 def at_limit(tau, limits) -> np.ndarray:
-    """EffortMonitor's output for torques `tau` (n, or n x samples)."""
-    tau = np.asarray(tau, dtype=float)
-    limits = np.asarray(limits, dtype=float)
-    return (np.abs(tau) >= (limits if tau.ndim == 1 else limits[:, None])).astype(float)
+    """EffortMonitor's output for the torques `tau` (n)."""
+    return (np.abs(tau) >= limits).astype(float)
 
 
 class LimitClock(LeafSystem):

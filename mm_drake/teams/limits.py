@@ -56,34 +56,38 @@ def joint_friction(team) -> tuple[np.ndarray, np.ndarray]:
     return np.array(viscous, float), np.array(coulomb, float)
 
 
-def _urdf_dynamics(path: pathlib.Path) -> dict:
-    """joint name -> (damping, friction) of a URDF's `<dynamics>` elements."""
+def _urdf_joints(path: pathlib.Path) -> list:
+    """A URDF's `<joint>` elements (none for another format)."""
     if path.suffix.lower() != ".urdf":
-        return {}
-    out = {}
-    for joint in ET.parse(path).getroot().iter("joint"):
-        dynamics = joint.find("dynamics")
-        if dynamics is None:
-            continue
-        values = []
-        for key in ("damping", "friction"):
-            try:
-                values.append(max(float(dynamics.get(key, 0.0)), 0.0))
-            except ValueError:
-                values.append(0.0)
-        out[joint.get("name")] = tuple(values)
-    return out
+        return []
+    return list(ET.parse(path).getroot().iter("joint"))
+
+
+def _number(text, default: float) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return default
+
+
+def _urdf_dynamics(path: pathlib.Path) -> dict:
+    """joint name -> (damping, friction) of a URDF's `<dynamics>` elements (0 for a missing or
+    unreadable value, never below 0)."""
+    return {
+        joint.get("name"): tuple(
+            max(_number(dynamics.get(key), 0.0), 0.0) for key in ("damping", "friction")
+        )
+        for joint in _urdf_joints(path)
+        if (dynamics := joint.find("dynamics")) is not None
+    }
 
 
 def _urdf_efforts(path: pathlib.Path) -> dict:
-    if path.suffix.lower() != ".urdf":
-        return {}
+    """joint name -> a URDF `<limit effort>` that reads as a number."""
     efforts = {}
-    for joint in ET.parse(path).getroot().iter("joint"):
+    for joint in _urdf_joints(path):
         limit = joint.find("limit")
-        if limit is not None and limit.get("effort") is not None:
-            try:
-                efforts[joint.get("name")] = float(limit.get("effort"))
-            except ValueError:
-                pass
+        effort = _number(limit.get("effort"), math.nan) if limit is not None else math.nan
+        if not math.isnan(effort):
+            efforts[joint.get("name")] = effort
     return efforts
