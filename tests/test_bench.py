@@ -484,7 +484,7 @@ def test_a_bench_that_loses_every_worker_writes_its_board_unranked(tiny, tmp_pat
         raise error
 
     monkeypatch.setattr(bench, "run_tasks", half_done)
-    monkeypatch.setattr(bench, "check_laws", lambda tasks: {})
+    monkeypatch.setattr(bench, "check_laws", lambda tasks: ({}, {}))
     out = tmp_path / "b"
     with pytest.raises(SweepError):
         bench.run_bench([], tiny, out, progress=None)

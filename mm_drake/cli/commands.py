@@ -377,7 +377,12 @@ def bench_command(args) -> int:
         from ..studies.bench import check_laws
 
         suite, laws, tasks = plan(args.laws, args.suite, args.only)
-        check_laws(tasks)
+        _, failed = check_laws(tasks)
+        if failed:  # a check names the first law that fails (a run goes on without it)
+            law, reason = next(iter(failed.items()))
+            from ..core.checks import ConfigError
+
+            raise ConfigError(f"LAW {law}: {reason}")
         names = ", ".join(law.name for law in laws)
         print(
             f"mm-drake: check: suite {suite.version}: {len(laws)} laws ({names}), {len(tasks)} "

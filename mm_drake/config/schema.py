@@ -593,6 +593,30 @@ class BaselineConfig(_Section):
         "{gain: 5.0}; settable with --set "
         "baseline.parameters.gain=10",
     )
+    isolated: bool = setting(
+        False,
+        doc="with kind custom: run the law in a process of its own, sandboxed, sampled every "
+        "exchange_period (mm_drake.systems.isolated; mm-drake bench sets it for every law "
+        "named on its command line)",
+    )
+    exchange_period: float = setting(
+        0.001,
+        unit="s",
+        low=0,
+        high=1,
+        low_open=True,
+        doc="with isolated: the law's sample period in a continuous loop (a sampled loop "
+        "uses loop.period)",
+    )
+    law_timeout: float = setting(
+        120.0,
+        unit="s",
+        low=0,
+        high=86400,
+        low_open=True,
+        doc="with isolated: the seconds a law may take within one trial before it is stopped "
+        "as failed",
+    )
     ilc_gain: float = setting(0.5, low=0, high=2, high_open=True, doc="gamma of the ILC update")
     ilc_window: int = setting(
         5, unit="samples", low=1, high=401, doc="length of the ILC's centred moving average"
@@ -637,6 +661,24 @@ class ScenarioConfig(_Section):
     )
     payload_trial: int = setting(
         0, low=0, high=100000, doc="first trial with the payload (0: none)"
+    )
+    mass_scale: float = setting(
+        1.0,
+        low=0.1,
+        high=10,
+        doc="the true plant's masses and inertias (every link's and the object's) times this; "
+        "a bench's hidden plant draws it (mm_drake.experiment.hidden)",
+    )
+    base_payload: float = setting(
+        0.0, unit="kg", low=0, high=100, doc="a point mass at the held object in every trial"
+    )
+    base_viscous: list[float] = setting(
+        [0.0] * 5,
+        unit="N m s/rad",
+        low=0,
+        high=100,
+        size="joints",
+        doc="viscous friction per joint in every trial (not grown by friction_growth)",
     )
     initial_offset_deg: list[float] = setting(
         [0.0, 0.0],

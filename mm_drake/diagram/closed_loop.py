@@ -295,7 +295,7 @@ def friction_coefficients(config: Config, trial: int = 1, plan: LoopPlan | None 
     sc, lp = config.scenario, loop_plan(config) if plan is None else plan
     k = friction_scale(trial, sc.friction_growth)
     return (
-        lp.viscous + np.multiply(k, sc.friction_viscous),
+        lp.viscous + np.multiply(k, sc.friction_viscous) + np.asarray(sc.base_viscous),
         lp.coulomb + np.multiply(k, sc.friction_coulomb),
     )
 
@@ -303,8 +303,10 @@ def friction_coefficients(config: Config, trial: int = 1, plan: LoopPlan | None 
 def plant_parameters(config: Config, payload: float = 0.0) -> np.ndarray:
     """The true parameters of the config's system (the plant's numeric parameter): the paper's
     lumped constants (config.plant_parameters) or a team's link-pair coefficients, with a point
-    mass `payload` (kg) at the held object (the common tip of the paper's pair)."""
-    return config_team(config).parameters(payload=payload)
+    mass `payload` (kg) at the held object (the common tip of the paper's pair), the masses and
+    inertias times scenario.mass_scale and scenario.base_payload held in every trial."""
+    sc = config.scenario
+    return config_team(config).scaled_parameters(sc.mass_scale, payload + sc.base_payload)
 
 
 def controller_parameters(config: Config) -> np.ndarray:
@@ -485,6 +487,7 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
             else None,
             "delta_v": controller.GetOutputPort("delta_v"),
             "reference": desired,
+            "force": measured_lambda,
         }
         if builder.HasSubsystemNamed("effort_monitor"):
             sources["at_limit"] = builder.GetSubsystemByName("effort_monitor").GetOutputPort(

@@ -57,6 +57,9 @@ OPTIONAL_SUITE_KEYS = ("transfer",)
 TRANSFER_KEYS = ("name", "trials", "held_out", "set")
 TRANSFER = "transfer"  # the scenario name of the transfer runs
 TEAM_KEYS = ("name", "config", "trials", "set")
+# Every law named on the command line with code of its own runs apart from the plant
+# (mm_drake.systems.isolated); the project's laws are the package's own code, run in-process.
+ISOLATED = "baseline.isolated=true"
 SCENARIO_KEYS = ("name", "scenario", "set")
 
 
@@ -237,7 +240,9 @@ def resolve_law(text: str) -> Law:
         if config.compensator_kind() == "custom":
             files.append(_factory_file(config.baseline.factory, text))
         settings = _compensator_settings(config)
-        about = f"the compensator of {text}"
+        if config.compensator_kind() == "custom":
+            settings += (ISOLATED,)
+        about = f"the compensator of {portable(text)}"
     elif ":" in text:
         try:
             where, attribute = split_factory(text)
@@ -252,8 +257,9 @@ def resolve_law(text: str) -> Law:
             "network.enabled=false",
             "baseline.kind=custom",
             f"baseline.factory={json.dumps(text)}",
+            ISOLATED,
         )
-        about = f"the factory {text}"
+        about = f"the factory {portable(text)}"
     else:
         raise ConfigError(
             f"LAW {text!r}: not a named config ({', '.join(named_configs())}), a config file "
@@ -265,7 +271,17 @@ def resolve_law(text: str) -> Law:
             f"name (the project's laws: {', '.join(PROJECT_LAWS)})"
         )
     check_name(name, f"LAW {text!r}")
-    return Law(name, kind, text, about, settings, _digest(settings, files))
+    digest = _digest(settings, files)
+    return Law(name, kind, portable(text), f"{about} (sha256 {digest[:12]})", settings, digest)
+
+
+def portable(text: str) -> str:
+    """A law's name for the board: a file's name without the folders of the machine that ran
+    it ('/home/me/laws/mine.py:make' -> 'mine.py:make'); a module or named config as given."""
+    where, sep, attribute = str(text).rpartition(":")
+    if sep and where.endswith(".py"):
+        return f"{pathlib.PurePath(where).name}:{attribute}"
+    return pathlib.PurePath(text).name if text.endswith((".yaml", ".yml")) else text
 
 
 def _factory_file(factory: str, law: str) -> pathlib.Path:

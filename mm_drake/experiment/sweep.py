@@ -355,6 +355,7 @@ def run_task(task: Task, out_dir: str, on_log=None) -> dict:
     last trial on disk, so it gives the same rows as one undisturbed run."""
     from .results import read_trials_csv
     from .trial_loop import TrialDiverged, run_trials
+    from .trial_runner import LawFailed
 
     config = load_config(task.config, task.overrides)
     directory = pathlib.Path(out_dir) / "tasks" / task.name
@@ -362,6 +363,9 @@ def run_task(task: Task, out_dir: str, on_log=None) -> dict:
     status, reason = "done", ""
     try:
         run_trials(config, directory, resume=True, on_log=on_log)
+    except LawFailed as error:  # an isolated law stopped: the law failed, not the loop
+        status = f"failed at trial {error.trial}, t = {error.time:.3f} s"
+        reason = error.reason
     except TrialDiverged as error:
         status = f"diverged at trial {error.trial}, t = {error.time:.3f} s"
         reason = error.reason

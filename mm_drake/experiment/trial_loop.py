@@ -8,12 +8,14 @@ mm_drake.experiment.trial_runner.TrialRunner."""
 
 from __future__ import annotations
 
+import pathlib
 import time
 
 import numpy as np
 
 from ..config.schema import Config, as_config
 from ..systems.custom import with_compensator
+from ..systems.isolated import hidden_paths
 from .results import ResultsDirectory, ResultsError, atomic_save, read_trials_csv, writer
 from .sensitivity import probe_preconditioner
 from .transfer import write_transfer
@@ -50,7 +52,8 @@ def run_trials(
     config = with_compensator(as_config(config), compensator).validate()
     if preconditioner is None:  # what network.preconditioner asks for, measured (or None)
         preconditioner = probe_preconditioner(config)
-    runner = TrialRunner(config, compensator=compensator, preconditioner=preconditioner)
+    with hidden_paths([results_root(out_dir)]):  # an isolated law is not shown the results
+        runner = TrialRunner(config, compensator=compensator, preconditioner=preconditioner)
     if out_dir is None:
         return _trials(config, runner, None, 0, progress, keep_last, on_log)
     results = ResultsDirectory(out_dir)
@@ -68,6 +71,15 @@ def run_trials(
         if config.tasks.held_out:  # every trial is on disk: the held-out tasks' reference
             write_transfer(out_dir, config, read_trials_csv(results.csv))
         return rows
+
+
+def results_root(out_dir):
+    """The folder an isolated law started for a run into `out_dir` is not shown: a sweep's or a
+    bench's whole OUT for one of its tasks (OUT/tasks/NAME), else out_dir; None without one."""
+    if out_dir is None:
+        return None
+    path = pathlib.Path(out_dir).resolve()
+    return path.parent.parent if path.parent.name == "tasks" else path
 
 
 def _trials(config, runner, results, done, progress, keep_last, on_log) -> list[dict]:

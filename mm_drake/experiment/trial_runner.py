@@ -30,6 +30,7 @@ from ..diagram.closed_loop import (
     trial_payload,
 )
 from ..systems.custom import learned_state, set_learned_state, with_compensator
+from ..systems.isolated import LawFailure
 from ..systems.loop import LimitClock
 from ..systems.reference import set_task
 from ..teams.planar import Team
@@ -57,6 +58,18 @@ class TrialDiverged(RuntimeError):
         self.trial, self.time, self.reason = trial, time, reason
         self.log_path = None  # where run_experiment kept the trial's log up to the stop
         self.report = None  # what run_experiment wrote of the finished trials (trials.Report)
+
+
+class LawFailed(TrialDiverged):
+    """An isolated law stopped within trial `trial` (mm_drake.systems.isolated.LawFailure: it
+    raised, answered NaN or another size, stayed silent past its timeout or flooded its output):
+    not a divergence of the loop; a run or a bench task that ends so is "failed"."""
+
+    def __init__(self, trial: int, time: float, reason: str):
+        RuntimeError.__init__(self, f"trial {trial} failed at t = {time:.4f} s: {reason}")
+        self.trial, self.time, self.reason = trial, time, reason
+        self.log_path = None
+        self.report = None
 
 
 @dc.dataclass
@@ -215,7 +228,10 @@ class TrialRunner:
         compensator."""
         if self.compensator is None:
             return None
-        return learned_state(self.compensator, self._compensator_context())
+        try:
+            return learned_state(self.compensator, self._compensator_context())
+        except LawFailure as error:
+            raise LawFailed(max(self._trial, 1), self.context.get_time(), error.reason) from None
 
     def set_weights(self, theta) -> None:
         """Sets what the compensator has learned (e.g. resumed from a results directory)."""
@@ -359,7 +375,14 @@ class TrialRunner:
             raise TrialDiverged(trial, float(log.times[first]), reason)
 
     def run_trial(self, trial: int) -> TrialLog:
-        """Runs trial `trial` (1-based); raises TrialDiverged when it stops early."""
+        """Runs trial `trial` (1-based); raises TrialDiverged when it stops early (LawFailed
+        when an isolated law stopped)."""
+        try:
+            return self._run_trial(trial)
+        except LawFailure as error:
+            raise LawFailed(trial, self.context.get_time(), error.reason) from None
+
+    def _run_trial(self, trial: int) -> TrialLog:
         self._trial = trial
         self._stop = None
         self._reset()
@@ -369,6 +392,8 @@ class TrialRunner:
             self.simulator.Initialize()
             self.simulator.AdvanceTo(self.config.simulation.trial_duration)
         except Exception as error:  # the monitor's stop, a singular pose, any other error
+            if getattr(self.compensator, "failure", None):  # an isolated law stopped
+                raise LawFailure(self.compensator.failure) from None
             if self._stop is not None:
                 raise TrialDiverged(trial, *self._stop) from None
             reason = " ".join(str(error).split()) or type(error).__name__

@@ -54,7 +54,20 @@ def ranking(data: dict) -> list[tuple]:
     ]
 
 
+def md(text) -> str:
+    """Text from a law (its name, its about line, its errors) as inert Markdown on one line: no
+    markup, link, HTML tag or table cell of its own; at most 300 characters."""
+    text = " ".join(str(text).split())
+    text = text[:297] + "..." if len(text) > 300 else text
+    return "".join("\\" + c if c in MARKDOWN_SPECIAL else c for c in text)
+
+
+MARKDOWN_SPECIAL = set("\\`*_{}[]()<>#+!|~")
+
+
 def _status(entry: dict) -> str:
+    if entry.get("failed"):
+        return f"failed: {entry['failed']}"
     if entry["runs"] == 0:
         return "repetition not run (--only transfer)"
     if entry["ranked"]:
@@ -101,9 +114,9 @@ def markdown(data: dict, command: str = "") -> str:
     about = {law["name"]: law for law in data["laws"]}
     for rank, name, entry in ranking(data):
         lines.append(
-            f"| {rank or '-'} | {name} | {number(entry['score'])} | "
+            f"| {rank or '-'} | {md(name)} | {number(entry['score'])} | "
             + (f"{_transfer_text(entry)} | " if "transfer_cells" in data else "")
-            + f"{entry['runs']} | {_status(entry)} | {about[name]['about']} |"
+            + f"{entry['runs']} | {md(_status(entry))} | {md(about[name]['about'])} |"
         )
     lines += [
         "",
@@ -124,9 +137,9 @@ def markdown(data: dict, command: str = "") -> str:
             f"seed {d['seed']} trial {d['trial']}: {d['reason']}" for d in cell["divergences"]
         )
         lines.append(
-            f"| {cell['team']} | {cell['scenario']} | {cell['law']}{mark} | "
+            f"| {cell['team']} | {cell['scenario']} | {md(cell['law'])}{mark} | "
             + " | ".join(spread_text(cell[m]) for m in MEASURES)
-            + f" | {diverged or '-'} |"
+            + f" | {md(diverged) if diverged else '-'} |"
         )
     lines += transfer_lines(data, order)
     lines += [

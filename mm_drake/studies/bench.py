@@ -94,15 +94,23 @@ def plan(laws=(), suite: str = "quick", only: str | None = None):
     return the_suite, chosen, suite_tasks(the_suite, chosen)
 
 
-def check_laws(tasks) -> dict:
-    """Every config valid, and a custom law's system built once per law and team (its ports
-    checked: mm_drake.experiment.sweep.check_custom_compensators); returns config_digests(tasks)."""
+def check_laws(tasks) -> tuple[dict, dict]:
+    """(config_digests(tasks), law -> why it failed): every config valid, and a custom law's
+    system built once per law and team, in its own process (its ports checked:
+    mm_drake.experiment.sweep.check_custom_compensators). A law that cannot be imported, built
+    or that does not answer fails alone, in one line naming it; the others go on."""
     digests = config_digests(tasks)
-    first = {}
+    first, failed = {}, {}
     for task in tasks:
         first.setdefault((task.variant, task.config), task)
-    check_custom_compensators(list(first.values()))
-    return digests
+    for (law, _), task in first.items():
+        if law in failed:
+            continue
+        try:
+            check_custom_compensators([task])
+        except ConfigError as error:
+            failed[law] = " ".join(str(error).split())
+    return digests, failed
 
 
 def run_bench_task(task, out_dir: str) -> dict:
@@ -156,7 +164,10 @@ def run_bench(
     if scheduler:
         check_address(scheduler)
     the_suite, chosen, tasks = plan(laws, suite, only)
-    digests = check_laws(tasks)
+    digests, failed = check_laws(tasks)
+    for law, reason in failed.items() if progress else ():
+        progress(f"bench: law {law} failed, its runs are left out: {reason}")
+    tasks = [task for task in tasks if task.variant not in failed]
     out = pathlib.Path(out_dir)
     _check_plan(out, the_suite, chosen, digests, resume, only)
     started = time.perf_counter()
@@ -177,6 +188,8 @@ def run_bench(
             raise
         stopped, results = error, error.results
     data = measure(the_suite, chosen, tasks, results, digests, out)
+    for law, reason in failed.items():
+        data["scores"][law]["failed"] = reason
     if only:
         data["only"] = only
     data["wall_time"] = round(time.perf_counter() - started, 1)
@@ -372,6 +385,9 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
             "unmeasured": unmeasured,
             "diverged": sum(bool(r.get("diverged_at")) for r in runs),
         }
+        stopped = [r for r in runs if str(r.get("status", "")).startswith("failed")]
+        if stopped:  # a law that failed within a run (an isolated law's stop): why
+            scores[law.name]["failed"] = f"{stopped[0]['status']}: {stopped[0]['reason']}"
         if suite.transfer:
             scores[law.name]["transfer"] = _transfer_score(transfer_of[law.name])
     return {

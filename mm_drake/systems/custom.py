@@ -13,6 +13,7 @@ signals. Any Drake system can sit there:
     - acceleration (optional)
     - delta_v (optional)
     - reference (optional)
+    - force (optional)
     output_ports:
     - v
     - weights (optional)
@@ -29,6 +30,8 @@ the paper's pair: n = 5, m = 3, k = 2):
   joints first (team.dependent), then the k independent ones (mm_drake.chain.closed_chain).
 - ``reference`` (3 k + m): the desired task, laid out as mm_drake.core.layout.reference_layout:
   q2^d, q2dot^d, q2ddot^d, lambda^d (the paper's 9 entries: 2, 2, 2, 3).
+- ``force`` (m): the measured internal forces lambda, N (N m), as the controller reads them
+  (the force sensor's output where there is one; the plant's lambda otherwise).
 - ``v`` (n, required): rad/s^2, in x order as delta_v. It must not depend directly on
   ``delta_v`` (delta_v depends on v: an algebraic loop, which the builder refuses). Declare
   ``prerequisites_of_calc`` on v (Drake otherwise assumes it reads every input), or make v a
@@ -90,6 +93,7 @@ INPUTS = {
     "acceleration": lambda sizes: sizes.independent,
     "delta_v": lambda sizes: sizes.joints,
     "reference": lambda sizes: sizes.reference,
+    "force": lambda sizes: sizes.constraints,
 }
 
 
@@ -138,6 +142,13 @@ def make_custom(config: Config, compensator=None):
     """The system of a custom compensator: `compensator` (a system, or a callable of the
     config), else the config's baseline.factory called with the config; checked against the
     contract. ConfigError names what is wrong."""
+    if compensator is None and config.baseline.isolated:
+        from .isolated import IsolatedLaw, LawFailure
+
+        try:
+            return IsolatedLaw(config)
+        except LawFailure as error:
+            raise ConfigError(f"baseline.factory: {error.reason}") from None
     if compensator is None:
         text = config.baseline.factory
         if text.startswith(FROM_PYTHON):

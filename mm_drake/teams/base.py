@@ -93,6 +93,16 @@ class Team(abc.ABC):
     def parameters(self, payload: float = 0.0) -> np.ndarray:
         """The true parameters with a point mass `payload` (kg) at the held object."""
 
+    def scaled_parameters(self, scale: float, payload: float = 0.0) -> np.ndarray:
+        """The true parameters with every link's and the object's mass and inertia times
+        `scale`, then a point mass `payload` (kg) at the held object. Here for a parameter
+        vector linear in the masses and inertias (the paper's lumped constants, a planar
+        team's coefficients: tests/test_hidden.py checks it against scaled descriptions)."""
+        if scale == 1.0:
+            return self.parameters(payload)
+        base = self.parameters(0.0)
+        return scale * base + (self.parameters(payload) - base)
+
     def with_tables(self, true, nominal) -> Team:
         """This team with the paper's parameter tables `true` and `nominal`
         (parameters.ModelParameters: a config's plant_parameters and controller_parameters).

@@ -578,6 +578,18 @@ class SpatialTeam(NewtonTeam):
             values[-1] = inertial_values(M)
         return values.ravel()
 
+    def scaled_parameters(self, scale: float, payload: float = 0.0) -> np.ndarray:
+        """parameters(payload) with each body's mass and central inertia times `scale` (its
+        centre of mass kept) before the payload is added."""
+        values = self.true_parameters.reshape(-1, INERTIAL_SIZE).copy()
+        values[:, 0] *= scale
+        values[:, 4:10] *= scale
+        if payload:
+            M = spatial_inertia(values[-1])
+            M += SpatialInertia(float(payload), _ZERO, UnitInertia(0.0, 0.0, 0.0))
+            values[-1] = inertial_values(M)
+        return values.ravel()
+
     def _apply(self, context, params) -> None:
         for body, values in zip(self.model.bodies, np.reshape(params, (-1, INERTIAL_SIZE))):
             body.SetSpatialInertiaInBodyFrame(context, spatial_inertia(values))
