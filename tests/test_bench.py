@@ -113,7 +113,7 @@ def test_the_shipped_suites_load_and_state_their_version():
     ]
     assert len(standard.seeds) == 5 and standard.version == "standard-4"
     assert [t.name for t in standard.transfer] == ["paper", "ur5-pair"]  # since standard-3
-    assert quick.version == "quick-2" and [t.name for t in quick.transfer] == ["paper"]
+    assert quick.version == "quick-3" and [t.name for t in quick.transfer] == ["paper"]
     full = bench_suite.load_suite("full")
     assert [t.name for t in full.teams] == teams and full.version == "full-3"
     assert full.scenarios[-1].name == "real-loop"

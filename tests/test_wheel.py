@@ -54,7 +54,7 @@ def test_the_wheel_installs_and_runs_outside_the_repository(tmp_path):
     _run([tool, "run", "--config", "working", "--trials", "2", "--out", "w", "--quiet"], work, env)
     assert (work / "w" / "trials.csv").read_text().count("\n") == 3
     assert (work / "w" / "figures" / "fig11_control_error.png").exists()
-    assert "quick-2" in _run([tool, "bench", "--check", "--out", "b"], work, env)
+    assert "quick-3" in _run([tool, "bench", "--check", "--out", "b"], work, env)
     configs = _run([tool, "configs"], work, env)
     assert all(name in configs for name in ("working", "ur5-pair", "baxter", "task-family"))
     assert _run([tool, "docs"], work, env) == (REPO / "docs" / "REFERENCE.md").read_text()

@@ -9,6 +9,7 @@ import pathlib
 import signal
 
 from ..core.exits import (
+    EXIT_UNVERIFIED,
     SEEDS,
 )
 from .signals import StopAfterTrial
@@ -363,8 +364,35 @@ def bench_command(args) -> int:
     if args.compare and args.check:
         print(f"mm-drake: check: --compare {' '.join(map(str, args.compare))}: nothing read")
         return 0
+    if args.verify is not None:
+        from ..studies.verify import file_digest, verify
+
+        problems = verify(args.verify)
+        for line in problems:
+            print(f"mm-drake: --verify: {args.verify}: {line}")
+        digest = file_digest(args.verify / "bench.json")
+        if problems:
+            print(f"mm-drake: --verify: {args.verify}: does not verify ({len(problems)} found)")
+            return EXIT_UNVERIFIED
+        print(
+            f"verified {args.verify}: every cell and score from its logs; bench.json "
+            f"sha256 {digest}"
+        )
+        return 0
     if args.compare:
-        print(compare(*(read_bench(path) for path in args.compare), *args.compare), end="")
+        if not args.unverified:
+            from ..studies.verify import verify
+
+            for path in args.compare:
+                folder = path.parent if path.name.endswith(".json") else path
+                problems = verify(folder)
+                if problems:
+                    raise ResultsError(
+                        f"--compare: {path} does not verify ({problems[0]}; {len(problems)} "
+                        "found: mm-drake bench --verify); --unverified compares it anyway"
+                    )
+        paths = [p / "bench.json" if p.is_dir() else p for p in args.compare]
+        print(compare(*(read_bench(path) for path in paths), *args.compare), end="")
         return 0
     if args.out is None:
         raise ResultsError("--out: required (the bench's directory), unless --compare A B")

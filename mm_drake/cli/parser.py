@@ -238,7 +238,20 @@ def parser() -> argparse.ArgumentParser:
         nargs=2,
         type=pathlib.Path,
         metavar=("A.json", "B.json"),
-        help="what changed between two bench.json",
+        help="what changed between two bench.json (each must pass --verify, beside its "
+        "bench directory, unless --unverified)",
+    )
+    bench.add_argument(
+        "--unverified",
+        action="store_true",
+        help="with --compare: compare bench.json files that do not verify (say so)",
+    )
+    bench.add_argument(
+        "--verify",
+        type=pathlib.Path,
+        metavar="DIR",
+        help="compute every cell and score of DIR/bench.json again from its logs and secret; "
+        "name each edited file and cell, exit 1 if any",
     )
     bench.set_defaults(func=commands.bench_command)
     table = sub.add_parser("table", help="print a README table (markdown) from results directories")

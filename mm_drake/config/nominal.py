@@ -83,7 +83,11 @@ class NominalConfig(Config):
     """A Config whose team() is the NominalTeam of the config's team."""
 
     def team(self):
-        return NominalTeam(super().team())
+        # the team with this config's tables, whose plant_parameters are the controller's: the
+        # team object behind the NominalTeam holds no true parameter of the paper's pair either
+        team = super().team()
+        tables = (self.plant_parameters.build(), self.controller_parameters.build())
+        return NominalTeam(team.with_tables(*tables))
 
 
 def nominal_config(config: Config) -> NominalConfig:

@@ -8,6 +8,7 @@ EXIT_SCHEDULER_UNREACHABLE = 5
 EXIT_NOT_DASK = 6
 EXIT_WORKERS_LOST = 7
 EXIT_CLUSTER_FAILED = 8
+EXIT_UNVERIFIED = 9  # bench --verify: the directory does not verify
 EXIT_INTERRUPTED = 130
 
 # EXIT_CODES writes 5 to 8 as digits (the lines are full): tests/test_sweep_hardening.py checks them
@@ -26,6 +27,8 @@ EXIT_CODES = f"""exit codes:
   7    sweep, bench: no worker for --worker-timeout seconds (every worker lost): the sweep
        stops, the finished tasks are in the tables; run it again to resume the rest
   8    sweep, bench: the local cluster (--workers) did not start; nothing is run
+  9    bench --verify: a file or a cell of the bench directory is not what its logs give
+       (one line each, naming the file and the cell)
   {EXIT_INTERRUPTED}  interrupted (Ctrl-C or SIGTERM): the run stops once the current trial is
        on disk (at once on a second signal); continue with --resume"""
 

@@ -33,6 +33,15 @@ def split_factory(text: str) -> tuple[str, str]:
     return where, attribute
 
 
+def portable(text: str) -> str:
+    """A law's name without the folders of the machine that ran it ('/home/me/laws/mine.py:make'
+    -> 'mine.py:make', a config file by its file name); a module or named config as given."""
+    where, sep, attribute = str(text).rpartition(":")
+    if sep and where.endswith(".py"):
+        return f"{pathlib.PurePath(where).name}:{attribute}"
+    return pathlib.PurePath(text).name if str(text).endswith((".yaml", ".yml")) else str(text)
+
+
 def load_factory(text: str):
     """The callable that `baseline.factory` names; ConfigError when it cannot be found."""
     where, attribute = split_factory(text)

@@ -35,7 +35,8 @@ from ..config.schema import (
 )
 from ..core.checks import read_yaml_file
 from ..core.exits import SEEDS
-from ..core.factories import split_factory
+from ..core.factories import portable, split_factory
+from .hidden import HiddenPlant, draw, hidden_plant, overrides
 from .sweep import Task, check_name, yaml_scalar
 
 SUITE_DIR = pathlib.Path(__file__).parents[1] / "suites"
@@ -53,7 +54,7 @@ PROJECT_LAWS = {
 # What a run is measured by (mm_drake.studies.bench): the columns of every cell
 MEASURES = ("mu_ratio", "rises", "position_ratio", "force_ratio", "peak_torque", "wall_per_trial")
 SUITE_KEYS = ("suite", "teams", "scenarios", "seeds")
-OPTIONAL_SUITE_KEYS = ("transfer",)
+OPTIONAL_SUITE_KEYS = ("transfer", "hidden")
 TRANSFER_KEYS = ("name", "trials", "held_out", "set")
 TRANSFER = "transfer"  # the scenario name of the transfer runs
 TEAM_KEYS = ("name", "config", "trials", "set")
@@ -99,6 +100,7 @@ class Suite:
     seeds: tuple
     digest: str  # sha256 of the suite file
     transfer: tuple = ()  # TransferTeam: the transfer column (none before quick-2, standard-3)
+    hidden: HiddenPlant | None = None  # the hidden plants' distribution (from quick-3)
 
 
 @dc.dataclass(frozen=True)
@@ -186,6 +188,7 @@ def load_suite(name: str) -> Suite:
         tuple(seeds),
         hashlib.sha256(path.read_bytes()).hexdigest(),
         tuple(transfer),
+        hidden_plant(spec.get("hidden"), where),
     )
 
 
@@ -275,15 +278,6 @@ def resolve_law(text: str) -> Law:
     return Law(name, kind, portable(text), f"{about} (sha256 {digest[:12]})", settings, digest)
 
 
-def portable(text: str) -> str:
-    """A law's name for the board: a file's name without the folders of the machine that ran
-    it ('/home/me/laws/mine.py:make' -> 'mine.py:make'); a module or named config as given."""
-    where, sep, attribute = str(text).rpartition(":")
-    if sep and where.endswith(".py"):
-        return f"{pathlib.PurePath(where).name}:{attribute}"
-    return pathlib.PurePath(text).name if text.endswith((".yaml", ".yml")) else text
-
-
 def _factory_file(factory: str, law: str) -> pathlib.Path:
     """The source file of a factory, found without importing it."""
     where, _ = split_factory(factory)
@@ -370,9 +364,17 @@ def task_name(law: str, team: str, scenario: str, seed: int) -> str:
     return f"{law}@{team}@{scenario}__seed={seed}"
 
 
-def suite_tasks(suite: Suite, laws) -> list[Task]:
-    """Every task of the suite for `laws`, each config loaded once to check it (ConfigError
-    naming the task)."""
+def hidden_overrides(suite: Suite, team: str, seed: int, secret: str | None, joints: int) -> tuple:
+    """The hidden plant's overrides of a team and seed (mm_drake.experiment.hidden); none
+    without a secret (a --check) or a `hidden:` section."""
+    if suite.hidden is None or secret is None:
+        return ()
+    return overrides(draw(secret, suite.version, team, seed, suite.hidden, joints))
+
+
+def suite_tasks(suite: Suite, laws, secret: str | None = None) -> list[Task]:
+    """Every task of the suite for `laws` (on the hidden plants `secret` draws), each config
+    loaded once to check it (ConfigError naming the task)."""
     tasks = []
     for team in suite.teams:
         try:
@@ -391,6 +393,7 @@ def suite_tasks(suite: Suite, laws) -> list[Task]:
                         *settings,
                         *named,
                         *own,
+                        *hidden_overrides(suite, team.name, seed, secret, sizes.joints),
                         f"trials={team.trials}",
                         *(f"{key}={seed}" for key in SEEDS),
                     )
@@ -405,10 +408,10 @@ def suite_tasks(suite: Suite, laws) -> list[Task]:
                             (("network.seed", seed),),
                         )
                     )
-    return tasks + transfer_tasks(suite, laws)
+    return tasks + transfer_tasks(suite, laws, secret)
 
 
-def transfer_tasks(suite: Suite, laws) -> list[Task]:
+def transfer_tasks(suite: Suite, laws, secret: str | None = None) -> list[Task]:
     """The transfer runs: per transfer team, law and seed, LAW@TEAM@transfer__seed=S: the
     team's config with the law's settings, the task family, its trials and held-out trials and
     every seed (the task draws' too) on the ideal plant."""
@@ -428,6 +431,7 @@ def transfer_tasks(suite: Suite, laws) -> list[Task]:
                     *settings,
                     "tasks.kind=family",
                     *entry.overrides,
+                    *hidden_overrides(suite, team.name, seed, secret, sizes.joints),
                     f"tasks.held_out={entry.held_out}",
                     f"trials={entry.trials}",
                     *(f"{key}={seed}" for key in SEEDS),

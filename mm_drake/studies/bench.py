@@ -48,8 +48,10 @@ from ..experiment.bench_suite import (
     suite_tasks,
 )
 from ..experiment.cluster import SweepError
+from ..experiment.hidden import read_or_make_secret
 from ..experiment.results import ResultsError
 from ..experiment.sweep import check_custom_compensators, run_task, run_tasks
+from ..systems.law_sandbox import isolation_level
 
 BENCH_FORMAT = 1  # bench.json's layout
 DIVERGED_SCORE = 10.0  # a diverged run: ten times the errors of the uncompensated loop
@@ -68,7 +70,7 @@ def package_version() -> str:
 ONLY = ("repetition", "transfer")  # --only: one column of a suite
 
 
-def plan(laws=(), suite: str = "quick", only: str | None = None):
+def plan(laws=(), suite: str = "quick", only: str | None = None, secret: str | None = None):
     """(suite, laws, tasks) of a bench: the project's laws and the ones named, the suite's
     tasks (`only`: those of one column, repetition or transfer: the suite without its
     scenarios or without its transfer teams); ConfigError (one line) on a bad law, suite or
@@ -91,7 +93,7 @@ def plan(laws=(), suite: str = "quick", only: str | None = None):
         the_suite = dc.replace(the_suite, scenarios=())
     elif only == "repetition":
         the_suite = dc.replace(the_suite, transfer=())
-    return the_suite, chosen, suite_tasks(the_suite, chosen)
+    return the_suite, chosen, suite_tasks(the_suite, chosen, secret)
 
 
 def check_laws(tasks) -> tuple[dict, dict]:
@@ -163,12 +165,19 @@ def run_bench(
 
     if scheduler:
         check_address(scheduler)
+    out = pathlib.Path(out_dir)
     the_suite, chosen, tasks = plan(laws, suite, only)
+    secret = None
+    if the_suite.hidden is not None:  # the hidden plants: drawn with a secret kept in OUT
+        if not resume and ((out / "bench-plan.json").exists() or (out / "tasks").exists()):
+            _check_plan(out, the_suite, chosen, {}, resume, only)  # names the folder, refuses
+        out.mkdir(parents=True, exist_ok=True)
+        secret = read_or_make_secret(out, resume)
+        the_suite, chosen, tasks = plan(laws, suite, only, secret)
     digests, failed = check_laws(tasks)
     for law, reason in failed.items() if progress else ():
         progress(f"bench: law {law} failed, its runs are left out: {reason}")
     tasks = [task for task in tasks if task.variant not in failed]
-    out = pathlib.Path(out_dir)
     _check_plan(out, the_suite, chosen, digests, resume, only)
     started = time.perf_counter()
     stopped = None
@@ -190,15 +199,36 @@ def run_bench(
     data = measure(the_suite, chosen, tasks, results, digests, out)
     for law, reason in failed.items():
         data["scores"][law]["failed"] = reason
+    if secret is not None:  # recorded only now that every run is done
+        data["hidden"] = hidden_record(the_suite, secret)
     if only:
         data["only"] = only
     data["wall_time"] = round(time.perf_counter() - started, 1)
+    data["isolation"] = isolation_level()  # what an isolated law got on this machine
+    from .verify import file_digests
+
+    data["files"] = file_digests(out)  # what --verify checks the logs against
     _write_json(out / "bench.json", data)
     write_csv_cells(data, out / "cells.csv")
     write_boards(data, out)
     if stopped is not None:
         raise stopped
     return data
+
+
+def hidden_record(suite, secret: str) -> dict:
+    """bench.json's `hidden`: the distribution, the secret and each team and seed's draw."""
+    from ..config.schema import load_config
+    from ..experiment.hidden import draw
+
+    plants = {}
+    for team in suite.teams:
+        joints = load_config(team.config, list(team.overrides)).team().sizes.joints
+        for seed in suite.seeds:
+            plants[f"{team.name}__seed={seed}"] = draw(
+                secret, suite.version, team.name, seed, suite.hidden, joints
+            )
+    return {"distribution": dc.asdict(suite.hidden), "secret": secret, "plants": plants}
 
 
 def _write_json(path: pathlib.Path, data) -> None:

@@ -6,11 +6,17 @@
 # via-point, alpha x 0.8 to 1.25, lambda_1 x 0.5 to 1.5, 0 to 0.5 kg), then 10 held-out tasks
 # with learning frozen, on the ideal plant, the draws seeded by the suite's seeds. Fixed before
 # any law was scored on it (quick-1 had no transfer column).
-suite: quick-2
+# quick-3 hides the plant: per team and seed the true plant is drawn with a secret
+# (mm_drake.experiment.hidden): masses and inertias x U(0.8, 1.2), a payload of U(0, 0.3) kg
+# held in every trial, viscous friction U(0, 0.1) N m s/rad per joint; the same draw for every
+# law and scenario of a seed. The secret is in bench.json only after the run. Fixed before any
+# law was scored on it; the teams, scenarios, seeds and transfer column are quick-2's.
+suite: quick-3
 teams:
   - {name: paper, config: working, trials: 40}
 scenarios: [ideal, wear]
 seeds: [0, 1]
+hidden: {mass_scale: 0.2, payload: 0.3, viscous: 0.1}
 transfer:
   - name: paper
     trials: 60

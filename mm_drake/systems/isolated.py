@@ -50,11 +50,12 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..config.nominal import nominal_config
 from ..config.schema import Config, TasksConfig
+from ..core.factories import portable
 from . import law_protocol as P
 from .law_sandbox import SCRUBBED_ENV, preexec
 
 OUTPUT_LIMIT = 1_000_000  # bytes a law may print, all trials together
-START_TIMEOUT = 120.0  # s to import the law and build its system
+START_TIMEOUT = 120.0  # s for the law's process to import the package (then law_timeout)
 _HIDDEN: list = []  # results folders masked from the laws started now (hidden_paths)
 
 
@@ -128,9 +129,26 @@ class LawProcess:
         self._sock = mine
         self._reader = threading.Thread(target=self._drain, daemon=True)
         self._reader.start()
+        self._await_loaded()
         init = {"factory": factory, "config": config_yaml, **law_source(factory)}
-        budget = min(START_TIMEOUT, self.timeout)
-        self.ready = P.json_of(self.request(P.INIT, json.dumps(init).encode(), budget))
+        self.ready = P.json_of(self.request(P.INIT, json.dumps(init).encode(), self.timeout))
+
+    def _await_loaded(self) -> None:
+        """The worker's LOADED frame: the package imported (START_TIMEOUT), before the law's
+        own code runs (which law_timeout bounds)."""
+        try:
+            self._sock.settimeout(START_TIMEOUT)
+            kind, _ = P.receive(self._sock)
+        except TimeoutError:
+            self._stop(f"its process did not start within {START_TIMEOUT:g} s")
+        except (OSError, P.ProtocolError):
+            time.sleep(0.05)
+            self._stop(f"its process ended ({self._exit_text()}){self._last_output()}")
+        else:
+            if kind == P.LOADED:
+                return
+            self._stop(f"answered a frame of unknown kind {kind}")
+        raise LawFailure(self.failure)
 
     def _drain(self) -> None:
         stream = self._process.stdout
@@ -226,7 +244,7 @@ class IsolatedLaw(LeafSystem):
         nominal = nominal_config(config)
         fields = {f.name: getattr(nominal, f.name) for f in dc.fields(Config)}
         plain = Config(**{**fields, "tasks": TasksConfig()})  # no task family's draws
-        self.law_name = name or b.factory
+        self.law_name = name or portable(b.factory)
         self.process = LawProcess(self.law_name, b.factory, plain.to_yaml(), b.law_timeout)
         ready = self.process.ready
         sizes = config.team().sizes

@@ -18,7 +18,7 @@ TEXT_LIMIT = 2000  # bytes of an error line
 # loop -> law
 INIT, STEP, START_TRIAL, END_TRIAL, LEARNED, SET_LEARNED, SET_LEARNING, CLOSE = range(1, 9)
 # law -> loop
-READY, VALUES, ERROR = 101, 102, 103
+READY, VALUES, ERROR, LOADED = 101, 102, 103, 104
 
 
 class ProtocolError(RuntimeError):

@@ -71,8 +71,13 @@ def build(init: dict):
 
 
 def serve(sock: socket.socket) -> None:
+    import pydrake.systems.analysis  # noqa: F401  the package's own imports, before the law's
+    import pydrake.systems.framework  # noqa: F401  code runs (their time is not the law's)
+
+    from ..config import nominal, schema  # noqa: F401
     from .custom import learned_state, set_learned_state
 
+    P.send(sock, P.LOADED)
     kind, payload = P.receive(sock)
     if kind != P.INIT:
         raise RuntimeError("the first message must be INIT")
