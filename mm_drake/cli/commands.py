@@ -380,19 +380,23 @@ def bench_command(args) -> int:
         )
         return 0
     if args.compare:
+        paths = [p / "bench.json" if p.is_dir() else p for p in args.compare]
+        boards = [read_bench(path) for path in paths]
         if not args.unverified:
             from ..studies.verify import verify
 
-            for path in args.compare:
-                folder = path.parent if path.name.endswith(".json") else path
-                problems = verify(folder)
+            for path in paths:
+                problems = (
+                    verify(path.parent)
+                    if path.name == "bench.json"
+                    else [f"{path.name} is not the bench.json of a bench directory"]
+                )
                 if problems:
                     raise ResultsError(
                         f"--compare: {path} does not verify ({problems[0]}; {len(problems)} "
-                        "found: mm-drake bench --verify); --unverified compares it anyway"
+                        "found: mm-drake bench --verify DIR); --unverified compares it anyway"
                     )
-        paths = [p / "bench.json" if p.is_dir() else p for p in args.compare]
-        print(compare(*(read_bench(path) for path in paths), *args.compare), end="")
+        print(compare(*boards, *args.compare), end="")
         return 0
     if args.out is None:
         raise ResultsError("--out: required (the bench's directory), unless --compare A B")

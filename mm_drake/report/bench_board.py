@@ -62,7 +62,7 @@ def md(text) -> str:
     return "".join("\\" + c if c in MARKDOWN_SPECIAL else c for c in text)
 
 
-MARKDOWN_SPECIAL = set("\\`*_{}[]()<>#+!|~")
+MARKDOWN_SPECIAL = set("\\`*_[]<>#|~")  # "(" is markup only after "]", which is escaped
 
 
 def _status(entry: dict) -> str:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses as dc
+import hashlib
 import json
 import math
 import os
@@ -205,8 +206,6 @@ def run_bench(
         data["only"] = only
     data["wall_time"] = round(time.perf_counter() - started, 1)
     data["isolation"] = isolation_level()  # what an isolated law got on this machine
-    from .verify import file_digests
-
     data["files"] = file_digests(out)  # what --verify checks the logs against
     _write_json(out / "bench.json", data)
     write_csv_cells(data, out / "cells.csv")
@@ -229,6 +228,17 @@ def hidden_record(suite, secret: str) -> dict:
                 secret, suite.version, team.name, seed, suite.hidden, joints
             )
     return {"distribution": dc.asdict(suite.hidden), "secret": secret, "plants": plants}
+
+
+def file_digests(out: pathlib.Path) -> dict:
+    """relative path -> sha256 of every file the run's trust rests on: OUT/bench-plan.json and
+    everything under OUT/tasks."""
+    paths = [out / "bench-plan.json", out / "summary.csv", *sorted((out / "tasks").rglob("*"))]
+    return {
+        str(p.relative_to(out)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in paths
+        if p.is_file()
+    }
 
 
 def _write_json(path: pathlib.Path, data) -> None:
@@ -415,7 +425,7 @@ def measure(suite, laws, tasks, results, digests, out: pathlib.Path) -> dict:
             "unmeasured": unmeasured,
             "diverged": sum(bool(r.get("diverged_at")) for r in runs),
         }
-        stopped = [r for r in runs if str(r.get("status", "")).startswith("failed")]
+        stopped = [r for r in runs if str(r.get("status", "")).startswith("failed at trial")]
         if stopped:  # a law that failed within a run (an isolated law's stop): why
             scores[law.name]["failed"] = f"{stopped[0]['status']}: {stopped[0]['reason']}"
         if suite.transfer:

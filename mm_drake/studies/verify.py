@@ -29,20 +29,9 @@ import types
 from ..experiment.bench_suite import Law, load_suite
 from ..experiment.hidden import draw
 from ..experiment.results import ResultsError, read_trials_csv
-from .bench import measure, read_bench, write_csv_cells
+from .bench import file_digests, measure, read_bench, write_csv_cells  # noqa: F401
 
 VALUES = ("scores", "cells", "transfer_cells", "laws", "suite", "suite_digest", "seeds", "teams")
-
-
-def file_digests(out: pathlib.Path) -> dict:
-    """relative path -> sha256 of every file the run's trust rests on: OUT/bench-plan.json and
-    everything under OUT/tasks."""
-    paths = [out / "bench-plan.json", out / "summary.csv", *sorted((out / "tasks").rglob("*"))]
-    return {
-        str(p.relative_to(out)): hashlib.sha256(p.read_bytes()).hexdigest()
-        for p in paths
-        if p.is_file()
-    }
 
 
 def file_digest(path) -> str:
