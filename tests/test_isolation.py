@@ -55,7 +55,8 @@ def test_a_cheat_finds_nothing_isolated_and_something_in_process(route):
     import mm_drake.studies.bench as bench
 
     original = bench.run_measures
-    TrialRunner(law(f"{CHEATS}:{route}"))  # isolated: the factory finds nothing, v = 0
+    if route != "parent" or namespaces_available():  # /proc is masked by the namespaces
+        TrialRunner(law(f"{CHEATS}:{route}"))  # isolated: the factory finds nothing, v = 0
     assert bench.run_measures is original  # what it patched is in its own process
     if route in ("patch_scorer", "true_team"):  # closed in-process too (config.nominal)
         return

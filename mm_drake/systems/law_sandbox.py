@@ -13,7 +13,9 @@ interpreter starts:
 - a network namespace of its own with no interface up: no Dask scheduler, no worker, no
   other host is reachable;
 - a mount namespace where /proc, /tmp, /var/tmp, /dev/shm and the run's results folder are
-  empty tmpfs mounts: no other process's memory, files or descriptors, no trial log, no
+  empty tmpfs mounts (a folder that holds the venv or the package, e.g. a clone in /tmp, has
+  each of its other subfolders masked instead: `masks`): no other process's memory, files
+  or descriptors, no trial log, no
   config.yaml of the run, no bench secret;
 - every capability dropped from its bounding set and no_new_privs set, so it cannot undo the
   mounts or gain privileges again; the parent is made non-dumpable, so it cannot be traced.
@@ -55,7 +57,7 @@ def namespaces_available() -> bool:
     try:
         done = subprocess.run(
             [sys.executable, "-I", "-c", "0"],
-            preexec_fn=functools.partial(_enter, ()),
+            preexec_fn=functools.partial(_enter, masks(())),
             env=SCRUBBED_ENV,
             cwd="/",
             capture_output=True,
@@ -77,8 +79,41 @@ def preexec(masked_paths=()):
     if not namespaces_available():
         return None
     _libc().prctl(_PR_SET_DUMPABLE, 0, 0, 0, 0)  # the parent: not traceable by the child
-    paths = tuple(str(pathlib.Path(p).resolve()) for p in masked_paths if p)
-    return functools.partial(_enter, paths)
+    return functools.partial(_enter, masks(masked_paths))
+
+
+def masks(paths) -> tuple:
+    """The folders to mount empty: `paths` and MASKED, except that a folder holding what the
+    law's interpreter needs (the venv, the interpreter, this package: e.g. a clone in /tmp) is
+    not masked whole but each of its subfolders that holds none of it."""
+    import mm_drake
+
+    needed = (sys.prefix, sys.base_prefix, sys.executable, mm_drake.__path__[0])
+    keep = {os.path.realpath(p) for p in needed} | {os.path.abspath(p) for p in needed}
+
+    def holds(folder: str) -> bool:  # the folder holds, or lies within, what is needed
+        return any(
+            k == folder or k.startswith(folder.rstrip("/") + "/") or folder.startswith(k + "/")
+            for k in keep
+        )
+
+    out = []
+    for path in (*(str(pathlib.Path(p).resolve()) for p in paths if p), *MASKED):
+        if not os.path.isdir(path):
+            continue
+        if not holds(path):
+            out.append(path)
+            continue
+        pending = [path]
+        while pending:
+            folder = pending.pop()
+            if any(folder == k or folder.startswith(k + "/") for k in keep):
+                continue  # within what is needed: left whole
+            with os.scandir(folder) as entries:
+                for entry in entries:
+                    if entry.is_dir(follow_symlinks=False):
+                        (pending if holds(entry.path) else out).append(entry.path)
+    return tuple(out)
 
 
 def _enter(paths) -> None:  # in the child, between fork and exec: no Python objects of note
@@ -87,10 +122,10 @@ def _enter(paths) -> None:  # in the child, between fork and exec: no Python obj
         os._exit(120)
     if libc.mount(b"none", b"/", None, _MS_REC | _MS_PRIVATE, None) != 0:
         os._exit(121)
-    for path in (*paths, *MASKED):
-        if os.path.isdir(path) and libc.mount(b"tmpfs", path.encode(), b"tmpfs", 0, b"size=64m"):
+    for path in paths:
+        if libc.mount(b"tmpfs", path.encode(), b"tmpfs", 0, b"size=64m"):
             os._exit(122)
-    os.chdir("/tmp")  # the new empty tmpfs
+    os.chdir("/proc")  # an empty tmpfs
     for cap in range(_LAST_CAP + 1):
         libc.prctl(_PR_CAPBSET_DROP, cap, 0, 0, 0)
     if libc.prctl(_PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0:
