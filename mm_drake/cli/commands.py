@@ -364,6 +364,9 @@ def bench_command(args) -> int:
     if args.compare and args.check:
         print(f"mm-drake: check: --compare {' '.join(map(str, args.compare))}: nothing read")
         return 0
+    if args.verify is not None and args.check:
+        print(f"mm-drake: check: --verify {args.verify}: nothing read")
+        return 0
     if args.verify is not None:
         from ..studies.verify import file_digest, verify
 

@@ -74,7 +74,6 @@ def _version() -> str:
 
 
 def _config_options(command, default: str, seed: bool = True) -> None:
-    from ..config.scenarios import SCENARIOS
     from ..config.schema import named_configs
 
     command.add_argument(
@@ -84,24 +83,7 @@ def _config_options(command, default: str, seed: bool = True) -> None:
         f"with `base: NAME` (without: from paper) (default: {default}; with --resume: "
         "the config the results directory holds)",
     )
-    command.add_argument(
-        "--scenario",
-        choices=list(SCENARIOS),
-        metavar="NAME",
-        help=f"a named robustness scenario ({', '.join(SCENARIOS)}), applied before --set",
-    )
-    command.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY.PATH=VALUE",
-        help="override a config field (repeatable), e.g. network.learning_rate=1e-4",
-    )
-    command.add_argument("--trials", type=int, help="number of trials (overrides the config)")
-    if seed:
-        command.add_argument(
-            "--seed", type=int, help=f"seed of every random part: sets {', '.join(SEEDS)}"
-        )
+    _override_options(command, seed)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -297,7 +279,7 @@ def parser() -> argparse.ArgumentParser:
         help="print a config resolved (its bases, the scenario, --set), as YAML, without running",
     )
     config.add_argument("config", metavar="NAME_OR_YAML", help="a named config or a YAML file")
-    _config_options_without_config(config)
+    _override_options(config)
     config.set_defaults(func=commands.config_command)
     docs = sub.add_parser(
         "docs",
@@ -340,21 +322,25 @@ def _cluster_options(command) -> None:
     )
 
 
-def _config_options_without_config(command) -> None:
+def _override_options(command, seed: bool = True) -> None:
+    """--scenario, --set, --trials and (with `seed`) --seed: a config's overrides."""
     from ..config.scenarios import SCENARIOS
 
     command.add_argument(
         "--scenario",
         choices=list(SCENARIOS),
         metavar="NAME",
-        help=f"a named scenario ({', '.join(SCENARIOS)}), applied before --set",
+        help=f"a named robustness scenario ({', '.join(SCENARIOS)}), applied before --set",
     )
     command.add_argument(
         "--set",
         action="append",
         default=[],
         metavar="KEY.PATH=VALUE",
-        help="override a config field (repeatable)",
+        help="override a config field (repeatable), e.g. network.learning_rate=1e-4",
     )
-    command.add_argument("--trials", type=int, help="number of trials")
-    command.add_argument("--seed", type=int, help=f"sets {', '.join(SEEDS)}")
+    command.add_argument("--trials", type=int, help="number of trials (overrides the config)")
+    if seed:
+        command.add_argument(
+            "--seed", type=int, help=f"seed of every random part: sets {', '.join(SEEDS)}"
+        )

@@ -66,10 +66,8 @@ class LawFailed(TrialDiverged):
     not a divergence of the loop; a run or a bench task that ends so is "failed"."""
 
     def __init__(self, trial: int, time: float, reason: str):
-        RuntimeError.__init__(self, f"trial {trial} failed at t = {time:.4f} s: {reason}")
-        self.trial, self.time, self.reason = trial, time, reason
-        self.log_path = None
-        self.report = None
+        super().__init__(trial, time, reason)
+        self.args = (f"trial {trial} failed at t = {time:.4f} s: {reason}",)
 
 
 @dc.dataclass

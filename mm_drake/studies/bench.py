@@ -49,7 +49,7 @@ from ..experiment.bench_suite import (
     suite_tasks,
 )
 from ..experiment.cluster import SweepError
-from ..experiment.hidden import read_or_make_secret
+from ..experiment.hidden import draw, read_or_make_secret
 from ..experiment.results import ResultsError
 from ..experiment.sweep import check_custom_compensators, run_task, run_tasks
 from ..systems.law_sandbox import isolation_level
@@ -74,8 +74,14 @@ ONLY = ("repetition", "transfer")  # --only: one column of a suite
 def plan(laws=(), suite: str = "quick", only: str | None = None, secret: str | None = None):
     """(suite, laws, tasks) of a bench: the project's laws and the ones named, the suite's
     tasks (`only`: those of one column, repetition or transfer: the suite without its
-    scenarios or without its transfer teams); ConfigError (one line) on a bad law, suite or
-    task."""
+    scenarios or without its transfer teams; on the hidden plants `secret` draws); ConfigError
+    (one line) on a bad law, suite or task."""
+    the_suite, chosen = choose(laws, suite, only)
+    return the_suite, chosen, suite_tasks(the_suite, chosen, secret)
+
+
+def choose(laws=(), suite: str = "quick", only: str | None = None):
+    """(suite, laws) of `plan`, its tasks not made yet."""
     chosen = project_laws()
     for text in laws:
         law = resolve_law(text)
@@ -91,10 +97,17 @@ def plan(laws=(), suite: str = "quick", only: str | None = None, secret: str | N
                 f"--only transfer: suite {the_suite.version} has no transfer runs (from "
                 "quick-2 and standard-3 on)"
             )
-        the_suite = dc.replace(the_suite, scenarios=())
-    elif only == "repetition":
-        the_suite = dc.replace(the_suite, transfer=())
-    return the_suite, chosen, suite_tasks(the_suite, chosen, secret)
+    return suite_column(the_suite, only), chosen
+
+
+def suite_column(suite, only: str | None):
+    """The suite without its scenarios (only transfer) or its transfer teams (only
+    repetition); the whole suite without `only`."""
+    if only == "transfer":
+        return dc.replace(suite, scenarios=())
+    if only == "repetition":
+        return dc.replace(suite, transfer=())
+    return suite
 
 
 def check_laws(tasks) -> tuple[dict, dict]:
@@ -167,14 +180,14 @@ def run_bench(
     if scheduler:
         check_address(scheduler)
     out = pathlib.Path(out_dir)
-    the_suite, chosen, tasks = plan(laws, suite, only)
+    the_suite, chosen = choose(laws, suite, only)
     secret = None
     if the_suite.hidden is not None:  # the hidden plants: drawn with a secret kept in OUT
         if not resume and ((out / "bench-plan.json").exists() or (out / "tasks").exists()):
             _check_plan(out, the_suite, chosen, {}, resume, only)  # names the folder, refuses
         out.mkdir(parents=True, exist_ok=True)
         secret = read_or_make_secret(out, resume)
-        the_suite, chosen, tasks = plan(laws, suite, only, secret)
+    tasks = suite_tasks(the_suite, chosen, secret)
     digests, failed = check_laws(tasks)
     for law, reason in failed.items() if progress else ():
         progress(f"bench: law {law} failed, its runs are left out: {reason}")
@@ -218,7 +231,6 @@ def run_bench(
 def hidden_record(suite, secret: str) -> dict:
     """bench.json's `hidden`: the distribution, the secret and each team and seed's draw."""
     from ..config.schema import load_config
-    from ..experiment.hidden import draw
 
     plants = {}
     for team in suite.teams:

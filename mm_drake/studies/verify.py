@@ -29,7 +29,7 @@ import types
 from ..experiment.bench_suite import Law, load_suite
 from ..experiment.hidden import draw
 from ..experiment.results import ResultsError, read_trials_csv
-from .bench import file_digests, measure, read_bench, write_csv_cells  # noqa: F401
+from .bench import file_digests, measure, read_bench, suite_column, write_csv_cells
 
 VALUES = ("scores", "cells", "transfer_cells", "laws", "suite", "suite_digest", "seeds", "teams")
 
@@ -101,14 +101,7 @@ def _measure_again(out: pathlib.Path, suite, data: dict, plan: dict) -> dict:
         Law(law["name"], law["kind"], law["source"], law["about"], (), law["digest"])
         for law in data["laws"]
     ]
-    if data.get("only") == "transfer":
-        import dataclasses as dc
-
-        suite = dc.replace(suite, scenarios=())
-    elif data.get("only") == "repetition":
-        import dataclasses as dc
-
-        suite = dc.replace(suite, transfer=())
+    suite = suite_column(suite, data.get("only"))
     again = measure(suite, laws, [], results, plan.get("configs", {}), out)
     for law, entry in data["scores"].items():  # a law left out at its check: its line, as run
         if "failed" in entry and law in again["scores"]:
@@ -207,31 +200,30 @@ def _hidden(out: pathlib.Path, suite, data: dict) -> list[str]:
 def _boards(out: pathlib.Path, data: dict) -> list[str]:
     from ..report.bench_board import html_page, markdown
 
-    problems = []
-    for name, text in (("leaderboard.md", markdown(data)), ("leaderboard.html", html_page(data))):
-        path = out / name
-        if not path.is_file():
-            problems.append(f"{name}: missing")
-            continue
-        mine, theirs = text.splitlines(), path.read_text().splitlines()
-        for number, (a, b) in enumerate(zip(theirs, mine), start=1):
-            if a != b:
-                problems.append(f"{name}: line {number} is not what bench.json gives")
-                break
-        else:
-            if len(mine) != len(theirs):
-                problems.append(f"{name}: {len(theirs)} lines, bench.json gives {len(mine)}")
     with tempfile.TemporaryDirectory() as folder:
         again = pathlib.Path(folder) / "cells.csv"
         write_csv_cells(data, again)
-        mine = again.read_text().splitlines()
-    path = out / "cells.csv"
-    theirs = path.read_text().splitlines() if path.is_file() else []
+        cells = again.read_text()
+    problems = []
+    for name, text in (
+        ("leaderboard.md", markdown(data)),
+        ("leaderboard.html", html_page(data)),
+        ("cells.csv", cells),
+    ):
+        path = out / name
+        if not path.is_file():
+            problems.append(f"{name}: missing")
+        elif (line := _first_difference(path.read_text(), text)) is not None:
+            problems.append(f"{name}: {line}")
+    return problems
+
+
+def _first_difference(theirs: str, mine: str) -> str | None:
+    """Where the file's text first departs from what bench.json gives; None where it does not."""
+    theirs, mine = theirs.splitlines(), mine.splitlines()
     for number, (a, b) in enumerate(zip(theirs, mine), start=1):
         if a != b:
-            problems.append(f"cells.csv: line {number} is not what bench.json gives")
-            break
-    else:
-        if len(mine) != len(theirs):
-            problems.append(f"cells.csv: {len(theirs)} lines, bench.json gives {len(mine)}")
-    return problems
+            return f"line {number} is not what bench.json gives"
+    if len(mine) != len(theirs):
+        return f"{len(theirs)} lines, bench.json gives {len(mine)}"
+    return None

@@ -136,19 +136,8 @@ class LawProcess:
     def _await_loaded(self) -> None:
         """The worker's LOADED frame: the package imported (START_TIMEOUT), before the law's
         own code runs (which law_timeout bounds)."""
-        try:
-            self._sock.settimeout(START_TIMEOUT)
-            kind, _ = P.receive(self._sock)
-        except TimeoutError:
-            self._stop(f"its process did not start within {START_TIMEOUT:g} s")
-        except (OSError, P.ProtocolError):
-            time.sleep(0.05)
-            self._stop(f"its process ended ({self._exit_text()}){self._last_output()}")
-        else:
-            if kind == P.LOADED:
-                return
-            self._stop(f"answered a frame of unknown kind {kind}")
-        raise LawFailure(self.failure)
+        slow = f"its process did not start within {START_TIMEOUT:g} s"
+        self._exchange(None, b"", START_TIMEOUT, (P.LOADED,), slow)
 
     def _drain(self) -> None:
         stream = self._process.stdout
@@ -156,10 +145,10 @@ class LawProcess:
             self._printed += len(chunk)
             self._output = (self._output + chunk)[-400:]
             if self._printed > OUTPUT_LIMIT:
-                self._stop(f"flooded its output: more than {OUTPUT_LIMIT} bytes")
+                self.stop(f"flooded its output: more than {OUTPUT_LIMIT} bytes")
                 return
 
-    def _stop(self, reason: str) -> None:
+    def stop(self, reason: str) -> None:
         if self.failure is None:
             self.failure = f"law {self.name}: {reason}"
         if self._process.poll() is None:
@@ -169,29 +158,37 @@ class LawProcess:
         self._trial, self._spent = trial, 0.0
 
     def request(self, kind: int, payload: bytes = b"", timeout: float | None = None) -> bytes:
-        """The answer's payload; LawFailure when the law failed, or fails now."""
+        """The answer's payload, within `timeout` s or what is left of the trial's budget;
+        LawFailure when the law failed, or fails now."""
+        budget = timeout if timeout is not None else self.timeout - self._spent
+        slow = f"gave no answer within {budget:.3g} s" + (
+            f" (trial {self._trial}: baseline.law_timeout)" if timeout is None else ""
+        )
+        started = time.perf_counter()
+        body = self._exchange(kind, payload, budget, (P.READY, P.VALUES), slow)
+        if timeout is None:
+            self._spent += time.perf_counter() - started
+        return body
+
+    def _exchange(self, kind, payload: bytes, budget: float, expected, slow: str) -> bytes:
+        """Sends a frame (none for kind None) and returns the answer's payload when it is of an
+        `expected` kind; else stops the law, saying why, and raises LawFailure."""
         if self.failure is None:
-            budget = timeout if timeout is not None else self.timeout - self._spent
-            started = time.perf_counter()
             try:
                 self._sock.settimeout(max(budget, 1e-3))
-                P.send(self._sock, kind, payload)
+                if kind is not None:
+                    P.send(self._sock, kind, payload)
                 answer, body = P.receive(self._sock)
             except TimeoutError:
-                self._stop(
-                    f"gave no answer within {budget:.3g} s"
-                    + (f" (trial {self._trial}: baseline.law_timeout)" if timeout is None else "")
-                )
+                self.stop(slow)
             except (OSError, P.ProtocolError):
                 time.sleep(0.05)  # the reader sees a flood; a crash leaves its last output
-                self._stop(f"its process ended ({self._exit_text()}){self._last_output()}")
+                self.stop(f"its process ended ({self._exit_text()}){self._last_output()}")
             else:
-                if timeout is None:
-                    self._spent += time.perf_counter() - started
                 if answer == P.ERROR:
-                    self._stop(f"raised {body.decode('utf-8', 'replace')}")
-                elif answer not in (P.READY, P.VALUES):
-                    self._stop(f"answered a frame of unknown kind {answer}")
+                    self.stop(f"raised {body.decode('utf-8', 'replace')}")
+                elif answer not in expected:
+                    self.stop(f"answered a frame of unknown kind {answer}")
                 else:
                     return body
         raise LawFailure(self.failure)
@@ -267,7 +264,7 @@ class IsolatedLaw(LeafSystem):
         v = self.process.values(P.STEP, np.concatenate(parts).tobytes())
         if v.size != self._n or not np.all(np.isfinite(v)):
             what = f"{v.size} values" if v.size != self._n else "a value that is not finite"
-            self.process._stop(f"answered {what} for v at t = {context.get_time():.4f} s")
+            self.process.stop(f"answered {what} for v at t = {context.get_time():.4f} s")
             raise LawFailure(self.process.failure)
         discrete_state.set_value(v)
 
