@@ -267,3 +267,44 @@ def test_a_hidden_bench_with_an_isolated_law_verifies_and_names_each_edit(
     csv = out / "tasks" / "integral@paper@ideal__seed=0" / "trials.csv"
     csv.write_text(csv.read_text().replace(",", ", ", 1))
     assert any("trials.csv: changed since the run" in p for p in verify(out))
+
+
+def test_the_spatial_mass_scale_scales_drakes_energies():
+    """spatial-pair's scaled parameters in Drake's MultibodyPlant (an independent oracle): every
+    mass and inertia times s, the centres of mass kept, gives s times the kinetic and the
+    potential energy's change between any two states (bodies the team does not parametrise,
+    welded to the world, add a constant)."""
+    from mm_drake.teams.planar import load_team
+
+    team = load_team("spatial-pair")
+    rng = np.random.default_rng(3)
+    n = team.sizes.joints
+    s = 0.83
+    q0 = rng.uniform(-1, 1, n)
+    for _ in range(3):
+        q, qdot = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+        energies = {}
+        for scale, params in ((1.0, team.parameters()), (s, team.scaled_parameters(s))):
+            kinetic, potential = team.energy(q, qdot, params)
+            potential -= team.energy(q0, 0 * qdot, params)[1]
+            energies[scale] = np.array([kinetic, potential])
+        np.testing.assert_allclose(energies[s], s * energies[1.0], rtol=1e-12, atol=1e-12)
+
+
+def test_the_sandbox_masks_around_what_the_laws_interpreter_needs(tmp_path, monkeypatch):
+    """A venv in a folder under /tmp (a clone there): /tmp is not masked whole, the venv's
+    folders stay, every other folder beside them is masked, and /proc always is."""
+    import sys
+
+    from mm_drake.systems.law_sandbox import masks
+
+    clone, other = tmp_path / "clone", tmp_path / "another-run"
+    (clone / ".venv" / "bin").mkdir(parents=True)
+    (clone / "results").mkdir()
+    other.mkdir()
+    monkeypatch.setattr(sys, "prefix", str(clone / ".venv"))
+    shown = masks([clone / "results"])
+    assert "/proc" in shown and str(other) in shown and str(clone / "results") in shown
+    for path in shown:  # nothing masked holds, or lies within, the venv
+        assert not (str(clone / ".venv") + "/").startswith(path + "/")
+        assert not path.startswith(str(clone / ".venv"))
