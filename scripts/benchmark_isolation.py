@@ -1,6 +1,8 @@
 """What running a law apart from the plant costs (mm_drake.systems.isolated): s per trial of the
 paper's pair (`working`, 2 s trials) with a custom law in-process and isolated, and the start of
-the law's process. Prints a table; nothing is asserted (tests/test_isolation.py checks the rows).
+the law's process; then the project's network in-process and through the interface on a 200 Hz
+sampled loop, mu per trial. Prints tables; nothing is asserted (tests/test_isolation.py checks
+the rows of a law that samples itself).
 
     .venv/bin/python scripts/benchmark_isolation.py [--trials N]
 """
@@ -48,6 +50,19 @@ def main() -> None:
             where = "isolated" if isolated else "in-process"
             shown = f"{period * 1e3:g} ms" if isolated else "-"
             print(f"| {label} | {where} | {shown} | {build:.2f} | {per_trial:.3f} |")
+    sampled = ["loop.rate=sampled", "loop.period=0.005", "force_sensor.time_constant=0.03"]
+    through = [
+        "network.enabled=false",
+        "baseline.kind=custom",
+        'baseline.factory="tests/custom_laws.py:working_network"',
+        "baseline.isolated=true",
+    ]
+    print("\n| the network, 200 Hz loop | " + " | ".join(f"mu_{p}" for p in (1, 2, 3)) + " |")
+    print("|---|---|---|---|")
+    for label, sets in (("in-process", sampled), ("through the interface", sampled + through)):
+        runner = TrialRunner(load_config("working", sets))
+        mu = [runner.run_trial(p).metrics()["mu"] for p in (1, 2, 3)]
+        print(f"| {label} | " + " | ".join(f"{m:.4f}" for m in mu) + " |")
 
 
 if __name__ == "__main__":
