@@ -17,6 +17,7 @@ from mm_drake.report.docs import REFERENCE_PATH, reference
 
 ROOT = pathlib.Path(__file__).parents[1]
 README = (ROOT / "README.md").read_text()
+GUIDE = (ROOT / "docs" / "GUIDE.md").read_text()  # the rest of the README's old front page
 # The pages beside the reference, found by name, so that a page added later is covered.
 PAGES = sorted(p for p in (ROOT / "docs").glob("*.md") if p.name != "REFERENCE.md")
 DOCS = {"README.md": README} | {f"docs/{p.name}": p.read_text() for p in PAGES}
@@ -70,7 +71,7 @@ COMMANDS = [(doc, command) for doc, text in DOCS.items() for command in commands
 
 def test_the_readme_and_its_pages_have_their_commands():
     assert len(COMMANDS) >= 30
-    assert "mm-drake run --trials 3 --out results/first" in commands(README)
+    assert "mm-drake run --trials 3 --out results/first" in commands(GUIDE)
     assert "docs/BASELINES.md" in DOCS, "the pages are not found"
     assert any(
         c.startswith("mm-drake sweep scripts/comparison_sweep.yaml")
@@ -121,8 +122,8 @@ def test_every_script_the_readme_names_exists(doc):
 
 def test_the_python_quick_start_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    block = README.split("```python\n", 1)[1].split("```", 1)[0]
-    exec(compile(block, "README.md", "exec"), {})
+    block = GUIDE.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(block, "docs/GUIDE.md", "exec"), {})
     printed = capsys.readouterr().out.splitlines()
     assert float(printed[0]) == pytest.approx(3.5911, abs=1e-4)
     first, second = (float(x) for x in printed[1].strip("[]").split(","))
