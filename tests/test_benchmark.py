@@ -13,9 +13,18 @@ import pytest
 SCRIPT = pathlib.Path(__file__).parents[1] / "scripts" / "benchmark.py"
 
 
+PARTS = ("bench_trial", "bench_spatial", "bench_end_to_end", "bench_cold", "bench_scale")
+
+
 @pytest.fixture(scope="module")
 def benchmark():
-    return runpy.run_path(str(SCRIPT), run_name="benchmark")
+    """benchmark.py's names and those of the modules it is split into (by what each measures)."""
+    import importlib
+
+    names = runpy.run_path(str(SCRIPT), run_name="benchmark")  # puts scripts/ on sys.path
+    for part in PARTS:
+        names = {**vars(importlib.import_module(part)), **names}
+    return names
 
 
 def test_the_benchmark_runs_with_its_floor_on_two_teams(benchmark, capsys):
