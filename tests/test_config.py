@@ -12,6 +12,7 @@ import pytest
 
 from mm_drake import cli
 from mm_drake.config import schema as config_module
+from mm_drake.config import validation
 from mm_drake.config.scenarios import scenario_overrides
 from mm_drake.config.schema import ConfigError, ScenarioConfig, config_from_yaml, load_config
 from mm_drake.teams.planar import PAPER_TEAM
@@ -21,11 +22,11 @@ SHORT = ["simulation.trial_duration=0.1", "trials=2"]
 
 @pytest.fixture
 def checks(monkeypatch):
-    """Counts the runs of the checks (Config.validate's _check_consistency, the desired path's
+    """Counts the runs of the checks (Config.validate's check_consistency, the desired path's
     201 poses) and of load_config, from an empty cache."""
     counts = {"consistency": 0, "path": 0, "loads": 0}
-    monkeypatch.setattr(config_module, "_VALIDATED", {})
-    monkeypatch.setattr(config_module, "_PATHS_IN_REACH", {})
+    monkeypatch.setattr(validation, "VALIDATED", {})
+    monkeypatch.setattr(validation, "PATHS_IN_REACH", {})
 
     def counting(name, function):
         def counted(*args, **kwargs):
@@ -35,9 +36,9 @@ def checks(monkeypatch):
         return counted
 
     monkeypatch.setattr(
-        config_module,
-        "_check_consistency",
-        counting("consistency", config_module._check_consistency),
+        validation,
+        "check_consistency",
+        counting("consistency", validation.check_consistency),
     )
     monkeypatch.setattr(PAPER_TEAM, "check_path", counting("path", PAPER_TEAM.check_path))
     monkeypatch.setattr(config_module, "load_config", counting("loads", load_config))
