@@ -584,23 +584,23 @@ def _clean(run: dict) -> dict:
     return out
 
 
-def read_bench(path) -> dict:
+def read_bench(path, what: str = "--compare") -> dict:
     """A bench.json, checked for its format; ResultsError (one line) otherwise."""
     path = pathlib.Path(path)
     try:
         data = json.loads(path.read_text())
     except OSError as error:
-        raise ResultsError(f"--compare: cannot read {str(path)!r}: {error.strerror}") from None
+        raise ResultsError(f"{what}: cannot read {str(path)!r}: {error.strerror}") from None
     except (UnicodeDecodeError, ValueError) as error:
-        raise ResultsError(f"--compare: {str(path)!r} is not JSON ({error})") from None
+        raise ResultsError(f"{what}: {str(path)!r} is not JSON ({error})") from None
     if not isinstance(data, dict) or data.get("bench") != BENCH_FORMAT:
         raise ResultsError(
-            f"--compare: {str(path)!r} is not a bench.json of format {BENCH_FORMAT} (written by "
+            f"{what}: {str(path)!r} is not a bench.json of format {BENCH_FORMAT} (written by "
             "mm-drake bench)"
         )
     for key in ("suite", "scores", "cells", "laws"):
         if key not in data:
-            raise ResultsError(f"--compare: {str(path)!r} has no {key!r}")
+            raise ResultsError(f"{what}: {str(path)!r} has no {key!r}")
     return data
 
 

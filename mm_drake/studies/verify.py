@@ -43,7 +43,7 @@ def verify(out) -> list[str]:
     out = pathlib.Path(out)
     if not (out / "bench.json").is_file():
         raise ResultsError(f"--verify: {out} holds no bench.json")
-    data = read_bench(out / "bench.json")
+    data = read_bench(out / "bench.json", "--verify")
     problems = _files(out, data)
     suite = load_suite(data["suite"].rsplit("-", 1)[0])
     if suite.version != data["suite"] or suite.digest != data.get("suite_digest"):
@@ -51,8 +51,12 @@ def verify(out) -> list[str]:
             f"bench.json: suite {data['suite']} is not this package's ({suite.version}, "
             "another file): verify it with the version that ran it"
         ]
-    plan = json.loads((out / "bench-plan.json").read_text())
-    again, unreadable = _measure_again(out, suite, data, plan)
+    try:
+        plan = json.loads((out / "bench-plan.json").read_text())
+        again, unreadable = _measure_again(out, suite, data, plan)
+    except (OSError, ValueError, KeyError, csv.Error) as error:  # a file gone or not ours
+        what = getattr(error, "filename", None) or type(error).__name__
+        return problems + [f"cannot compute the board again: {what}: {error}"]
     problems += unreadable
     for key in VALUES:
         problems += _differences("bench.json", key, data.get(key), again.get(key))
