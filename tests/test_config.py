@@ -11,8 +11,10 @@ import dataclasses as dc
 import pytest
 
 from mm_drake import cli
+from mm_drake.config import resolve as resolve_module
 from mm_drake.config import schema as config_module
 from mm_drake.config import validation
+from mm_drake.config.resolve import resolve
 from mm_drake.config.scenarios import scenario_overrides
 from mm_drake.config.schema import ConfigError, ScenarioConfig, config_from_yaml, load_config
 from mm_drake.teams.planar import PAPER_TEAM
@@ -27,6 +29,8 @@ def checks(monkeypatch):
     counts = {"consistency": 0, "path": 0, "loads": 0}
     monkeypatch.setattr(validation, "VALIDATED", {})
     monkeypatch.setattr(validation, "PATHS_IN_REACH", {})
+    monkeypatch.setattr(resolve_module, "RESOLVED", {})
+    monkeypatch.setattr(resolve_module, "BY_ID", {})
 
     def counting(name, function):
         def counted(*args, **kwargs):
@@ -64,12 +68,16 @@ def test_a_scenario_loads_the_config_once(checks, capsys):
 
 
 def test_a_validated_config_is_checked_again_only_when_it_changed(checks):
+    """Loading checks the fields; the path in reach is resolve's (once per path)."""
     config = load_config("working")
     assert config.validate() is config and config.validated
     assert config_from_yaml(config.to_yaml()) == config  # e.g. a results directory's
-    assert checks["consistency"] == 1
+    assert checks == {"consistency": 1, "path": 0, "loads": 0}
+    assert resolve(config).config is config and resolve(config) is resolve(config)
+    assert checks["path"] == 1
     other = dc.replace(config, trials=7).validate()  # another config, the same desired path
-    assert other.trials == 7 and checks == {"consistency": 2, "path": 1, "loads": 0}
+    assert resolve(other).config is other and other.trials == 7
+    assert checks == {"consistency": 2, "path": 1, "loads": 0}
     config.keep_logs.append(0)  # a list changed in place (the freeze does not reach it)
     with pytest.raises(ConfigError, match=r"^keep_logs\[5\]: must be >= 1, got 0$"):
         config.validate()

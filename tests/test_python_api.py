@@ -78,6 +78,7 @@ def test_the_runners_public_attributes_are_documented():
     assert public == sorted(
         [
             "config",
+            "resolved",
             "team",
             "diagram",
             "simulator",

@@ -13,6 +13,7 @@ import pytest
 import yaml
 from pydrake.systems.analysis import Simulator, SimulatorConfig
 
+from mm_drake.config.resolve import resolve
 from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.teams.description import TEAM_DIR
 from mm_drake.teams.planar import load_team
@@ -287,7 +288,9 @@ def test_a_singular_start_is_one_line_naming_the_pose(tmp_path, model_text, star
 
     path = changed(tmp_path, change, model_text=model_text)
     with pytest.raises(ConfigError) as error:
-        load_config("spatial-pair", [f"system={path}", f"trajectory.q2_initial_deg={start}"])
+        resolve(
+            load_config("spatial-pair", [f"system={path}", f"trajectory.q2_initial_deg={start}"])
+        )
     text = str(error.value)
     assert "\n" not in text and "trajectory.q2_initial_deg" in text, text
     assert "q2 = (" in text and ("singular" in text or "did not close" in text), text
@@ -348,10 +351,11 @@ def object_pose(team, q):
 
 
 def posed(name, team, q_start, q_end):
-    """The config `name` with its task stated as the object's poses at q_start and q_end."""
+    """The config `name` with its task stated as the object's poses at q_start and q_end,
+    resolved (the poses solved: mm_drake.config.resolve)."""
     (xyz0, rpy0), (xyz1, rpy1) = object_pose(team, q_start), object_pose(team, q_end)
     zeros = [0.0] * team.sizes.independent  # replaced by the poses
-    return load_config(
+    config = load_config(
         name,
         [
             f"trajectory.object_initial_xyz={xyz0}",
@@ -362,6 +366,8 @@ def posed(name, team, q_start, q_end):
             f"trajectory.q2_final_deg={zeros}",
         ],
     )
+    assert config.trajectory.q2_initial_deg == zeros  # loading checks; resolving solves
+    return resolve(config).config
 
 
 @pytest.mark.parametrize("name", ["ur5-pair", "spatial-pair"])
@@ -424,10 +430,25 @@ def test_a_redundant_team_takes_the_closed_pose_nearest_its_start():
 )
 def test_a_bad_object_pose_is_one_line_naming_the_field(sets, field, words):
     with pytest.raises(ConfigError) as error:
-        load_config("ur5-pair", sets)
+        resolve(load_config("ur5-pair", sets))
     message = str(error.value)
     assert message.startswith(f"trajectory.{field}") and words in message.lower(), message
     assert "\n" not in message
+
+
+def test_run_check_resolves_the_pose_and_refuses_one_out_of_reach_with_exit_2(tmp_path, capsys):
+    """Loading checks the fields only; `mm-drake run --check` calls the resolving step, so a
+    pose out of reach is one line naming the field, exit 2, nothing written."""
+    from mm_drake.cli import main
+
+    sets = ["trajectory.object_initial_xyz=[0, 0, 4]"]
+    load_config("ur5-pair", sets)  # the fields are fine
+    out = tmp_path / "run"
+    argv = ["run", "--check", "--config", "ur5-pair", "--out", str(out), "--set", sets[0]]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mm-drake: error: trajectory.object_initial_xyz:"), err
+    assert "no closed pose" in err and "\n" not in err and not out.exists()
 
 
 def test_object_poses_are_for_spatial_teams_only():

@@ -16,6 +16,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from mm_drake.chain import closed_chain
+from mm_drake.config.resolve import resolve
 from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.diagram.closed_loop import make_simulator
 from mm_drake.studies.run import run_experiment
@@ -450,8 +451,9 @@ def test_model_paths_are_relative_to_the_description(tmp_path):
     ],
 )
 def test_config_sizes_follow_the_spatial_system(override, field):
+    """The fields' sizes at loading; the path at resolving (mm_drake.config.resolve)."""
     with pytest.raises(ConfigError) as error:
-        load_config("spatial-pair", [override])
+        resolve(load_config("spatial-pair", [override]))
     assert str(error.value).startswith(field), str(error.value)
 
 
@@ -472,7 +474,7 @@ def test_a_path_beyond_a_joint_limit_is_refused(tmp_path):
         match=r"trajectory.q2_final_deg: .* needs joint right.3 at "
         r"-2\d.\d\d deg, outside its limits \[-28.6, 28.6\]",
     ):
-        load_config("spatial-pair", [f"system={path}"])
+        resolve(load_config("spatial-pair", [f"system={path}"]))
 
 
 def test_the_cli_refuses_a_bad_spatial_description_in_one_line(tmp_path, capsys):

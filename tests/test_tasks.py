@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from mm_drake import cli
+from mm_drake.config.resolve import resolve
 from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.config.tasks import REJECTIONS, task_motion, task_plan
 from mm_drake.experiment.results import read_tasks_csv, read_trials_csv
@@ -30,7 +31,9 @@ FAMILY = [
 
 
 def family(*more, trials=6, held_out=2, base="working"):
-    return load_config(base, [*FAMILY, f"trials={trials}", f"tasks.held_out={held_out}", *more])
+    """The family config, resolved (its tasks drawn: mm_drake.config.resolve)."""
+    overrides = [*FAMILY, f"trials={trials}", f"tasks.held_out={held_out}", *more]
+    return resolve(load_config(base, overrides)).config
 
 
 def test_the_draws_are_reproducible_and_the_held_out_tasks_apart():

@@ -19,6 +19,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
+from mm_drake.config.resolve import resolve
 from mm_drake.config.schema import ConfigError, load_config
 from mm_drake.diagram.closed_loop import make_simulator
 from mm_drake.paper import kinematics, table_i
@@ -435,13 +436,15 @@ def test_a_singular_dependent_block_is_refused(tmp_path):
         tmp_path, lambda d: d.update(independent=["left.0", "middle.2", "right.0"])
     )
     with pytest.raises(ConfigError, match="trajectory.q2_initial_deg: .*singular value"):
-        load_config(
-            "three-arms",
-            [
-                f"system={path}",
-                "trajectory.q2_initial_deg=[80, -20, 100]",
-                "trajectory.q2_final_deg=[75, -20, 100]",
-            ],
+        resolve(
+            load_config(
+                "three-arms",
+                [
+                    f"system={path}",
+                    "trajectory.q2_initial_deg=[80, -20, 100]",
+                    "trajectory.q2_final_deg=[75, -20, 100]",
+                ],
+            )
         )
 
 
@@ -458,6 +461,7 @@ def test_a_singular_dependent_block_is_refused(tmp_path):
     ],
 )
 def test_config_sizes_follow_the_system(override, field):
+    """The fields' sizes at loading; the path at resolving (mm_drake.config.resolve)."""
     with pytest.raises(ConfigError) as error:
-        load_config("three-arms", [override])
+        resolve(load_config("three-arms", [override]))
     assert str(error.value).startswith(field), str(error.value)

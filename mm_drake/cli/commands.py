@@ -42,22 +42,25 @@ def _overrides(args) -> list[str]:
 
 
 def _load(args):
-    """The config of --config, --scenario, --set, --trials and --seed, loaded and validated
-    once."""
+    """The config of --config, --scenario, --set, --trials and --seed, loaded (its fields
+    checked) and resolved for its team (mm_drake.config.resolve: its task's poses, path, draws
+    and loop), once."""
+    from ..config.resolve import resolve
     from ..config.schema import load_config
 
     if args.config is None:  # run's --config: unstated, the default
         args.config = "working"
     scenario = getattr(args, "scenario", None)
     if not scenario:
-        return load_config(args.config, _overrides(args))
+        return resolve(load_config(args.config, _overrides(args))).config
     from ..config.scenarios import scenario_overrides
 
-    return load_config(
+    config = load_config(
         args.config,
         _overrides(args),
         sized_overrides=lambda sizes: scenario_overrides(scenario, sizes),
     )
+    return resolve(config).config
 
 
 def _what(args, config) -> str:

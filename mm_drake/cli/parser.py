@@ -183,7 +183,7 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument(
         "--check",
         action="store_true",
-        help="load the sweep file and validate every task's config, then stop",
+        help="load the sweep file and resolve every task's config, then stop",
     )
     sweep.set_defaults(func=commands.sweep_command)
     bench = sub.add_parser(

@@ -11,17 +11,20 @@ that a mistake is one line naming the field, the value and what is allowed. `yam
 assigns fields after constructing the defaults (a `__post_init__` sees only the defaults), so
 every config is validated after loading (`Config.validate`): the ranges and sizes are declared
 next to each field (`setting(...)`), the checks that involve several fields are in
-`check_consistency`. `validate` returns the resolved config, frozen: it is checked once, at
+`check_consistency`. `validate` returns the validated config, frozen: it is checked once, at
 the entry point (load_config, or build_diagram, TrialRunner and run_experiment for a Config
 made in Python), and what flows down is not checked again (an equal config validated before in
-the process returns at once; the desired path's 201 poses are checked once per path).
+the process returns at once). Loading checks the fields; what needs the team's geometry (the
+task's poses solved from the object's, the desired path's 201 poses in reach, a task family's
+draws, the loop's model files) is one named step after it, `mm_drake.config.resolve.resolve`,
+which the diagram, `mm-drake run --check` and the bench call.
 
 The simulator's settings are Drake's own `SimulatorConfig` (`simulation.simulator`);
 `simulation.step` and `simulation.integration_scheme` are accepted as aliases of its
 `max_step_size` and `integration_scheme`.
 
-The sections are in mm_drake.config.sections, the checks and resolution of `validate` in
-mm_drake.config.validation; every name stays importable from here.
+The sections are in mm_drake.config.sections, the checks of `validate` (and the pose that
+`resolve` solves) in mm_drake.config.validation; every name stays importable from here.
 """
 
 # No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
@@ -100,13 +103,15 @@ class Config(Section):
     )
 
     def validate(self) -> "Config":
-        """The resolved config: every field checked against its `setting(...)` and the checks
+        """The validated config: every field checked against its `setting(...)` and the checks
         of several fields (`check_consistency`), lists of zeros (none, their default) sized
         to the system, frozen. ConfigError names what is wrong. `self` is not changed: the
-        resolved config is `self` (frozen) unless a list was sized, then a new one. The
+        validated config is `self` (frozen) unless a list was sized, then a new one. The
         checks run once for a config: one validated before in this process (this one, or an
         equal one of the same system, e.g. read back from a results directory) returns at
-        once."""
+        once. What needs the team's geometry (the task's poses from the object's, the path in
+        reach, the task family's draws, the loop's model files) is the next step,
+        mm_drake.config.resolve.resolve."""
         if not 1 <= len(self.network.hidden_sizes) <= 4:
             raise ConfigError(
                 f"network.hidden_sizes: must list 1 to 4 layer sizes, got "
@@ -120,18 +125,18 @@ class Config(Section):
             "independent": sizes.independent,
             "layers": len(self.network.hidden_sizes) + 1,
         }
-        resolved = validation.posed(validation.sized(self, sizes), team)
-        key = (id(team), validation.snapshot(resolved))
+        validated = validation.sized(self, sizes)
+        key = (id(team), validation.snapshot(validated))
         if validation.VALIDATED.get(key) is not team:
-            validation.check_fields(resolved, "", sizes)
-            validation.check_consistency(resolved, team)
+            validation.check_fields(validated, "", sizes)
+            validation.check_consistency(validated, team)
             validation.remember(validation.VALIDATED, key, team)
-        resolved._freeze()
-        return resolved
+        validated._freeze()
+        return validated
 
     @property
     def validated(self) -> bool:
-        """Whether this is a resolved config (Config.validate's result, frozen)."""
+        """Whether this is a validated config (Config.validate's result, frozen)."""
         return bool(self.__dict__.get("_frozen"))
 
     def compensator_kind(self) -> str:
@@ -231,7 +236,8 @@ def load_config(
     sized_overrides: typing.Callable | None = None,
 ) -> Config:
     """A named config (see `named_configs()`) or a YAML file, then `key.path=value` overrides,
-    each a layer on the one before, validated (the resolved config: Config.validate). A file
+    each a layer on the one before, validated (Config.validate; resolve it for its team with
+    mm_drake.config.resolve.resolve). A file
     may name the config it builds on with `base: NAME_OR_PATH` (a named config, or a YAML file
     relative to it); without one it starts from the defaults, `Config()`, which are `paper`.
     `sized_overrides(sizes)`: more overrides, for the system's sizes (those of the config

@@ -156,9 +156,10 @@ def _plan_key(config) -> str:
 
 
 def task_plan(config, team=None) -> TaskPlan:
-    """The plan of a validated config's trials (computed once per plan key in a process;
+    """The plan of a posed config's trials (computed once per plan key in a process;
     `team`: the config's, when the caller has it). ConfigError when a task has no feasible
-    draw."""
+    draw. mm_drake.config.resolve draws it for a config: read it there (resolve(c).tasks),
+    where the task's poses are set."""
     key = _plan_key(config)
     if key not in _PLANS:
         if len(_PLANS) > 256:
@@ -168,8 +169,9 @@ def task_plan(config, team=None) -> TaskPlan:
 
 
 def check_tasks(config, team) -> None:
-    """The tasks section of a family: ranges low <= high, goals_deg in whole poses, fewer held-out
-    trials than trials, and a feasible draw for every task (ConfigError naming the field)."""
+    """The fields of a family's tasks section: ranges low <= high, goals_deg in whole poses,
+    fewer held-out trials than trials (ConfigError naming the field). A feasible draw for every
+    task is checked where the plan is drawn (task_plan, in mm_drake.config.resolve)."""
     s, k = config.tasks, team.sizes.independent
     for name in ("goal_offset_deg", "via_offset_deg", "alpha_scale", "lambda_scale", "payload_kg"):
         low, high = getattr(s, name)
@@ -187,7 +189,6 @@ def check_tasks(config, team) -> None:
             f"tasks.held_out: must be below trials ({config.trials}): the trials before it "
             f"train, got {s.held_out}"
         )
-    task_plan(config, team)
 
 
 def _make_plan(config, team) -> TaskPlan:

@@ -84,9 +84,11 @@ def sized(section, sizes: dict):
 OBJECT_POSES = ("object_initial", "object_final")  # trajectory.<name>_xyz / _rpy_deg
 
 
-def posed(c, team):
-    """`c` with q2_initial_deg / q2_final_deg set from trajectory.object_initial_* /
-    object_final_* where given (mm_drake.teams.start_pose.task_q2; a new config)."""
+def check_object_poses(c, team) -> None:
+    """The fields of the task stated as the object's poses (trajectory.object_initial_* /
+    object_final_*): 3 numbers or none each, an orientation only with its position, a spatial
+    team, and q2_initial_deg sized where no start pose is given. The poses are solved in
+    `posed` (mm_drake.config.resolve)."""
     t = c.trajectory
     given = [name for name in OBJECT_POSES if getattr(t, f"{name}_xyz")]
     for name in OBJECT_POSES:
@@ -104,12 +106,28 @@ def posed(c, team):
                 "position); give both or neither"
             )
     if not given:
-        return c
+        return
     if team.dimension != 3:
         raise ConfigError(
             f"trajectory.{given[0]}_xyz: the object's pose sets q2 for spatial teams only; "
             f"system {c.system!r} is planar: give trajectory.q2_initial_deg / q2_final_deg"
         )
+    count = team.sizes.independent
+    if "object_initial" not in given and len(t.q2_initial_deg) != count:
+        raise ConfigError(
+            f"trajectory.q2_initial_deg: must have {count} values, got {len(t.q2_initial_deg)} "
+            f"({t.q2_initial_deg!r}), or give trajectory.object_initial_xyz"
+        )
+
+
+def posed(c, team):
+    """`c` (validated: check_object_poses has passed) with q2_initial_deg / q2_final_deg set
+    from trajectory.object_initial_* / object_final_* where given (the closed poses solved by
+    mm_drake.teams.start_pose.task_q2; a new config), else `c` itself."""
+    t = c.trajectory
+    given = [name for name in OBJECT_POSES if getattr(t, f"{name}_xyz")]
+    if not given:
+        return c
     import numpy as np
 
     from ..paper.kinematics import PoseError
@@ -123,12 +141,6 @@ def posed(c, team):
         )
         for name in given
     }
-    count = team.sizes.independent
-    if "object_initial" not in given and len(t.q2_initial_deg) != count:
-        raise ConfigError(
-            f"trajectory.q2_initial_deg: must have {count} values, got {len(t.q2_initial_deg)} "
-            f"({t.q2_initial_deg!r}), or give trajectory.object_initial_xyz"
-        )
     try:
         start, end = task_q2(
             team,
@@ -190,7 +202,7 @@ def check_consistency(c, team) -> None:
                 "nominal values; controller_model: exact gives the controller "
                 "the true ones)"
             )
-    _check_path_reachable(c.trajectory, team)
+    check_object_poses(c, team)
     if c.tasks.kind == "family":
         from .tasks import check_tasks
 
@@ -247,14 +259,21 @@ def check_consistency(c, team) -> None:
             "scenario.noise_lambda: force noise enters through the force sensor; "
             "set force_sensor.time_constant > 0 (e.g. 0.03)"
         )
-    start = [a + b for a, b in zip(c.trajectory.q2_initial_deg, sc.initial_offset_deg)]
-    _check_pose("scenario.initial_offset_deg", start, team)
     s = c.simulation
     if s.publish_period > s.trial_duration:
         raise ConfigError(
             f"simulation.publish_period: must be in (0, {s.trial_duration:g}] "
             f"(simulation.trial_duration), got {s.publish_period!r}"
         )
+
+
+def check_geometry(c, team) -> None:
+    """The checks of a posed config (`posed`) on the team's geometry: the desired path in reach
+    and away from singular poses, the start pose with scenario.initial_offset_deg in reach
+    (mm_drake.config.resolve; the task family's draws are checked as they are drawn)."""
+    _check_path_reachable(c.trajectory, team)
+    start = [a + b for a, b in zip(c.trajectory.q2_initial_deg, c.scenario.initial_offset_deg)]
+    _check_pose("scenario.initial_offset_deg", start, team)
 
 
 def _check_simulator(c) -> None:

@@ -1,7 +1,10 @@
-"""The closed loop of Figure 1 as one Drake Diagram, built from a Config, and the Simulator
-that runs it. The diagram's default context is the task's start (trial 1's): the plant at rest
-at `initial_pose(config)`, so `Simulator(build_diagram(config)).AdvanceTo(t)` runs the first
-trial (docs/PYTHON_API.md)."""
+"""The closed loop of Figure 1 as one Drake Diagram, built from a config resolved for its team
+(mm_drake.config.resolve: the task's poses, every trial's task, the real loop, the start pose,
+once), and the Simulator that runs it. The diagram's default context is the task's start (trial
+1's): the plant at rest at `initial_pose(config)`, so
+`Simulator(build_diagram(config)).AdvanceTo(t)` runs the first trial (docs/PYTHON_API.md). The
+functions here take a Config (or its name) or a Resolved; each resolves it (once per config in
+a process)."""
 
 from __future__ import annotations
 
@@ -25,9 +28,10 @@ from pydrake.systems.primitives import (
 from ..chain import network
 from ..chain.closed_chain import Gains
 from ..chain.learning_law import LearningLaw, layer_weight_scale
-from ..config.loop import LoopPlan, explicit_force_law, loop_plan
+from ..config.loop import LoopPlan, explicit_force_law
+from ..config.resolve import Resolved, resolve
 from ..config.schema import Config, ConfigError, as_config
-from ..config.tasks import segment_starts, task_force, task_motion, task_plan
+from ..config.tasks import segment_starts, task_force, task_motion
 from ..core.layout import reference_layout
 from ..systems.adaptive import AdaptiveCompensator
 from ..systems.compensator import NeuralCompensator
@@ -65,10 +69,21 @@ SAMPLERS = (
 )
 
 
-def reference_parameters(config: Config, task=None) -> ReferenceParameters:
+def _only_resolved(value, name: str) -> Resolved:
+    """`value` when it is a Resolved (what build_diagram passes on), else TypeError."""
+    if not isinstance(value, Resolved):
+        raise TypeError(
+            f"{name}: takes a resolved config (mm_drake.config.resolve.resolve(config)), got "
+            f"{type(value).__name__}"
+        )
+    return value
+
+
+def reference_parameters(resolved: Resolved, task=None) -> ReferenceParameters:
     """The reference's task (systems.reference.ReferenceParameters) of `task` (a
     config.tasks.TrialTask; default: trial 1's of the config's plan)."""
-    task = task_plan(config).task(1) if task is None else task
+    config = _only_resolved(resolved, "reference_parameters").config
+    task = resolved.tasks.task(1) if task is None else task
     t = config.trajectory
     return ReferenceParameters.of_task(
         np.radians(t.q2_initial_deg),
@@ -80,30 +95,34 @@ def reference_parameters(config: Config, task=None) -> ReferenceParameters:
     )
 
 
-def make_reference(config: Config):
+def make_reference(config: Config | Resolved):
     """The reference system of the config's tasks, at trial 1's (mm_drake.systems.reference)."""
-    return make_reference_system(reference_parameters(config))
+    return make_reference_system(reference_parameters(resolve(config)))
 
 
-def desired_motion(config: Config, time: float, task=None):
+def desired_motion(config: Config | Resolved, time: float, task=None):
     """(q2^d, q2dot^d, q2ddot^d) at `time`, arrays, of `task` (default: trial 1's)."""
-    return task_motion(config, task_plan(config).task(1) if task is None else task, time)
+    resolved = resolve(config)
+    task = resolved.tasks.task(1) if task is None else task
+    return task_motion(resolved.config, task, time)
 
 
-def desired_force(config: Config, time: float, task=None) -> np.ndarray:
+def desired_force(config: Config | Resolved, time: float, task=None) -> np.ndarray:
     """lambda^d at `time` of `task` (default: trial 1's)."""
-    return task_force(config, task_plan(config).task(1) if task is None else task, time)
+    resolved = resolve(config)
+    task = resolved.tasks.task(1) if task is None else task
+    return task_force(resolved.config, task, time)
 
 
-def input_normalization(config: Config):
+def input_normalization(resolved: Resolved):
     """(centre, half range) of each network input over the desired task (over every training
     task of a task family, never the held-out ones): q2, q2dot, q2ddot."""
+    config, plan = _only_resolved(resolved, "input_normalization").config, resolved.tasks
     times = np.linspace(0.0, config.simulation.trial_duration, 401)
-    plan = task_plan(config)
     tasks = {task for task, phase in zip(plan.tasks, plan.phases) if phase != "held_out"}
     samples = np.array(
         [
-            np.concatenate(desired_motion(config, t, task))
+            np.concatenate(task_motion(config, task, t))
             for task in sorted(tasks, key=plan.tasks.index)
             for t in times
         ]
@@ -220,22 +239,29 @@ def learning_law(config: Config, preconditioner=None) -> LearningLaw:
     )
 
 
-def make_compensator(config: Config, compensator=None, preconditioner=None):
+def make_compensator(config: Config | Resolved, compensator=None, preconditioner=None):
     """The system in the compensator's place: `compensator` when given (a system or a callable
     of the config: mm_drake.systems.custom), else the paper's network, a baseline, your own
     (`baseline.kind: custom`), or None."""
+    return _compensator(resolve(config), compensator, preconditioner)
+
+
+def _compensator(resolved: Resolved, compensator, preconditioner):
+    config = resolved.config
     if compensator is not None or config.baseline.kind == "custom":
         from ..systems.custom import make_custom
 
         return make_custom(config, compensator)
-    normalization = input_normalization(config) if config.network.normalize_inputs else (None, None)
-    team = config.team()
+    normalization = (
+        input_normalization(resolved) if config.network.normalize_inputs else (None, None)
+    )
+    team = resolved.team
     where = dict(
         sizes=team.sizes, q2_state=_index(team.q2_state), q2dot_state=_index(team.q2dot_state)
     )
     b = config.baseline
     if config.network.enabled:
-        loop = loop_plan(config, team)
+        loop = resolved.loop
         spec, theta0 = make_network(config)
         n = config.network
         return NeuralCompensator(
@@ -288,11 +314,12 @@ def config_team(config: Config):
     )
 
 
-def friction_coefficients(config: Config, trial: int = 1, plan: LoopPlan | None = None):
+def friction_coefficients(resolved: Resolved, trial: int = 1):
     """(viscous, Coulomb) joint friction of the true plant in trial `trial`: the real loop's
-    (loop.friction, constant: `plan`, the config's loop_plan, resolved once by the caller that
-    has it) plus the scenario's wear (growing by scenario.friction_growth)."""
-    sc, lp = config.scenario, loop_plan(config) if plan is None else plan
+    (loop.friction, constant: resolved.loop) plus the scenario's wear (growing by
+    scenario.friction_growth)."""
+    sc = _only_resolved(resolved, "friction_coefficients").config.scenario
+    lp = resolved.loop
     k = friction_scale(trial, sc.friction_growth)
     return (
         lp.viscous + np.multiply(k, sc.friction_viscous) + np.asarray(sc.base_viscous),
@@ -317,32 +344,29 @@ def controller_parameters(config: Config) -> np.ndarray:
     return config_team(config).nominal_parameters
 
 
-def initial_pose(config: Config) -> np.ndarray:
+def initial_pose(config: Config | Resolved) -> np.ndarray:
     """q (rad) at the start of every trial: the closed chain at q2^d(0) +
-    scenario.initial_offset_deg, at rest."""
-    t, sc = config.trajectory, config.scenario
-    return config.team().closed_chain_pose(
-        np.radians(np.add(t.q2_initial_deg, sc.initial_offset_deg))
-    )
+    scenario.initial_offset_deg, at rest (resolve(config).start)."""
+    return resolve(config).start
 
 
-def trial_payload(config: Config, trial: int) -> float:
+def trial_payload(resolved: Resolved, trial: int) -> float:
     """The payload (kg) at the held object in trial `trial`: the scenario's (from
     scenario.payload_trial on) and the trial's task's (config.tasks)."""
-    sc = config.scenario
+    sc = _only_resolved(resolved, "trial_payload").config.scenario
     scenario = sc.payload_mass if sc.payload_trial and trial >= sc.payload_trial else 0.0
-    return scenario + task_plan(config).task(trial).payload
+    return scenario + resolved.tasks.task(trial).payload
 
 
-def make_plant_and_controller(config: Config):
+def make_plant_and_controller(resolved: Resolved):
     """(plant, controller): the closed chain of the config's system and eq. (6) on its model;
     the plant's default state is the task's start (trial 1's pose and payload)."""
-    team = config.team()
+    _only_resolved(resolved, "make_plant_and_controller")
+    config, team, start = resolved.config, resolved.team, resolved.start
     gains = Gains(kp=tuple(config.gains.kp), kv=tuple(config.gains.kv), kf=tuple(config.gains.kf))
-    start = initial_pose(config)
     plant = CooperativePlant(
         team,
-        plant_parameters(config, payload=trial_payload(config, 1)),
+        plant_parameters(config, payload=trial_payload(resolved, 1)),
         config.simulation.baumgarte,
         start=start,
     )
@@ -356,7 +380,7 @@ def make_plant_and_controller(config: Config):
     return plant, controller
 
 
-def build_diagram(config: Config, compensator=None, preconditioner=None):
+def build_diagram(config: Config | Resolved, compensator=None, preconditioner=None):
     """The closed loop: subsystems ``plant``, ``reference``, ``estimator``, ``controller``,
     ``compensator`` (the network when ``network.enabled``, else a ``baseline``, if any; or
     `compensator`, a system or a callable of the config, in its place: mm_drake.systems.custom),
@@ -364,25 +388,26 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
     and exported outputs ``state``, ``lambda``, ``delta_v``, ``constraint_residual`` (and ``v``,
     ``weights``). The compensator's inputs ``state``, ``acceleration``, ``delta_v`` and
     ``reference`` are connected where it declares them. `config` may be the name of a config
-    or a YAML file (mm_drake.config.schema.load_config); it is validated here (once: a resolved
-    config
-    is not checked again). The default context is the task's start: the plant at rest at
-    `initial_pose(config)` with trial 1's parameters, the estimator and the force sensor at 0,
-    the compensator's initial weights (the noise sources draw from Drake's default seed;
+    or a YAML file (mm_drake.config.schema.load_config), or a Resolved; it is resolved here
+    (mm_drake.config.resolve.resolve, once per config in a process). The default context is
+    the task's start: the plant at rest at `initial_pose(config)` with trial 1's parameters,
+    the estimator and the force sensor at 0, the compensator's initial weights (the noise
+    sources draw from Drake's default seed;
     TrialRunner seeds them from scenario.noise_seed each trial)."""
-    config = as_config(config)
     if compensator is not None:
         from ..systems.custom import with_compensator
 
-        config = with_compensator(config, compensator)
-    config = config.validate()
-    team = config.team()
+        given = config.config if isinstance(config, Resolved) else as_config(config)
+        config = with_compensator(given, compensator)
+    resolved = resolve(config)  # the one step that solves the task's poses, tasks and loop
+    config, team, loop = resolved.config, resolved.team, resolved.loop
     sizes = team.sizes
-    loop = loop_plan(config, team)
     builder = DiagramBuilder()
-    plant_system, controller_system = make_plant_and_controller(config)
+    plant_system, controller_system = make_plant_and_controller(resolved)
     plant = builder.AddNamedSystem("plant", plant_system)
-    reference = builder.AddNamedSystem("reference", make_reference(config))
+    reference = builder.AddNamedSystem(
+        "reference", make_reference_system(reference_parameters(resolved))
+    )
     implicit = not explicit_force_law(config)
     controller = builder.AddNamedSystem("controller", controller_system)
 
@@ -448,7 +473,7 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
         desired = hold.get_output_port()
 
     motor = _actuation(builder, controller.GetOutputPort("tau"), sizes.joints, loop)
-    viscous, coulomb = friction_coefficients(config, plan=loop)
+    viscous, coulomb = friction_coefficients(resolved)
     if any(viscous) or any(coulomb):  # in the true plant only
         friction = builder.AddNamedSystem("friction", JointFriction(viscous, coulomb))
         joint_torque = builder.AddNamedSystem("joint_torque", Adder(2, sizes.joints))
@@ -468,7 +493,7 @@ def build_diagram(config: Config, compensator=None, preconditioner=None):
         builder.Connect(measured_lambda, controller.GetInputPort("lambda"))
 
     logs = dict(LOGS)
-    compensator = make_compensator(config, compensator, preconditioner)
+    compensator = _compensator(resolved, compensator, preconditioner)
     if compensator is not None:
         builder.AddNamedSystem("compensator", compensator)
         if compensator.HasInputPort("acceleration"):

@@ -24,6 +24,7 @@ import importlib.util
 import json
 import pathlib
 
+from ..config.resolve import resolve
 from ..config.scenarios import scenario_names, scenario_overrides
 from ..config.schema import (
     BaselineConfig,
@@ -450,11 +451,12 @@ def transfer_tasks(suite: Suite, laws, secret: str | None = None) -> list[Task]:
 
 
 def config_digests(tasks) -> dict:
-    """Task name -> sha256 of its resolved config (every field); ConfigError naming the task."""
+    """Task name -> sha256 of its resolved config (every field: mm_drake.config.resolve);
+    ConfigError naming the task."""
     out = {}
     for task in tasks:
         try:
-            config = load_config(task.config, task.overrides)
+            config = resolve(load_config(task.config, task.overrides)).config
         except ConfigError as error:
             raise ConfigError(f"bench task {task.name}: {error}") from None
         out[task.name] = hashlib.sha256(config.to_yaml().encode()).hexdigest()

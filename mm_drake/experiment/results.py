@@ -349,7 +349,7 @@ class ResultsDirectory:
         return 0
 
     def save_tasks(self, config: Config) -> None:
-        """tasks.csv, the task of every trial (a task family's: config.tasks.task_plan)."""
+        """tasks.csv, the task of every trial (a task family's: resolve(config).tasks)."""
         path = self.root / TASKS_CSV
         if config.tasks.kind == "fixed":
             return
@@ -497,9 +497,9 @@ TASKS_CSV = "tasks.csv"
 def tasks_csv_text(config: Config) -> str:
     """tasks.csv of a task family: one row per trial (config.tasks.TaskPlan.rows), numbers in
     full (repr)."""
-    from ..config.tasks import task_plan
+    from ..config.resolve import resolve
 
-    rows = task_plan(config).rows()
+    rows = resolve(config).tasks.rows()
     lines = [",".join(rows[0])]
     for row in rows:
         lines.append(",".join(v if isinstance(v, str) else repr(v) for v in row.values()))

@@ -47,6 +47,7 @@ import time
 
 import numpy as np
 
+from ..config.resolve import resolve
 from ..config.scenarios import scenario_names, scenario_overrides
 from ..config.schema import ConfigError, load_config
 from ..core.checks import read_yaml_file
@@ -85,7 +86,8 @@ def yaml_scalar(value) -> str:
 
 
 def load_sweep(path) -> tuple[list[Task], dict]:
-    """The tasks of a sweep file, each config loaded once to validate it. Raises ConfigError."""
+    """The tasks of a sweep file, each config loaded and resolved once to check it (its task's
+    poses, path and draws included: mm_drake.config.resolve). Raises ConfigError."""
     path = pathlib.Path(path)
     spec = read_yaml_file(path, "sweep") or {}
     allowed = {"trials", "variants", "scenarios", "grid", "random", "workers"}
@@ -159,7 +161,7 @@ def load_sweep(path) -> tuple[list[Task], dict]:
             label = "__".join([head] + [f"{k.split('.')[-1]}={yaml_scalar(v)}" for k, v in swept])
             check_name(label, f"sweep task {label[:60]!r}")
             try:
-                load_config(config, task_overrides)
+                resolve(load_config(config, task_overrides))
             except ConfigError as error:
                 raise ConfigError(f"sweep task {label}: {error}") from None
             tasks.append(

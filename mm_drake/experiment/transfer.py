@@ -17,8 +17,8 @@ import pathlib
 
 import numpy as np
 
+from ..config.resolve import resolve
 from ..config.schema import Config
-from ..config.tasks import task_plan
 from .results import ResultsError, atomic_save
 from .trial_runner import TrialDiverged, TrialRunner
 
@@ -46,7 +46,7 @@ def uncompensated(config: Config) -> Config:
 
 
 def held_out_trials(config: Config) -> list[int]:
-    plan = task_plan(config)
+    plan = resolve(config).tasks
     return [p for p in range(1, config.trials + 1) if plan.phase(p) == "held_out"]
 
 
@@ -75,7 +75,7 @@ def trial_ratio(row: dict, reference: dict) -> float:
 
 def transfer_table(config: Config, rows: list[dict], reference: dict) -> list[dict]:
     """transfer.csv's rows from the run's trial rows and `uncompensated_rows`."""
-    plan = task_plan(config)
+    plan = resolve(config).tasks
     by_trial = {row["trial"]: row for row in rows}
     out = []
     for trial in held_out_trials(config):

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from ..config.resolve import resolve
 from ..config.schema import Config, as_config
 from ..systems.custom import with_compensator
 from ..systems.isolated import hidden_paths
@@ -44,12 +45,12 @@ def run_trials(
     measured by mm_drake.experiment.sensitivity.probe_preconditioner). The diagram is built before
     anything is written, so a config or a compensator that cannot be built leaves out_dir as
     it was. A trial that diverges raises TrialDiverged after its log up to the stop is in
-    logs/diverged_trial_NNNN.npz. The config is validated here (once: a resolved config is not
-    checked again). While it writes, it holds out_dir's lock (mm_drake.core.out_dir.writer: one
-    writer per directory); `origin` (where the config came from) and the inputs' digests are
-    recorded in config.yaml, and a resume refuses inputs changed since unless `accept_changed`
-    (mm_drake.experiment.provenance)."""
-    config = with_compensator(as_config(config), compensator).validate()
+    logs/diverged_trial_NNNN.npz. The config is resolved here (mm_drake.config.resolve.resolve,
+    once per config in a process). While it writes, it holds out_dir's lock
+    (mm_drake.core.out_dir.writer: one writer per directory); `origin` (where the config came
+    from) and the inputs' digests are recorded in config.yaml, and a resume refuses inputs
+    changed since unless `accept_changed` (mm_drake.experiment.provenance)."""
+    config = resolve(with_compensator(as_config(config), compensator)).config
     if preconditioner is None:  # what network.preconditioner asks for, measured (or None)
         preconditioner = probe_preconditioner(config)
     with hidden_paths([results_root(out_dir)]):  # an isolated law is not shown the results

@@ -14,9 +14,8 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.framework import EventStatus
 
-from ..config.loop import loop_plan
+from ..config.resolve import Resolved, resolve
 from ..config.schema import Config, as_config
-from ..config.tasks import task_plan
 from ..core.layout import reference_layout
 from ..core.metrics import limit_time_metrics, trial_metrics
 from ..diagram.closed_loop import (
@@ -143,7 +142,9 @@ class TrialRunner:
 
     Public attributes (read them; change the simulation through the methods):
 
-    - ``config``: the resolved Config (validated, frozen) the diagram was built from.
+    - ``config``: the resolved Config (validated, its task's poses set, frozen) the diagram was
+      built from; ``resolved``: what mm_drake.config.resolve.resolve made of it (the team, the
+      tasks, the loop, the start pose).
     - ``team``: the cooperative system (``config.team()``): sizes, joint names, poses.
     - ``diagram``: the closed loop (mm_drake.diagram.closed_loop.build_diagram); subsystems by name
       (``plant``, ``controller``, ``compensator``, ``reference``, ``estimator``, the loggers).
@@ -176,10 +177,15 @@ class TrialRunner:
         compensator=None,
         preconditioner=None,
     ):
-        self.config = config = with_compensator(as_config(config), compensator).validate()
-        self.team = config.team()
-        self._loop = loop_plan(config, self.team)  # the real loop, resolved once
-        self.diagram = build_diagram(config, compensator, preconditioner)
+        if isinstance(config, Resolved) and compensator is not None:
+            config = config.config
+        if not isinstance(config, Resolved):
+            config = with_compensator(as_config(config), compensator)
+        self.resolved = resolved = resolve(config)  # the task's poses, tasks and loop, once
+        self.config = config = resolved.config
+        self.team = resolved.team
+        self._loop = resolved.loop
+        self.diagram = build_diagram(resolved, compensator, preconditioner)
         self.simulator = make_simulator(self.diagram, config.simulation.simulator)
         self.context = self.simulator.get_mutable_context()
         self.plant = self.diagram.GetSubsystemByName("plant")
@@ -196,11 +202,11 @@ class TrialRunner:
         }
         if initial_weights is not None:
             self.set_weights(initial_weights)
-        self.initial_pose = initial_pose(config)
-        self.plan = task_plan(config)
+        self.initial_pose = initial_pose(resolved)
+        self.plan = resolved.tasks
         self._family = config.tasks.kind == "family"
         self._reference = self.diagram.GetSubsystemByName("reference")
-        self._default_task = reference_parameters(config)
+        self._default_task = reference_parameters(resolved)
         self._frozen = None  # the compensator's state at the end of training
         self._trial = 0
         self._stop = None  # (time, reason) when the monitor stopped the trial
@@ -296,12 +302,12 @@ class TrialRunner:
             friction = self.diagram.GetSubsystemByName("friction")
             friction.set_coefficients(
                 friction.GetMyMutableContextFromRoot(self.context),
-                *friction_coefficients(self.config, trial, self._loop),
+                *friction_coefficients(self.resolved, trial),
             )
         if sc.payload_trial or self._family:
             self.plant.set_parameters(
                 self.plant.GetMyMutableContextFromRoot(self.context),
-                plant_parameters(self.config, payload=trial_payload(self.config, trial)),
+                plant_parameters(self.config, payload=trial_payload(self.resolved, trial)),
             )
         for name in ("state_noise", "lambda_noise"):
             if self.diagram.HasSubsystemNamed(name):
@@ -319,7 +325,7 @@ class TrialRunner:
             self._reference,
             self.context,
             self._default_task,
-            reference_parameters(self.config, plan.task(trial)),
+            reference_parameters(self.resolved, plan.task(trial)),
         )
         held_out = plan.phase(trial) == "held_out"
         if self.compensator is None:

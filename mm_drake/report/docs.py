@@ -365,7 +365,8 @@ def reference() -> str:
         "",
         "## The sweep file",
         "",
-        "`mm-drake sweep SWEEP.yaml --out DIR` (`--check`: validate every task, run nothing).",
+        "`mm-drake sweep SWEEP.yaml --out DIR` (`--check`: load and resolve every task's config, "
+        "run nothing).",
         "",
         markdown(sweep.__doc__),
         "",

@@ -487,9 +487,9 @@ def make_figures(results_dir, animate: bool = True) -> list[pathlib.Path]:
 
 def task_caption(config, trial: int) -> str:
     """The line a family's recording shows: trial, phase and task, its goal and payload."""
-    from ..config.tasks import task_plan
+    from ..config.resolve import resolve
 
-    task = task_plan(config).task(trial)
+    task = resolve(config).tasks.task(trial)
     goal = ", ".join(f"{x:.1f}" for x in task.goal_deg)
     return (
         f"trial {trial}: {task_label(config, trial)} (goal q2 = ({goal}) deg, "

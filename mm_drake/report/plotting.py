@@ -26,18 +26,20 @@ def desired_task(config: Config, times=None, trial: int = 1) -> dict:
     own) sampled at `times` (default: the trial at the publish period): times, q2 (k, samples)
     rad, tip (2, samples) m (the object's reference point through the closed chain), lambda
     (m, samples)."""
-    from ..config.tasks import task_plan
+    from ..config.resolve import resolve
     from ..diagram.closed_loop import desired_force, desired_motion
 
-    task = task_plan(config).task(min(trial, config.trials))
+    resolved = resolve(config)
+    config = resolved.config
+    task = resolved.tasks.task(min(trial, config.trials))
 
     s = config.simulation
     if times is None:
         count = int(round(s.trial_duration / s.publish_period))
         times = np.linspace(0.0, count * s.publish_period, count + 1)
     team = config.team()
-    q2 = np.array([desired_motion(config, t, task)[0] for t in times]).T
-    lam = np.array([desired_force(config, t, task) for t in times]).T
+    q2 = np.array([desired_motion(resolved, t, task)[0] for t in times]).T
+    lam = np.array([desired_force(resolved, t, task) for t in times]).T
     tip = np.array([team.object_point(q) for q in team.poses_along(q2.T)]).T
     return {"times": np.asarray(times, float), "q2": q2, "tip": tip, "lambda": lam}
 
@@ -109,8 +111,8 @@ def task_label(config: Config, trial: int) -> str:
     e.g. 'training task 7' or 'held-out task 2' (tasks.csv)."""
     if config.tasks.kind == "fixed":
         return ""
-    from ..config.tasks import task_plan
+    from ..config.resolve import resolve
 
-    plan = task_plan(config)
+    plan = resolve(config).tasks
     phase = "held-out" if plan.phase(trial) == "held_out" else "training"
     return f"{phase} task {plan.numbers[trial - 1]}"

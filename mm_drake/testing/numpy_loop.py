@@ -500,7 +500,9 @@ def run_numpy_loop(
         raise ValueError(f"trials: must be an integer >= 1, got {trials!r}")
     if scheme not in TABLEAUX:
         raise ValueError(f"scheme: must be one of {', '.join(TABLEAUX)}, got {scheme!r}")
-    config = config.validate()
+    from ..config.resolve import resolve
+
+    config = resolve(config).config
     loop = ClosedLoop(config, normalization)
     n = config.network
     theta = np.zeros(0)
