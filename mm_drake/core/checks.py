@@ -1,6 +1,7 @@
 """The one-line errors of bad input and the checks they come from: a name, the value and what is
 allowed (config fields, team descriptions, sweep files)."""
 
+import copy
 import math
 import pathlib
 from typing import NamedTuple
@@ -18,16 +19,28 @@ class ConfigError(ValueError):
 YAML_NODES = 100_000
 
 
+# The data of the YAML texts read in this process (text -> data; a copy is handed out): a
+# bench's --check reads each of its 40 overrides' values and its config files for every run.
+_PARSED: dict = {}
+
+
 def read_yaml(text: str, what: str):
-    """The data of a YAML text; ConfigError naming `what` when it is not valid YAML, when its
-    aliases expand to more than YAML_NODES nodes or refer to themselves."""
+    """The data of a YAML text (a copy of its own: a text read before is parsed once);
+    ConfigError naming `what` when it is not valid YAML, when its aliases expand to more than
+    YAML_NODES nodes or refer to themselves."""
+    if text in _PARSED:
+        return copy.deepcopy(_PARSED[text])
     try:
         _check_expansion(yaml.compose(text, Loader=yaml.SafeLoader), what)
-        return yaml.safe_load(text)
+        data = yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
     except RecursionError:
         raise ConfigError(f"{what}: nested too deep to be read as YAML") from None
+    if len(_PARSED) >= 4096:
+        _PARSED.clear()
+    _PARSED[text] = copy.deepcopy(data)
+    return data
 
 
 def _check_expansion(root, what: str) -> None:
