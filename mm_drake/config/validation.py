@@ -1,7 +1,8 @@
-"""What `Config.validate` checks and resolves beyond each field's own `setting(...)`: the lists
-sized to the system, the start and end poses set from the object's (trajectory.object_*),
-the checks of several fields together (`check_consistency`), and the cache of configs already
-validated in this process (mm_drake.config.schema)."""
+"""What `Config.validate` checks beyond each field's own `setting(...)`: the lists sized to the
+system, the checks of several fields together (`check_consistency`), and the cache of configs
+already validated in this process (mm_drake.config.schema); and what mm_drake.config.resolve
+does with the team's geometry: the start and end poses set from the object's
+(trajectory.object_*: `posed`) and the path and start pose in reach (`check_geometry`)."""
 
 # No `from __future__ import annotations`: Drake's yaml_load_typed reads the field types.
 import dataclasses as dc
