@@ -22,6 +22,7 @@ YAML_NODES = 100_000
 # The data of the YAML texts read in this process (text -> data; a copy is handed out): a
 # bench's --check reads each of its 40 overrides' values and its config files for every run.
 _PARSED: dict = {}
+PARSED_TEXT = 65536  # the longest text kept (characters): a config file, a value, not a log
 
 
 def read_yaml(text: str, what: str):
@@ -37,9 +38,10 @@ def read_yaml(text: str, what: str):
         raise ConfigError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
     except RecursionError:
         raise ConfigError(f"{what}: nested too deep to be read as YAML") from None
-    if len(_PARSED) >= 4096:
-        _PARSED.clear()
-    _PARSED[text] = copy.deepcopy(data)
+    if len(text) <= PARSED_TEXT:
+        if len(_PARSED) >= 4096:
+            _PARSED.clear()
+        _PARSED[text] = copy.deepcopy(data)
     return data
 
 
