@@ -11,7 +11,6 @@ from unittest import mock
 
 import numpy as np
 from bench_trial import (
-    SYSTEMS,
     _add_integrator,
     _best_per_call,
     _EmptySystem,
@@ -22,9 +21,9 @@ from bench_trial import (
     _state_sizes,
     _steps_per_trial,
     diagram_cost,
+    evaluation_costs,
     framework_floor,
     integrator_floor,
-    system_cost,
     trial_times,
 )
 from pydrake.systems.framework import DiagramBuilder
@@ -71,14 +70,7 @@ def _spatial_path(config, team, label: str, trials: int, repetitions: int):
         f"{name} {1e6 * _best_per_call(lambda _, b=body: b(), repetitions):.1f}"
         for name, body in kernels.items()
     )
-    costs = {"diagram": diagram_cost(runner, repetitions)}
-    for name in SYSTEMS:
-        costs[name] = system_cost(runner, name, repetitions)
-    parts = ", ".join(
-        f"{name} {cost:.1f}"
-        for name, cost in costs.items()
-        if cost is not None and name != "diagram"
-    )
+    costs, parts = evaluation_costs(runner, repetitions)
     walls, cpu, mus, evaluations = [], time.process_time(), [], 0
     integrator = runner.simulator.get_integrator()
     for p in range(1, trials + 1):

@@ -85,6 +85,20 @@ def _standalone_context(runner: TrialRunner, system):
     return context, fixed
 
 
+def evaluation_costs(runner: TrialRunner, repetitions: int) -> tuple[dict, str]:
+    """(µs per derivative evaluation of the whole diagram, "diagram", and of each of SYSTEMS
+    alone, None where the diagram lacks it; those of the systems it has as one line)."""
+    costs = {"diagram": diagram_cost(runner, repetitions)}
+    for name in SYSTEMS:
+        costs[name] = system_cost(runner, name, repetitions)
+    parts = ", ".join(
+        f"{name} {cost:.1f}"
+        for name, cost in costs.items()
+        if cost is not None and name != "diagram"
+    )
+    return costs, parts
+
+
 def system_cost(runner: TrialRunner, name: str, repetitions: int) -> float | None:
     """µs per evaluation of one system: its derivatives (if it has state) and the outputs the
     diagram uses, on a stand-alone context whose inputs hold their values in the diagram."""
@@ -322,14 +336,7 @@ def benchmark(
     first = time.perf_counter()
     runner.run_trial(1)
     first = time.perf_counter() - first
-    costs = {"diagram": diagram_cost(runner, repetitions)}
-    for name in SYSTEMS:
-        costs[name] = system_cost(runner, name, repetitions)
-    parts = ", ".join(
-        f"{name} {cost:.1f}"
-        for name, cost in costs.items()
-        if cost is not None and name != "diagram"
-    )
+    costs, parts = evaluation_costs(runner, repetitions)
     print(f"    µs per derivative evaluation: diagram {costs['diagram']:.1f} ({parts})")
     walls, cpu, evaluations, residual = trial_times(runner, trials)
     total = walls.sum()

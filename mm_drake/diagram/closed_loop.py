@@ -2,9 +2,10 @@
 (mm_drake.config.resolve: the task's poses, every trial's task, the real loop, the start pose,
 once), and the Simulator that runs it. The diagram's default context is the task's start (trial
 1's): the plant at rest at `initial_pose(config)`, so
-`Simulator(build_diagram(config)).AdvanceTo(t)` runs the first trial (docs/PYTHON_API.md). The
-functions here take a Config (or its name) or a Resolved; each resolves it (once per config in
-a process)."""
+`Simulator(build_diagram(config)).AdvanceTo(t)` runs the first trial (docs/PYTHON_API.md).
+build_diagram, make_reference, make_compensator, desired_motion, desired_force and
+initial_pose take a Config (or its name) or a Resolved and resolve it (once per config in a
+process); the functions build_diagram hands the Resolved to take only that."""
 
 from __future__ import annotations
 
@@ -67,6 +68,17 @@ SAMPLERS = (
     "hold_v",
     "actuation_delay",
 )
+
+
+def with_given_compensator(config: Config | Resolved, compensator) -> Config | Resolved:
+    """The config of a run with `compensator` (given from Python) in the compensator's place
+    (mm_drake.systems.custom.with_compensator); `config` itself without one."""
+    if compensator is None:
+        return config
+    from ..systems.custom import with_compensator
+
+    given = config.config if isinstance(config, Resolved) else as_config(config)
+    return with_compensator(given, compensator)
 
 
 def _only_resolved(value, name: str) -> Resolved:
@@ -395,10 +407,7 @@ def build_diagram(config: Config | Resolved, compensator=None, preconditioner=No
     sources draw from Drake's default seed;
     TrialRunner seeds them from scenario.noise_seed each trial)."""
     if compensator is not None:
-        from ..systems.custom import with_compensator
-
-        given = config.config if isinstance(config, Resolved) else as_config(config)
-        config = with_compensator(given, compensator)
+        config = with_given_compensator(config, compensator)
     resolved = resolve(config)  # the one step that solves the task's poses, tasks and loop
     config, team, loop = resolved.config, resolved.team, resolved.loop
     sizes = team.sizes

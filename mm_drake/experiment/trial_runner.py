@@ -14,8 +14,8 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.framework import EventStatus
 
-from ..config.resolve import Resolved, resolve
-from ..config.schema import Config, as_config
+from ..config.resolve import resolve
+from ..config.schema import Config
 from ..core.layout import reference_layout
 from ..core.metrics import limit_time_metrics, trial_metrics
 from ..diagram.closed_loop import (
@@ -27,8 +27,9 @@ from ..diagram.closed_loop import (
     plant_parameters,
     reference_parameters,
     trial_payload,
+    with_given_compensator,
 )
-from ..systems.custom import learned_state, set_learned_state, with_compensator
+from ..systems.custom import learned_state, set_learned_state
 from ..systems.isolated import LawFailure
 from ..systems.loop import LimitClock
 from ..systems.reference import set_task
@@ -177,11 +178,8 @@ class TrialRunner:
         compensator=None,
         preconditioner=None,
     ):
-        if isinstance(config, Resolved) and compensator is not None:
-            config = config.config
-        if not isinstance(config, Resolved):
-            config = with_compensator(as_config(config), compensator)
-        self.resolved = resolved = resolve(config)  # the task's poses, tasks and loop, once
+        # the task's poses, tasks and loop, once
+        self.resolved = resolved = resolve(with_given_compensator(config, compensator))
         self.config = config = resolved.config
         self.team = resolved.team
         self._loop = resolved.loop
